@@ -1,0 +1,40 @@
+# imitlab: two commands.
+#   make lab   - set up .venv and start JupyterLab on 127.0.0.1 (token auth) in notebooks/
+#   make test  - set up .venv and run every test: unit, notebooks (nbval), browser
+VENV      ?= .venv
+PYTHON    ?= python3
+PY        := $(VENV)/bin/python
+STAMP     := $(VENV)/.imitlab-installed
+LAB_PORT  ?= 8888
+# CI and containers run as root; Jupyter refuses that unless told.
+ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
+# Notebooks run the real thing by default; `make test` shrinks their work (fast mode).
+IMITLAB_FAST ?= 1
+
+.PHONY: lab test setup lint bench clean
+
+setup: $(STAMP)
+
+$(STAMP): environment.txt pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r environment.txt
+	$(PY) -m pip install --quiet --no-deps -e .
+	touch $(STAMP)
+
+lab: setup
+	@echo "Starting JupyterLab on 127.0.0.1:$(LAB_PORT); open the http://127.0.0.1:... URL it prints (with its token)."
+	$(VENV)/bin/jupyter lab --no-browser --ServerApp.ip=127.0.0.1 --ServerApp.port=$(LAB_PORT) \
+		--ServerApp.port_retries=0 --ServerApp.root_dir=notebooks $(ALLOW_ROOT)
+
+test: setup
+	IMITLAB_FAST=$(IMITLAB_FAST) $(PY) -m pytest --nbval-lax --nbval-current-env -q
+
+lint: setup
+	$(VENV)/bin/ruff check imitlab tests benchmarks
+
+bench: setup
+	$(PY) -m benchmarks
+
+clean:
+	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,44 @@
+"""imitlab: imitation learning of humanoid motion by motion knowledge learning and reuse.
+
+A reproduction of Okuzawa, Kato, Kanoh and Ito, *Imitative Motion Generation for Humanoid Robots
+based on the Motion Knowledge Learning and Reuse*, on the Kondo KHR-2HV.  The modules follow the
+paper's Fig. 2:
+
+=====================  =================================================================
+``imitlab.elements``   motion elements and quantisation (eq. 1, 7, 11)
+``imitlab.symbols``    motion symbols: left-to-right HMMs, Baum-Welch, Viterbi (eq. 2, 8, 10)
+``imitlab.dmp``        rhythmic dynamical movement primitives (eq. 3-6, 12-14)
+``imitlab.knowledge``  the motion knowledge DB_K and the modifying DB_M (eq. 9, 15)
+``imitlab.imitator``   recognise, learn or modify, per joint (Fig. 2, eq. 16)
+``imitlab.experiments`` Table II, Fig. 7, Table III and beyond
+=====================  =================================================================
+
+plus ``robot`` and ``sim`` (MuJoCo), ``motion`` and ``io`` (data), and ``viz`` (meshcat, widgets,
+plots).  Heavy modules are imported on first use.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .joints import JOINT_LIMITS_DEG, JOINT_NAMES
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "Motion": ("imitlab.motion", "Motion"),
+    "load_motion": ("imitlab.motion", "load_motion"),
+    "MotionFormatError": ("imitlab.motion", "MotionFormatError"),
+    "load_gymnastics": ("imitlab.gymnastics", "load_gymnastics"),
+    "Imitator": ("imitlab.imitator", "Imitator"),
+    "ImitationResult": ("imitlab.imitator", "ImitationResult"),
+}
+
+__all__ = ["JOINT_NAMES", "JOINT_LIMITS_DEG", "__version__", *_LAZY]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        mod, attr = _LAZY[name]
+        return getattr(importlib.import_module(mod), attr)
+    raise AttributeError(f"module 'imitlab' has no attribute {name!r}")

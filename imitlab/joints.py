@@ -1,0 +1,126 @@
+"""The KHR-2HV's joint order, limits and mirror signs, read from the MJCF model file.
+
+This module parses ``models/khr2hv/khr2hv.xml`` with the standard library only, so the algorithm
+core can know the joints without importing MuJoCo.  The model file is the single source of truth:
+:data:`JOINT_NAMES` is the document order of its hinge joints, which is also the CSV column order
+and the actuator order.  :mod:`imitlab.robot` checks that the compiled model agrees.
+
+Units: degrees (see ``docs/conventions.md``).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from .paths import model_dir
+
+#: The 17 joints the paper's robot has, in FACTS' order (RCB channels 0-3, 5-7, 10-14, 16-20).
+EXPECTED_JOINTS: tuple[str, ...] = (
+    "neck_yaw",
+    "l_shoulder_pitch", "l_shoulder_roll", "l_elbow",
+    "r_shoulder_pitch", "r_shoulder_roll", "r_elbow",
+    "l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch", "l_ankle_roll",
+    "r_hip_roll", "r_hip_pitch", "r_knee", "r_ankle_pitch", "r_ankle_roll",
+)
+
+
+class ModelError(ValueError):
+    """The robot model file is missing, malformed, or has unexpected joints."""
+
+
+def parse_joints(path: str | Path | None = None) -> list[dict]:
+    """Read the hinge joints of an MJCF file in document order.
+
+    Parameters
+    ----------
+    path : path-like, optional
+        The MJCF file; default ``models/khr2hv/khr2hv.xml``.
+
+    Returns
+    -------
+    joints : list of dict
+        One dict per hinge joint with ``name``, ``axis`` (3 floats) and ``range_deg`` (lo, hi).
+
+    Raises
+    ------
+    ModelError
+        If the file is missing or is not well-formed XML, or a joint has no range.
+    """
+    path = Path(path) if path is not None else model_dir() / "khr2hv.xml"
+    if not path.is_file():
+        raise ModelError(f"{path}: robot model file not found")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ModelError(f"{path}: malformed XML: {exc}") from None
+    compiler = root.find("compiler")
+    in_degrees = compiler is None or compiler.get("angle", "degree") == "degree"
+    out = []
+    for el in root.iter("joint"):
+        if el.get("name") is None or el.get("type", "hinge") != "hinge":
+            continue
+        rng = el.get("range")
+        if rng is None:
+            raise ModelError(f"{path}: joint {el.get('name')!r} has no range")
+        lo, hi = (float(v) for v in rng.split())
+        if not in_degrees:
+            lo, hi = round(math.degrees(lo), 3), round(math.degrees(hi), 3)
+        axis = tuple(float(v) for v in el.get("axis", "0 0 1").split())
+        out.append({"name": el.get("name"), "axis": axis, "range_deg": (lo, hi)})
+    return out
+
+
+def check_joint_names(names, path, expected=EXPECTED_JOINTS) -> None:
+    """Raise :class:`ModelError` naming the file and the difference when ``names != expected``."""
+    names = tuple(names)
+    if names == tuple(expected):
+        return
+    missing = [n for n in expected if n not in names]
+    extra = [n for n in names if n not in expected]
+    parts = []
+    if missing:
+        parts.append(f"missing {missing}")
+    if extra:
+        parts.append(f"unexpected {extra}")
+    if not parts:
+        parts.append(f"order differs: got {list(names)}")
+    raise ModelError(f"{path}: expected the 17 KHR-2HV hinge joints; {'; '.join(parts)}")
+
+
+_JOINTS = parse_joints()
+check_joint_names([j["name"] for j in _JOINTS], model_dir() / "khr2hv.xml")
+
+#: Joint names in model order: the order of every (T, 17) array in imitlab.
+JOINT_NAMES: tuple[str, ...] = tuple(j["name"] for j in _JOINTS)
+#: Joint limits in degrees, ``{name: (lo, hi)}``, from the model's ``range``.
+JOINT_LIMITS_DEG: dict[str, tuple[float, float]] = {j["name"]: j["range_deg"] for j in _JOINTS}
+#: Joint axes in the parent frame.
+JOINT_AXES: dict[str, tuple[float, float, float]] = {j["name"]: j["axis"] for j in _JOINTS}
+
+
+def mirror_partner(name: str) -> str:
+    """The joint on the other side (``l_knee`` <-> ``r_knee``); the neck is its own partner."""
+    if name.startswith("l_"):
+        return "r_" + name[2:]
+    if name.startswith("r_"):
+        return "l_" + name[2:]
+    return name
+
+
+def mirror_sign(name: str) -> float:
+    """Sign that maps an angle of ``name`` onto its partner in a left-right mirrored motion.
+
+    Mirroring about the sagittal (x-z) plane maps a rotation by q about axis a to a rotation by
+    -q about M a, with M = diag(1, -1, 1).  With FACTS' axes every KHR-2HV joint then flips sign:
+    the pitch and arm joints have mirrored axes, and the hip and ankle rolls share the -x axis, so
+    a roll toward the body's midline is + on the left and - on the right.
+    """
+    a = JOINT_AXES[name]
+    b = JOINT_AXES[mirror_partner(name)]
+    # Reflection through the x-z plane: a rotation about axis a by q becomes a rotation about
+    # M a by -q, with M = diag(1, -1, 1).  The partner angle is q' with b q' = -(M a) q.
+    ma = (a[0], -a[1], a[2])
+    dot = sum(x * y for x, y in zip(ma, b))
+    return -1.0 if dot > 0 else 1.0

@@ -1,0 +1,72 @@
+"""matplotlib figures used by the notebooks."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..joints import JOINT_NAMES
+from ..robot import forward_kinematics, pose_vector
+
+#: Parent -> child links of the kinematic chain drawn as a stick figure (body and site names).
+CHAIN = [
+    ("torso", "head"), ("head", "head_top"),
+    ("torso", "l_shoulder"), ("l_shoulder", "l_upper_arm"), ("l_upper_arm", "l_forearm"), ("l_forearm", "l_hand_tip"),
+    ("torso", "r_shoulder"), ("r_shoulder", "r_upper_arm"), ("r_upper_arm", "r_forearm"), ("r_forearm", "r_hand_tip"),
+    ("torso", "l_hip"), ("l_hip", "l_thigh"), ("l_thigh", "l_shank"), ("l_shank", "l_ankle"), ("l_ankle", "l_foot"),
+    ("l_foot", "l_sole"),
+    ("torso", "r_hip"), ("r_hip", "r_thigh"), ("r_thigh", "r_shank"), ("r_shank", "r_ankle"), ("r_ankle", "r_foot"),
+    ("r_foot", "r_sole"),
+]
+
+
+def plot_kinematic_chain(pose=None, ax=None, *, title="KHR-2HV kinematic chain"):
+    """Front (y-z) and side (x-z) stick figures of the chain at a pose.
+
+    Parameters
+    ----------
+    pose : dict or array_like, optional
+        ``{joint: degrees}`` or a 17-vector; default the zero pose.
+    ax : pair of Axes, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    q = pose_vector(pose) if (pose is None or isinstance(pose, dict)) else np.asarray(pose, float)
+    fk = forward_kinematics(q)
+    if ax is None:
+        fig, ax = plt.subplots(1, 2, figsize=(8, 4.5))
+    else:
+        fig = ax[0].figure
+    for a, (i, label) in zip(ax, [(1, "y (m), robot's left"), (0, "x (m), forward")]):
+        for parent, child in CHAIN:
+            p, c = fk[parent][0], fk[child][0]
+            colour = "tab:blue" if child.startswith("l_") else "tab:red" if child.startswith("r_") else "k"
+            a.plot([p[i], c[i]], [p[2], c[2]], "-o", color=colour, ms=3, lw=2)
+        a.set_xlabel(label)
+        a.set_ylabel("z (m)")
+        a.set_aspect("equal")
+        a.grid(alpha=0.3)
+    ax[0].invert_xaxis()  # seen from the front: the robot's left is on the right
+    ax[0].set_title("front")
+    ax[1].set_title("side")
+    fig.suptitle(title)
+    return fig
+
+
+def plot_joints(motion, joints=None, ax=None, **kw):
+    """Angles in degrees against time for some joints of a Motion."""
+    joints = list(joints) if joints is not None else list(motion.joint_names)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(9, 3.5))
+    for j in joints:
+        ax.plot(motion.t, motion.column(j), label=j, **kw)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("angle (deg)")
+    ax.legend(fontsize=7, ncol=3)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+__all__ = ["plot_kinematic_chain", "plot_joints", "CHAIN", "JOINT_NAMES"]

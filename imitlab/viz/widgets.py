@@ -1,0 +1,98 @@
+"""ipywidgets panels for the notebooks.
+
+Every callback is a plain function or method here, unit-tested without a browser.  A callback
+that fails shows its message in the panel's status line, never a traceback.
+"""
+
+from __future__ import annotations
+
+import html
+
+import ipywidgets as W
+
+from ..joints import JOINT_LIMITS_DEG, JOINT_NAMES
+
+
+def show_error(status: W.HTML, exc: BaseException) -> None:
+    """Put a readable message in a status widget."""
+    status.value = f'<span style="color:#b00">&#9888; {html.escape(str(exc))}</span>'
+
+
+def show_ok(status: W.HTML, text: str) -> None:
+    status.value = f'<span style="color:#333">{html.escape(text)}</span>'
+
+
+def guarded(status: W.HTML):
+    """Decorator: run a callback, and show any exception in ``status`` instead of raising."""
+    def wrap(fn):
+        def inner(*args, **kwargs):
+            try:
+                return fn(*args, **kwargs)
+            except Exception as exc:  # noqa: BLE001 - a widget must never show a traceback
+                show_error(status, exc)
+                return None
+        inner.__wrapped__ = fn
+        inner.__name__ = getattr(fn, "__name__", "callback")
+        return inner
+    return wrap
+
+
+class JointSliders:
+    """One slider per joint, in degrees over the joint's range, posing a RobotViewer.
+
+    Parameters
+    ----------
+    viewer : RobotViewer or None
+        Receives every pose; ``None`` only records it (for tests and plots).
+    on_pose : callable, optional
+        Also called with the pose dict after each change.
+
+    Attributes
+    ----------
+    sliders : dict of str to FloatSlider
+    pose : dict of str to float
+        The current pose in degrees.
+    widget : ipywidgets.VBox
+        The panel to display.
+    """
+
+    def __init__(self, viewer=None, on_pose=None):
+        self.viewer = viewer
+        self.on_pose = on_pose
+        self.status = W.HTML()
+        self.sliders = {}
+        for name in JOINT_NAMES:
+            lo, hi = JOINT_LIMITS_DEG[name]
+            s = W.FloatSlider(value=0.0, min=lo, max=hi, step=0.5, description=name,
+                              continuous_update=True, readout_format=".1f",
+                              style={"description_width": "120px"}, layout=W.Layout(width="420px"))
+            s.observe(self._observer, names="value")
+            self.sliders[name] = s
+        reset = W.Button(description="zero pose")
+        reset.on_click(lambda _b: self.reset())
+        self._callback = guarded(self.status)(self.apply)
+        self.widget = W.VBox([W.HTML("<b>Joint angles (deg)</b>"), *self.sliders.values(), reset, self.status])
+        self.pose = {n: 0.0 for n in JOINT_NAMES}
+
+    def _observer(self, change):
+        self._callback(change["owner"].description, change["new"])
+
+    def apply(self, joint: str, degrees: float) -> dict:
+        """Set one joint and pose the robot; returns the whole pose."""
+        if joint not in self.sliders:
+            raise KeyError(f"unknown joint {joint!r}")
+        lo, hi = JOINT_LIMITS_DEG[joint]
+        if not (lo <= float(degrees) <= hi):
+            raise ValueError(f"{joint} = {degrees} deg is outside its range [{lo:.1f}, {hi:.1f}]")
+        self.pose[joint] = float(degrees)
+        if self.viewer is not None:
+            self.viewer.set_pose(self.pose)
+        if self.on_pose is not None:
+            self.on_pose(dict(self.pose))
+        show_ok(self.status, f"{joint} = {degrees:.1f} deg")
+        return dict(self.pose)
+
+    def reset(self) -> None:
+        """All joints to 0 deg."""
+        for s in self.sliders.values():
+            s.value = 0.0

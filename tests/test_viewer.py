@@ -1,0 +1,125 @@
+"""The meshcat RobotViewer: loopback only, built from the model, cleaned up, seen in a browser."""
+
+import urllib.request
+
+import numpy as np
+import psutil
+import pytest
+
+from imitlab.motion import Motion
+from imitlab.viz import RobotViewer
+from imitlab.viz.server import MeshcatServer
+
+from .browser import robot_pixels, screenshot
+
+
+def scene_commands(html):
+    """Decode the meshcat commands embedded in a static page."""
+    import base64
+    import re
+
+    import umsgpack
+    blobs = re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+
+
+@pytest.fixture
+def viewer():
+    v = RobotViewer()
+    yield v
+    v.close()
+
+
+def _listening_addresses(pid):
+    return {c.laddr.ip for c in psutil.Process(pid).net_connections(kind="inet") if c.status == "LISTEN"}
+
+
+def test_server_listens_on_loopback_only(viewer):
+    addrs = _listening_addresses(viewer._server.pid)
+    assert addrs == {"127.0.0.1"}
+    assert viewer.url.startswith("http://127.0.0.1:")
+    page = urllib.request.urlopen(viewer.url, timeout=10).read()
+    assert b"<html" in page.lower()
+
+
+def test_close_kills_the_server_and_is_idempotent():
+    v = RobotViewer()
+    pid = v._server.pid
+    assert psutil.pid_exists(pid)
+    v.close()
+    v.close()
+    assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+    with pytest.raises(RuntimeError, match="closed"):
+        v.set_pose({})
+
+
+def test_server_is_killed_when_dropped():
+    srv = MeshcatServer()
+    proc = psutil.Process(srv.pid)
+    del srv
+    import gc
+    gc.collect()
+    proc.wait(timeout=5)
+
+
+def test_scene_is_built_from_model_geoms(viewer):
+    import mujoco
+    m = viewer.model
+    n_visual = sum(1 for g in range(m.ngeom) if m.geom_group[g] == 2 and m.geom_bodyid[g] > 0)
+    cmds = scene_commands(viewer.static_html())
+    objects = {c["path"].rsplit("/", 1)[-1] for c in cmds if c["type"] == "set_object"}
+    expected = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in range(m.ngeom)
+                if m.geom_group[g] == 2 and m.geom_bodyid[g] > 0}
+    assert objects == expected
+    assert n_visual >= 30
+
+
+def test_bad_pose_and_robot_names(viewer):
+    with pytest.raises(KeyError, match="unknown joint"):
+        viewer.set_pose({"tail": 3})
+    with pytest.raises(KeyError, match="unknown robot"):
+        viewer.set_pose({}, robot="nobody")
+    with pytest.raises(ValueError, match="17 finite"):
+        viewer.set_pose(np.full(17, np.nan))
+    with pytest.raises(ValueError, match="layout"):
+        RobotViewer(layout="stacked")
+
+
+def test_two_robots_and_animation():
+    with RobotViewer(("instructor", "imitator"), layout="overlay") as v:
+        t = np.arange(0, 1.0, 0.02)
+        q = np.zeros((len(t), 17))
+        q[:, 1] = 90 * np.sin(2 * np.pi * t) ** 2
+        m = Motion("wave", t, q)
+        v.animate({"instructor": m, "imitator": m})
+        cmds = scene_commands(v.static_html())
+        anims = [c for c in cmds if c["type"] == "set_animation"]
+        assert len(anims) == 1
+        clips = anims[0]["animations"]
+        paths = {c["path"] for c in clips}
+        assert any("/instructor/" in p for p in paths) and any("/imitator/" in p for p in paths)
+        fps = clips[0]["clip"]["fps"]
+        times = [k["time"] for k in clips[0]["clip"]["tracks"][0]["keys"]]
+        # true time: the last frame sits at the motion's last time
+        assert times[-1] / fps == pytest.approx(t[-1], abs=1 / fps)
+
+
+def test_show_returns_iframe_or_static(viewer):
+    assert viewer.url in viewer.show().data
+    viewer.static = True
+    assert "srcdoc" in viewer.show().data
+
+
+@pytest.mark.browser
+def test_browser_shows_robot_and_changes_when_a_joint_moves(chromium, tmp_path):
+    with RobotViewer() as v:
+        before = screenshot(chromium, v.url, tmp_path / "before.png")
+        mask = robot_pixels(before)
+        h, w = mask.shape
+        centre = mask[h // 6: 5 * h // 6, w // 3: 2 * w // 3]
+        assert centre.mean() > 0.03, f"too few robot-coloured pixels: {centre.mean():.3f}"
+        assert mask[:, : w // 6].mean() < 0.01  # the edges are background
+        v.set_pose({"l_shoulder_roll": 90, "r_shoulder_roll": -90, "neck_yaw": 45})
+        after = screenshot(chromium, v.url, tmp_path / "after.png")
+    changed = np.any(np.abs(before.astype(int) - after.astype(int)) > 40, axis=-1)
+    assert changed.mean() > 0.005, f"screenshot hardly changed: {changed.mean():.4f}"
