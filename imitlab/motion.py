@@ -62,14 +62,14 @@ def _check_times(t, source=None, first_line=2):
     bad = np.flatnonzero(dt <= 0)
     if bad.size:
         k = int(bad[0]) + 1
-        raise MotionFormatError(f"times must increase: {t[k]!r} s follows {t[k - 1]!r} s",
+        raise MotionFormatError(f"times must increase: {t[k]:.6g} s follows {t[k - 1]:.6g} s",
                                 source=source, line=first_line + k if source else None, column="time_s")
-    step = (t[-1] - t[0]) / (len(t) - 1)
+    step = float(np.median(dt))
     off = np.flatnonzero(np.abs(dt - step) > RATE_TOLERANCE * step)
     if off.size:
         k = int(off[0]) + 1
         raise MotionFormatError(
-            f"irregular sampling: step {dt[k - 1]:.6g} s at {t[k]!r} s, expected {step:.6g} s "
+            f"irregular sampling: step {dt[k - 1]:.6g} s at {t[k]:.6g} s, expected {step:.6g} s "
             "(resample the motion to a constant rate)",
             source=source, line=first_line + k if source else None, column="time_s")
 
@@ -246,6 +246,7 @@ class Motion:
         try:
             with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
                 f.write(self.to_csv())
+            os.chmod(tmp, 0o644)
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)

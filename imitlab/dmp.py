@@ -1,0 +1,376 @@
+"""Rhythmic dynamical movement primitives (paper §II-D, eq. 3–6; used by eq. 12–14).
+
+Canonical system (eq. 3), a limit-cycle oscillator with phase φ and amplitude r::
+
+    τ φ' = 1,        τ r' = −μ (r − r0)
+
+Transformation system (eq. 4), whose output y is the joint trajectory::
+
+    τ z' = α_z (β_z (y_m − y) − z),        τ y' = z + f(ṽ, φ)
+
+Forcing term (eq. 5), N locally linear models on ṽ = [r cos φ, r sin φ] weighted by von Mises
+(periodic Gaussian) kernels ψ_i = exp(h (cos(φ − c_i) − 1))::
+
+    f(ṽ, φ) = Σ_i ψ_i w_iᵀ ṽ / Σ_i ψ_i
+
+The primitive data ξ = {W, r0, τ, Y_m} (eq. 6) is :class:`PrimitiveData`.
+
+Learning.  One period is the whole instructed motion of duration P (T frames at dt, P = T·dt),
+so τ = P / 2π.  y_m is the mean angle.  With periodic derivatives (FFT over the period), the
+periodic steady state z(t) of the z-equation driven by the demonstration is exact, and
+f_target = τ y' − z; each w_i is then the locally weighted least-squares fit of f_target on ṽ
+(r0 = 1 while learning).  Because the system is linear in (y − y_m, z, f), scaling r0 scales
+the oscillation about y_m, and doubling τ doubles the period.
+
+Rolling out.  φ and r have closed forms; the (y, z) system is linear with inputs f and y_m and is
+integrated exactly between frames with a first-order hold (matrix exponential), vectorised over
+joints.  y_m may be a per-frame sequence Y_m = {y_m_i} (eq. 13).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["PrimitiveData", "RhythmicDMP", "kernel_centres", "kernel_width", "canonical", "forcing",
+           "fit_primitives", "rollout"]
+
+ALPHA_Z = 25.0
+BETA_Z = ALPHA_Z / 4.0  # critically damped
+MU = 1.0
+DEFAULT_N_KERNELS = 200
+
+
+def kernel_centres(n_kernels: int) -> np.ndarray:
+    """Kernel centres c_i evenly over one cycle of phase, [0, 2π)."""
+    return 2 * np.pi * np.arange(n_kernels) / n_kernels
+
+
+def kernel_width(n_kernels: int, overlap: float = 0.7) -> float:
+    """Von Mises concentration h so that a kernel's width is ``overlap`` times the spacing."""
+    spacing = 2 * np.pi / n_kernels
+    return 1.0 / (overlap * spacing) ** 2
+
+
+def _kernels(phi, n_kernels):
+    c = kernel_centres(n_kernels)
+    h = kernel_width(n_kernels)
+    # exp(h (cos(φ − c) − 1)), normalised along the kernel axis
+    psi = np.exp(h * (np.cos(np.asarray(phi)[..., None] - c) - 1.0))
+    return psi
+
+
+def canonical(t, tau, r0, *, mu: float = MU, r_init: float | None = None):
+    """Eq. 3 in closed form: φ(t) = t / τ and r(t) = r0 + (r_init − r0) e^(−μ t / τ)."""
+    t = np.asarray(t, dtype=float)
+    r_init = r0 if r_init is None else r_init
+    return t / tau, r0 + (r_init - r0) * np.exp(-mu * t / tau)
+
+
+def forcing(phi, r, weights) -> np.ndarray:
+    """Eq. 5 for one joint: f at phases ``phi`` (T,) with amplitudes ``r`` (T,), W (N, 2)."""
+    W = np.asarray(weights)
+    psi = _kernels(phi, len(W))
+    v = np.stack([r * np.cos(phi), r * np.sin(phi)], axis=-1)  # ṽ, (T, 2)
+    local = v @ W.T  # (T, N): w_iᵀ ṽ
+    return (psi * local).sum(-1) / psi.sum(-1)
+
+
+@dataclass(frozen=True)
+class PrimitiveData:
+    """Primitive data ξ = {W, r0, τ, Y_m} of one joint (eq. 6).
+
+    Attributes
+    ----------
+    weights : ndarray, shape (N, 2)
+        W = {w_i}, the local models of eq. 5.
+    r0 : float
+        Amplitude (1 when learned).
+    tau : float
+        Temporal scale in seconds per radian of phase: the period is 2π τ.
+    y_m : float or ndarray
+        Offset in degrees: one value, or a per-frame sequence Y_m = {y_m_i} (eq. 13) spread over
+        one period.
+    y0, z0 : float
+        Initial state of the transformation system, so that a rollout starts where the learned
+        motion starts (an imitlab addition; the paper does not say how the system starts).
+    """
+
+    weights: np.ndarray
+    r0: float
+    tau: float
+    y_m: float | np.ndarray
+    y0: float
+    z0: float
+    alpha_z: float = ALPHA_Z
+    beta_z: float = BETA_Z
+    mu: float = MU
+    meta: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def period(self) -> float:
+        """2π τ, seconds."""
+        return 2 * np.pi * self.tau
+
+    @property
+    def n_kernels(self) -> int:
+        return len(self.weights)
+
+    def replace(self, **changes) -> PrimitiveData:
+        """A copy with some fields changed (e.g. the modified τ and Y_m of eq. 12)."""
+        d = {k: getattr(self, k) for k in ("weights", "r0", "tau", "y_m", "y0", "z0", "alpha_z", "beta_z", "mu")}
+        d["meta"] = dict(self.meta)
+        d.update(changes)
+        return PrimitiveData(**d)
+
+    def to_arrays(self) -> dict:
+        return {"weights": np.asarray(self.weights), "r0": np.array(self.r0), "tau": np.array(self.tau),
+                "y_m": np.asarray(self.y_m, dtype=float), "y0": np.array(self.y0), "z0": np.array(self.z0),
+                "gains": np.array([self.alpha_z, self.beta_z, self.mu])}
+
+    @classmethod
+    def from_arrays(cls, a: dict, meta=None) -> PrimitiveData:
+        ym = np.asarray(a["y_m"], dtype=float)
+        g = np.asarray(a["gains"], dtype=float)
+        return cls(np.asarray(a["weights"], dtype=float), float(a["r0"]), float(a["tau"]),
+                   float(ym) if ym.ndim == 0 else ym, float(a["y0"]), float(a["z0"]),
+                   float(g[0]), float(g[1]), float(g[2]), meta=dict(meta or {}))
+
+
+# -- learning --------------------------------------------------------------------------------------
+def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z: float = ALPHA_Z,
+                   beta_z: float = BETA_Z, mu: float = MU, ridge: float = 1e-8) -> list[PrimitiveData]:
+    """Learn ξ for every column of a trajectory whose whole length is one period.
+
+    Parameters
+    ----------
+    y : array_like, shape (T, J)
+        Joint angles in degrees, time-major.
+    dt : float
+        Sample step in seconds.
+    n_kernels : int
+        N, the number of local models.
+
+    Returns
+    -------
+    list of PrimitiveData, one per joint.
+    """
+    Y = np.asarray(y, dtype=float)
+    if Y.ndim == 1:
+        Y = Y[:, None]
+    T, J = Y.shape
+    if T < 4:
+        raise ValueError(f"a rhythmic DMP needs at least 4 frames of one period, got {T}")
+    if not np.all(np.isfinite(Y)):
+        raise ValueError("the trajectory contains NaN or infinity")
+    if not (dt > 0):
+        raise ValueError(f"dt must be positive, got {dt}")
+    if int(n_kernels) != n_kernels or n_kernels < 1:
+        raise ValueError(f"n_kernels must be a positive integer, got {n_kernels!r}")
+    period = T * dt
+    tau = period / (2 * np.pi)
+    y_m = Y.mean(axis=0)
+    spec = np.fft.rfft(Y - y_m, axis=0)  # (K, J)
+    k = np.arange(spec.shape[0])[:, None]
+    # τ ω_k = k because τ = P / 2π: periodic derivative and steady-state z, exactly
+    dyspec = 1j * k * spec  # spectrum of τ y'
+    zspec = -alpha_z * beta_z * spec / (alpha_z + 1j * k)
+    tau_dy = np.fft.irfft(dyspec, n=T, axis=0)
+    z = np.fft.irfft(zspec, n=T, axis=0)
+    f_target = tau_dy - z  # (T, J)
+    phi = 2 * np.pi * np.arange(T) / T
+    psi = _kernels(phi, int(n_kernels))  # (T, N)
+    v = np.stack([np.cos(phi), np.sin(phi)], axis=-1)  # r = r0 = 1, (T, 2)
+    # Locally weighted regression for every kernel i and joint j (2×2 normal equations):
+    #   w_ij = (Σ_t ψ_ti ṽ_t ṽ_tᵀ)^-1 Σ_t ψ_ti ṽ_t f_tj
+    c, s_ = v[:, 0], v[:, 1]
+    Scc, Scs, Sss = (psi.T @ np.stack([c * c, c * s_, s_ * s_], axis=1)).T + np.array([[ridge], [0], [ridge]])
+    bc = (psi * c[:, None]).T @ f_target  # (N, J)
+    bs = (psi * s_[:, None]).T @ f_target
+    det = Scc * Sss - Scs * Scs
+    W = np.stack([(Sss[:, None] * bc - Scs[:, None] * bs) / det[:, None],
+                  (Scc[:, None] * bs - Scs[:, None] * bc) / det[:, None]], axis=-1)  # (N, J, 2)
+    y0 = Y[0]
+    z0 = z[0]
+    return [PrimitiveData(W[:, j].copy(), 1.0, float(tau), float(y_m[j]), float(y0[j]), float(z0[j]),
+                          alpha_z, beta_z, mu) for j in range(J)]
+
+
+# -- rolling out -----------------------------------------------------------------------------------
+def _expm(M: np.ndarray) -> np.ndarray:
+    """Matrix exponential of a batch (…, n, n) by scaling and squaring with a Taylor series."""
+    norm = np.abs(M).sum(axis=-1).max()
+    s = max(0, int(np.ceil(np.log2(norm))) + 1) if norm > 0 else 0
+    A = M / (2 ** s)
+    E = np.broadcast_to(np.eye(M.shape[-1]), M.shape).copy()
+    term = E.copy()
+    for i in range(1, 14):
+        term = term @ A / i
+        E = E + term
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
+def _apply(M, x):
+    """M (J, 2, 2) applied to x (T, J, 2) for every t (elementwise, faster than einsum here)."""
+    x0, x1 = x[..., 0], x[..., 1]
+    return np.stack([M[:, 0, 0] * x0 + M[:, 0, 1] * x1, M[:, 1, 0] * x0 + M[:, 1, 1] * x1], axis=-1)
+
+
+def _discretise(tau, alpha_z, beta_z, dt):
+    """First-order-hold discretisation of x = [y, z] with input u = [f, y_m], per joint."""
+    J = len(tau)
+    M = np.zeros((J, 6, 6))
+    it = 1.0 / np.asarray(tau)
+    M[:, 0, 1] = it
+    M[:, 1, 0] = -alpha_z * beta_z * it
+    M[:, 1, 1] = -alpha_z * it
+    M[:, 0, 2] = it
+    M[:, 1, 3] = alpha_z * beta_z * it
+    M[:, :4, :] *= dt
+    M[:, 2, 4] = 1.0
+    M[:, 3, 5] = 1.0
+    E = _expm(M)
+    return E[:, :2, :2], E[:, :2, 2:4], E[:, :2, 4:6]
+
+
+def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.0,
+            r0: float | np.ndarray | None = None, y_m_shift=0.0, offset_mode: str = "output") -> np.ndarray:
+    """Generate trajectories from primitive data, one column per ξ.
+
+    Parameters
+    ----------
+    xis : sequence of PrimitiveData
+        One per joint; they may differ in τ, r0, offsets and kernel count.
+    n_frames : int
+        Number of output frames at times k·dt, k = 0 … n_frames − 1.
+    dt : float
+        Output step in seconds.
+    tau_scale : float or (J,)
+        Multiplies every ξ's τ (2 doubles the period).
+    r0 : float or (J,), optional
+        Replaces the amplitude.
+    y_m_shift : float, (J,) or (n_frames, J)
+        Added to the offset; per frame when 2-D.
+    offset_mode : {"output", "attractor"}
+        How a per-frame offset acts.  ``"output"`` (default): the attractor centre follows y_m
+        at once, so the output is shifted frame by frame by y_m(t) − y_m(0) — exactly what a
+        constant offset does, extended to a sequence.  ``"attractor"``: y_m(t) is fed through the
+        transformation system (eq. 4) and reaches the output with its second-order lag.
+
+    Returns
+    -------
+    ndarray, shape (n_frames, J), degrees.
+
+    Notes
+    -----
+    A per-frame y_m inside a ξ (eq. 13) is spread evenly over one (scaled) period and linearly
+    interpolated at the output times; past the period it repeats.
+    """
+    xis = list(xis)
+    J = len(xis)
+    if n_frames < 1:
+        raise ValueError(f"n_frames must be >= 1, got {n_frames}")
+    t = np.arange(n_frames) * dt
+    tau = np.array([x.tau for x in xis]) * np.broadcast_to(np.asarray(tau_scale, float), (J,))
+    if np.any(tau <= 0) or not np.all(np.isfinite(tau)):
+        raise ValueError(f"τ must be positive and finite, got {tau}")
+    amp = np.array([x.r0 for x in xis]) if r0 is None else np.broadcast_to(np.asarray(r0, float), (J,))
+    f = np.empty((n_frames, J))
+    ym = np.empty((n_frames, J))
+    # Joints that share τ and kernel count share the phase and the kernel activations.
+    groups: dict = {}
+    for j, x in enumerate(xis):
+        groups.setdefault((float(tau[j]), x.n_kernels), []).append(j)
+    for (tau_g, n_k), js in groups.items():
+        phi = t / tau_g
+        psi = _kernels(phi, n_k)
+        psi /= psi.sum(-1, keepdims=True)
+        # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3).
+        v = np.stack([np.cos(phi), np.sin(phi)], axis=-1)  # ṽ / r
+        W = np.stack([xis[j].weights for j in js])  # (G, N, 2)
+        f[:, js] = amp[js] * (v[:, :1] * (psi @ W[:, :, 0].T) + v[:, 1:] * (psi @ W[:, :, 1].T))
+        for j in js:
+            x = xis[j]
+            if np.ndim(x.y_m) == 0:
+                ym[:, j] = x.y_m
+            else:
+                seq = np.asarray(x.y_m, dtype=float)
+                frac = (phi / (2 * np.pi)) % 1.0 * len(seq)
+                ym[:, j] = np.interp(frac, np.arange(len(seq)), seq, period=len(seq))
+    ym += np.asarray(y_m_shift, float)
+    if offset_mode not in ("output", "attractor"):
+        raise ValueError(f"offset_mode must be 'output' or 'attractor', got {offset_mode!r}")
+    direct = None
+    if offset_mode == "output":
+        direct = ym - ym[:1]
+        ym = np.broadcast_to(ym[:1], ym.shape).copy()
+    az = np.array([x.alpha_z for x in xis])
+    bz = np.array([x.beta_z for x in xis])
+    if np.ptp(az) > 0 or np.ptp(bz) > 0:
+        raise ValueError("all primitives in one rollout must share α_z and β_z")
+    Phi, G1, G2 = _discretise(tau, az[0], bz[0], dt)
+    u = np.stack([f, ym], axis=-1)  # (T, J, 2)
+    drive = _apply(G1, u[:-1]) + _apply(G2, u[1:] - u[:-1])
+    # Start on the learned state, moved with the offset and scaled with the amplitude, so that a
+    # modified primitive starts on its own limit cycle instead of with a transient.
+    gain = amp / np.array([xx.r0 for xx in xis])
+    learned_ym0 = np.array([xx.y_m if np.ndim(xx.y_m) == 0 else np.asarray(xx.y_m)[0] for xx in xis])
+    y_start = ym[0] + (np.array([xx.y0 for xx in xis]) - learned_ym0) * gain
+    z_start = np.array([xx.z0 for xx in xis]) * gain
+    x = np.stack([y_start, z_start], axis=-1)
+    # x_k = Φ x_(k−1) + d_k for all k at once: a parallel prefix scan in log2(T) steps.
+    c = np.concatenate([x[None], drive], axis=0)  # (T, J, 2)
+    P = Phi
+    offset = 1
+    while offset < n_frames:
+        c[offset:] = c[offset:] + _apply(P, c[:-offset])
+        P = P @ P
+        offset *= 2
+    y = c[:, :, 0]
+    return y + direct if direct is not None else y
+
+
+class RhythmicDMP:
+    """Rhythmic DMPs for several joints at once: a thin class over :func:`fit_primitives` and
+    :func:`rollout`.
+
+    Parameters
+    ----------
+    n_kernels : int
+        N local models per joint.
+
+    Attributes
+    ----------
+    primitives_ : list of PrimitiveData
+        ξ of each joint after :meth:`fit`.
+    dt_ : float
+        The training sample step.
+    n_frames_ : int
+        The training length (one period).
+    """
+
+    def __init__(self, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z: float = ALPHA_Z,
+                 beta_z: float = BETA_Z, mu: float = MU):
+        self.n_kernels = n_kernels
+        self.alpha_z, self.beta_z, self.mu = alpha_z, beta_z, mu
+
+    def fit(self, y, dt: float) -> RhythmicDMP:
+        """Learn ξ from a (T, J) trajectory (the whole trajectory is one period)."""
+        self.primitives_ = fit_primitives(y, dt, self.n_kernels, alpha_z=self.alpha_z,
+                                          beta_z=self.beta_z, mu=self.mu)
+        self.dt_ = float(dt)
+        self.n_frames_ = int(np.shape(y)[0])
+        return self
+
+    @property
+    def weights_(self) -> np.ndarray:
+        """W of every joint, shape (J, N, 2)."""
+        return np.stack([p.weights for p in self.primitives_])
+
+    def rollout(self, n_frames: int | None = None, dt: float | None = None, **kw) -> np.ndarray:
+        """Generate (n_frames, J); defaults reproduce the training period at the training rate."""
+        return rollout(self.primitives_, self.n_frames_ if n_frames is None else n_frames,
+                       self.dt_ if dt is None else dt, **kw)

@@ -1,0 +1,268 @@
+"""Motion symbols: left-to-right discrete HMMs (paper §II-A, §II-C eq. 2; §III-A eq. 8; §III-C eq. 10).
+
+A motion symbol λ = {A, B} (eq. 2) is an HMM with N states S_1 … S_N over the N_q motion
+elements.  It is *left-to-right* (Fig. 1): it starts in S_1 and moves only to itself or to the
+next state.  It is learned from one motion element vector O by Baum-Welch (hmmlearn's
+:class:`~hmmlearn.hmm.CategoricalHMM`), scored by Viterbi (eq. 8), and its emission means along
+the Viterbi path give the expected motion element vector E (eq. 10).
+
+Why log P depends on T
+----------------------
+The Viterbi log-likelihood is a sum over frames, log P = log b_{q1}(o_1) + Σ_t [log a_{q(t-1)q(t)}
++ log b_{qt}(o_t)], so it grows more negative roughly in proportion to the number of frames T: a
+motion observed at twice the rate, or twice as long, scores about twice as low.  The paper's
+Th_familiar = −100 therefore only means something together with an observation rate and a motion
+length.  A left-to-right model with N states spends about (T − N) log a + (N − 1) log(1 − a)
+on transitions alone (a ≈ 1 − N/T), and each frame adds the emission's entropy.
+:class:`imitlab.imitator.Imitator` observes at 10 Hz by default, where the 5.6 s Radio Gymnastics
+motions (56 frames) score −33 … −61 under their own λ and moving joints of other motions far
+below −100; it offers a length-normalised threshold as an option.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+from hmmlearn.hmm import CategoricalHMM
+
+__all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "expected_elements"]
+
+_log = logging.getLogger("imitlab.symbols")
+_said_degenerate = False
+
+#: Default emission floor: the least probability any state gives any motion element after
+#: training (then rows are renormalised).  An element never seen in training then costs
+#: log(1e-3) ≈ −6.9 per frame instead of making the whole score −∞.
+EMISSION_FLOOR = 1e-3
+
+
+class _DropHmmlearnDegenerate(logging.Filter):
+    """hmmlearn counts a full N×N transition matrix (N(N−1) free scalars) when it warns that a fit
+    is degenerate.  A left-to-right model has only N−1 free transitions, so the warning does not
+    apply as worded; imitlab says its own version once instead."""
+
+    def filter(self, record):
+        return "degenerate solution" not in record.getMessage()
+
+
+logging.getLogger("hmmlearn.base").addFilter(_DropHmmlearnDegenerate())
+
+
+def left_to_right_transmat(n_states: int, stay: float = 0.5) -> np.ndarray:
+    """Transition matrix with a_ii = stay, a_i,i+1 = 1 − stay, and the last state absorbing."""
+    A = np.zeros((n_states, n_states))
+    idx = np.arange(n_states - 1)
+    A[idx, idx] = stay
+    A[idx, idx + 1] = 1.0 - stay
+    A[-1, -1] = 1.0
+    return A
+
+
+def _safe_log(x):
+    with np.errstate(divide="ignore"):
+        return np.log(x)
+
+
+def viterbi(obs, startprob, transmat, emissionprob, *, complete_pass: bool = False):
+    """Viterbi for a left-to-right HMM (self and next-state transitions only), eq. 8.
+
+    Parameters
+    ----------
+    obs : array_like of int, shape (T,)
+    startprob, transmat, emissionprob : ndarray
+        π (N,), A (N, N), B (N, N_q).
+    complete_pass : bool
+        Require the path to end in the last state S_N (a full left-to-right pass).  Off: the path
+        may end anywhere, as in the paper.
+
+    Returns
+    -------
+    log_prob : float
+        log P(O, Q* | λ) of the best path; −inf if no path is possible.
+    states : ndarray of int, shape (T,)
+    """
+    o = np.asarray(obs, dtype=np.int64)
+    T, N = len(o), len(startprob)
+    logA_stay = _safe_log(np.diag(transmat))
+    logA_next = _safe_log(np.diag(transmat, 1))
+    logB = _safe_log(emissionprob)[:, o].T  # (T, N)
+    delta = _safe_log(startprob) + logB[0]
+    back = np.zeros((T, N), dtype=np.int8)  # 0 = stayed, 1 = came from the previous state
+    for t in range(1, T):
+        stay = delta + logA_stay
+        move = np.full(N, -np.inf)
+        move[1:] = delta[:-1] + logA_next
+        came = move > stay
+        back[t] = came
+        delta = np.where(came, move, stay) + logB[t]
+    end = N - 1 if complete_pass else int(np.argmax(delta))
+    log_prob = float(delta[end])
+    states = np.empty(T, dtype=np.int64)
+    s = end
+    for t in range(T - 1, -1, -1):
+        states[t] = s
+        s -= back[t, s]
+    return log_prob, states
+
+
+def expected_elements(emissionprob, states, element_angles) -> np.ndarray:
+    """Eq. 10: e_i = Σ_j b_{q_i}(u_j) θ_u_j, the expected element angle along a state path."""
+    means = np.asarray(emissionprob) @ np.asarray(element_angles, dtype=float)
+    return means[np.asarray(states)]
+
+
+class MotionSymbol:
+    """A motion symbol λ = {A, B} (eq. 2): a left-to-right HMM over N_q motion elements.
+
+    Parameters
+    ----------
+    n_states : int
+        N (paper: 20).
+    n_levels : int
+        N_q, the number of motion elements (paper: 10).
+    emission_floor : float
+        Least emission probability after training (default :data:`EMISSION_FLOOR`).
+    n_iter, tol : int, float
+        Baum-Welch iterations and convergence tolerance.
+    random_state : int
+        Passed to hmmlearn.  With the deterministic initialisation used here the fit does not
+        draw random numbers, but the seed is explicit so that it never silently varies.
+
+    Attributes
+    ----------
+    startprob_, transmat_, emissionprob_ : ndarray
+        π (always S_1), A (left-to-right), B (floored), after :meth:`fit`.
+    n_frames_ : int
+        Length of the training sequence.
+    converged_ : bool
+    """
+
+    def __init__(self, n_states: int = 20, n_levels: int = 10, *, emission_floor: float = EMISSION_FLOOR,
+                 n_iter: int = 50, tol: float = 1e-3, random_state: int = 0):
+        if int(n_states) != n_states or n_states < 1:
+            raise ValueError(f"N (n_states) must be a positive integer, got {n_states!r}")
+        if int(n_levels) != n_levels or n_levels < 2:
+            raise ValueError(f"N_q (n_levels) must be an integer >= 2, got {n_levels!r}")
+        if not 0 < emission_floor < 1.0 / n_levels:
+            raise ValueError(f"emission_floor must be in (0, 1/N_q), got {emission_floor!r}")
+        self.n_states = int(n_states)
+        self.n_levels = int(n_levels)
+        self.emission_floor = float(emission_floor)
+        self.n_iter = int(n_iter)
+        self.tol = float(tol)
+        self.random_state = random_state
+
+    # -- training --------------------------------------------------------------------------------
+    def _initial_emissions(self, o):
+        """Even split of the sequence over the states: state k starts from the histogram of its
+        share of the frames (plus the floor)."""
+        N, Q = self.n_states, self.n_levels
+        B = np.full((N, Q), self.emission_floor)
+        bounds = np.linspace(0, len(o), N + 1).round().astype(int)
+        for k in range(N):
+            seg = o[bounds[k]:bounds[k + 1]]
+            B[k] += np.bincount(seg, minlength=Q)
+        return B / B.sum(axis=1, keepdims=True)
+
+    def fit(self, obs) -> MotionSymbol:
+        """Learn λ from one motion element vector by Baum-Welch.
+
+        Parameters
+        ----------
+        obs : array_like of int, shape (T,)
+            Symbols 0 … N_q − 1, T >= N.
+
+        Raises
+        ------
+        ValueError
+            For symbols out of range, or fewer frames than states.
+        """
+        global _said_degenerate
+        o = self._check_obs(obs)
+        N = self.n_states
+        if len(o) < N:
+            raise ValueError(f"a left-to-right HMM with N = {N} states needs at least {N} frames, got {len(o)}")
+        free = (N - 1) + N * (self.n_levels - 1)
+        if len(o) < free and not _said_degenerate:
+            _said_degenerate = True
+            _log.info("a left-to-right HMM with N=%d, N_q=%d has %d free parameters, more than the %d "
+                      "frames it learns from; the emission floor (%.0e) keeps unseen elements finite. "
+                      "(Said once.)", N, self.n_levels, free, len(o), self.emission_floor)
+        stay = max(0.0, 1.0 - (N - 1) / max(len(o) - 1, 1))
+        hmm = CategoricalHMM(n_components=N, n_features=self.n_levels, n_iter=self.n_iter, tol=self.tol,
+                             params="te", init_params="", random_state=self.random_state,
+                             implementation="log")
+        hmm.startprob_ = np.eye(N)[0]
+        hmm.transmat_ = left_to_right_transmat(N, stay)
+        hmm.emissionprob_ = self._initial_emissions(o)
+        hmm.fit(o.reshape(-1, 1))
+        A = np.array(hmm.transmat_)
+        # Rows of states the data never left keep their structure: an unvisited state is a
+        # self-loop-or-next state as initialised (Baum-Welch cannot create non-zeros).
+        dead = ~np.isfinite(A).all(axis=1) | (A.sum(axis=1) <= 0)
+        A[dead] = left_to_right_transmat(N, stay)[dead]
+        B = np.maximum(np.nan_to_num(np.array(hmm.emissionprob_)), self.emission_floor)
+        self.startprob_ = np.eye(N)[0]
+        self.transmat_ = A / A.sum(axis=1, keepdims=True)
+        self.emissionprob_ = B / B.sum(axis=1, keepdims=True)
+        self.n_frames_ = len(o)
+        self.converged_ = bool(hmm.monitor_.converged)
+        self.n_iter_ = int(hmm.monitor_.iter)
+        return self
+
+    def _check_obs(self, obs) -> np.ndarray:
+        o = np.asarray(obs)
+        if o.ndim != 1:
+            raise ValueError(f"a motion element vector is 1-D (T,), got shape {o.shape}")
+        if o.size == 0:
+            raise ValueError("empty motion element vector")
+        if not np.issubdtype(o.dtype, np.integer):
+            if not np.all(np.isfinite(o)) or np.any(o != np.round(o)):
+                raise ValueError("motion elements must be integer symbols")
+            o = o.astype(np.int64)
+        if o.min() < 0 or o.max() >= self.n_levels:
+            raise ValueError(f"motion elements must be in 0 … {self.n_levels - 1}, got {o.min()} … {o.max()}")
+        return o.astype(np.int64)
+
+    def _fitted(self):
+        if not hasattr(self, "emissionprob_"):
+            raise RuntimeError("this MotionSymbol is not fitted; call fit(obs) first")
+
+    # -- recognition -----------------------------------------------------------------------------
+    def decode(self, obs, *, complete_pass: bool = False):
+        """Viterbi (eq. 8): ``(log P, state path)``."""
+        self._fitted()
+        return viterbi(self._check_obs(obs), self.startprob_, self.transmat_, self.emissionprob_,
+                       complete_pass=complete_pass)
+
+    def score(self, obs, *, complete_pass: bool = False) -> float:
+        """Viterbi log-likelihood log P(O | λ) (eq. 8)."""
+        return self.decode(obs, complete_pass=complete_pass)[0]
+
+    def expected_elements(self, states, element_angles) -> np.ndarray:
+        """Eq. 10 along a state path."""
+        self._fitted()
+        return expected_elements(self.emissionprob_, states, element_angles)
+
+    # -- persistence -----------------------------------------------------------------------------
+    def get_params(self) -> dict:
+        return {"n_states": self.n_states, "n_levels": self.n_levels, "emission_floor": self.emission_floor,
+                "n_iter": self.n_iter, "tol": self.tol, "random_state": self.random_state}
+
+    def to_arrays(self) -> dict:
+        self._fitted()
+        return {"startprob": self.startprob_, "transmat": self.transmat_, "emissionprob": self.emissionprob_,
+                "n_frames": np.array(self.n_frames_)}
+
+    @classmethod
+    def from_arrays(cls, params: dict, arrays: dict) -> MotionSymbol:
+        s = cls(**params)
+        s.startprob_ = np.asarray(arrays["startprob"], dtype=float)
+        s.transmat_ = np.asarray(arrays["transmat"], dtype=float)
+        s.emissionprob_ = np.asarray(arrays["emissionprob"], dtype=float)
+        s.n_frames_ = int(arrays["n_frames"])
+        s.converged_ = True
+        if s.transmat_.shape != (s.n_states, s.n_states) or s.emissionprob_.shape != (s.n_states, s.n_levels):
+            raise ValueError("stored HMM arrays do not match n_states / n_levels")
+        return s

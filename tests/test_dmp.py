@@ -1,0 +1,101 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from imitlab.dmp import PrimitiveData, RhythmicDMP, canonical, fit_primitives, rollout
+
+
+def demo(T=280, dt=0.02):
+    t = np.arange(T) * dt
+    P = T * dt
+    y = np.column_stack([40 + 60 * np.sin(2 * np.pi * t / P) + 20 * np.sin(6 * np.pi * t / P),
+                         -30 * (1 - np.cos(4 * np.pi * t / P)),
+                         np.full(T, 12.5)])
+    return y, dt
+
+
+def test_reproduces_training_trajectory():
+    y, dt = demo()
+    out = RhythmicDMP().fit(y, dt).rollout()
+    assert np.abs(out - y).mean(axis=0).max() < 0.1
+
+
+def test_canonical_closed_form():
+    phi, r = canonical([0, 1, 2], tau=0.5, r0=2.0, r_init=1.0, mu=1.0)
+    np.testing.assert_allclose(phi, [0, 2, 4])
+    np.testing.assert_allclose(r, 2 - np.exp(-np.array([0, 1, 2]) / 0.5))
+
+
+def test_doubling_tau_doubles_the_period():
+    y, dt = demo()
+    xis = fit_primitives(y, dt)
+    slow = rollout(xis, 2 * len(y), dt, tau_scale=2.0)
+    np.testing.assert_allclose(slow[::2], rollout(xis, len(y), dt), atol=0.5)
+    # the period: the slowed trajectory repeats after 2 P
+    two = rollout(xis, 4 * len(y), dt, tau_scale=2.0)
+    assert np.abs(two[: 2 * len(y)] - two[2 * len(y):]).mean() < 0.2
+
+
+def test_constant_offset_shifts_output():
+    y, dt = demo()
+    xis = fit_primitives(y, dt)
+    base = rollout(xis, len(y), dt)
+    for mode in ("output", "attractor"):
+        shifted = rollout(xis, len(y), dt, y_m_shift=10.0, offset_mode=mode)
+        np.testing.assert_allclose(shifted[20:] - base[20:], 10.0, atol=1e-6)
+
+
+def test_per_frame_offset_followed():
+    y, dt = demo()
+    xis = fit_primitives(y, dt)
+    base = rollout(xis, len(y), dt)
+    seq = 15 * np.sin(2 * np.pi * np.arange(len(y)) / len(y))
+    out = rollout(xis, len(y), dt, y_m_shift=seq[:, None], offset_mode="output")
+    np.testing.assert_allclose(out - base, np.broadcast_to(seq[:, None] - seq[0], out.shape), atol=1e-6)
+    lagged = rollout(xis, len(y), dt, y_m_shift=seq[:, None], offset_mode="attractor")
+    # through eq. 4 the sequence is followed with the transformation system's lag: within 20 %
+    assert np.abs(lagged - base - (seq[:, None] - seq[0])).max() < 0.2 * 15
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(0.2, 3.0), st.floats(-40, 40))
+def test_property_amplitude_and_offset_scaling(r0, shift):
+    y, dt = demo(T=120)
+    xis = fit_primitives(y, dt)
+    base = rollout(xis, len(y), dt)
+    ym = np.array([x.y_m for x in xis])
+    out = rollout(xis, len(y), dt, r0=r0, y_m_shift=shift)
+    np.testing.assert_allclose(out - ym - shift, r0 * (base - ym), atol=1e-6 * (1 + r0) * 100)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(0.5, 3.0))
+def test_property_tau_scales_time(k):
+    y, dt = demo(T=100)
+    xis = fit_primitives(y, dt)
+    n = int(round(len(y) * k))
+    slow = rollout(xis, n, dt, tau_scale=k)
+    # sampling the slow rollout at k-stretched times gives back the original shape
+    idx = np.arange(len(y))
+    back = np.interp(idx * k, np.arange(n), slow[:, 0])
+    assert np.abs(back[: int(len(y) * 0.95)] - rollout(xis, len(y), dt)[: int(len(y) * 0.95), 0]).mean() < 1.0
+
+
+def test_primitive_data_round_trip():
+    y, dt = demo()
+    xi = fit_primitives(y, dt)[0].replace(y_m=np.linspace(0, 1, 10))
+    back = PrimitiveData.from_arrays(xi.to_arrays())
+    np.testing.assert_array_equal(back.weights, xi.weights)
+    np.testing.assert_array_equal(back.y_m, xi.y_m)
+    assert back.tau == xi.tau and back.period == pytest.approx(len(y) * dt)
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="NaN"):
+        fit_primitives(np.full((10, 2), np.nan), 0.02)
+    with pytest.raises(ValueError, match="at least 4"):
+        fit_primitives(np.zeros((3, 1)), 0.02)
+    y, dt = demo()
+    with pytest.raises(ValueError, match="positive"):
+        rollout(fit_primitives(y, dt), 10, dt, tau_scale=-1)

@@ -1,0 +1,200 @@
+"""The imitation system on the Radio Gymnastics motions and on bad input."""
+
+import numpy as np
+import pytest
+
+from imitlab import JOINT_NAMES
+from imitlab.gymnastics import driving_joints, load_gymnastics
+from imitlab.imitator import Imitator, motion_error
+from imitlab.knowledge import KnowledgeError, MotionKnowledge
+from imitlab.motion import Motion
+
+
+@pytest.fixture(scope="module")
+def M():
+    return load_gymnastics()
+
+
+def stretched(m, k=1.3, amp=0.9, name="S"):
+    t2 = np.arange(int(len(m) * k)) / m.rate_hz
+    q2 = np.column_stack([np.interp(t2 / k, m.t, m.q[:, j]) for j in range(m.q.shape[1])])
+    mean = q2.mean(0)
+    return Motion(name, t2, mean + amp * (q2 - mean), m.joint_names, clip=True)
+
+
+def test_first_motion_learns_every_joint(M):
+    r = Imitator().imitate(M["A"])
+    assert r.learning_cost == 17
+    assert set(r.decisions.values()) == {"A"}
+    assert all(v < 0.5 for v in r.errors_deg.values())
+    assert r.motion.q.shape == M["A"].q.shape
+
+
+@pytest.mark.parametrize("s", list("ABCDEFG"))
+def test_same_motion_twice_costs_nothing(M, s):
+    im = Imitator()
+    first = im.imitate(M[s])
+    second = im.imitate(M[s], f"{s}2")
+    assert second.learning_cost == 0
+    assert all(d == f"{s}->{s}2" for d in second.decisions.values())
+    for j in JOINT_NAMES:
+        assert second.errors_deg[j] <= first.errors_deg[j] + 1.0, j
+
+
+def test_unrelated_motion_then_driving_joints_learned(M):
+    im = Imitator()
+    im.imitate(M["G"])
+    r = im.imitate(M["A"])
+    for j in ("l_shoulder_pitch", "r_shoulder_pitch"):
+        assert r.joints[j].learned, (j, r.log_likelihoods[j])
+        assert r.log_likelihoods[j]["G"] < -100
+
+
+@pytest.mark.parametrize("s", list("BCDEF"))
+def test_stretched_scaled_copy_is_recognised_and_modified(M, s):
+    im = Imitator()
+    im.imitate(M[s])
+    r = im.imitate(stretched(M[s]))
+    dj = driving_joints(s)
+    modified = [j for j in dj if not r.joints[j].learned]
+    assert all(r.decisions[j] == f"{s}->S" for j in modified)
+    assert len(modified) >= len(dj) // 2
+    assert np.mean([r.errors_deg[j] for j in modified]) <= 4.0
+
+
+def test_normalised_threshold_recognises_more_of_the_stretched_copy(M):
+    plain, norm = Imitator(), Imitator(normalized_threshold=True)
+    plain.imitate(M["A"])
+    norm.imitate(M["A"])
+    S = stretched(M["A"])
+    assert norm.imitate(S).learning_cost <= plain.imitate(S).learning_cost
+
+
+def test_knowledge_round_trip_gives_identical_results(M, tmp_path):
+    im = Imitator()
+    im.imitate(M["A"])
+    im.imitate(M["B"])
+    im.knowledge.save(tmp_path / "kb")
+    again = Imitator(knowledge=MotionKnowledge.load(tmp_path / "kb"))
+    r1 = im.imitate(M["G"])
+    r2 = again.imitate(M["G"])
+    assert r1.decisions == r2.decisions
+    np.testing.assert_array_equal(r1.motion.q, r2.motion.q)
+    assert r1.log_likelihoods == r2.log_likelihoods
+
+
+def test_knowledge_refuses_other_parameters(M, tmp_path):
+    im = Imitator()
+    im.imitate(M["E"])
+    with pytest.raises(ValueError, match="other parameters"):
+        Imitator(n_levels=8, knowledge=im.knowledge)
+
+
+def test_deterministic(M):
+    a = Imitator(random_state=3)
+    b = Imitator(random_state=3)
+    for s in "ABD":
+        ra, rb = a.imitate(M[s]), b.imitate(M[s])
+        assert ra.decisions == rb.decisions
+        np.testing.assert_array_equal(ra.motion.q, rb.motion.q)
+
+
+def test_subset_of_joints_and_constant_joint():
+    t = np.arange(300) / 50
+    q = np.column_stack([60 + 50 * np.sin(2 * np.pi * t / 3), np.full(300, 12.0)])
+    m = Motion("two", t, q, ["l_shoulder_pitch", "neck_yaw"])
+    r = Imitator().imitate(m)
+    assert set(r.decisions) == {"l_shoulder_pitch", "neck_yaw"}
+    assert r.errors_deg["neck_yaw"] < 1e-6  # a still joint is reproduced exactly
+    r2 = Imitator().imitate(m.select(["neck_yaw"]))
+    assert r2.learning_cost == 1
+
+
+def test_too_short_motion_is_rejected():
+    m = Motion("short", np.arange(40) / 50, np.zeros((40, 17)))
+    with pytest.raises(ValueError, match="fewer than the N = 20 HMM states.*at least 2.00 s"):
+        Imitator().imitate(m)
+
+
+def test_bad_parameters():
+    with pytest.raises(ValueError, match="N_q"):
+        Imitator(n_levels=1)
+    with pytest.raises(ValueError, match="threshold"):
+        Imitator(threshold=float("nan"))
+    with pytest.raises(ValueError, match="offset"):
+        Imitator(offset="multiplicative")
+    with pytest.raises(TypeError, match="Motion"):
+        Imitator().imitate(np.zeros((100, 17)))
+
+
+def test_out_of_range_angles_need_clipping():
+    t = np.arange(200) / 50
+    q = np.zeros((200, 17))
+    q[:, 0] = 80  # neck_yaw range is ±68.3
+    with pytest.raises(ValueError, match="outside the joint's range"):
+        Motion("far", t, q)
+    r = Imitator().imitate(Motion("far", t, q, clip=True))
+    assert r.errors_deg["neck_yaw"] < 1e-6
+
+
+def test_literal_offset_reading_is_worse(M):
+    errs = {}
+    for mode in ("additive", "literal"):
+        im = Imitator(offset=mode)
+        im.imitate(M["B"])
+        r = im.imitate(stretched(M["B"]))
+        mod = [j for j in JOINT_NAMES if not r.joints[j].learned]
+        errs[mode] = np.mean([r.errors_deg[j] for j in mod])
+    assert errs["literal"] > 3 * errs["additive"]
+
+
+def test_motion_error_is_eq16():
+    assert motion_error([0, 1, 2], [1, 1, 0]) == pytest.approx(1.0)
+
+
+def test_knowledge_errors(tmp_path, M):
+    with pytest.raises(KnowledgeError, match="manifest.json is missing"):
+        MotionKnowledge.load(tmp_path / "none")
+    im = Imitator()
+    im.imitate(M["E"])
+    d = im.knowledge.save(tmp_path / "kb")
+    (d / "manifest.json").write_text("{not json")
+    with pytest.raises(KnowledgeError, match="not valid JSON"):
+        MotionKnowledge.load(d)
+    im.knowledge.save(d)
+    import json
+    man = json.loads((d / "manifest.json").read_text())
+    man["schema_version"] = 99
+    (d / "manifest.json").write_text(json.dumps(man))
+    with pytest.raises(KnowledgeError, match="schema version 99"):
+        MotionKnowledge.load(d)
+    im.knowledge.save(d)
+    npz = next(d.glob("arrays-*.npz"))
+    npz.write_bytes(npz.read_bytes()[:-20])
+    with pytest.raises(KnowledgeError, match="checksum"):
+        MotionKnowledge.load(d)
+    npz.unlink()
+    with pytest.raises(KnowledgeError, match="arrays file missing"):
+        MotionKnowledge.load(d)
+
+
+def test_interrupted_save_keeps_previous_knowledge(tmp_path, M, monkeypatch):
+    im = Imitator()
+    im.imitate(M["E"])
+    d = im.knowledge.save(tmp_path / "kb")
+    before = MotionKnowledge.load(d).size
+    im.imitate(M["A"])
+    import imitlab.knowledge as K
+    real = K._atomic_write
+
+    def crash(path, data):
+        if path.name == "manifest.json":
+            raise KeyboardInterrupt("power cut")
+        real(path, data)
+
+    monkeypatch.setattr(K, "_atomic_write", crash)
+    with pytest.raises(KeyboardInterrupt):
+        im.knowledge.save(d)
+    monkeypatch.setattr(K, "_atomic_write", real)
+    assert MotionKnowledge.load(d).size == before
+    assert not list(d.glob(".*.tmp"))

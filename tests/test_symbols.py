@@ -1,0 +1,104 @@
+import logging
+
+import numpy as np
+import pytest
+from hmmlearn.hmm import CategoricalHMM
+
+from imitlab.elements import element_angles, quantise
+from imitlab.symbols import MotionSymbol, viterbi
+
+
+def wave(T=60, periods=2.0, lo=-5, hi=190, nq=10, amp=1.0, phase=0.0):
+    t = np.arange(T) / T
+    x = 90 + amp * 85 * np.sin(2 * np.pi * periods * t + phase)
+    return quantise(x, lo, hi, nq)
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    return MotionSymbol(20, 10, random_state=0).fit(wave())
+
+
+def test_left_to_right_zeros_survive_training(fitted):
+    A = fitted.transmat_
+    i, j = np.indices(A.shape)
+    assert np.all(A[(j != i) & (j != i + 1)] == 0)
+    assert np.all(fitted.startprob_ == np.eye(20)[0])
+    np.testing.assert_allclose(A.sum(1), 1)
+    np.testing.assert_allclose(fitted.emissionprob_.sum(1), 1)
+    assert fitted.emissionprob_.shape == (20, 10)
+
+
+def test_own_sequence_scores_higher_than_another_motion(fitted):
+    own = fitted.score(wave())
+    other = fitted.score(wave(periods=5.0, phase=1.0))
+    assert own > other + 50
+
+
+def test_unseen_symbol_scores_finitely(fitted):
+    o = wave().copy()
+    o[10:15] = 9 if o[10] < 5 else 0
+    assert np.isfinite(fitted.score(o))
+    assert np.isfinite(fitted.score(np.full(60, 9)))
+
+
+def test_viterbi_matches_hmmlearn(fitted):
+    o = wave(periods=1.7)
+    ref = CategoricalHMM(20, n_features=10)
+    ref.startprob_, ref.transmat_, ref.emissionprob_ = fitted.startprob_, fitted.transmat_, fitted.emissionprob_
+    lp, states = ref.decode(o.reshape(-1, 1), algorithm="viterbi")
+    lp2, states2 = fitted.decode(o)
+    assert lp2 == pytest.approx(lp)
+    assert np.array_equal(states, states2)
+
+
+def test_complete_pass_ends_in_last_state(fitted):
+    lp, states = fitted.decode(np.full(60, 3), complete_pass=True)
+    assert states[-1] == 19
+    assert lp <= fitted.score(np.full(60, 3))
+    assert np.all(np.diff(states) >= 0) and np.all(np.diff(states) <= 1)
+
+
+def test_expected_elements_within_range(fitted):
+    levels = element_angles(-5, 190, 10)
+    _, states = fitted.decode(wave())
+    E = fitted.expected_elements(states, levels)
+    assert E.shape == (60,)
+    assert np.all(E >= -5) and np.all(E <= 190)
+
+
+def test_same_random_state_identical():
+    a = MotionSymbol(random_state=7).fit(wave(periods=3))
+    b = MotionSymbol(random_state=7).fit(wave(periods=3))
+    np.testing.assert_array_equal(a.transmat_, b.transmat_)
+    np.testing.assert_array_equal(a.emissionprob_, b.emissionprob_)
+
+
+def test_constant_sequence_fits(caplog):
+    s = MotionSymbol().fit(np.full(40, 4))
+    assert np.isfinite(s.score(np.full(40, 4)))
+    assert s.score(np.full(40, 4)) > s.score(np.full(40, 5))
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="at least 20 frames"):
+        MotionSymbol().fit(np.zeros(10, int))
+    with pytest.raises(ValueError, match="0 … 9"):
+        MotionSymbol().fit(np.full(30, 10))
+    with pytest.raises(ValueError, match="1-D"):
+        MotionSymbol().fit(np.zeros((30, 2), int))
+    with pytest.raises(RuntimeError, match="not fitted"):
+        MotionSymbol().score(np.zeros(30, int))
+    with pytest.raises(ValueError, match="emission_floor"):
+        MotionSymbol(emission_floor=0.5)
+
+
+def test_hmmlearn_degenerate_warning_is_replaced(caplog):
+    import imitlab.symbols as sym
+    sym._said_degenerate = False
+    with caplog.at_level(logging.INFO):
+        MotionSymbol().fit(wave(T=40))
+        MotionSymbol().fit(wave(T=41))
+    msgs = [r.getMessage() for r in caplog.records]
+    assert not any("degenerate solution" in m for m in msgs)
+    assert sum("free parameters" in m for m in msgs) == 1
