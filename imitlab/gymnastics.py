@@ -150,10 +150,10 @@ _D = [(0.0, REST)] + _repeat([
 # E 体を横にまげる運動 (right): the left arm swings up overhead while the body leans to the right;
 # bounce twice, come back; 4 counts, twice.
 _E = [(0.0, REST)] + _repeat([
-    (1.0, combine(left_arm(roll=150), sway(8))),
-    (2.0, combine(left_arm(roll=176, elbow=10), sway(13))),
-    (2.5, combine(left_arm(roll=160), sway(8))),
-    (3.0, combine(left_arm(roll=176, elbow=10), sway(13))),
+    (1.0, combine(left_arm(roll=150), sway(6))),
+    (2.0, combine(left_arm(roll=176, elbow=10), sway(10))),
+    (2.5, combine(left_arm(roll=160), sway(6))),
+    (3.0, combine(left_arm(roll=176, elbow=10), sway(10))),
     (4.0, REST),
 ], 2, 4.0, start=0.0) + [(9.0, REST)]
 

@@ -20,9 +20,11 @@ Reading eq. 13 and 14
 * Eq. 13, *additive* (default): y_m_i = y_m^recog + (e_A_i − d_recog_i).  Read literally, eq. 13
   *replaces* y_m by e_A_i − d_recog_i, a difference near 0°, which moves the oscillation's centre
   to about 0° whatever the joint's learned offset was; ``offset="literal"`` does that, to compare.
-* E_A − D_recog is averaged over one state's length, T_A / N frames (``offset_smoothing="state"``,
-  default; ``"none"`` uses it raw).  Within a state E_A is one value (the state's mean element)
-  while D_recog steps through the levels, so the raw difference carries a quantisation sawtooth.
+* E_A − D_recog is averaged over ``offset_window`` states' length, 1.5 · T_A / N frames by default
+  (``offset_smoothing="none"`` uses it raw).  Within a state E_A is one value (the state's mean
+  element), so the raw difference steps at every state change.  Measured on A…G (mean modified
+  error of driving joints in Table II / in 1.3× slower, 0.9× smaller copies): window 0 →
+  9.6° / 5.1°, 1 state → 8.4° / 4.2°, 1.5 → 8.7° / 3.8°, 2 → 9.4° / 3.4°, 3 → 11.7° / 2.8°.
 * D_recog, ``reference="expected"`` (default): eq. 10 and eq. 11 estimate A and recog in two
   different ways — E_A is a state's *mean* element, D_recog the *nearest* element — so their
   difference is never zero, not even when A is recog itself (4–6° of error on A…G imitated twice).
@@ -48,7 +50,7 @@ from .dmp import DEFAULT_N_KERNELS, PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
-from .symbols import EMISSION_FLOOR, MotionSymbol
+from .symbols import EMISSION_FLOOR, TRANSITION_FLOOR, MotionSymbol
 
 __all__ = ["Imitator", "ImitationResult", "JointResult", "motion_error", "OBS_RATE_HZ"]
 
@@ -207,8 +209,8 @@ class Imitator:
         :mod:`imitlab.symbols` for why log P, and so Th, depends on it).
     n_kernels : int
         DMP kernels per joint.
-    emission_floor : float
-        Least HMM emission probability.
+    emission_floor, transition_floor : float
+        Least HMM emission and transition probabilities (see :mod:`imitlab.symbols`).
     complete_pass : bool
         Variant: the Viterbi path must end in the last state (off in the paper).  It stops a
         still joint from looking familiar to a moving motion by sitting in one state.
@@ -219,6 +221,14 @@ class Imitator:
         The length the normalised threshold refers to (default 56 = 5.6 s at 10 Hz).
     offset : {"additive", "literal"}
         Reading of eq. 13 (see the module docstring).
+    offset_smoothing : {"state", "none"}
+        Average E_A − D_recog over ``offset_window`` HMM states' length, or use it raw.
+    offset_window : float
+        Width of that average in states (default 1.5).
+    offset_mode : {"output", "attractor"}
+        A per-frame Y_m shifts the output directly, or goes through eq. 4 (see :func:`imitlab.dmp.rollout`).
+    reference : {"expected", "nearest"}
+        How D_recog is read (see the module docstring); "nearest" is eq. 11 as printed.
     limits : dict, optional
         ``{joint: (θ_min, θ_max)}`` for the motion elements; default the model's joint limits.
     random_state : int
@@ -234,10 +244,11 @@ class Imitator:
 
     def __init__(self, n_states: int = 20, n_levels: int = 10, threshold: float = -100.0, *,
                  obs_rate_hz: float = OBS_RATE_HZ, n_kernels: int = DEFAULT_N_KERNELS,
-                 emission_floor: float = EMISSION_FLOOR, complete_pass: bool = False,
+                 emission_floor: float = EMISSION_FLOOR, transition_floor: float = TRANSITION_FLOOR,
+                 complete_pass: bool = False,
                  normalized_threshold: bool = False, reference_frames: int = REFERENCE_FRAMES,
                  offset: str = "additive", offset_smoothing: str = "state", offset_mode: str = "output",
-                 reference: str = "expected",
+                 reference: str = "expected", offset_window: float = 1.5,
                  limits: dict | None = None, random_state: int = 0,
                  knowledge: MotionKnowledge | None = None):
         if not isinstance(threshold, (int, float)) or not math.isfinite(threshold):
@@ -252,12 +263,14 @@ class Imitator:
             raise ValueError(f"offset_mode must be 'output' or 'attractor', got {offset_mode!r}")
         if reference not in ("nearest", "expected"):
             raise ValueError(f"reference must be 'nearest' or 'expected', got {reference!r}")
-        MotionSymbol(n_states, n_levels, emission_floor=emission_floor)  # validates N, N_q, floor
+        MotionSymbol(n_states, n_levels, emission_floor=emission_floor,
+                     transition_floor=transition_floor)  # validates N, N_q, floors
         self.n_states, self.n_levels = int(n_states), int(n_levels)
         self.threshold = float(threshold)
         self.obs_rate_hz = float(obs_rate_hz)
         self.n_kernels = int(n_kernels)
         self.emission_floor = float(emission_floor)
+        self.transition_floor = float(transition_floor)
         self.complete_pass = bool(complete_pass)
         self.normalized_threshold = bool(normalized_threshold)
         self.reference_frames = int(reference_frames)
@@ -265,6 +278,9 @@ class Imitator:
         self.offset_smoothing = offset_smoothing
         self.offset_mode = offset_mode
         self.reference = reference
+        if not offset_window >= 0:
+            raise ValueError(f"offset_window must be >= 0 states, got {offset_window!r}")
+        self.offset_window = float(offset_window)
         self.random_state = random_state
         self.elements = MotionElements(n_levels, limits)
         params = self._knowledge_params()
@@ -278,16 +294,17 @@ class Imitator:
     def _knowledge_params(self) -> dict:
         return {"n_states": self.n_states, "n_levels": self.n_levels, "obs_rate_hz": self.obs_rate_hz,
                 "n_kernels": self.n_kernels, "emission_floor": self.emission_floor,
-                "limits": {k: list(v) for k, v in sorted(self.elements.limits.items())}}
+                "transition_floor": self.transition_floor, "limits": {k: list(v) for k, v in sorted(self.elements.limits.items())}}
 
     def get_params(self) -> dict:
         """The constructor parameters (for reports)."""
         return {"n_states": self.n_states, "n_levels": self.n_levels, "threshold": self.threshold,
                 "obs_rate_hz": self.obs_rate_hz, "n_kernels": self.n_kernels,
-                "emission_floor": self.emission_floor, "complete_pass": self.complete_pass,
+                "emission_floor": self.emission_floor, "transition_floor": self.transition_floor,
+                "complete_pass": self.complete_pass,
                 "normalized_threshold": self.normalized_threshold, "offset": self.offset,
                 "offset_smoothing": self.offset_smoothing, "offset_mode": self.offset_mode,
-                "reference": self.reference,
+                "reference": self.reference, "offset_window": self.offset_window,
                 "random_state": self.random_state}
 
     # -- observation -----------------------------------------------------------------------------
@@ -368,6 +385,7 @@ class Imitator:
                 while label in known:
                     label, k = f"{name}#{k}", k + 1
                 sym = MotionSymbol(self.n_states, self.n_levels, emission_floor=self.emission_floor,
+                                   transition_floor=self.transition_floor,
                                    random_state=self.random_state).fit(O[:, j])
                 xi = own[j]
                 self.knowledge.learn(joint, label, LearnedMotion(sym, xi, n_obs, period, O[:, j].copy()))
@@ -402,7 +420,8 @@ class Imitator:
             _, path_recog = entry.symbol.decode(o_recog, complete_pass=self.complete_pass)
             D = entry.symbol.expected_elements(path_recog, levels)
         raw = E - D
-        delta = smooth_periodic(raw, n_obs / self.n_states) if self.offset_smoothing == "state" else raw
+        width = self.offset_window * n_obs / self.n_states
+        delta = smooth_periodic(raw, width) if self.offset_smoothing == "state" else raw
         y_m = xi.y_m + delta if self.offset == "additive" else delta  # eq. 13
         xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m)  # eq. 12
         return xi_mod, {"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "pos_recog": pos_recog,

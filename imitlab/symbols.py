@@ -35,6 +35,11 @@ _said_degenerate = False
 #: training (then rows are renormalised).  An element never seen in training then costs
 #: log(1e-3) ≈ −6.9 per frame instead of making the whole score −∞.
 EMISSION_FLOOR = 1e-3
+#: Default transition floor: the least probability of staying in a state and of moving on.
+#: Baum-Welch drives a_ii to 0 for a state the training sequence passes in one frame, and then a
+#: slower performance of the same motion (two frames there) costs log(0): −∞.  The floor keeps
+#: a left-to-right model elastic in time; it never creates transitions the topology forbids.
+TRANSITION_FLOOR = 0.1
 
 
 class _DropHmmlearnDegenerate(logging.Filter):
@@ -123,6 +128,9 @@ class MotionSymbol:
         N_q, the number of motion elements (paper: 10).
     emission_floor : float
         Least emission probability after training (default :data:`EMISSION_FLOOR`).
+    transition_floor : float
+        Least self and next-state transition probability after training (default
+        :data:`TRANSITION_FLOOR`).
     n_iter, tol : int, float
         Baum-Welch iterations and convergence tolerance.
     random_state : int
@@ -139,7 +147,8 @@ class MotionSymbol:
     """
 
     def __init__(self, n_states: int = 20, n_levels: int = 10, *, emission_floor: float = EMISSION_FLOOR,
-                 n_iter: int = 50, tol: float = 1e-3, random_state: int = 0):
+                 transition_floor: float = TRANSITION_FLOOR, n_iter: int = 50, tol: float = 1e-3,
+                 random_state: int = 0):
         if int(n_states) != n_states or n_states < 1:
             raise ValueError(f"N (n_states) must be a positive integer, got {n_states!r}")
         if int(n_levels) != n_levels or n_levels < 2:
@@ -149,6 +158,9 @@ class MotionSymbol:
         self.n_states = int(n_states)
         self.n_levels = int(n_levels)
         self.emission_floor = float(emission_floor)
+        if not 0 <= transition_floor < 0.5:
+            raise ValueError(f"transition_floor must be in [0, 0.5), got {transition_floor!r}")
+        self.transition_floor = float(transition_floor)
         self.n_iter = int(n_iter)
         self.tol = float(tol)
         self.random_state = random_state
@@ -202,6 +214,9 @@ class MotionSymbol:
         # self-loop-or-next state as initialised (Baum-Welch cannot create non-zeros).
         dead = ~np.isfinite(A).all(axis=1) | (A.sum(axis=1) <= 0)
         A[dead] = left_to_right_transmat(N, stay)[dead]
+        idx = np.arange(N - 1)
+        A[idx, idx] = np.maximum(A[idx, idx], self.transition_floor)
+        A[idx, idx + 1] = np.maximum(A[idx, idx + 1], self.transition_floor)
         B = np.maximum(np.nan_to_num(np.array(hmm.emissionprob_)), self.emission_floor)
         self.startprob_ = np.eye(N)[0]
         self.transmat_ = A / A.sum(axis=1, keepdims=True)
@@ -248,7 +263,7 @@ class MotionSymbol:
     # -- persistence -----------------------------------------------------------------------------
     def get_params(self) -> dict:
         return {"n_states": self.n_states, "n_levels": self.n_levels, "emission_floor": self.emission_floor,
-                "n_iter": self.n_iter, "tol": self.tol, "random_state": self.random_state}
+                "transition_floor": self.transition_floor, "n_iter": self.n_iter, "tol": self.tol, "random_state": self.random_state}
 
     def to_arrays(self) -> dict:
         self._fitted()
