@@ -1,0 +1,273 @@
+"""Command line: ``python -m imitlab COMMAND``.
+
+Commands: ``make-motions``, ``import-rcb``, ``export-rcb``, ``imitate``, ``experiment``,
+``orders``, ``sweep``.  Tables by default, one JSON object with ``--json``.  A bad option prints
+one line to stderr and exits with code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+from .joints import JOINT_NAMES
+
+
+class CLIError(Exception):
+    """A bad option or input: printed as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise CLIError(message)
+
+
+def _order(text: str, universe="ABCDEFG") -> str:
+    text = text.strip().upper()
+    if not text:
+        raise CLIError("--order is empty")
+    bad = [c for c in text if c not in universe]
+    if bad:
+        raise CLIError(f"unknown motion letter {bad[0]!r} in {text!r}: motions are {universe}")
+    dup = [c for c in universe if text.count(c) > 1]
+    if dup:
+        raise CLIError(f"motion {dup[0]!r} is repeated in {text!r}")
+    return text
+
+
+def _number(text: str, what: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise CLIError(f"{what} must be a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise CLIError(f"{what} must be a finite number, got {text!r}")
+    return v
+
+
+def _params(a) -> dict:
+    if a.levels < 2:
+        raise CLIError(f"--levels (N_q) must be at least 2, got {a.levels}")
+    if a.states < 1:
+        raise CLIError(f"--states (N) must be at least 1, got {a.states}")
+    return {"n_states": a.states, "n_levels": a.levels, "threshold": _number(a.threshold, "--threshold")}
+
+
+def _model_args(p):
+    p.add_argument("--states", type=int, default=20, help="N, HMM states (20)")
+    p.add_argument("--levels", type=int, default=10, help="N_q, motion elements (10)")
+    p.add_argument("--threshold", default="-100", help="Th_familiar (-100)")
+
+
+def _print_table2(t):
+    order = t["order"]
+    w = max(len(j) for j in JOINT_NAMES) + 4
+    print("Table II: motion knowledge learning and reuse (order " + order + ")")
+    print(" " * w + "".join(f"{m:>8}" for m in order))
+    for k, j in enumerate(JOINT_NAMES):
+        print(f"{k + 1:>2} {j:<{w - 3}}" + "".join(f"{t['table'][m][k]:>8}" for m in order))
+    print(f"{'learning cost':<{w}}" + "".join(f"{t['learning_cost'][m]:>8}" for m in order)
+          + f"   total {t['total_cost']}")
+    print("\nFig. 7: motion error of the driving joints (deg)")
+    for f in t["fig7"]:
+        kind = "modified" if f["modified"] else "learned "
+        print(f"  {f['motion']}{f['joint_number']:<3} {f['joint']:<18} {f['decision']:<6} {kind} "
+              f"{f['error_deg']:6.2f}   (learned: {f['learned_error_deg']:.2f})")
+    if "upright" in t:
+        print("\nPhysics check (imitative motions in MuJoCo): "
+              + ", ".join(f"{m} {'upright' if u else 'FELL'}" for m, u in t["upright"].items()))
+
+
+def cmd_experiment(a):
+    from . import experiments
+
+    order = _order(a.order)
+    params = _params(a)
+    t0 = time.perf_counter()
+    t = experiments.table2(order=order, **params)
+    out = {k: t[k] for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg")}
+    if not a.no_physics:
+        phys = experiments.physics_column(t["results"])
+        out["upright"] = {m: v["upright"] for m, v in phys.items()}
+        out["tracking_error_deg"] = {m: round(v["tracking_error_deg"], 6) for m, v in phys.items()}
+    out["seconds"] = time.perf_counter() - t0
+    if a.json:
+        print(json.dumps(out, sort_keys=True))
+    else:
+        _print_table2({**t, **out})
+        print(f"\n({out['seconds']:.2f} s)")
+
+
+def cmd_orders(a):
+    from . import experiments
+
+    motions = "ABCDEFG" if a.motions.lower() == "all" else _order(a.motions)
+    if len(motions) < 2:
+        raise CLIError("--motions needs at least two motions")
+    res = experiments.all_orders(names=motions, **_params(a))
+    out = {k: res[k] for k in ("motions", "orders", "pareto", "seconds")}
+    out["best_cost"], out["rules"], out["seconds_pieces"] = res["best_cost"], res["rules"], res["seconds_pieces"]
+    if a.json:
+        print(json.dumps(out, sort_keys=True))
+        return
+    print(f"{len(res['orders'])} orders of {motions}: cost and summed error")
+    for o in sorted(res["orders"], key=lambda o: (o["cost"], o["error"]))[: a.top]:
+        print(f"  {o['order']}  cost {o['cost']:>3}  error {o['error']:8.1f}")
+    print("Pareto front: " + ", ".join(f"{o['order']} ({o['cost']}, {o['error']:.0f})" for o in res["pareto"]))
+    print(f"least cost {min(o['cost'] for o in res['orders'])}: {len(res['best_cost'])} orders; "
+          "they all have " + (", ".join(res["rules"]) or "no precedence in common"))
+    print(f"(search {res['seconds'] * 1000:.0f} ms, pieces {res['seconds_pieces']:.2f} s)")
+
+
+def cmd_sweep(a):
+    from . import experiments
+
+    if a.param not in experiments.PARAM_NAMES:
+        raise CLIError(f"--param must be one of {', '.join(sorted(experiments.PARAM_NAMES))}, got {a.param!r}")
+    vals = []
+    for v in a.values.split(","):
+        x = _number(v, "--values")
+        if a.param in ("states", "levels"):
+            if x != int(x) or x < (2 if a.param == "levels" else 1):
+                raise CLIError(f"--values for {a.param} must be integers >= {2 if a.param == 'levels' else 1}, got {v!r}")
+            x = int(x)
+        vals.append(x)
+    params = _params(a)
+    params.pop({"states": "n_states", "levels": "n_levels", "threshold": "threshold"}[a.param])
+    t0 = time.perf_counter()
+    rows = experiments.sweep(a.param, vals, n_jobs=a.jobs, progress=not a.json, **params)
+    if a.json:
+        print(json.dumps({"param": a.param, "rows": rows, "seconds": time.perf_counter() - t0}, sort_keys=True))
+        return
+    print(f"{a.param:>10} {'cost':>6} {'summed err':>11} {'mean modified err':>18}")
+    for r in rows:
+        print(f"{r['value']:>10} {r['total_cost']:>6} {r['summed_error']:>11.1f} {r['mean_modified_error_deg']:>18.2f}")
+
+
+def cmd_imitate(a):
+    from .imitator import Imitator
+    from .knowledge import KnowledgeError, MotionKnowledge
+    from .motion import MotionFormatError, load_motion
+
+    try:
+        m = load_motion(a.motion, joints=None)
+    except MotionFormatError as exc:
+        raise CLIError(str(exc)) from None
+    kb = None
+    if a.knowledge and (Path(a.knowledge) / "manifest.json").exists():
+        try:
+            kb = MotionKnowledge.load(a.knowledge)
+        except KnowledgeError as exc:
+            raise CLIError(str(exc)) from None
+    try:
+        im = Imitator(**_params(a), knowledge=kb)
+        r = im.imitate(m, a.name or m.name)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    if a.knowledge:
+        im.knowledge.save(a.knowledge)
+    if a.out:
+        r.motion.save_csv(a.out)
+    out = {"motion": r.name, "decisions": r.decisions, "errors_deg": r.errors_deg,
+           "log_likelihoods": r.log_likelihoods, "learning_cost": r.learning_cost}
+    if a.json:
+        print(json.dumps(out, sort_keys=True))
+    else:
+        for j in r.joints:
+            print(f"{j:<18} {r.decisions[j]:<10} err {r.errors_deg[j]:6.2f} deg")
+        print(f"learning cost {r.learning_cost}")
+
+
+def cmd_make_motions(a):
+    from .gymnastics import make_all
+
+    rep = make_all(a.out)
+    for s, v in rep.items():
+        print(f"{s}: {v['duration_s']:.2f} s, {v['frames']} frames, upright {v['upright']}, "
+              f"tilt max {v['max_tilt_deg']:.1f} deg, tracking {v['tracking_error_deg']:.2f} deg")
+
+
+def cmd_import_rcb(a):
+    from .io.rcb import RCBFormatError, read_rcb
+
+    try:
+        m = read_rcb(a.file, rate_hz=a.rate, button_hold_s=a.button_hold)
+    except RCBFormatError as exc:
+        raise CLIError(str(exc)) from None
+    out = Path(a.out) if a.out else Path(a.file).with_suffix(".csv")
+    m.save_csv(out)
+    print(f"{a.file} -> {out}: {len(m)} frames, {m.duration:.2f} s")
+
+
+def cmd_export_rcb(a):
+    from .io.rcb import write_rcb
+    from .motion import MotionFormatError, load_motion
+
+    try:
+        m = load_motion(a.motion, joints=None)
+    except MotionFormatError as exc:
+        raise CLIError(str(exc)) from None
+    out = Path(a.out) if a.out else Path(a.motion).with_suffix(".RCB")
+    write_rcb(m, out, tol_deg=a.tolerance)
+    print(f"{a.motion} -> {out}")
+
+
+def build_parser():
+    p = _Parser(prog="python -m imitlab", description="imitlab: imitation by motion knowledge learning and reuse")
+    sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
+    e = sub.add_parser("experiment", help="Table II / Fig. 7 for one order, with the physics check")
+    e.add_argument("--order", default="ABCDEFG")
+    _model_args(e)
+    e.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")
+    e.add_argument("--json", action="store_true")
+    e.set_defaults(fn=cmd_experiment)
+    o = sub.add_parser("orders", help="every learning order: cost, error, Pareto front")
+    o.add_argument("--motions", default="ABDG", help="letters, or 'all' (default ABDG, Table III)")
+    _model_args(o)
+    o.add_argument("--top", type=int, default=10)
+    o.add_argument("--json", action="store_true")
+    o.set_defaults(fn=cmd_orders)
+    s = sub.add_parser("sweep", help="cost and error as functions of N, N_q or Th")
+    s.add_argument("--param", required=True, help="states, levels or threshold")
+    s.add_argument("--values", required=True, help="comma-separated values")
+    _model_args(s)
+    s.add_argument("--jobs", type=int, default=2)
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(fn=cmd_sweep)
+    i = sub.add_parser("imitate", help="imitate one motion CSV, learning into or reusing --knowledge DIR")
+    i.add_argument("motion")
+    i.add_argument("--knowledge", help="knowledge directory (created if missing)")
+    i.add_argument("--out", help="write the imitative motion CSV here")
+    i.add_argument("--name", help="the motion's label (default: file stem)")
+    _model_args(i)
+    i.add_argument("--json", action="store_true")
+    i.set_defaults(fn=cmd_imitate)
+    mm = sub.add_parser("make-motions", help="regenerate data/motions/radio_gymnastics (seeded)")
+    mm.add_argument("--out", help="folder (default data/motions/radio_gymnastics)")
+    mm.set_defaults(fn=cmd_make_motions)
+    r = sub.add_parser("import-rcb", help="convert a Kondo RCB-3 file to CSV")
+    r.add_argument("file")
+    r.add_argument("--out")
+    r.add_argument("--rate", type=float, default=100.0)
+    r.add_argument("--button-hold", type=float, default=10.0, help="seconds the RC button is held (10)")
+    r.set_defaults(fn=cmd_import_rcb)
+    x = sub.add_parser("export-rcb", help="write a motion CSV as a keyframed RCB-3 file")
+    x.add_argument("motion")
+    x.add_argument("--out")
+    x.add_argument("--tolerance", type=float, default=1.0, help="keyframe angle tolerance, deg")
+    x.set_defaults(fn=cmd_export_rcb)
+    return p
+
+
+def main(argv=None) -> int:
+    try:
+        a = build_parser().parse_args(argv)
+        a.fn(a)
+    except CLIError as exc:
+        print(f"imitlab: error: {exc}", file=sys.stderr)
+        return 2
+    return 0

@@ -1,0 +1,308 @@
+"""The paper's experiments (§IV) and the steps beyond them.
+
+* :func:`table2` — Table II and Fig. 7: imitate A…G in order; decisions, learning cost, and the
+  motion error of every driving joint, modified and (for comparison) learned.
+* :func:`table3` — Table III: the 24 orders of A, B, D, G with learning cost and summed error.
+* :func:`all_orders` — every order of the seven motions (7! = 5040) from order-independent
+  pieces computed once (:func:`precompute`), the Pareto front of cost against error, and what the
+  best orders have in common.
+* :func:`variants` — Table II under each option of the imitation system.
+* :func:`sweep` — cost and error as functions of N, N_q or Th, in parallel over cores.
+* :func:`physics_column` — each imitative motion performed by the simulated KHR-2HV.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .gymnastics import driving_joints, load_gymnastics
+from .imitator import Imitator, motion_error
+from .joints import JOINT_NAMES
+
+__all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "all_orders", "pareto_front",
+           "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER"]
+
+#: The paper's published numbers, for the results page.
+PAPER = {
+    "table2_cost": {"A": 17, "B": 12, "C": 6, "D": 8, "E": 5, "F": 5, "G": 4},
+    "table2_total": 57,
+    "fig7_max_modified_deg": 4.0,
+    "fig7_max_learned_deg": 4.7,
+    "table3_cost_range": (39, 45),
+    "table3_best": ["BADG", "BDAG", "BDGA", "DBAG", "DBGA"],
+}
+
+
+def _motions(motions):
+    return load_gymnastics() if motions is None else motions
+
+
+def run_order(order, motions=None, **params) -> list:
+    """Imitate the motions in ``order`` from scratch; returns the ImitationResults."""
+    motions = _motions(motions)
+    im = Imitator(**params)
+    return [im.imitate(motions[m], m) for m in order]
+
+
+def table2(motions=None, order="ABCDEFG", **params) -> dict:
+    """Table II and Fig. 7 for one learning order.
+
+    Returns a dict with ``order``, ``params``, ``joints``, ``table`` (motion → 17 decisions),
+    ``learning_cost`` (motion → int), ``total_cost``, ``errors_deg`` (motion → joint → float),
+    ``learned_errors_deg`` (same, had every joint been learned), ``driving`` (motion → joints),
+    ``fig7`` (list of {motion, joint, modified, error_deg, learned_error_deg}) and ``results``
+    (the ImitationResults, not JSON).
+    """
+    motions = _motions(motions)
+    t0 = time.perf_counter()
+    results = run_order(order, motions, **params)
+    out = {"order": order, "params": Imitator(**params).get_params(), "joints": list(JOINT_NAMES)}
+    out["table"] = {r.name: [r.decisions[j] for j in JOINT_NAMES] for r in results}
+    out["learning_cost"] = {r.name: r.learning_cost for r in results}
+    out["total_cost"] = sum(out["learning_cost"].values())
+    out["errors_deg"] = {r.name: {j: round(r.errors_deg[j], 6) for j in JOINT_NAMES} for r in results}
+    out["learned_errors_deg"] = {r.name: {j: round(r.learned_errors_deg[j], 6) for j in JOINT_NAMES}
+                                 for r in results}
+    out["driving"] = {m: driving_joints(m) for m in order if m in "ABCDEFG"}
+    fig7 = []
+    for r in results:
+        for j in out["driving"].get(r.name, []):
+            fig7.append({"motion": r.name, "joint": j, "joint_number": JOINT_NAMES.index(j) + 1,
+                         "modified": not r.joints[j].learned, "decision": r.decisions[j],
+                         "error_deg": r.errors_deg[j], "learned_error_deg": r.learned_errors_deg[j]})
+    out["fig7"] = fig7
+    out["summed_error"] = float(sum(sum(e.values()) for e in out["errors_deg"].values()))
+    out["seconds"] = time.perf_counter() - t0
+    out["results"] = results
+    return out
+
+
+# -- every order -------------------------------------------------------------------------------
+@dataclass
+class Pieces:
+    """The order-independent pieces of every learning order.
+
+    Attributes
+    ----------
+    names : list of str
+        The motions, in index order.
+    scores : ndarray (J, X, A)
+        The value compared with Th for O_A under λ_X (log P, or normalised), per joint.
+    learned_err : ndarray (J, A)
+        err of joint j of A when learned.
+    modified_err : ndarray (J, X, A)
+        err of joint j of A when modified from X (NaN where X is not familiar to A, never used).
+    threshold : float
+    """
+
+    names: list
+    scores: np.ndarray
+    learned_err: np.ndarray
+    modified_err: np.ndarray
+    threshold: float
+
+
+def precompute(motions=None, names="ABCDEFG", **params) -> Pieces:
+    """λ_X, ξ_X of every motion, every log P(O_A | λ_X), and every modified X→A with its error."""
+    motions = _motions(motions)
+    names = list(names)
+    n, J = len(names), len(JOINT_NAMES)
+    scores = np.full((J, n, n), -np.inf)
+    learned = np.zeros((J, n))
+    modified = np.full((J, n, n), np.nan)
+    solo = {}
+    for a, name in enumerate(names):  # each motion learned alone: λ_X and ξ_X of every joint
+        im = Imitator(**params)
+        r = im.imitate(motions[name], name)
+        solo[name] = im
+        learned[:, a] = [r.errors_deg[j] for j in JOINT_NAMES]
+    probe = Imitator(**params)
+    for a, name in enumerate(names):
+        m = motions[name]
+        _, O = probe.observe(m)
+        n_obs, dt = len(O), 1.0 / m.rate_hz
+        for x, src in enumerate(names):
+            if src == name:
+                pass
+            kb = solo[src].knowledge
+            for j, joint in enumerate(JOINT_NAMES):
+                entry = kb.db_k[joint][src]
+                lp, states = entry.symbol.decode(O[:, j], complete_pass=probe.complete_pass)
+                s = probe._judge(lp, n_obs)
+                scores[j, x, a] = s
+                if s >= probe.threshold:
+                    xi_mod, _ = probe._modify(entry, states, n_obs, 1.0 / probe.obs_rate_hz, joint)
+                    traj = probe_rollout(xi_mod, len(m), dt, probe.offset_mode)
+                    modified[j, x, a] = motion_error(m.q[:, j], traj)
+    return Pieces(names, scores, learned, modified, probe.threshold)
+
+
+def probe_rollout(xi, n, dt, mode):
+    from .dmp import rollout
+    return rollout([xi], n, dt, offset_mode=mode)[:, 0]
+
+
+def evaluate_orders(pieces: Pieces, orders) -> tuple[np.ndarray, np.ndarray]:
+    """Learning cost and summed error of many orders at once.
+
+    Parameters
+    ----------
+    orders : array_like of int, shape (K, L)
+        Motion indices into ``pieces.names``.
+
+    Returns
+    -------
+    cost : ndarray (K,) of int
+    error : ndarray (K,)
+        Sum of all joint errors over the motions of the order (Table III's "Error").
+    """
+    orders = np.asarray(orders)
+    K, L = orders.shape
+    J, n = pieces.scores.shape[:2]
+    cost = np.zeros(K, dtype=int)
+    error = np.zeros(K)
+    rows = np.arange(K)
+    for j in range(J):
+        known = np.zeros((K, n), dtype=bool)
+        S, Lerr, Merr = pieces.scores[j], pieces.learned_err[j], pieces.modified_err[j]
+        for p in range(L):
+            a = orders[:, p]
+            sc = np.where(known, S[:, a].T, -np.inf)  # (K, X)
+            # argmax over known motions; ties go to the lower index (the imitator keeps learning
+            # order — exact ties in continuous log-likelihoods do not occur in practice)
+            best = sc.argmax(axis=1)
+            learn = sc[rows, best] < pieces.threshold  # also true when nothing is known (−inf)
+            cost += learn
+            mod = Merr[best, a]
+            error += np.where(learn, Lerr[a], mod)
+            known[rows, a] |= learn
+    return cost, error
+
+
+def pareto_front(cost, error) -> np.ndarray:
+    """Indices of the orders that no other order beats in both cost and error."""
+    cost, error = np.asarray(cost), np.asarray(error)
+    idx = np.lexsort((error, cost))
+    front, best = [], np.inf
+    for i in idx:
+        if error[i] < best - 1e-12:
+            front.append(int(i))
+            best = error[i]
+    return np.array(front, dtype=int)
+
+
+def order_rules(orders: list[str], universe: str) -> list[str]:
+    """Pairwise precedences ('B before G') that hold in every one of ``orders`` (as §IV-C reasons)."""
+    rules = []
+    for x, y in itertools.permutations(universe, 2):
+        if all(o.index(x) < o.index(y) for o in orders):
+            rules.append(f"{x} before {y}")
+    return rules
+
+
+def all_orders(motions=None, names="ABCDEFG", pieces: Pieces | None = None, top: int = 10, **params) -> dict:
+    """Every order of ``names``: cost and summed error, the Pareto front and the best orders.
+
+    Returns ``motions``, ``orders`` (list of {order, cost, error}), ``pareto`` (orders on the
+    front), ``best_cost`` (the orders of least cost), ``rules`` (precedences shared by the
+    least-cost orders) and ``seconds`` (search time; the pieces are timed separately as
+    ``seconds_pieces``).
+    """
+    t0 = time.perf_counter()
+    pieces = pieces or precompute(motions, names, **params)
+    t1 = time.perf_counter()
+    sub = [pieces.names.index(c) for c in names]
+    perms = np.array(list(itertools.permutations(sub)))
+    cost, error = evaluate_orders(pieces, perms)
+    t2 = time.perf_counter()
+    labels = ["".join(pieces.names[i] for i in p) for p in perms]
+    least = cost.min()
+    best = [labels[i] for i in np.flatnonzero(cost == least)]
+    front = pareto_front(cost, error)
+    rank = np.lexsort((error, cost))[:top]
+    return {
+        "motions": "".join(names),
+        "orders": [{"order": lab, "cost": int(c), "error": round(float(e), 6)}
+                   for lab, c, e in zip(labels, cost, error)],
+        "pareto": [{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in front],
+        "best_cost": best,
+        "top": [{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in rank],
+        "rules": order_rules(best, "".join(names)),
+        "seconds": t2 - t1,
+        "seconds_pieces": t1 - t0,
+    }
+
+
+def table3(motions=None, pieces: Pieces | None = None, **params) -> dict:
+    """Table III: the 24 orders of A, B, D and G."""
+    res = all_orders(motions, "ABDG", pieces=pieces, top=24, **params)
+    paper_order = ["".join(p) for p in itertools.permutations("ABDG")]
+    by = {o["order"]: o for o in res["orders"]}
+    res["rows"] = [{"pattern": k + 1, **by[o]} for k, o in enumerate(paper_order)]
+    return res
+
+
+# -- options and sweeps ------------------------------------------------------------------------
+VARIANTS = {
+    "paper (default)": {},
+    "complete-pass Viterbi": {"complete_pass": True},
+    "length-normalised Th": {"normalized_threshold": True},
+    "eq. 11 nearest D_recog": {"reference": "nearest"},
+    "eq. 13 literal": {"offset": "literal"},
+}
+
+
+def variants(motions=None, **params) -> list[dict]:
+    """Table II under each option: cost per motion, total, and the driving joints' errors."""
+    motions = _motions(motions)
+    rows = []
+    for label, opt in VARIANTS.items():
+        t = table2(motions, **{**params, **opt})
+        mods = [f["error_deg"] for f in t["fig7"] if f["modified"]]
+        rows.append({"variant": label, "options": opt, "learning_cost": t["learning_cost"],
+                     "total_cost": t["total_cost"], "summed_error": t["summed_error"],
+                     "modified_driving": len(mods),
+                     "mean_modified_error_deg": float(np.mean(mods)) if mods else 0.0,
+                     "max_modified_error_deg": float(np.max(mods)) if mods else 0.0})
+    return rows
+
+
+PARAM_NAMES = {"states": "n_states", "levels": "n_levels", "threshold": "threshold"}
+
+
+def _sweep_point(param, value, motions, params):
+    t = table2(motions, **{**params, PARAM_NAMES[param]: value})
+    mods = [f["error_deg"] for f in t["fig7"] if f["modified"]]
+    return {"param": param, "value": value, "total_cost": t["total_cost"], "summed_error": t["summed_error"],
+            "mean_modified_error_deg": float(np.mean(mods)) if mods else 0.0,
+            "learning_cost": t["learning_cost"]}
+
+
+def sweep(param: str, values, motions=None, *, n_jobs: int = 2, progress: bool = True, **params) -> list[dict]:
+    """Table II's total cost and summed error for each value of N ("states"), N_q ("levels") or
+    Th ("threshold"), in parallel over cores (joblib), with a progress bar (tqdm)."""
+    if param not in PARAM_NAMES:
+        raise ValueError(f"param must be one of {sorted(PARAM_NAMES)}, got {param!r}")
+    values = list(values)
+    motions = _motions(motions)
+    from joblib import Parallel, delayed
+    from tqdm.auto import tqdm
+
+    it = tqdm(values, desc=f"sweep {param}", disable=not progress or len(values) < 3)
+    return Parallel(n_jobs=n_jobs)(delayed(_sweep_point)(param, v, motions, params) for v in it)
+
+
+def physics_column(results) -> dict:
+    """Each imitative motion performed in MuJoCo: motion → {tracking_error_deg, upright, …}."""
+    from .sim import physics_check
+
+    out = {}
+    for r in results:
+        res = physics_check(r.motion)
+        out[r.name] = {"upright": res.upright, "tracking_error_deg": res.tracking_error_deg,
+                       "min_height_m": float(res.torso_height.min()), "max_tilt_deg": float(res.tilt_deg.max())}
+    return out

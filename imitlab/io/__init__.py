@@ -1,0 +1,1 @@
+"""Readers and writers of motion files: Kondo RCB-3 (:mod:`imitlab.io.rcb`)."""
