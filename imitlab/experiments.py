@@ -23,7 +23,7 @@ from .gymnastics import driving_joints, load_gymnastics
 from .imitator import Imitator, motion_error
 from .joints import JOINT_NAMES
 
-__all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "all_orders", "pareto_front",
+__all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders", "pareto_front",
            "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER"]
 
 #: The paper's published numbers, for the results page.
@@ -104,10 +104,14 @@ class Pieces:
     learned_err: np.ndarray
     modified_err: np.ndarray
     threshold: float
+    min_threshold: float = -np.inf  # modifications are precomputed for scores >= this
 
 
-def precompute(motions=None, names="ABCDEFG", **params) -> Pieces:
-    """λ_X, ξ_X of every motion, every log P(O_A | λ_X), and every modified X→A with its error."""
+def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = None, **params) -> Pieces:
+    """λ_X, ξ_X of every motion, every log P(O_A | λ_X), and every modified X→A with its error.
+
+    ``min_threshold``: also compute the modified motions of pairs scoring at least this (for a
+    threshold slider that goes below the Imitator's Th); default the Imitator's Th."""
     motions = _motions(motions)
     names = list(names)
     n, J = len(names), len(JOINT_NAMES)
@@ -126,24 +130,79 @@ def precompute(motions=None, names="ABCDEFG", **params) -> Pieces:
         _, O = probe.observe(m)
         n_obs, dt = len(O), 1.0 / m.rate_hz
         for x, src in enumerate(names):
-            if src == name:
-                pass
             kb = solo[src].knowledge
             for j, joint in enumerate(JOINT_NAMES):
                 entry = kb.db_k[joint][src]
                 lp, states = entry.symbol.decode(O[:, j], complete_pass=probe.complete_pass)
                 s = probe._judge(lp, n_obs)
                 scores[j, x, a] = s
-                if s >= probe.threshold:
+                if s >= (probe.threshold if min_threshold is None else min(min_threshold, probe.threshold)):
                     xi_mod, _ = probe._modify(entry, states, n_obs, 1.0 / probe.obs_rate_hz, joint)
                     traj = probe_rollout(xi_mod, len(m), dt, probe.offset_mode)
                     modified[j, x, a] = motion_error(m.q[:, j], traj)
-    return Pieces(names, scores, learned, modified, probe.threshold)
+    lowest = probe.threshold if min_threshold is None else min(min_threshold, probe.threshold)
+    return Pieces(names, scores, learned, modified, probe.threshold, lowest)
 
 
 def probe_rollout(xi, n, dt, mode):
     from .dmp import rollout
     return rollout([xi], n, dt, offset_mode=mode)[:, 0]
+
+
+def decisions_at(pieces: Pieces, order: str, threshold: float | None = None) -> dict:
+    """Decisions, learning cost and errors of one order at any threshold, from the pieces.
+
+    Returns ``{"table": motion → 17 notations, "learning_cost": motion → int, "total_cost": int,
+    "errors_deg": motion → 17 floats (NaN where a modification was not precomputed)}``.
+    """
+    th = pieces.threshold if threshold is None else float(threshold)
+    idx = [pieces.names.index(c) for c in order]
+    J = pieces.scores.shape[0]
+    known = [[] for _ in range(J)]
+    table, cost, errs = {}, {}, {}
+    for a in idx:
+        name = pieces.names[a]
+        row, e, c = [], [], 0
+        for j in range(J):
+            cand = [(pieces.scores[j, x, a], x) for x in known[j]]
+            best = max(cand, key=lambda sx: sx[0]) if cand else None
+            if best is None or best[0] < th:
+                known[j].append(a)
+                row.append(name)
+                e.append(float(pieces.learned_err[j, a]))
+                c += 1
+            else:
+                row.append(f"{pieces.names[best[1]]}->{name}")
+                e.append(float(pieces.modified_err[j, best[1], a]))
+        table[name], cost[name], errs[name] = row, c, e
+    return {"table": table, "learning_cost": cost, "total_cost": sum(cost.values()), "errors_deg": errs}
+
+
+def fig6(src: str = "B", dst: str = "G", joint: str = "l_shoulder_roll", motions=None, **params) -> dict:
+    """The paper's Fig. 6: joint ``joint`` of ``dst`` made by modifying the learned ``src``.
+
+    The modification is forced (whatever the threshold says), so the steps of eq. 10–14 can be
+    shown for any pair.  Returns the instructed and imitative trajectories and the intermediate
+    vectors E_A, D_recog, Y_m and τ at the observation rate.
+    """
+    from .dmp import rollout
+
+    motions = _motions(motions)
+    im = Imitator(**params)
+    im.imitate(motions[src], src)
+    entry = im.knowledge.db_k[joint][src]
+    m = motions[dst]
+    _, O = im.observe(m)
+    j = m.joint_names.index(joint)
+    lp, states = entry.symbol.decode(O[:, j], complete_pass=im.complete_pass)
+    xi_mod, steps = im._modify(entry, states, len(O), 1.0 / im.obs_rate_hz, joint)
+    traj = rollout([xi_mod], len(m), 1.0 / m.rate_hz, offset_mode=im.offset_mode)[:, 0]
+    return {"t": m.t, "instructed": m.q[:, j], "imitative": traj, "log_p": lp, "states": states,
+            "t_obs": np.arange(len(O)) / im.obs_rate_hz, "E": steps["E"], "D": steps["D"],
+            "offset": steps["offset"], "offset_raw": steps["offset_raw"], "tau_scale": steps["tau_scale"],
+            "y_m": np.atleast_1d(xi_mod.y_m), "error_deg": motion_error(m.q[:, j], traj),
+            "source_trajectory": rollout([entry.primitive], len(motions[src]), 1.0 / motions[src].rate_hz)[:, 0],
+            "source_t": motions[src].t}
 
 
 def evaluate_orders(pieces: Pieces, orders) -> tuple[np.ndarray, np.ndarray]:

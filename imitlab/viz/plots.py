@@ -69,4 +69,38 @@ def plot_joints(motion, joints=None, ax=None, **kw):
     return ax
 
 
-__all__ = ["plot_kinematic_chain", "plot_joints", "CHAIN", "JOINT_NAMES"]
+__all__ = ["plot_kinematic_chain", "plot_joints", "plot_fig7", "plot_orders", "CHAIN", "JOINT_NAMES"]
+
+
+def plot_fig7(fig7, ax=None):
+    """Fig. 7: motion error of each driving joint, modified (or learned) beside learned."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(12, 3.4))
+    labels = [f"{f['motion']}{f['joint_number']}" for f in fig7]
+    x = np.arange(len(fig7))
+    err = [f["error_deg"] for f in fig7]
+    learned = [f["learned_error_deg"] for f in fig7]
+    colours = ["tab:blue" if f["modified"] else "tab:orange" for f in fig7]
+    ax.bar(x - 0.2, err, 0.4, color=colours, label="imitative (blue: modified, orange: learned)")
+    ax.bar(x + 0.2, learned, 0.4, color="0.6", label="if learned")
+    ax.axhline(4.0, color="k", ls="--", lw=0.8, label="paper: modified ≤ 4°")
+    ax.set_xticks(x)
+    ax.set_xticklabels(labels, rotation=90, fontsize=7)
+    ax.set_ylabel("err (deg, eq. 16)")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_orders(orders, pareto, ax=None):
+    """Every learning order as a point of (cost, summed error), with the Pareto front."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    c = np.array([o["cost"] for o in orders])
+    e = np.array([o["error"] for o in orders])
+    jitter = np.random.default_rng(0).uniform(-0.25, 0.25, len(c))
+    ax.scatter(c + jitter, e, s=4, alpha=0.3, label=f"{len(orders)} orders")
+    ax.plot([p["cost"] for p in pareto], [p["error"] for p in pareto], "r.-", label="Pareto front")
+    ax.set_xlabel("learning cost")
+    ax.set_ylabel("summed error (deg)")
+    ax.legend()
+    return ax

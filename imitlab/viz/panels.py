@@ -1,0 +1,404 @@
+"""Interactive panels of the teaching notebooks.
+
+Each panel is a thin ipywidgets layout over plain methods that compute and return their
+results (``update(...)``), so the callbacks are unit-tested without a browser.  A combination
+that makes no sense shows a message in the panel's status line, never a traceback.
+"""
+
+from __future__ import annotations
+
+import time
+
+import ipywidgets as W
+import matplotlib.pyplot as plt
+import numpy as np
+from IPython.display import HTML, clear_output, display
+
+from ..elements import element_angles, quantise, quantised_angles
+from ..joints import JOINT_LIMITS_DEG, JOINT_NAMES
+from .widgets import guarded, show_error, show_ok
+
+
+def _slider(cls, description, value, lo, hi, step, **kw):
+    return cls(value=value, min=lo, max=hi, step=step, description=description, continuous_update=False,
+               style={"description_width": "110px"}, layout=W.Layout(width="380px"), **kw)
+
+
+class _Panel:
+    """Common machinery: a status line, an output area, and guarded callbacks."""
+
+    def __init__(self):
+        self.status = W.HTML()
+        self.out = W.Output()
+        self.last = None
+
+    def _wire(self, controls):
+        cb = guarded(self.status)(self._refresh)
+        for c in controls:
+            c.observe(lambda _change: cb(), names="value")
+        self._callback = cb
+
+    def _refresh(self):
+        res = self.update(**self.values())
+        self.last = res
+        with self.out:
+            clear_output(wait=True)
+            self.draw(res)
+            plt.show()
+        return res
+
+    def refresh(self):
+        """Recompute and redraw with the current widget values (guarded)."""
+        return self._callback()
+
+
+# -- 02: motions -------------------------------------------------------------------------------
+class MotionBrowser(_Panel):
+    """Browse motions: a dropdown, joint plots, and meshcat playback with a time slider and play."""
+
+    def __init__(self, motions: dict, viewer=None):
+        super().__init__()
+        if not motions:
+            raise ValueError("MotionBrowser needs at least one motion")
+        self.motions = motions
+        self.viewer = viewer
+        self.choice = W.Dropdown(options=list(motions), description="motion")
+        first = motions[self.choice.value]
+        self.time = W.FloatSlider(value=0.0, min=0.0, max=first.duration, step=0.02, description="time (s)",
+                                  continuous_update=True, layout=W.Layout(width="500px"))
+        self.play = W.Play(value=0, min=0, max=int(first.duration * 25), interval=40, description="play")
+        self.play.observe(lambda ch: setattr(self.time, "value", min(ch["new"] / 25, self.time.max)), names="value")
+        pose_cb = guarded(self.status)(lambda: self.pose_at(self.choice.value, self.time.value))
+        self.time.observe(lambda _ch: pose_cb(), names="value")
+
+        def on_choice(_ch):
+            m = self.motions[self.choice.value]
+            self.time.max = m.duration
+            self.time.value = 0.0
+            self.play.max = int(m.duration * 25)
+            self._callback()
+
+        self.choice.observe(on_choice, names="value")
+        self._callback = guarded(self.status)(self._refresh)
+        self.widget = W.VBox([self.choice, W.HBox([self.play, self.time]), self.status, self.out])
+
+    def values(self):
+        return {"name": self.choice.value}
+
+    def update(self, name):
+        if name not in self.motions:
+            raise KeyError(f"no motion {name!r}")
+        m = self.motions[name]
+        moving = [j for j in m.joint_names if np.ptp(m.column(j)) >= 5.0]
+        show_ok(self.status, f"{name}: {m.duration:.2f} s, {len(m)} frames at {m.rate_hz:g} Hz; "
+                             f"{len(moving)} joints move ≥ 5°")
+        return {"motion": m, "moving": moving}
+
+    def draw(self, res):
+        from .plots import plot_joints
+        m = res["motion"]
+        plot_joints(m, res["moving"] or m.joint_names[:3])
+        plt.title(m.name)
+
+    def pose_at(self, name, t):
+        """The pose (joint → degrees) of a motion at time t, sent to the viewer."""
+        m = self.motions[name]
+        if not (m.t[0] - 1e-9 <= t <= m.t[-1] + 1e-9):
+            raise ValueError(f"t = {t:.2f} s is outside {name}'s {m.t[0]:.2f}…{m.t[-1]:.2f} s")
+        pose = {j: float(np.interp(t, m.t, m.column(j))) for j in m.joint_names}
+        if self.viewer is not None:
+            self.viewer.set_pose(pose)
+        return pose
+
+
+# -- 03: motion elements ------------------------------------------------------------------------
+def quantisation_summary(q, lo, hi, n_levels):
+    """Eq. 1, 7, 11 for one joint: element angles, symbols, quantised angles and the error."""
+    levels = element_angles(lo, hi, n_levels)
+    sym = quantise(q, lo, hi, n_levels)
+    qa = quantised_angles(q, lo, hi, n_levels)
+    return {"levels": levels, "symbols": sym, "quantised": qa, "error_deg": float(np.mean(np.abs(q - qa))),
+            "max_error_deg": float(np.max(np.abs(q - qa))), "step_deg": float(levels[1] - levels[0])}
+
+
+class ElementsPanel(_Panel):
+    """An N_q slider: the continuous and the quantised trajectory, and the quantisation error."""
+
+    def __init__(self, motion, joint="l_shoulder_pitch"):
+        super().__init__()
+        self.motion = motion
+        self.joint = W.Dropdown(options=list(motion.joint_names), value=joint, description="joint")
+        self.levels = _slider(W.IntSlider, "N_q", 10, 2, 50, 1)
+        self._wire([self.joint, self.levels])
+        self.widget = W.VBox([W.HBox([self.joint, self.levels]), self.status, self.out])
+
+    def values(self):
+        return {"joint": self.joint.value, "n_levels": self.levels.value}
+
+    def update(self, joint, n_levels):
+        lo, hi = JOINT_LIMITS_DEG[joint]
+        res = quantisation_summary(self.motion.column(joint), lo, hi, n_levels)
+        show_ok(self.status, f"N_q = {n_levels}: step {res['step_deg']:.1f}°, mean error {res['error_deg']:.2f}°, "
+                             f"max {res['max_error_deg']:.2f}°")
+        return {**res, "joint": joint, "n_levels": n_levels}
+
+    def draw(self, res):
+        fig, ax = plt.subplots(figsize=(9, 3.2))
+        ax.plot(self.motion.t, self.motion.column(res["joint"]), label="joint angle")
+        ax.step(self.motion.t, res["quantised"], where="mid", label=f"nearest element (N_q={res['n_levels']})")
+        for lv in res["levels"]:
+            ax.axhline(lv, color="0.85", lw=0.6, zorder=0)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("deg")
+        ax.legend(fontsize=8)
+
+
+# -- 04: motion symbols ------------------------------------------------------------------------
+class SymbolPanel(_Panel):
+    """N and N_q sliders: Baum-Welch, A and B as heatmaps, the Viterbi path, log P against length."""
+
+    def __init__(self, motion, joint="l_shoulder_pitch", obs_rate_hz=10.0):
+        super().__init__()
+        self.motion, self.obs_rate_hz = motion, obs_rate_hz
+        self.joint = W.Dropdown(options=list(motion.joint_names), value=joint, description="joint")
+        self.states = _slider(W.IntSlider, "N (states)", 20, 2, 60, 1)
+        self.levels = _slider(W.IntSlider, "N_q", 10, 2, 30, 1)
+        self._wire([self.joint, self.states, self.levels])
+        self.widget = W.VBox([self.joint, W.HBox([self.states, self.levels]), self.status, self.out])
+
+    def values(self):
+        return {"joint": self.joint.value, "n_states": self.states.value, "n_levels": self.levels.value}
+
+    def update(self, joint, n_states, n_levels):
+        from ..symbols import MotionSymbol
+        m = self.motion.select([joint]).resample(self.obs_rate_hz)
+        lo, hi = JOINT_LIMITS_DEG[joint]
+        O = quantise(m.q[:, 0], lo, hi, n_levels)
+        if len(O) < n_states:
+            raise ValueError(f"N = {n_states} states need at least {n_states} frames; this motion has {len(O)} "
+                             f"at {self.obs_rate_hz:g} Hz")
+        sym = MotionSymbol(n_states, n_levels, random_state=0).fit(O)
+        lp, states = sym.decode(O)
+        E = sym.expected_elements(states, element_angles(lo, hi, n_levels))
+        # log P against length: the motion repeated 1, 2, 3 times scored under a model of each
+        lengths, scores = [], []
+        for k in (1, 2, 3):
+            Ok = np.tile(O, k)
+            sk = MotionSymbol(n_states, n_levels, random_state=0).fit(Ok)
+            lengths.append(len(Ok))
+            scores.append(sk.score(Ok))
+        show_ok(self.status, f"log P(O | λ) = {lp:.1f} over T = {len(O)} frames ({lp / len(O):.2f} per frame); "
+                             f"Baum-Welch: {sym.n_iter_} iterations")
+        return {"symbol": sym, "O": O, "t": m.t, "log_p": lp, "states": states, "E": E,
+                "lengths": lengths, "length_scores": scores}
+
+    def draw(self, r):
+        fig, ax = plt.subplots(1, 4, figsize=(14, 3.2), gridspec_kw={"width_ratios": [1, 1, 2, 1.2]})
+        ax[0].imshow(r["symbol"].transmat_, cmap="viridis")
+        ax[0].set_title("A (transitions)")
+        ax[1].imshow(r["symbol"].emissionprob_, cmap="magma", aspect="auto")
+        ax[1].set_title("B (emissions)")
+        ax[1].set_xlabel("motion element")
+        ax[2].plot(r["t"], r["O"], ".", label="O (element)")
+        ax2 = ax[2].twinx()
+        ax2.step(r["t"], r["states"], "r", where="mid", label="Viterbi state")
+        ax[2].set_title("Viterbi path over the trajectory")
+        ax[3].plot(r["lengths"], r["length_scores"], "o-")
+        ax[3].axhline(-100, color="k", ls="--", lw=0.8)
+        ax[3].set_xlabel("T (frames)")
+        ax[3].set_title("log P vs length")
+        fig.tight_layout()
+
+
+# -- 05: recognition ----------------------------------------------------------------------------
+def grid_html(table: dict, joints=JOINT_NAMES, errors: dict | None = None, scores: dict | None = None) -> str:
+    """Table II as a coloured HTML grid: learned cells orange, modified cells blue."""
+    motions = list(table)
+    head = "".join(f"<th>{m}</th>" for m in motions)
+    rows = []
+    for k, j in enumerate(joints):
+        cells = []
+        for m in motions:
+            d = table[m][k]
+            colour = "#f6c28b" if "->" not in d else "#a9cce3"
+            extra = ""
+            if errors is not None:
+                e = errors[m][k]
+                extra = f"<br><small>{e:.1f}°</small>" if np.isfinite(e) else ""
+            if scores is not None and scores.get(m) is not None and np.isfinite(scores[m][k]):
+                extra += f"<br><small>{scores[m][k]:.0f}</small>"
+            cells.append(f'<td style="background:{colour};text-align:center;padding:1px 5px">'
+                         f"{d.replace('->', '→')}{extra}</td>")
+        rows.append(f"<tr><th style='text-align:left'>{k + 1} {j}</th>{''.join(cells)}</tr>")
+    cost = {m: sum("->" not in d for d in table[m]) for m in motions}
+    rows.append("<tr><th>learning cost</th>" + "".join(f"<th>{cost[m]}</th>" for m in motions) + "</tr>")
+    return (f"<table style='border-collapse:collapse;font-size:11px'><tr><th></th>{head}</tr>"
+            + "".join(rows) + "</table>")
+
+
+class RecognitionPanel(_Panel):
+    """A Th slider over precomputed log-likelihoods: familiar and unfamiliar, decisions live."""
+
+    def __init__(self, pieces, order="ABCDEFG"):
+        super().__init__()
+        self.pieces, self.order = pieces, order
+        lowest = max(-400.0, float(pieces.min_threshold))
+        self.threshold = W.FloatSlider(value=-100.0, min=lowest, max=0.0, step=5.0, description="Th_familiar",
+                                       continuous_update=True, layout=W.Layout(width="500px"))
+        self.html = W.HTML()
+        self._wire([self.threshold])
+        self.widget = W.VBox([self.threshold, self.status, self.html])
+
+    def values(self):
+        return {"threshold": self.threshold.value}
+
+    def _refresh(self):
+        res = self.update(**self.values())
+        self.last = res
+        self.html.value = res["html"]
+        return res
+
+    def update(self, threshold):
+        from ..experiments import decisions_at
+        if not np.isfinite(threshold):
+            raise ValueError("Th must be a finite number")
+        if threshold < self.pieces_min:
+            raise ValueError(f"Th = {threshold:g} is below {self.pieces_min:g}, the lowest threshold the "
+                             "precomputed modifications cover")
+        d = decisions_at(self.pieces, self.order, threshold)
+        best = self.best_scores(d)
+        show_ok(self.status, f"Th = {threshold:g}: total learning cost {d['total_cost']} "
+                             f"({', '.join(f'{m} {c}' for m, c in d['learning_cost'].items())})")
+        return {**d, "threshold": threshold, "html": grid_html(d["table"], errors=d["errors_deg"], scores=best)}
+
+    @property
+    def pieces_min(self):
+        return self.pieces.min_threshold
+
+    def best_scores(self, d):
+        """The best log P over the motions each joint knew before (what Th is compared with)."""
+        P, out, known = self.pieces, {}, [[] for _ in JOINT_NAMES]
+        for m in self.order:
+            a = P.names.index(m)
+            row = []
+            for j in range(len(JOINT_NAMES)):
+                row.append(max((P.scores[j, x, a] for x in known[j]), default=np.nan))
+                if "->" not in d["table"][m][j]:
+                    known[j].append(a)
+            out[m] = row
+        return out
+
+
+# -- 06: DMP ------------------------------------------------------------------------------------
+class DMPPanel(_Panel):
+    """Kernel count, r0, τ and y_m sliders: the rollout, its phase portrait, and meshcat."""
+
+    def __init__(self, motion, joint="l_shoulder_pitch", viewer=None):
+        super().__init__()
+        self.motion, self.viewer = motion, viewer
+        self.joint = W.Dropdown(options=list(motion.joint_names), value=joint, description="joint")
+        self.kernels = _slider(W.IntSlider, "kernels N", 200, 2, 400, 1)
+        self.r0 = _slider(W.FloatSlider, "r0 (amplitude)", 1.0, 0.0, 2.0, 0.05)
+        self.tau = _slider(W.FloatSlider, "τ scale", 1.0, 0.25, 3.0, 0.05)
+        self.offset = _slider(W.FloatSlider, "y_m shift (deg)", 0.0, -90.0, 90.0, 1.0)
+        for s in (self.r0, self.tau, self.offset):
+            s.continuous_update = True
+        self._wire([self.joint, self.kernels, self.r0, self.tau, self.offset])
+        self.widget = W.VBox([self.joint, W.HBox([self.kernels, self.r0]), W.HBox([self.tau, self.offset]),
+                              self.status, self.out])
+
+    def values(self):
+        return {"joint": self.joint.value, "n_kernels": self.kernels.value, "r0": self.r0.value,
+                "tau_scale": self.tau.value, "y_m_shift": self.offset.value}
+
+    def update(self, joint, n_kernels, r0, tau_scale, y_m_shift):
+        from ..dmp import fit_primitives, rollout
+        from ..motion import Motion
+        if tau_scale <= 0:
+            raise ValueError("τ must be positive")
+        m = self.motion
+        dt = 1.0 / m.rate_hz
+        y = m.column(joint)
+        xi = fit_primitives(y[:, None], dt, n_kernels)[0]
+        fit = rollout([xi], len(y), dt)[:, 0]
+        n = int(round(len(y) * tau_scale))
+        out = rollout([xi], n, dt, tau_scale=tau_scale, r0=r0, y_m_shift=y_m_shift)[:, 0]
+        lo, hi = JOINT_LIMITS_DEG[joint]
+        clipped = bool(out.min() < lo or out.max() > hi)
+        err = float(np.mean(np.abs(fit - y)))
+        msg = (f"N = {n_kernels}: reproduction error {err:.3f}°; rollout {n * dt:.2f} s, amplitude ×{r0:g}, "
+               f"offset {y_m_shift:+g}°")
+        if clipped:
+            msg += f" — beyond the joint's range [{lo:.0f}, {hi:.0f}]°, clipped for the robot"
+        show_ok(self.status, msg)
+        t_out = np.arange(n) * dt
+        if self.viewer is not None and n >= 2:
+            q = np.zeros((n, len(JOINT_NAMES)))
+            q[:, JOINT_NAMES.index(joint)] = np.clip(out, lo, hi)
+            self.viewer.animate(Motion("dmp", t_out, q))
+        return {"t": m.t, "y": y, "fit": fit, "t_out": t_out, "out": out, "error_deg": err, "xi": xi,
+                "clipped": clipped}
+
+    def draw(self, r):
+        fig, ax = plt.subplots(1, 2, figsize=(12, 3.4), gridspec_kw={"width_ratios": [2, 1]})
+        ax[0].plot(r["t"], r["y"], label="instructed")
+        ax[0].plot(r["t"], r["fit"], "--", label="DMP (learned ξ)")
+        ax[0].plot(r["t_out"], r["out"], label="DMP (r0, τ, y_m changed)")
+        ax[0].legend(fontsize=8)
+        ax[0].set_xlabel("time (s)")
+        ax[0].set_ylabel("deg")
+        dy = np.gradient(r["out"], r["t_out"][1] - r["t_out"][0]) if len(r["out"]) > 1 else r["out"] * 0
+        ax[1].plot(r["out"], dy)
+        ax[1].set_xlabel("y (deg)")
+        ax[1].set_ylabel("dy/dt (deg/s)")
+        ax[1].set_title("phase portrait")
+        fig.tight_layout()
+
+
+# -- 08: experiment -----------------------------------------------------------------------------
+class ExperimentPanel(_Panel):
+    """Table II as a coloured grid and Fig. 7 as bars; N, N_q, Th sliders recompute."""
+
+    def __init__(self, motions, order="ABCDEFG"):
+        super().__init__()
+        self.motions, self.order = motions, order
+        self.states = _slider(W.IntSlider, "N (states)", 20, 2, 40, 1)
+        self.levels = _slider(W.IntSlider, "N_q", 10, 2, 30, 1)
+        self.threshold = _slider(W.FloatSlider, "Th_familiar", -100.0, -400.0, 0.0, 5.0)
+        self.html = W.HTML()
+        self._wire([self.states, self.levels, self.threshold])
+        self.widget = W.VBox([W.HBox([self.states, self.levels, self.threshold]), self.status, self.html, self.out])
+
+    def values(self):
+        return {"n_states": self.states.value, "n_levels": self.levels.value, "threshold": self.threshold.value}
+
+    def update(self, n_states, n_levels, threshold):
+        from ..experiments import table2
+        shortest = min(len(m) / m.rate_hz for m in self.motions.values()) * 10.0
+        if n_states > shortest:
+            raise ValueError(f"N = {n_states} states is more than the {int(shortest)} frames of the shortest motion")
+        t0 = time.perf_counter()
+        t = table2(self.motions, self.order, n_states=n_states, n_levels=n_levels, threshold=threshold)
+        errs = {m: [t["errors_deg"][m][j] for j in JOINT_NAMES] for m in t["table"]}
+        t["html"] = grid_html(t["table"], errors=errs)
+        show_ok(self.status, f"N = {n_states}, N_q = {n_levels}, Th = {threshold:g}: total cost {t['total_cost']} "
+                             f"(paper 57); {time.perf_counter() - t0:.1f} s")
+        return t
+
+    def _refresh(self):
+        res = self.update(**self.values())
+        self.last = res
+        self.html.value = res["html"]
+        with self.out:
+            clear_output(wait=True)
+            self.draw(res)
+            plt.show()
+        return res
+
+    def draw(self, t):
+        from .plots import plot_fig7
+        plot_fig7(t["fig7"])
+
+
+__all__ = ["MotionBrowser", "ElementsPanel", "SymbolPanel", "RecognitionPanel", "DMPPanel", "ExperimentPanel",
+           "quantisation_summary", "grid_html", "show_error", "display", "HTML"]

@@ -1,0 +1,91 @@
+"""python -m imitlab: JSON keys, determinism, one-line errors with exit code 2."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from imitlab.cli import main
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "imitlab", *args], capture_output=True, text=True, timeout=300)
+
+
+@pytest.fixture(scope="module")
+def experiment_json():
+    out = run("experiment", "--json")
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def test_experiment_json_keys(experiment_json):
+    d = json.loads(experiment_json)
+    for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg", "upright", "seconds"):
+        assert k in d
+    assert d["order"] == "ABCDEFG" and len(d["table"]["A"]) == 17
+    assert d["learning_cost"]["A"] == 17
+    assert set(d["upright"]) == set("ABCDEFG")
+
+
+def test_experiment_twice_identical(experiment_json):
+    again = json.loads(run("experiment", "--json").stdout)
+    first = json.loads(experiment_json)
+    first.pop("seconds"), again.pop("seconds")
+    assert first == again
+
+
+def test_orders_json(capsys):
+    assert main(["orders", "--motions", "ABDG", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["motions"] == "ABDG" and len(d["orders"]) == 24
+    assert {"order", "cost", "error"} <= set(d["orders"][0]) and d["pareto"] and "seconds" in d
+
+
+def test_sweep_json(capsys):
+    assert main(["sweep", "--param", "levels", "--values", "6,10", "--jobs", "1", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [r["value"] for r in d["rows"]] == [6, 10]
+
+
+@pytest.mark.parametrize("args, msg", [
+    (["experiment", "--order", "ABZ"], "unknown motion letter 'Z'"),
+    (["experiment", "--order", "ABA"], "motion 'A' is repeated"),
+    (["experiment", "--levels", "1"], "must be at least 2"),
+    (["experiment", "--threshold", "minus"], "--threshold must be a number"),
+    (["experiment", "--threshold", "nan"], "finite number"),
+    (["orders", "--motions", "AQ"], "unknown motion letter 'Q'"),
+    (["sweep", "--param", "colour", "--values", "1"], "--param must be one of"),
+    (["sweep", "--param", "levels", "--values", "4,x"], "--values must be a number"),
+    (["bogus"], "invalid choice"),
+])
+def test_bad_options_one_line_exit_2(capsys, args, msg):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1
+
+
+def test_imitate_with_knowledge_dir(tmp_path, capsys):
+    from imitlab.paths import data_dir
+    a = str(data_dir() / "radio_gymnastics" / "A.csv")
+    kb = tmp_path / "kb"
+    assert main(["imitate", a, "--knowledge", str(kb), "--json"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert first["learning_cost"] == 17 and (kb / "manifest.json").exists()
+    assert main(["imitate", a, "--knowledge", str(kb), "--name", "A2", "--out", str(tmp_path / "o.csv"), "--json"]) == 0
+    second = json.loads(capsys.readouterr().out)
+    assert second["learning_cost"] == 0 and (tmp_path / "o.csv").exists()
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s;neck_yaw\n")
+    assert main(["imitate", str(bad)]) == 2
+    assert "wrong delimiter" in capsys.readouterr().err
+
+
+def test_import_rcb_cli(tmp_path, capsys, shared):
+    src = shared / "kondo" / "rcb" / "2HV011RC_Bow.RCB"
+    assert main(["import-rcb", str(src), "--out", str(tmp_path / "bow.csv")]) == 0
+    assert (tmp_path / "bow.csv").exists()
+    bad = tmp_path / "x.RCB"
+    bad.write_text("hello")
+    assert main(["import-rcb", str(bad)]) == 2

@@ -1,0 +1,93 @@
+"""Widget callbacks as plain functions: results, and messages instead of tracebacks."""
+
+import numpy as np
+import pytest
+
+from imitlab.experiments import precompute
+from imitlab.gymnastics import load_gymnastics
+from imitlab.viz.panels import (DMPPanel, ElementsPanel, ExperimentPanel, MotionBrowser, RecognitionPanel,
+                                SymbolPanel, grid_html, quantisation_summary)
+from imitlab.viz.widgets import JointSliders
+
+
+@pytest.fixture(scope="module")
+def M():
+    return load_gymnastics()
+
+
+@pytest.fixture(scope="module")
+def pieces(M):
+    return precompute(M, min_threshold=-300)
+
+
+def test_quantisation_error_falls_with_levels():
+    q = np.linspace(-5, 190, 500)
+    errs = [quantisation_summary(q, -5, 190.6, n)["error_deg"] for n in (2, 5, 10, 20, 50)]
+    assert all(a > b for a, b in zip(errs, errs[1:]))
+
+
+def test_elements_panel(M):
+    p = ElementsPanel(M["A"])
+    p.levels.value = 4
+    assert p.last["n_levels"] == 4 and "step" in p.status.value
+
+
+def test_symbol_panel_and_bad_combination(M):
+    p = SymbolPanel(M["A"])
+    r = p.update("l_shoulder_pitch", 20, 10)
+    assert r["length_scores"][0] > r["length_scores"][2]  # longer sequence, lower log P
+    p.states.value = 60  # more states than the 56 frames
+    assert "need at least 60 frames" in p.status.value and "Traceback" not in p.status.value
+
+
+def test_recognition_panel_threshold_changes_decisions(pieces):
+    p = RecognitionPanel(pieces)
+    strict = p.update(-20.0)
+    loose = p.update(-250.0)
+    assert strict["total_cost"] > loose["total_cost"]
+    assert "learning cost" in loose["html"]
+    assert p.threshold.min == -300.0
+    from imitlab.viz.widgets import guarded
+    assert guarded(p.status)(p.update)(-400.0) is None  # below what was precomputed: a message
+    assert "below" in p.status.value
+
+
+def test_dmp_panel_scaling(M):
+    p = DMPPanel(M["A"])
+    base = p.update("l_shoulder_pitch", 200, 1.0, 1.0, 0.0)
+    assert base["error_deg"] < 0.1
+    slow = p.update("l_shoulder_pitch", 200, 1.0, 2.0, 0.0)
+    assert len(slow["out"]) == 2 * len(base["out"])
+    p.r0.value = 2.0
+    assert "amplitude" in p.status.value
+
+
+def test_motion_browser_pose_and_bad_time(M):
+    b = MotionBrowser(M)
+    pose = b.pose_at("A", 1.0)
+    assert set(pose) == set(M["A"].joint_names)
+    b._callback()
+    with pytest.raises(ValueError, match="outside"):
+        b.pose_at("A", 99.0)
+
+
+def test_experiment_panel_rejects_too_many_states(M):
+    p = ExperimentPanel(M)
+    p.states.value = 40
+    p.states.value = 40
+    p.update  # noqa: B018
+    with pytest.raises(ValueError, match="more than"):
+        p.update(80, 10, -100.0)
+
+
+def test_joint_sliders_message_not_traceback():
+    s = JointSliders()
+    s.sliders["l_knee"].value = -30.0
+    assert s.pose["l_knee"] == -30.0
+    s._callback("l_knee", 500.0)
+    assert "outside its range" in s.status.value
+
+
+def test_grid_html():
+    html = grid_html({"A": ["A"] * 17, "B": ["A->B"] * 17})
+    assert html.count("→") == 17 and "learning cost" in html
