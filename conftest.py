@@ -1,6 +1,10 @@
 """Session-wide checks: no test may leave a process running (meshcat servers, kernels, JupyterLab)."""
 
+import time
+
 import psutil
+
+_START = time.time()
 
 
 def _children():
@@ -17,7 +21,16 @@ def pytest_sessionfinish(session, exitstatus):
         close_all()
     except Exception:  # viz not importable: nothing of ours to close
         pass
-    gone, alive = psutil.wait_procs(_children(), timeout=5)
+    strays = _children()
+    # servers whose parent died are re-parented away from us: look for them by name as well
+    for p in psutil.process_iter(["cmdline", "create_time"]):
+        try:
+            cmd = " ".join(p.info["cmdline"] or [])
+            if "imitlab.viz.meshcat_server" in cmd and p.info["create_time"] >= _START - 1 and p not in strays:
+                strays.append(p)
+        except psutil.Error:
+            pass
+    gone, alive = psutil.wait_procs(strays, timeout=5)
     if alive:
         names = [f"{p.pid}:{' '.join(p.cmdline()[:4])}" for p in alive]
         print(f"\nERROR: processes left running after the test session: {names}")

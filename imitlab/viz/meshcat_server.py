@@ -9,7 +9,9 @@ web server bound to loopback.  Run as ``python -m imitlab.viz.meshcat_server``; 
 from __future__ import annotations
 
 import argparse
+import os
 
+import tornado.ioloop
 import tornado.web
 from meshcat.servers import zmqserver
 
@@ -38,8 +40,15 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--port", type=int, required=True, help="web port on 127.0.0.1")
     parser.add_argument("--zmq-port", type=int, required=True, help="ZMQ port on 127.0.0.1")
+    parser.add_argument("--parent-pid", type=int, default=None,
+                        help="exit when this process is gone (so a killed kernel leaves no server)")
     args = parser.parse_args(argv)
     bridge = LoopbackBridge(zmq_url=f"tcp://{HOST}:{args.zmq_port}", host=HOST, port=args.port)
+    if args.parent_pid:
+        def _check_parent():
+            if os.getppid() != args.parent_pid:
+                os._exit(0)
+        tornado.ioloop.PeriodicCallback(_check_parent, 500).start()
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
     try:

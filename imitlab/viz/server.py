@@ -57,7 +57,7 @@ class MeshcatServer:
             env = dict(os.environ)
             proc = subprocess.Popen(
                 [sys.executable, "-u", "-m", "imitlab.viz.meshcat_server",
-                 "--port", str(web), "--zmq-port", str(zmq)],
+                 "--port", str(web), "--zmq-port", str(zmq), "--parent-pid", str(os.getpid())],
                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, start_new_session=True,
             )
             lines, deadline = [], time.monotonic() + timeout
