@@ -13,6 +13,8 @@ import time
 import urllib.request
 from pathlib import Path
 
+import json
+
 import numpy as np
 import pytest
 
@@ -27,7 +29,16 @@ pytestmark = [pytest.mark.browser, pytest.mark.slow]
 @pytest.fixture
 def lab(tmp_path):
     port, token = free_port(), secrets.token_hex(16)
-    env = {**os.environ, "IMITLAB_FAST": "1", "JUPYTER_RUNTIME_DIR": str(tmp_path / "rt")}
+    # A fresh settings dir: render every cell (no windowing, so the page holds all outputs) and no
+    # "news" pop-up over the notebook.  The user's own settings are untouched.
+    settings = tmp_path / "settings"
+    for plugin, values in {"notebook-extension/tracker": {"windowingMode": "none"},
+                           "apputils-extension/notification": {"fetchNews": "false"}}.items():
+        f = settings / "@jupyterlab" / f"{plugin}.jupyterlab-settings"
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_text(json.dumps(values))
+    env = {**os.environ, "IMITLAB_FAST": "1", "JUPYTER_RUNTIME_DIR": str(tmp_path / "rt"),
+           "JUPYTERLAB_SETTINGS_DIR": str(settings), "JUPYTERLAB_WORKSPACES_DIR": str(tmp_path / "ws")}
     args = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
             f"--ServerApp.port={port}", "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",
             f"--ServerApp.root_dir={REPO_ROOT / 'notebooks'}", "--ServerApp.open_browser=False"]
@@ -69,8 +80,10 @@ def test_tour_in_jupyterlab(chromium, lab, tmp_path):
             page.goto(f"{url}/lab/tree/00_tour.ipynb?token={token}", timeout=120_000)
             page.wait_for_selector(".jp-Notebook", timeout=120_000)
             page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=120_000)
+            # run everything but the last cell, which closes the viewer: select it, run all above
+            page.locator(".jp-Cell").last.click()
             page.click("li.lm-MenuBar-item:has-text('Run')")
-            page.click("li.lm-Menu-item:has-text('Run All Cells')")
+            page.click("li.lm-Menu-item:has-text('Run All Above Selected Cell')")
             # the experiment panel (last widget) appears when the notebook has run through
             page.wait_for_selector("text=total cost", timeout=240_000)
             page.wait_for_function(
