@@ -33,7 +33,9 @@ test: setup
 lint: setup
 	$(VENV)/bin/ruff check imitlab tests benchmarks
 
+# pydmps is the DMP benchmark's reference: installed here only, never a dependency of imitlab.
 bench: setup
+	$(PY) -m pip install --quiet pydmps==0.2
 	$(PY) -m benchmarks
 
 clean:

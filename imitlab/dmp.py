@@ -39,7 +39,10 @@ __all__ = ["PrimitiveData", "RhythmicDMP", "kernel_centres", "kernel_width", "ca
 ALPHA_Z = 25.0
 BETA_Z = ALPHA_Z / 4.0  # critically damped
 MU = 1.0
-DEFAULT_N_KERNELS = 200
+DEFAULT_N_KERNELS = 300
+#: Integration steps per output frame in :func:`rollout`: f is held first-order between
+#: substeps, so the rollout follows the continuous system more closely (see :func:`rollout`).
+SUBSTEPS = 4
 
 
 def kernel_centres(n_kernels: int) -> np.ndarray:
@@ -54,11 +57,37 @@ def kernel_width(n_kernels: int, overlap: float = 0.7) -> float:
 
 
 def _kernels(phi, n_kernels):
+    """ψ_i(φ) = exp(h (cos(φ − c_i) − 1)) for every phase and kernel, shape (T, N)."""
     c = kernel_centres(n_kernels)
     h = kernel_width(n_kernels)
-    # exp(h (cos(φ − c) − 1)), normalised along the kernel axis
-    psi = np.exp(h * (np.cos(np.asarray(phi)[..., None] - c) - 1.0))
-    return psi
+    phi = np.asarray(phi, dtype=float)[..., None]
+    # cos(φ − c) = cos φ cos c + sin φ sin c: two outer products instead of T·N cosines
+    arg = np.cos(phi) * (h * np.cos(c)) + np.sin(phi) * (h * np.sin(c))
+    arg -= h
+    # e^-700 instead of underflowing to 0: the same to double precision, and exp is far faster
+    np.maximum(arg, -700.0, out=arg)
+    return np.exp(arg, out=arg)
+
+
+def _kernel_band(phi, n_kernels, reach: float = 7.0):
+    """Normalised kernel activations where they matter: ``(idx (T, B), ψ/Σψ (T, B))``.
+
+    A von Mises kernel of :func:`kernel_width` falls below e^-24 of its peak ``reach`` spacings
+    from its centre (h (1 − cos d) ≈ d² / (2 (0.7 s)²)), so each phase needs only the 2·reach + 1
+    kernels nearest it; the rest changes f by less than 1e-10 of itself.  With few kernels the
+    band is all of them.
+    """
+    phi = np.asarray(phi, dtype=float)
+    half = int(np.ceil(reach))
+    if 2 * half + 1 >= n_kernels:
+        idx = np.broadcast_to(np.arange(n_kernels), phi.shape + (n_kernels,))
+    else:
+        nearest = np.rint(phi / (2 * np.pi) * n_kernels).astype(np.int64)
+        idx = (nearest[:, None] + np.arange(-half, half + 1)) % n_kernels
+    c = kernel_centres(n_kernels)[idx]
+    psi = np.exp(kernel_width(n_kernels) * (np.cos(phi[:, None] - c) - 1.0))
+    psi /= psi.sum(-1, keepdims=True)
+    return idx, psi
 
 
 def canonical(t, tau, r0, *, mu: float = MU, r_init: float | None = None):
@@ -237,7 +266,8 @@ def _discretise(tau, alpha_z, beta_z, dt):
 
 
 def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.0,
-            r0: float | np.ndarray | None = None, y_m_shift=0.0, offset_mode: str = "output") -> np.ndarray:
+            r0: float | np.ndarray | None = None, y_m_shift=0.0, offset_mode: str = "output",
+            substeps: int = SUBSTEPS) -> np.ndarray:
     """Generate trajectories from primitive data, one column per ξ.
 
     Parameters
@@ -268,7 +298,26 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
     -----
     A per-frame y_m inside a ξ (eq. 13) is spread evenly over one (scaled) period and linearly
     interpolated at the output times; past the period it repeats.
+
+    The system is integrated at dt / ``substeps`` (exact for f linear between substeps) and
+    returned at every frame.  At one substep the sharp reversals of C's arm circles are
+    reproduced 0.13° off on average; at four, 0.07° (300 kernels).
     """
+    if int(substeps) != substeps or substeps < 1:
+        raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
+    substeps = int(substeps)
+    if substeps > 1 and n_frames > 1:
+        n_fine = (n_frames - 1) * substeps + 1
+        shift = np.asarray(y_m_shift, float)
+        if shift.ndim == 2:
+            k = np.arange(n_fine) / substeps
+            shift = np.column_stack([np.interp(k, np.arange(len(shift)), col) for col in shift.T])
+        return _rollout(xis, n_fine, dt / substeps, tau_scale, r0, shift, offset_mode)[::substeps]
+    return _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode)
+
+
+def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
+    """:func:`rollout` at one step per frame."""
     xis = list(xis)
     J = len(xis)
     if n_frames < 1:
@@ -286,12 +335,12 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
         groups.setdefault((float(tau[j]), x.n_kernels), []).append(j)
     for (tau_g, n_k), js in groups.items():
         phi = t / tau_g
-        psi = _kernels(phi, n_k)
-        psi /= psi.sum(-1, keepdims=True)
+        idx, psi = _kernel_band(phi, n_k)
         # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3).
         v = np.stack([np.cos(phi), np.sin(phi)], axis=-1)  # ṽ / r
         W = np.stack([xis[j].weights for j in js])  # (G, N, 2)
-        f[:, js] = amp[js] * (v[:, :1] * (psi @ W[:, :, 0].T) + v[:, 1:] * (psi @ W[:, :, 1].T))
+        local = W[:, idx, 0] * v[:, 0, None] + W[:, idx, 1] * v[:, 1, None]  # (G, T, B): w_iᵀ ṽ
+        f[:, js] = amp[js] * np.einsum("gtb,tb->tg", local, psi)
         for j in js:
             x = xis[j]
             if np.ndim(x.y_m) == 0:

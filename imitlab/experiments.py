@@ -19,9 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .dmp import rollout
 from .gymnastics import driving_joints, load_gymnastics
 from .imitator import Imitator, motion_error
 from .joints import JOINT_NAMES
+from .symbols import decode_many
 
 __all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders", "pareto_front",
            "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER"]
@@ -125,28 +127,27 @@ def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = N
         solo[name] = im
         learned[:, a] = [r.errors_deg[j] for j in JOINT_NAMES]
     probe = Imitator(**params)
+    lowest = probe.threshold if min_threshold is None else min(min_threshold, probe.threshold)
     for a, name in enumerate(names):
         m = motions[name]
         _, O = probe.observe(m)
         n_obs, dt = len(O), 1.0 / m.rate_hz
-        for x, src in enumerate(names):
+        # every joint of A under every λ_X at once (eq. 8)
+        pairs = [(x, j) for x in range(n) for j in range(J)]
+        lp, paths = decode_many([solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]].symbol for x, j in pairs],
+                                O.T[[j for _, j in pairs]], complete_pass=probe.complete_pass)
+        for (x, j), lp_xj in zip(pairs, lp):
+            scores[j, x, a] = probe._judge(float(lp_xj), n_obs)
+        for x, src in enumerate(names):  # every modified X→A that some threshold >= lowest can ask for
             kb = solo[src].knowledge
-            for j, joint in enumerate(JOINT_NAMES):
-                entry = kb.db_k[joint][src]
-                lp, states = entry.symbol.decode(O[:, j], complete_pass=probe.complete_pass)
-                s = probe._judge(lp, n_obs)
-                scores[j, x, a] = s
-                if s >= (probe.threshold if min_threshold is None else min(min_threshold, probe.threshold)):
-                    xi_mod, _ = probe._modify(entry, states, n_obs, 1.0 / probe.obs_rate_hz, joint)
-                    traj = probe_rollout(xi_mod, len(m), dt, probe.offset_mode)
-                    modified[j, x, a] = motion_error(m.q[:, j], traj)
-    lowest = probe.threshold if min_threshold is None else min(min_threshold, probe.threshold)
+            todo = [j for j in range(J) if scores[j, x, a] >= lowest]
+            xis = [probe._modify(kb.db_k[JOINT_NAMES[j]][src], paths[x * J + j], n_obs, 1.0 / probe.obs_rate_hz,
+                                 JOINT_NAMES[j])[0] for j in todo]
+            if xis:
+                traj = rollout(xis, len(m), dt, offset_mode=probe.offset_mode)
+                for k, j in enumerate(todo):
+                    modified[j, x, a] = motion_error(m.q[:, j], traj[:, k])
     return Pieces(names, scores, learned, modified, probe.threshold, lowest)
-
-
-def probe_rollout(xi, n, dt, mode):
-    from .dmp import rollout
-    return rollout([xi], n, dt, offset_mode=mode)[:, 0]
 
 
 def decisions_at(pieces: Pieces, order: str, threshold: float | None = None) -> dict:
@@ -185,8 +186,6 @@ def fig6(src: str = "B", dst: str = "G", joint: str = "l_shoulder_roll", motions
     shown for any pair.  Returns the instructed and imitative trajectories and the intermediate
     vectors E_A, D_recog, Y_m and τ at the observation rate.
     """
-    from .dmp import rollout
-
     motions = _motions(motions)
     im = Imitator(**params)
     im.imitate(motions[src], src)
@@ -356,12 +355,20 @@ def sweep(param: str, values, motions=None, *, n_jobs: int = 2, progress: bool =
 
 
 def physics_column(results) -> dict:
-    """Each imitative motion performed in MuJoCo: motion → {tracking_error_deg, upright, …}."""
-    from .sim import physics_check
+    """Each imitative motion performed in MuJoCo: motion → {tracking_error_deg, upright, …}.
 
-    out = {}
+    The performances run in parallel (MuJoCo's rollout, two threads)."""
+    from .sim import perform_many
+
+    if not results:
+        return {}
+    first = results[0].motion
     for r in results:
-        res = physics_check(r.motion)
-        out[r.name] = {"upright": res.upright, "tracking_error_deg": res.tracking_error_deg,
-                       "min_height_m": float(res.torso_height.min()), "max_tilt_deg": float(res.tilt_deg.max())}
-    return out
+        if r.motion.joint_names != first.joint_names or r.motion.rate_hz != first.rate_hz:
+            raise ValueError(f"physics_column needs imitative motions with the same joints and rate; "
+                             f"{r.name!r} differs from {results[0].name!r}")
+    sims = perform_many([(r.motion.t, r.motion.q) for r in results], joint_names=first.joint_names,
+                        record_hz=first.rate_hz)
+    return {r.name: {"upright": res.upright, "tracking_error_deg": res.tracking_error_deg,
+                     "min_height_m": float(res.torso_height.min()), "max_tilt_deg": float(res.tilt_deg.max())}
+            for r, res in zip(results, sims)}

@@ -50,7 +50,7 @@ from .dmp import DEFAULT_N_KERNELS, PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
-from .symbols import EMISSION_FLOOR, TRANSITION_FLOOR, MotionSymbol
+from .symbols import EMISSION_FLOOR, TRANSITION_FLOOR, MotionSymbol, decode_many
 
 __all__ = ["Imitator", "ImitationResult", "JointResult", "motion_error", "OBS_RATE_HZ"]
 
@@ -290,6 +290,7 @@ class Imitator:
             diff = {k: (knowledge.params.get(k), v) for k, v in params.items() if knowledge.params.get(k) != v}
             raise ValueError(f"the knowledge was made with other parameters (stored, requested): {diff}")
         self.knowledge = knowledge
+        self._d_cache = {}  # D_recog of a learned motion at a length (depends on nothing else)
 
     def _knowledge_params(self) -> dict:
         return {"n_states": self.n_states, "n_levels": self.n_levels, "obs_rate_hz": self.obs_rate_hz,
@@ -369,13 +370,21 @@ class Imitator:
         # ξ_A of every joint: needed to learn, and for the learned-error comparison (Fig. 7)
         own = fit_primitives(motion.q, dt, self.n_kernels)
         own_traj = rollout(own, T, dt)
-        results = {}
+        # Recognition (eq. 7, 8): every joint under every motion it knows, in one batched Viterbi.
+        pairs = [(j, x) for j, joint in enumerate(motion.joint_names)
+                 for x in self.knowledge.db_k.get(joint, {})]
+        lp_all, paths_all = decode_many([self.knowledge.db_k[motion.joint_names[j]][x].symbol for j, x in pairs],
+                                        O[:, [j for j, _ in pairs]].T.reshape(len(pairs), n_obs),
+                                        complete_pass=self.complete_pass)
+        decoded = {joint: {} for joint in motion.joint_names}
+        for (j, x), lp, path in zip(pairs, lp_all, paths_all):
+            decoded[motion.joint_names[j]][x] = (float(lp), path)
+        results, pending = {}, []
         for j, joint in enumerate(motion.joint_names):
             pos = motion.q[:, j]
             learned_err = motion_error(pos, own_traj[:, j])
             known = self.knowledge.db_k.get(joint, {})
-            decoded = {x: e.symbol.decode(O[:, j], complete_pass=self.complete_pass) for x, e in known.items()}
-            lls = {x: d[0] for x, d in decoded.items()}
+            lls = {x: d[0] for x, d in decoded[joint].items()}
             recog = max(lls, key=lls.get) if lls else None
             score = self._judge(lls[recog], n_obs) if recog else None
             steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
@@ -393,13 +402,18 @@ class Imitator:
                 results[joint] = JointResult(joint, label, True, label, lls, score, xi, traj,
                                              learned_err, learned_err, steps)
                 continue
-            entry = known[recog]
-            xi_mod, steps2 = self._modify(entry, decoded[recog][1], n_obs, dt_obs, joint)
+            xi_mod, steps2 = self._modify(known[recog], decoded[joint][recog][1], n_obs, dt_obs, joint)
             steps.update(steps2)
-            traj = rollout([xi_mod], T, dt, offset_mode=self.offset_mode)[:, 0]
             self.knowledge.add_modifying(ModifyingData(joint, recog, name, xi_mod))
-            results[joint] = JointResult(joint, f"{recog}->{name}", False, recog, lls, score, xi_mod,
-                                         traj, motion_error(pos, traj), learned_err, steps)
+            pending.append((j, joint, recog, lls, score, xi_mod, learned_err, steps))
+        # Generation (eq. 12–14) of every modified joint in one vectorised rollout.
+        if pending:
+            trajs = rollout([p[5] for p in pending], T, dt, offset_mode=self.offset_mode)
+            for k, (j, joint, recog, lls, score, xi_mod, learned_err, steps) in enumerate(pending):
+                traj = trajs[:, k]
+                results[joint] = JointResult(joint, f"{recog}->{name}", False, recog, lls, score, xi_mod,
+                                             traj, motion_error(motion.q[:, j], traj), learned_err, steps)
+        results = {joint: results[joint] for joint in motion.joint_names}
         imit = Motion(f"{name}_imitative", motion.t, np.column_stack([results[j].trajectory for j in motion.joint_names]),
                       motion.joint_names, clip=True)
         return ImitationResult(name, results, motion, imit)
@@ -410,19 +424,24 @@ class Imitator:
         levels = self.elements.angles(joint)
         E = entry.symbol.expected_elements(states, levels)  # eq. 10
         scale = n_obs / entry.n_obs  # eq. 14: T_A / T_recog
-        pos_recog = rollout([xi], n_obs, dt_obs, tau_scale=scale)[:, 0]
-        lo, hi = self.elements.limits[joint]
+        steps = {}
         if self.reference == "nearest":
-            D = self.elements.quantised_angles(pos_recog[:, None], [joint])[:, 0]  # eq. 11
+            pos_recog = rollout([xi], n_obs, dt_obs, tau_scale=scale)[:, 0]  # recog's motion, eq. 11
+            D = self.elements.quantised_angles(pos_recog[:, None], [joint])[:, 0]
+            steps["pos_recog"] = pos_recog
         else:  # recog as λ_recog learned it, read exactly as A is read (expected elements, eq. 10)
-            idx = np.minimum((np.arange(n_obs) / scale).astype(int), len(entry.observations) - 1)
-            o_recog = entry.observations[idx]
-            _, path_recog = entry.symbol.decode(o_recog, complete_pass=self.complete_pass)
-            D = entry.symbol.expected_elements(path_recog, levels)
+            key = (id(entry), n_obs, self.complete_pass)
+            hit = self._d_cache.get(key)
+            if hit is None or hit[0] is not entry:
+                idx = np.minimum((np.arange(n_obs) / scale).astype(int), len(entry.observations) - 1)
+                o_recog = entry.observations[idx]
+                _, path_recog = entry.symbol.decode(o_recog, complete_pass=self.complete_pass)
+                hit = self._d_cache[key] = (entry, entry.symbol.expected_elements(path_recog, levels))
+            D = hit[1]
         raw = E - D
         width = self.offset_window * n_obs / self.n_states
         delta = smooth_periodic(raw, width) if self.offset_smoothing == "state" else raw
         y_m = xi.y_m + delta if self.offset == "additive" else delta  # eq. 13
         xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m)  # eq. 12
-        return xi_mod, {"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "pos_recog": pos_recog,
-                        "tau_scale": scale}
+        steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale})
+        return xi_mod, steps

@@ -11,11 +11,12 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 
 from .joints import JOINT_NAMES
 from .robot import from_mujoco, hinge_qpos_adr, load_model, to_mujoco
 
-__all__ = ["SimResult", "perform", "physics_check", "UPRIGHT_MIN_HEIGHT", "UPRIGHT_MAX_TILT_DEG"]
+__all__ = ["SimResult", "perform", "perform_many", "physics_check", "UPRIGHT_MIN_HEIGHT", "UPRIGHT_MAX_TILT_DEG"]
 
 #: The robot counts as upright while its torso origin stays above this height (m) …
 UPRIGHT_MIN_HEIGHT = 0.15
@@ -68,6 +69,83 @@ def _scene():
     return _SCENE
 
 
+def _servo_commands(goals: np.ndarray, start: np.ndarray, max_step: float) -> np.ndarray:
+    """The commanded angle at every physics step: the goal, approached at most ``max_step`` a step."""
+    cmd = np.empty_like(goals)
+    c = start.copy()
+    for k in range(len(goals)):
+        c += np.clip(goals[k] - c, -max_step, max_step)  # the servo's speed cap
+        cmd[k] = c
+    return cmd
+
+
+def _prepare(model, t, q_deg, joint_names, record_hz, settle_s):
+    """Initial state, per-step controls and the recording plan of one performance."""
+    t = np.asarray(t, float)
+    q = np.asarray(q_deg, float)
+    if t.ndim != 1 or q.shape != (len(t), len(joint_names)) or len(t) < 2:
+        raise ValueError(f"perform needs times (T,) and angles (T, {len(joint_names)}) with T >= 2, "
+                         f"got {t.shape} and {q.shape}")
+    full = np.zeros((len(t), len(JOINT_NAMES)))
+    for i, n in enumerate(joint_names):
+        full[:, JOINT_NAMES.index(n)] = q[:, i]
+    target_rad = to_mujoco(full)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    data.qpos[hinge_qpos_adr(model)] = target_rad[0]
+    data.ctrl[:] = target_rad[0]
+    mujoco.mj_forward(model, data)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state0 = np.empty(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, state0, spec)
+    vmax = float(model.numeric("servo_max_velocity").data[0])
+    h = model.opt.timestep
+    n_settle = int(round(settle_s / h))
+    rec_t = t[0] + np.arange(int(np.floor((t[-1] - t[0]) * record_hz + 1e-9)) + 1) / record_hz
+    steps_per_rec = max(1, int(round(1.0 / (record_hz * h))))
+    step_t = t[0] + np.arange((len(rec_t) - 1) * steps_per_rec + 1) * h
+    goals = np.column_stack([np.interp(step_t, t, target_rad[:, j]) for j in range(target_rad.shape[1])])
+    # standing at the first target while settling, then the speed-capped servo commands
+    control = np.vstack([np.broadcast_to(target_rad[0], (n_settle, len(JOINT_NAMES))),
+                         _servo_commands(goals[1:], target_rad[0], vmax * h)])
+    # the state after step i is output i: record after settling, then every steps_per_rec steps
+    rec_idx = n_settle - 1 + np.arange(len(rec_t)) * steps_per_rec
+    return state0, control, rec_t, rec_idx, from_mujoco(goals[::steps_per_rec])
+
+
+def perform_many(performances, *, joint_names=JOINT_NAMES, record_hz: float = 50.0, noise_deg: float = 0.0,
+                 seed: int = 0, settle_s: float = 0.5, model=None, n_threads: int = 2) -> list:
+    """:func:`perform` for several trajectories ``[(t, q_deg), …]`` at once, in parallel threads.
+
+    MuJoCo's ``rollout`` runs every performance in C without the GIL, ``n_threads`` at a time.
+    Results equal :func:`perform`'s one by one.
+    """
+    model = model or _scene()
+    if settle_s <= 0:
+        raise ValueError(f"settle_s must be positive, got {settle_s}")
+    plans = [_prepare(model, t, q, joint_names, record_hz, settle_s) for t, q in performances]
+    if not plans:
+        return []
+    n_step = max(len(p[1]) for p in plans)
+    control = np.stack([np.vstack([p[1], np.broadcast_to(p[1][-1], (n_step - len(p[1]), p[1].shape[1]))])
+                        for p in plans])
+    datas = [mujoco.MjData(model) for _ in range(max(1, min(n_threads, len(plans))))]
+    state, sensors = rollout.rollout(model, datas, np.stack([p[0] for p in plans]), control)
+    sensor_adr = [model.sensor_adr[model.sensor(f"{n}_pos").id] for n in JOINT_NAMES]
+    cols = [JOINT_NAMES.index(n) for n in joint_names]
+    out = []
+    for b, (_, _, rec_t, rec_idx, targets) in enumerate(plans):
+        q = from_mujoco(sensors[b, rec_idx][:, sensor_adr])
+        base = state[b, rec_idx, 1:8]  # time, then the free joint: position, quaternion (w x y z)
+        quat = base[:, 3:] / np.linalg.norm(base[:, 3:], axis=1, keepdims=True)
+        cos_tilt = 1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)  # z of the torso's z axis
+        tilt = np.degrees(np.arccos(np.clip(cos_tilt, -1.0, 1.0)))
+        if noise_deg > 0:
+            q = q + np.random.default_rng(seed).normal(0.0, noise_deg, q.shape)
+        out.append(SimResult(rec_t, q[:, cols], targets[:, cols], base[:, 2].copy(), tilt))
+    return out
+
+
 def perform(t, q_deg, *, joint_names=JOINT_NAMES, record_hz: float = 50.0, noise_deg: float = 0.0,
             seed: int = 0, settle_s: float = 0.5, model=None) -> SimResult:
     """Let the simulated KHR-2HV perform a trajectory, standing on the floor.
@@ -91,53 +169,8 @@ def perform(t, q_deg, *, joint_names=JOINT_NAMES, record_hz: float = 50.0, noise
     -------
     SimResult, sampled at ``t[0] + k / record_hz`` over the motion's duration.
     """
-    model = model or _scene()
-    t = np.asarray(t, float)
-    q = np.asarray(q_deg, float)
-    full = np.zeros((len(t), len(JOINT_NAMES)))
-    for i, n in enumerate(joint_names):
-        full[:, JOINT_NAMES.index(n)] = q[:, i]
-    target_rad = to_mujoco(full)
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
-    adr = hinge_qpos_adr(model)
-    data.qpos[adr] = target_rad[0]
-    data.ctrl[:] = target_rad[0]
-    mujoco.mj_forward(model, data)
-    vmax = float(model.numeric("servo_max_velocity").data[0])
-    h = model.opt.timestep
-    torso = model.body("torso").id
-    # settle on the floor
-    for _ in range(int(round(settle_s / h))):
-        mujoco.mj_step(model, data)
-    rec_t = t[0] + np.arange(int(np.floor((t[-1] - t[0]) * record_hz + 1e-9)) + 1) / record_hz
-    n_rec = len(rec_t)
-    out_q = np.empty((n_rec, len(JOINT_NAMES)))
-    out_target = np.empty_like(out_q)
-    height = np.empty(n_rec)
-    tilt = np.empty(n_rec)
-    cmd = target_rad[0].copy()
-    sensor_adr = [model.sensor_adr[model.sensor(f"{n}_pos").id] for n in JOINT_NAMES]
-    steps_per_rec = max(1, int(round(1.0 / (record_hz * h))))
-    step_t = t[0] + np.arange((n_rec - 1) * steps_per_rec + 1) * h
-    goals = np.column_stack([np.interp(step_t, t, target_rad[:, j]) for j in range(target_rad.shape[1])])
-    k = 0
-    for r in range(n_rec):
-        if r > 0:
-            for _ in range(steps_per_rec):
-                k += 1
-                cmd += np.clip(goals[k] - cmd, -vmax * h, vmax * h)  # the servo's speed cap
-                data.ctrl[:] = cmd
-                mujoco.mj_step(model, data)
-        out_q[r] = from_mujoco(data.sensordata[sensor_adr])
-        out_target[r] = from_mujoco(goals[k])
-        height[r] = data.xpos[torso][2]
-        zaxis = data.xmat[torso].reshape(3, 3)[:, 2]
-        tilt[r] = np.degrees(np.arccos(np.clip(zaxis[2], -1.0, 1.0)))
-    if noise_deg > 0:
-        out_q = out_q + np.random.default_rng(seed).normal(0.0, noise_deg, out_q.shape)
-    cols = [JOINT_NAMES.index(n) for n in joint_names]
-    return SimResult(rec_t, out_q[:, cols], out_target[:, cols], height, tilt)
+    return perform_many([(t, q_deg)], joint_names=joint_names, record_hz=record_hz, noise_deg=noise_deg,
+                        seed=seed, settle_s=settle_s, model=model, n_threads=1)[0]
 
 
 def physics_check(motion, **kw) -> SimResult:

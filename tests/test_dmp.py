@@ -99,3 +99,35 @@ def test_bad_input():
     y, dt = demo()
     with pytest.raises(ValueError, match="positive"):
         rollout(fit_primitives(y, dt), 10, dt, tau_scale=-1)
+
+
+def test_reproduces_every_joint_of_the_radio_gymnastics():
+    import imitlab
+
+    for name, m in imitlab.load_gymnastics().items():
+        dt = 1.0 / m.rate_hz
+        out = rollout(fit_primitives(m.q, dt), len(m), dt)
+        err = np.abs(out - m.q).mean(axis=0)
+        assert err.max() <= 0.1, f"{name} {m.joint_names[int(err.argmax())]}: {err.max():.3f} deg"
+
+
+def test_kernel_band_equals_every_kernel():
+    from imitlab.dmp import _kernel_band, _kernels
+
+    phi = np.linspace(0, 4 * np.pi, 777)
+    for n in (5, 17, 300):
+        idx, psi = _kernel_band(phi, n)
+        full = _kernels(phi, n)
+        full /= full.sum(-1, keepdims=True)
+        dense = np.zeros_like(full)
+        np.put_along_axis(dense, idx, psi, axis=1)
+        np.testing.assert_allclose(dense, full, atol=1e-10)
+
+
+def test_substeps_converge():
+    y, dt = demo()
+    xis = fit_primitives(y, dt)
+    e = [np.abs(rollout(xis, len(y), dt, substeps=s) - y).mean() for s in (1, 2, 4)]
+    assert e[2] < e[1] < e[0]
+    with pytest.raises(ValueError, match="substeps"):
+        rollout(xis, len(y), dt, substeps=0)

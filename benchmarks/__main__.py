@@ -1,0 +1,25 @@
+"""``python -m benchmarks [imitation] [experiments]``: print every figure (all by default)."""
+
+import os
+import platform
+import sys
+
+from . import bench_experiments, bench_imitation
+
+SUITES = {"imitation": bench_imitation.main, "experiments": bench_experiments.main}
+
+
+def main(argv):
+    names = argv or list(SUITES)
+    unknown = [n for n in names if n not in SUITES]
+    if unknown:
+        sys.exit(f"unknown benchmark {unknown[0]!r}; choose from {', '.join(SUITES)}")
+    print(f"imitlab benchmarks on {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"Python {platform.python_version()} (medians of repeats; the machine may be noisy)")
+    for n in names:
+        print(f"\n== {n}")
+        SUITES[n]()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,83 @@
+"""The experiments: every learning order, ``experiment`` against hmmlearn alone, the Th slider."""
+
+import json
+import subprocess
+import sys
+import time
+
+import numpy as np
+from hmmlearn.hmm import CategoricalHMM
+
+import imitlab
+from imitlab.experiments import all_orders, physics_column, precompute, table2
+from imitlab.symbols import MotionSymbol, left_to_right_transmat
+
+from .timing import median_time, report
+
+
+def bench_orders(motions):
+    def run():
+        return all_orders(motions, "ABCDEFG")
+
+    t = median_time(run, repeats=5)
+    r = run()
+    report("all 5040 orders of A-G: pieces + search, end to end", t, 1.0)
+    print(f"  of which the search over 5040 orders from the pieces: {1000 * r['seconds']:.1f} ms; "
+          f"least cost {min(o['cost'] for o in r['orders'])}, Pareto front {len(r['pareto'])} orders")
+
+
+def _fit_alone(sequences, implementation):
+    """hmmlearn's CategoricalHMM on the same sequences, from the same left-to-right start."""
+    for o in sequences:
+        sym = MotionSymbol(20, 10)
+        N = sym.n_states
+        h = CategoricalHMM(n_components=N, n_features=sym.n_levels, n_iter=sym.n_iter, tol=sym.tol, params="te",
+                           init_params="", random_state=0, implementation=implementation)
+        h.startprob_ = np.eye(N)[0]
+        h.transmat_ = left_to_right_transmat(N, max(0.0, 1.0 - (N - 1) / (len(o) - 1)))
+        h.emissionprob_ = sym._initial_emissions(o)
+        h.fit(o.reshape(-1, 1))
+
+
+def bench_experiment(motions):
+    t2 = table2(motions)
+    learned = [r.joints[j].steps["O"] for r in t2["results"] for j in r.joints if r.joints[j].learned]
+    t_core = median_time(lambda: table2(motions), repeats=5)
+    t_full = median_time(lambda: physics_column(table2(motions)["results"]), repeats=5)
+    t_phys = t_full - t_core
+    t_scaling = median_time(lambda: _fit_alone(learned, "scaling"), repeats=5)
+    t_log = median_time(lambda: _fit_alone(learned, "log"), repeats=5)
+    print(f"experiment A-G: {len(learned)} joints learned, so hmmlearn fits {len(learned)} sequences")
+    report("  hmmlearn alone, implementation='scaling' (what imitlab uses)", t_scaling)
+    report("  hmmlearn alone, implementation='log' (hmmlearn's default)", t_log)
+    report("  imitlab: recognise, learn, modify (Table II)", t_core)
+    report("  imitlab: the physics column (7 imitative motions in MuJoCo)", t_phys)
+    print(f"  ratio Table II / hmmlearn alone: {t_core / t_scaling:.2f}× (same implementation), "
+          f"{t_core / t_log:.2f}× (hmmlearn's default); budget 1.5×")
+    print(f"  ratio with the physics column:   {t_full / t_scaling:.2f}× (same implementation), "
+          f"{t_full / t_log:.2f}× (hmmlearn's default)")
+    walls = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        out = subprocess.run([sys.executable, "-m", "imitlab", "experiment", "--json"], capture_output=True,
+                             text=True, check=True).stdout
+        walls.append(time.perf_counter() - t0)
+    inside = json.loads(out)["seconds"]
+    report("`python -m imitlab experiment --json`, wall clock with start-up", float(np.median(walls)), 3.0)
+    print(f"  of which inside the command: {1000 * inside:.0f} ms")
+
+
+def bench_threshold(motions):
+    from imitlab.viz.panels import RecognitionPanel
+
+    panel = RecognitionPanel(precompute(motions, min_threshold=-300))
+    ths = iter(np.linspace(-300, 0, 1000))
+    report("Th slider callback on A-G (decisions + grid, no browser)", median_time(lambda: panel.update(next(ths)),
+                                                                                repeats=51), 0.1)
+
+
+def main():
+    motions = imitlab.load_gymnastics()
+    bench_orders(motions)
+    bench_experiment(motions)
+    bench_threshold(motions)
