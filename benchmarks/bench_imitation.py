@@ -3,7 +3,7 @@
 import numpy as np
 
 import imitlab
-from imitlab.dmp import fit_primitives, rollout
+from imitlab.dmp import DEFAULT_N_KERNELS, fit_primitives, rollout
 from imitlab.imitator import Imitator, motion_error
 
 from .timing import median_time, report
@@ -37,7 +37,7 @@ def bench_dmp(motions):
         return rollout(fit_primitives(A.q, dt), len(A), dt)
 
     t_ours = median_time(ours, repeats=21)
-    report("DMP fit + rollout, 17 joints of A (200 kernels)", t_ours, 0.015)
+    report(f"DMP fit + rollout, 17 joints of A ({DEFAULT_N_KERNELS} kernels)", t_ours, 0.015)
     print(f"  worst joint's mean reproduction error over A-G: {max(errs):.4f} deg (test bound 0.1)")
     try:
         from pydmps.dmp_rhythmic import DMPs_rhythmic
@@ -48,7 +48,7 @@ def bench_dmp(motions):
     T = y.shape[1]
 
     def theirs():
-        d = DMPs_rhythmic(n_dmps=y.shape[0], n_bfs=200, dt=2 * np.pi / T)  # one period in T steps
+        d = DMPs_rhythmic(n_dmps=y.shape[0], n_bfs=DEFAULT_N_KERNELS, dt=2 * np.pi / T)  # one period in T steps
         d.imitate_path(y_des=y.copy())
         return d.rollout(timesteps=T)[0]
 
@@ -56,7 +56,7 @@ def bench_dmp(motions):
     out = theirs()
     err_theirs = np.mean([motion_error(A.q[:, j], out[: len(A), j]) for j in range(y.shape[0])])
     err_ours = np.mean([motion_error(A.q[:, j], ours()[:, j]) for j in range(y.shape[0])])
-    report("pydmps DMPs_rhythmic, same trajectory, 200 basis functions", t_theirs)
+    report(f"pydmps DMPs_rhythmic, same trajectory, {DEFAULT_N_KERNELS} basis functions", t_theirs)
     print(f"  speed: imitlab is {t_theirs / t_ours:.0f}× faster than pydmps; mean error imitlab "
           f"{err_ours:.4f} deg, pydmps {err_theirs:.4f} deg (pydmps/imitlab error ratio {err_theirs / err_ours:.0f}×)")
 

@@ -6,6 +6,7 @@ chromium is absent; CI installs it.
 
 import os
 import secrets
+import shutil
 import signal
 import subprocess
 import sys
@@ -39,9 +40,12 @@ def lab(tmp_path):
         f.write_text(json.dumps(values))
     env = {**os.environ, "IMITLAB_FAST": "1", "JUPYTER_RUNTIME_DIR": str(tmp_path / "rt"),
            "JUPYTERLAB_SETTINGS_DIR": str(settings), "JUPYTERLAB_WORKSPACES_DIR": str(tmp_path / "ws")}
+    # JupyterLab autosaves what it runs: serve a copy, so the committed notebooks stay stripped
+    root = tmp_path / "notebooks"
+    shutil.copytree(REPO_ROOT / "notebooks", root)
     args = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
             f"--ServerApp.port={port}", "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",
-            f"--ServerApp.root_dir={REPO_ROOT / 'notebooks'}", "--ServerApp.open_browser=False"]
+            f"--ServerApp.root_dir={root}", "--ServerApp.open_browser=False"]
     if os.geteuid() == 0:
         args.append("--allow-root")
     log = open(tmp_path / "lab.log", "w")

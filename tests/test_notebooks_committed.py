@@ -1,0 +1,30 @@
+"""The teaching notebooks: all ten exist, one concept each, and are committed without outputs."""
+
+import json
+
+import pytest
+
+from imitlab.paths import REPO_ROOT
+
+EXPECTED = ["00_tour", "01_robot", "02_motions", "03_motion_elements", "04_motion_symbols", "05_recognition",
+            "06_dmp", "07_modifying", "08_experiment", "09_learning_order"]
+NOTEBOOKS = sorted((REPO_ROOT / "notebooks").glob("*.ipynb"))
+
+
+def test_all_ten_notebooks_exist():
+    assert [p.stem for p in NOTEBOOKS] == EXPECTED
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_committed_stripped(path):
+    nb = json.loads(path.read_text(encoding="utf-8"))
+    code = [c for c in nb["cells"] if c["cell_type"] == "code"]
+    assert code, f"{path.name} has no code cells"
+    for i, c in enumerate(code):
+        assert c.get("outputs") == [], f"{path.name}: code cell {i} has outputs"
+        assert c.get("execution_count") is None, f"{path.name}: code cell {i} has an execution count"
+    assert nb["cells"][0]["cell_type"] == "markdown" and nb["cells"][0]["source"], f"{path.name} opens without a title"
+    # each notebook closes its meshcat servers at the end, if it opened any
+    src = "".join("".join(c["source"]) for c in code)
+    if "RobotViewer(" in src or "Viewer(" in src:
+        assert ".close()" in "".join(code[-1]["source"]), f"{path.name}: the last cell does not close its viewer"
