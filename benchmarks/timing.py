@@ -20,5 +20,6 @@ def report(label: str, seconds: float, budget: float | None = None) -> None:
     """One line: the figure in ms, and against its budget when there is one."""
     line = f"{label:<58s} {1000 * seconds:9.1f} ms"
     if budget is not None:
-        line += f"   (budget {1000 * budget:.0f} ms: {'within' if seconds <= budget else 'OVER'}, {seconds / budget:.2f}×)"
+        verdict = "within" if seconds <= budget else "OVER"
+        line += f"   (budget {1000 * budget:.0f} ms: {verdict}, {seconds / budget:.2f}×)"
     print(line, flush=True)

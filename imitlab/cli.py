@@ -133,7 +133,8 @@ def cmd_sweep(a):
         x = _number(v, "--values")
         if a.param in ("states", "levels"):
             if x != int(x) or x < (2 if a.param == "levels" else 1):
-                raise CLIError(f"--values for {a.param} must be integers >= {2 if a.param == 'levels' else 1}, got {v!r}")
+                least = 2 if a.param == "levels" else 1
+                raise CLIError(f"--values for {a.param} must be integers >= {least}, got {v!r}")
             x = int(x)
         vals.append(x)
     params = _params(a)

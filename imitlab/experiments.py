@@ -25,7 +25,8 @@ from .imitator import Imitator, motion_error
 from .joints import JOINT_NAMES
 from .symbols import decode_many
 
-__all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders", "pareto_front",
+__all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders",
+           "pareto_front",
            "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER"]
 
 #: The paper's published numbers, for the results page.
@@ -136,7 +137,7 @@ def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = N
         pairs = [(x, j) for x in range(n) for j in range(J)]
         lp, paths = decode_many([solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]].symbol for x, j in pairs],
                                 O.T[[j for _, j in pairs]], complete_pass=probe.complete_pass)
-        for (x, j), lp_xj in zip(pairs, lp):
+        for (x, j), lp_xj in zip(pairs, lp, strict=False):
             scores[j, x, a] = probe._judge(float(lp_xj), n_obs)
         for x, src in enumerate(names):  # every modified X→A that some threshold >= lowest can ask for
             kb = solo[src].knowledge
@@ -285,7 +286,7 @@ def all_orders(motions=None, names="ABCDEFG", pieces: Pieces | None = None, top:
     return {
         "motions": "".join(names),
         "orders": [{"order": lab, "cost": int(c), "error": round(float(e), 6)}
-                   for lab, c, e in zip(labels, cost, error)],
+                   for lab, c, e in zip(labels, cost, error, strict=False)],
         "pareto": [{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in front],
         "best_cost": best,
         "top": [{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in rank],
@@ -371,4 +372,4 @@ def physics_column(results) -> dict:
                         record_hz=first.rate_hz)
     return {r.name: {"upright": res.upright, "tracking_error_deg": res.tracking_error_deg,
                      "min_height_m": float(res.torso_height.min()), "max_tilt_deg": float(res.tilt_deg.max())}
-            for r, res in zip(results, sims)}
+            for r, res in zip(results, sims, strict=False)}

@@ -72,7 +72,7 @@ def state_means(x, states) -> np.ndarray:
     out = np.empty_like(x)
     starts = np.flatnonzero(np.r_[True, states[1:] != states[:-1]])
     ends = np.r_[starts[1:], len(x)]
-    for a, b in zip(starts, ends):
+    for a, b in zip(starts, ends, strict=False):
         out[a:b] = x[a:b].mean()
     return out
 
@@ -88,7 +88,7 @@ def smooth_periodic(x, width: float) -> np.ndarray:
     w = np.clip(half + 0.5 - np.abs(k), 0, 1)
     w /= w.sum()
     n = len(x)
-    return sum(wi * np.roll(x, -ki) for ki, wi in zip(k, w)) if n > len(k) else np.full(n, x.mean())
+    return sum(wi * np.roll(x, -ki) for ki, wi in zip(k, w, strict=False)) if n > len(k) else np.full(n, x.mean())
 
 
 def motion_error(instructed, imitative) -> float:
@@ -295,7 +295,8 @@ class Imitator:
     def _knowledge_params(self) -> dict:
         return {"n_states": self.n_states, "n_levels": self.n_levels, "obs_rate_hz": self.obs_rate_hz,
                 "n_kernels": self.n_kernels, "emission_floor": self.emission_floor,
-                "transition_floor": self.transition_floor, "limits": {k: list(v) for k, v in sorted(self.elements.limits.items())}}
+                "transition_floor": self.transition_floor,
+                "limits": {k: list(v) for k, v in sorted(self.elements.limits.items())}}
 
     def get_params(self) -> dict:
         """The constructor parameters (for reports)."""
@@ -377,7 +378,7 @@ class Imitator:
                                         O[:, [j for j, _ in pairs]].T.reshape(len(pairs), n_obs),
                                         complete_pass=self.complete_pass)
         decoded = {joint: {} for joint in motion.joint_names}
-        for (j, x), lp, path in zip(pairs, lp_all, paths_all):
+        for (j, x), lp, path in zip(pairs, lp_all, paths_all, strict=False):
             decoded[motion.joint_names[j]][x] = (float(lp), path)
         results, pending = {}, []
         for j, joint in enumerate(motion.joint_names):
@@ -414,7 +415,8 @@ class Imitator:
                 results[joint] = JointResult(joint, f"{recog}->{name}", False, recog, lls, score, xi_mod,
                                              traj, motion_error(motion.q[:, j], traj), learned_err, steps)
         results = {joint: results[joint] for joint in motion.joint_names}
-        imit = Motion(f"{name}_imitative", motion.t, np.column_stack([results[j].trajectory for j in motion.joint_names]),
+        imit = Motion(f"{name}_imitative", motion.t,
+                      np.column_stack([results[j].trajectory for j in motion.joint_names]),
                       motion.joint_names, clip=True)
         return ImitationResult(name, results, motion, imit)
 

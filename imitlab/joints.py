@@ -122,5 +122,5 @@ def mirror_sign(name: str) -> float:
     # Reflection through the x-z plane: a rotation about axis a by q becomes a rotation about
     # M a by -q, with M = diag(1, -1, 1).  The partner angle is q' with b q' = -(M a) q.
     ma = (a[0], -a[1], a[2])
-    dot = sum(x * y for x, y in zip(ma, b))
+    dot = sum(x * y for x, y in zip(ma, b, strict=False))
     return -1.0 if dot > 0 else 1.0

@@ -207,7 +207,7 @@ class Motion:
         """Only the given joints, in the given order."""
         joints = [joints] if isinstance(joints, str) else list(joints)
         cols = [self.joint_names.index(j) if j in self.joint_names else None for j in joints]
-        missing = [j for j, c in zip(joints, cols) if c is None]
+        missing = [j for j, c in zip(joints, cols, strict=False) if c is None]
         if missing:
             raise KeyError(f"motion {self.name!r} has no joints {missing}")
         return Motion(self.name, self.t, self.q[:, cols], joints)

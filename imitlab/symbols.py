@@ -285,7 +285,8 @@ class MotionSymbol:
     # -- persistence -----------------------------------------------------------------------------
     def get_params(self) -> dict:
         return {"n_states": self.n_states, "n_levels": self.n_levels, "emission_floor": self.emission_floor,
-                "transition_floor": self.transition_floor, "n_iter": self.n_iter, "tol": self.tol, "random_state": self.random_state}
+                "transition_floor": self.transition_floor, "n_iter": self.n_iter, "tol": self.tol,
+                "random_state": self.random_state}
 
     def to_arrays(self) -> dict:
         self._fitted()
@@ -326,6 +327,6 @@ def decode_many(symbols, obs, *, complete_pass: bool = False):
         return np.zeros(0), np.zeros((0, o.shape[1]), dtype=np.int64)
     for s in symbols:
         s._fitted()
-    o = np.stack([s._check_obs(row) for s, row in zip(symbols, o)])
+    o = np.stack([s._check_obs(row) for s, row in zip(symbols, o, strict=False)])
     return viterbi_batch(o, np.stack([s.startprob_ for s in symbols]), np.stack([s.transmat_ for s in symbols]),
                          np.stack([s.emissionprob_ for s in symbols]), complete_pass=complete_pass)

@@ -4,6 +4,7 @@ Playwright drives Debian's chromium (executable_path, no browser download).  Ski
 chromium is absent; CI installs it.
 """
 
+import json
 import os
 import secrets
 import shutil
@@ -13,8 +14,6 @@ import sys
 import time
 import urllib.request
 from pathlib import Path
-
-import json
 
 import numpy as np
 import pytest

@@ -6,8 +6,16 @@ import numpy as np
 import pytest
 
 from imitlab import JOINT_NAMES
-from imitlab.experiments import (all_orders, order_rules, pareto_front, precompute, run_order, table2,
-                                 table3, variants)
+from imitlab.experiments import (
+    all_orders,
+    order_rules,
+    pareto_front,
+    precompute,
+    run_order,
+    table2,
+    table3,
+    variants,
+)
 from imitlab.gymnastics import load_gymnastics
 
 

@@ -11,8 +11,16 @@ import pytest
 
 from imitlab import JOINT_LIMITS_DEG, JOINT_NAMES
 from imitlab.joints import EXPECTED_JOINTS, ModelError, parse_joints
-from imitlab.robot import (forward_kinematics, from_mujoco, load_model, model_joint_names,
-                           pose_vector, robot_path, scene_path, to_mujoco)
+from imitlab.robot import (
+    forward_kinematics,
+    from_mujoco,
+    load_model,
+    model_joint_names,
+    pose_vector,
+    robot_path,
+    scene_path,
+    to_mujoco,
+)
 
 FACTS_ENVELOPE = {
     "neck_yaw": (-63.3, 63.3), "l_shoulder_pitch": (0.0, 185.6), "r_shoulder_pitch": (-185.6, 0.0),

@@ -5,8 +5,16 @@ import pytest
 
 from imitlab.experiments import precompute
 from imitlab.gymnastics import load_gymnastics
-from imitlab.viz.panels import (DMPPanel, ElementsPanel, ExperimentPanel, MotionBrowser, RecognitionPanel,
-                                SymbolPanel, grid_html, quantisation_summary)
+from imitlab.viz.panels import (
+    DMPPanel,
+    ElementsPanel,
+    ExperimentPanel,
+    MotionBrowser,
+    RecognitionPanel,
+    SymbolPanel,
+    grid_html,
+    quantisation_summary,
+)
 from imitlab.viz.widgets import JointSliders
 
 
@@ -23,7 +31,7 @@ def pieces(M):
 def test_quantisation_error_falls_with_levels():
     q = np.linspace(-5, 190, 500)
     errs = [quantisation_summary(q, -5, 190.6, n)["error_deg"] for n in (2, 5, 10, 20, 50)]
-    assert all(a > b for a, b in zip(errs, errs[1:]))
+    assert all(a > b for a, b in zip(errs, errs[1:], strict=False))
 
 
 def test_elements_panel(M):

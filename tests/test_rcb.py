@@ -4,8 +4,16 @@ import numpy as np
 import pytest
 
 from imitlab import JOINT_NAMES
-from imitlab.io.rcb import (CHANNELS, RCBFormatError, keyframe_walk, motion_to_rcb, parse_rcb, read_rcb,
-                            value_to_angle, write_rcb)
+from imitlab.io.rcb import (
+    CHANNELS,
+    RCBFormatError,
+    keyframe_walk,
+    motion_to_rcb,
+    parse_rcb,
+    read_rcb,
+    value_to_angle,
+    write_rcb,
+)
 from imitlab.motion import Motion
 
 # FACTS §5 reference durations (s), 100 Hz, button held 10 s, AD3 = 380

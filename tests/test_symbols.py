@@ -5,7 +5,7 @@ import pytest
 from hmmlearn.hmm import CategoricalHMM
 
 from imitlab.elements import element_angles, quantise
-from imitlab.symbols import MotionSymbol, viterbi
+from imitlab.symbols import MotionSymbol
 
 
 def wave(T=60, periods=2.0, lo=-5, hi=190, nq=10, amp=1.0, phase=0.0):

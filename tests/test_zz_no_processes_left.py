@@ -27,7 +27,8 @@ def test_no_meshcat_server_or_kernel_left():
 
 
 def test_server_of_a_killed_kernel_exits_by_itself():
-    code = "from imitlab.viz import RobotViewer; v = RobotViewer(); print(v._server.pid, flush=True); import time; time.sleep(60)"
+    code = ("from imitlab.viz import RobotViewer; v = RobotViewer(); print(v._server.pid, flush=True); "
+            "import time; time.sleep(60)")
     kernel = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     server_pid = int(kernel.stdout.readline())
     kernel.kill()  # no atexit, no close(): like a kernel killed hard

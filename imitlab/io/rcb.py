@@ -50,7 +50,7 @@ class RCBFormatError(ValueError):
 
 def speed_to_velocity(speed) -> float:
     """Step speed (1 fastest … 255 slowest) to joint velocity in deg/s."""
-    s, v = zip(*SPEED_TABLE)
+    s, v = zip(*SPEED_TABLE, strict=False)
     return float(np.interp(speed, s, v))
 
 
@@ -160,7 +160,8 @@ def parse_rcb(path) -> RCBMotion:
         m, o, f = (_int(s, key, path, sec) for key in ("Main", "Origin", "Final"))
         for end, val in (("Origin", o), ("Final", f)):
             if val not in items:
-                raise RCBFormatError(f"{path}: [{sec}] {end}={val} links to an unknown item (items are 0…{n_items - 1})")
+                raise RCBFormatError(
+                    f"{path}: [{sec}] {end}={val} links to an unknown item (items are 0…{n_items - 1})")
         links.append((m, o, f))
     if start not in items:
         raise RCBFormatError(f"{path}: Start={start} is not an item (items are 0…{n_items - 1})")

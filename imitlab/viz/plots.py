@@ -39,7 +39,7 @@ def plot_kinematic_chain(pose=None, ax=None, *, title="KHR-2HV kinematic chain")
         fig, ax = plt.subplots(1, 2, figsize=(8, 4.5))
     else:
         fig = ax[0].figure
-    for a, (i, label) in zip(ax, [(1, "y (m), robot's left"), (0, "x (m), forward")]):
+    for a, (i, label) in zip(ax, [(1, "y (m), robot's left"), (0, "x (m), forward")], strict=False):
         for parent, child in CHAIN:
             p, c = fk[parent][0], fk[child][0]
             colour = "tab:blue" if child.startswith("l_") else "tab:red" if child.startswith("r_") else "k"

@@ -15,7 +15,7 @@ import time
 import weakref
 
 HOST = "127.0.0.1"
-_LIVE: "weakref.WeakSet[MeshcatServer]" = weakref.WeakSet()
+_LIVE: weakref.WeakSet[MeshcatServer] = weakref.WeakSet()
 
 
 def free_port() -> int:

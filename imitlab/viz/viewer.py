@@ -198,7 +198,7 @@ class RobotViewer:
         q = pose_vector(pose) if isinstance(pose, dict) else np.asarray(pose, dtype=float)
         if q.shape != (len(JOINT_NAMES),) or not np.all(np.isfinite(q)):
             raise ValueError(f"a pose needs {len(JOINT_NAMES)} finite angles, got shape {q.shape}")
-        for name, T in zip(self._bodies, self._frames(q, robot)):
+        for name, T in zip(self._bodies, self._frames(q, robot), strict=False):
             self.vis[f"/imitlab/{robot}/{name}"].set_transform(T)
 
     def animate(self, motion, robot: str | None = None, *, fps: float = 30.0, play: bool = True,
@@ -229,7 +229,7 @@ class RobotViewer:
                 tk = t[0] + k / fps
                 row = np.array([np.interp(tk, t, q[:, c]) if c >= 0 else 0.0 for c in cols])
                 with anim.at_frame(self.vis, k) as frame:
-                    for name, T in zip(self._bodies, self._frames(row, r)):
+                    for name, T in zip(self._bodies, self._frames(row, r), strict=False):
                         frame[f"/imitlab/{r}/{name}"].set_transform(T)
         self.vis.set_animation(anim, play=play, repetitions=repetitions)
 
