@@ -13,13 +13,12 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from .joints import JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner, mirror_sign
+from .paths import write_atomic
 
 __all__ = ["Motion", "MotionFormatError", "load_motion"]
 
@@ -242,16 +241,7 @@ class Motion:
         """Write the CSV atomically (temporary file, then rename)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-                f.write(self.to_csv())
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return path
+        return write_atomic(path, self.to_csv().encode("utf-8"))
 
     @classmethod
     def from_csv_text(cls, text: str, *, name="motion", source="<string>", joints=JOINT_NAMES,

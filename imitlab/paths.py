@@ -8,6 +8,7 @@ copies.
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
@@ -21,6 +22,27 @@ def model_dir() -> Path:
 def data_dir() -> Path:
     """Folder that holds the motion data (``data/motions``)."""
     return Path(os.environ.get("IMITLAB_DATA_DIR", REPO_ROOT / "data" / "motions"))
+
+
+def write_atomic(path: Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` so that a reader sees the old file or the new one, never a part.
+
+    The bytes go to a temporary file beside ``path``, are flushed to disk, and replace ``path`` in
+    one rename; if anything fails, the temporary file is removed and ``path`` is untouched.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
 
 
 def shared_dir() -> Path | None:

@@ -21,8 +21,6 @@ from __future__ import annotations
 
 import configparser
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,6 +28,7 @@ import numpy as np
 
 from ..joints import JOINT_LIMITS_DEG, JOINT_NAMES
 from ..motion import Motion
+from ..paths import write_atomic
 
 __all__ = ["RCBFormatError", "RCBMotion", "parse_rcb", "read_rcb", "write_rcb", "motion_to_rcb",
            "speed_to_velocity", "velocity_to_speed", "value_to_angle", "angle_to_value", "TICK_S", "CHANNELS"]
@@ -363,13 +362,4 @@ def write_rcb(motion: Motion, path, **kw) -> Path:
     """Write :func:`motion_to_rcb` to ``path`` atomically (Shift-JIS-compatible ASCII, CRLF)."""
     path = Path(path)
     data = motion_to_rcb(motion, **kw).encode("cp932")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomic(path, data)
