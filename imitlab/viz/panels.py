@@ -297,7 +297,8 @@ class DMPPanel(_Panel):
         super().__init__()
         self.motion, self.viewer = motion, viewer
         self.joint = W.Dropdown(options=list(motion.joint_names), value=joint, description="joint")
-        self.kernels = _slider(W.IntSlider, "kernels N", 200, 2, 400, 1)
+        from ..dmp import DEFAULT_N_KERNELS
+        self.kernels = _slider(W.IntSlider, "kernels N", DEFAULT_N_KERNELS, 2, 2 * DEFAULT_N_KERNELS, 1)
         self.r0 = _slider(W.FloatSlider, "r0 (amplitude)", 1.0, 0.0, 2.0, 0.05)
         self.tau = _slider(W.FloatSlider, "τ scale", 1.0, 0.25, 3.0, 0.05)
         self.offset = _slider(W.FloatSlider, "y_m shift (deg)", 0.0, -90.0, 90.0, 1.0)
