@@ -102,3 +102,19 @@ def test_hmmlearn_degenerate_warning_is_replaced(caplog):
     msgs = [r.getMessage() for r in caplog.records]
     assert not any("degenerate solution" in m for m in msgs)
     assert sum("free parameters" in m for m in msgs) == 1
+
+
+@pytest.mark.parametrize("complete_pass", [False, True])
+def test_batched_viterbi_equals_one_by_one(complete_pass):
+    from imitlab.symbols import decode_many
+
+    syms = [MotionSymbol(20, 10, random_state=0).fit(wave(periods=p, phase=ph))
+            for p, ph in ((1.0, 0.0), (2.0, 0.5), (3.0, 1.0))]
+    obs = np.stack([wave(periods=2.0), wave(periods=1.0, amp=0.5), wave(periods=4.0, phase=2.0)])
+    lp, paths = decode_many(syms, obs, complete_pass=complete_pass)
+    for s, o, l_b, p_b in zip(syms, obs, lp, paths, strict=True):
+        l1, p1 = s.decode(o, complete_pass=complete_pass)
+        assert l1 == l_b
+        np.testing.assert_array_equal(p1, p_b)
+    with pytest.raises(ValueError, match="one sequence per symbol"):
+        decode_many(syms, obs[:2])
