@@ -118,7 +118,7 @@ def perform_many(performances, *, joint_names=JOINT_NAMES, record_hz: float = 50
     """:func:`perform` for several trajectories ``[(t, q_deg), …]`` at once, in parallel threads.
 
     MuJoCo's ``rollout`` runs every performance in C without the GIL, ``n_threads`` at a time.
-    Results equal :func:`perform`'s one by one.
+    Results equal :func:`perform`'s one by one; performance b draws its sensor noise from seed + b.
     """
     model = model or _scene()
     if settle_s <= 0:
@@ -141,7 +141,7 @@ def perform_many(performances, *, joint_names=JOINT_NAMES, record_hz: float = 50
         cos_tilt = 1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)  # z of the torso's z axis
         tilt = np.degrees(np.arccos(np.clip(cos_tilt, -1.0, 1.0)))
         if noise_deg > 0:
-            q = q + np.random.default_rng(seed).normal(0.0, noise_deg, q.shape)
+            q = q + np.random.default_rng(seed + b).normal(0.0, noise_deg, q.shape)
         out.append(SimResult(rec_t, q[:, cols], targets[:, cols], base[:, 2].copy(), tilt))
     return out
 
