@@ -3,7 +3,9 @@
 import json
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from hmmlearn.hmm import CategoricalHMM
@@ -63,8 +65,24 @@ def bench_experiment(motions):
                              text=True, check=True).stdout
         walls.append(time.perf_counter() - t0)
     inside = json.loads(out)["seconds"]
-    report("`python -m imitlab experiment --json`, wall clock with start-up", float(np.median(walls)), 3.0)
+    wall = float(np.median(walls))
+    report("`python -m imitlab experiment --json`, wall clock with start-up", wall, 3.0)
     print(f"  of which inside the command: {1000 * inside:.0f} ms")
+    # the same comparison process against process: hmmlearn alone, start-up included
+    with tempfile.TemporaryDirectory() as d:
+        seqs = Path(d) / "seqs.npz"
+        np.savez(seqs, *learned)
+        root = str(Path(__file__).parent.parent)
+        code = (f"import sys, numpy as np; sys.path.insert(0, {root!r}); "
+                "from benchmarks.bench_experiments import _fit_alone; "
+                f"z = np.load({str(seqs)!r}); _fit_alone([z[k] for k in z.files], 'scaling')")
+        alone = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", code], check=True)
+            alone.append(time.perf_counter() - t0)
+    report("  a process that only imports hmmlearn and fits those sequences", float(np.median(alone)))
+    print(f"  ratio, process against process: {wall / float(np.median(alone)):.2f}×")
 
 
 def bench_threshold(motions):

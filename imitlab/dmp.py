@@ -242,12 +242,6 @@ def _expm(M: np.ndarray) -> np.ndarray:
     return E
 
 
-def _apply(M, x):
-    """M (J, 2, 2) applied to x (T, J, 2) for every t (elementwise, faster than einsum here)."""
-    x0, x1 = x[..., 0], x[..., 1]
-    return np.stack([M[:, 0, 0] * x0 + M[:, 0, 1] * x1, M[:, 1, 0] * x0 + M[:, 1, 1] * x1], axis=-1)
-
-
 def _discretise(tau, alpha_z, beta_z, dt):
     """First-order-hold discretisation of x = [y, z] with input u = [f, y_m], per joint."""
     J = len(tau)
@@ -336,11 +330,12 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
     for (tau_g, n_k), js in groups.items():
         phi = t / tau_g
         idx, psi = _kernel_band(phi, n_k)
+        S = np.zeros((len(phi), n_k))  # normalised ψ, zero outside each phase's band
+        S[np.arange(len(phi))[:, None], idx] = psi
         # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3).
         v = np.stack([np.cos(phi), np.sin(phi)], axis=-1)  # ṽ / r
         W = np.stack([xis[j].weights for j in js])  # (G, N, 2)
-        local = W[:, idx, 0] * v[:, 0, None] + W[:, idx, 1] * v[:, 1, None]  # (G, T, B): w_iᵀ ṽ
-        f[:, js] = amp[js] * np.einsum("gtb,tb->tg", local, psi)
+        f[:, js] = amp[js] * (v[:, :1] * (S @ W[:, :, 0].T) + v[:, 1:] * (S @ W[:, :, 1].T))
         for j in js:
             x = xis[j]
             if np.ndim(x.y_m) == 0:
@@ -361,24 +356,30 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
     if np.ptp(az) > 0 or np.ptp(bz) > 0:
         raise ValueError("all primitives in one rollout must share α_z and β_z")
     Phi, G1, G2 = _discretise(tau, az[0], bz[0], dt)
-    u = np.stack([f, ym], axis=-1)  # (T, J, 2)
-    drive = _apply(G1, u[:-1]) + _apply(G2, u[1:] - u[:-1])
+    # drive d_k = G1 u_(k−1) + G2 (u_k − u_(k−1)), u = [f, y_m], as y and z components (T − 1, J)
+    df, dym = np.diff(f, axis=0), np.diff(ym, axis=0)
+    d = [G1[:, r, 0] * f[:-1] + G1[:, r, 1] * ym[:-1] + G2[:, r, 0] * df + G2[:, r, 1] * dym for r in (0, 1)]
     # Start on the learned state, moved with the offset and scaled with the amplitude, so that a
     # modified primitive starts on its own limit cycle instead of with a transient.
     gain = amp / np.array([xx.r0 for xx in xis])
     learned_ym0 = np.array([xx.y_m if np.ndim(xx.y_m) == 0 else np.asarray(xx.y_m)[0] for xx in xis])
     y_start = ym[0] + (np.array([xx.y0 for xx in xis]) - learned_ym0) * gain
     z_start = np.array([xx.z0 for xx in xis]) * gain
-    x = np.stack([y_start, z_start], axis=-1)
-    # x_k = Φ x_(k−1) + d_k for all k at once: a parallel prefix scan in log2(T) steps.
-    c = np.concatenate([x[None], drive], axis=0)  # (T, J, 2)
+    # x_k = Φ x_(k−1) + d_k for all k at once: a parallel prefix scan in log2(T) steps, on the
+    # y and z components separately.
+    c0 = np.concatenate([y_start[None], d[0]], axis=0)  # (T, J)
+    c1 = np.concatenate([z_start[None], d[1]], axis=0)
     P = Phi
     offset = 1
     while offset < n_frames:
-        c[offset:] = c[offset:] + _apply(P, c[:-offset])
+        a0, a1 = c0[:-offset], c1[:-offset]
+        n0 = P[:, 0, 0] * a0 + P[:, 0, 1] * a1
+        n1 = P[:, 1, 0] * a0 + P[:, 1, 1] * a1
+        c0[offset:] += n0
+        c1[offset:] += n1
         P = P @ P
         offset *= 2
-    y = c[:, :, 0]
+    y = c0
     return y + direct if direct is not None else y
 
 
