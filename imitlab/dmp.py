@@ -42,7 +42,7 @@ MU = 1.0
 DEFAULT_N_KERNELS = 300
 #: Integration steps per output frame in :func:`rollout`: f is held first-order between
 #: substeps, so the rollout follows the continuous system more closely (see :func:`rollout`).
-SUBSTEPS = 4
+SUBSTEPS = 2
 
 
 def kernel_centres(n_kernels: int) -> np.ndarray:
@@ -295,7 +295,7 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
 
     The system is integrated at dt / ``substeps`` (exact for f linear between substeps) and
     returned at every frame.  At one substep the sharp reversals of C's arm circles are
-    reproduced 0.13° off on average; at four, 0.07° (300 kernels).
+    reproduced 0.13° off on average; at two, 0.08°; at four, 0.07° (300 kernels).
     """
     if int(substeps) != substeps or substeps < 1:
         raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
