@@ -88,7 +88,9 @@ def smooth_periodic(x, width: float) -> np.ndarray:
     w = np.clip(half + 0.5 - np.abs(k), 0, 1)
     w /= w.sum()
     n = len(x)
-    return sum(wi * np.roll(x, -ki) for ki, wi in zip(k, w, strict=False)) if n > len(k) else np.full(n, x.mean())
+    if n <= len(k):
+        return np.full(n, x.mean())
+    return (x[(np.arange(n)[:, None] + k) % n] * w).sum(axis=1)
 
 
 def motion_error(instructed, imitative) -> float:
