@@ -41,34 +41,48 @@ def _fit_alone(sequences, implementation):
         h.fit(o.reshape(-1, 1))
 
 
+def _timed(fn) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def _paired(fns: dict, repeats: int) -> dict:
+    """Time every function once per round, interleaved, so that a noisy spell of the machine hits
+    all of them alike; returns each one's list of times."""
+    for fn in fns.values():
+        fn()  # warm up
+    times = {k: [] for k in fns}
+    for _ in range(repeats):
+        for k, fn in fns.items():
+            times[k].append(_timed(fn))
+    return times
+
+
+def _ratio(times, a, b) -> float:
+    """Median over rounds of time a / time b (paired, so the machine's noise mostly cancels)."""
+    return float(np.median(np.array(times[a]) / np.array(times[b])))
+
+
 def bench_experiment(motions):
     t2 = table2(motions)
     learned = [r.joints[j].steps["O"] for r in t2["results"] for j in r.joints if r.joints[j].learned]
-    t_core = median_time(lambda: table2(motions), repeats=5)
-    t_full = median_time(lambda: physics_column(table2(motions)["results"]), repeats=5)
-    t_phys = t_full - t_core
-    t_scaling = median_time(lambda: _fit_alone(learned, "scaling"), repeats=5)
-    t_log = median_time(lambda: _fit_alone(learned, "log"), repeats=5)
-    print(f"experiment A-G: {len(learned)} joints learned, so hmmlearn fits {len(learned)} sequences")
-    report("  hmmlearn alone, implementation='scaling' (what imitlab uses)", t_scaling)
-    report("  hmmlearn alone, implementation='log' (hmmlearn's default)", t_log)
-    report("  imitlab: recognise, learn, modify (Table II)", t_core)
-    report("  imitlab: the physics column (7 imitative motions in MuJoCo)", t_phys)
-    print(f"  ratio Table II / hmmlearn alone: {t_core / t_scaling:.2f}× (same implementation), "
-          f"{t_core / t_log:.2f}× (hmmlearn's default); budget 1.5×")
-    print(f"  ratio with the physics column:   {t_full / t_scaling:.2f}× (same implementation), "
-          f"{t_full / t_log:.2f}× (hmmlearn's default)")
-    walls = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        out = subprocess.run([sys.executable, "-m", "imitlab", "experiment", "--json"], capture_output=True,
-                             text=True, check=True).stdout
-        walls.append(time.perf_counter() - t0)
-    inside = json.loads(out)["seconds"]
-    wall = float(np.median(walls))
-    report("`python -m imitlab experiment --json`, wall clock with start-up", wall, 3.0)
-    print(f"  of which inside the command: {1000 * inside:.0f} ms")
-    # the same comparison process against process: hmmlearn alone, start-up included
+    times = _paired({"scaling": lambda: _fit_alone(learned, "scaling"),
+                     "log": lambda: _fit_alone(learned, "log"),
+                     "table2": lambda: table2(motions),
+                     "full": lambda: physics_column(table2(motions)["results"])}, repeats=7)
+    med = {k: float(np.median(v)) for k, v in times.items()}
+    print(f"experiment A-G: {len(learned)} joints learned, so hmmlearn fits {len(learned)} sequences "
+          "(timings interleaved, ratios are medians of paired rounds)")
+    report("  hmmlearn alone, implementation='scaling' (what imitlab uses)", med["scaling"])
+    report("  hmmlearn alone, implementation='log' (hmmlearn's default)", med["log"])
+    report("  imitlab: recognise, learn, modify (Table II)", med["table2"])
+    report("  imitlab: Table II and the physics column (7 motions in MuJoCo)", med["full"])
+    print(f"  ratio Table II / hmmlearn alone: {_ratio(times, 'table2', 'scaling'):.2f}× (same implementation), "
+          f"{_ratio(times, 'table2', 'log'):.2f}× (hmmlearn's default); budget 1.5×")
+    print(f"  ratio with the physics column:   {_ratio(times, 'full', 'scaling'):.2f}× (same implementation), "
+          f"{_ratio(times, 'full', 'log'):.2f}× (hmmlearn's default)")
+    # end to end, process against process: our command, and one that only imports hmmlearn and fits
     with tempfile.TemporaryDirectory() as d:
         seqs = Path(d) / "seqs.npz"
         np.savez(seqs, *learned)
@@ -76,13 +90,18 @@ def bench_experiment(motions):
         code = (f"import sys, numpy as np; sys.path.insert(0, {root!r}); "
                 "from benchmarks.bench_experiments import _fit_alone; "
                 f"z = np.load({str(seqs)!r}); _fit_alone([z[k] for k in z.files], 'scaling')")
-        alone = []
-        for _ in range(3):
-            t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-c", code], check=True)
-            alone.append(time.perf_counter() - t0)
-    report("  a process that only imports hmmlearn and fits those sequences", float(np.median(alone)))
-    print(f"  ratio, process against process: {wall / float(np.median(alone)):.2f}×")
+        out = {}
+
+        def ours():
+            out["json"] = subprocess.run([sys.executable, "-m", "imitlab", "experiment", "--json"],
+                                         capture_output=True, text=True, check=True).stdout
+
+        procs = _paired({"ours": ours, "alone": lambda: subprocess.run([sys.executable, "-c", code], check=True)},
+                        repeats=3)
+    report("`python -m imitlab experiment --json`, wall clock with start-up", float(np.median(procs["ours"])), 3.0)
+    print(f"  of which inside the command: {1000 * json.loads(out['json'])['seconds']:.0f} ms")
+    report("  a process that only imports hmmlearn and fits those sequences", float(np.median(procs["alone"])))
+    print(f"  ratio, process against process: {_ratio(procs, 'ours', 'alone'):.2f}×")
 
 
 def bench_threshold(motions):
