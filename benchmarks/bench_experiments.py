@@ -8,11 +8,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-from hmmlearn.hmm import CategoricalHMM
 
 import imitlab
 from imitlab.experiments import all_orders, physics_column, precompute, table2
-from imitlab.symbols import MotionSymbol, left_to_right_transmat
+from imitlab.symbols import MotionSymbol
 
 from .timing import median_time, report
 
@@ -30,15 +29,9 @@ def bench_orders(motions):
 
 def _fit_alone(sequences, implementation):
     """hmmlearn's CategoricalHMM on the same sequences, from the same left-to-right start."""
+    sym = MotionSymbol(20, 10)
     for o in sequences:
-        sym = MotionSymbol(20, 10)
-        N = sym.n_states
-        h = CategoricalHMM(n_components=N, n_features=sym.n_levels, n_iter=sym.n_iter, tol=sym.tol, params="te",
-                           init_params="", random_state=0, implementation=implementation)
-        h.startprob_ = np.eye(N)[0]
-        h.transmat_ = left_to_right_transmat(N, max(0.0, 1.0 - (N - 1) / (len(o) - 1)))
-        h.emissionprob_ = sym._initial_emissions(o)
-        h.fit(o.reshape(-1, 1))
+        sym.initial_hmm(o, implementation).fit(o.reshape(-1, 1))
 
 
 def _timed(fn) -> float:

@@ -53,9 +53,9 @@ def bench_dmp(motions):
         return d.rollout(timesteps=T)[0]
 
     t_theirs = median_time(theirs, repeats=3)
-    out = theirs()
+    out, mine = theirs(), ours()
     err_theirs = np.mean([motion_error(A.q[:, j], out[: len(A), j]) for j in range(y.shape[0])])
-    err_ours = np.mean([motion_error(A.q[:, j], ours()[:, j]) for j in range(y.shape[0])])
+    err_ours = np.mean([motion_error(A.q[:, j], mine[:, j]) for j in range(y.shape[0])])
     report(f"pydmps DMPs_rhythmic, same trajectory, {DEFAULT_N_KERNELS} basis functions", t_theirs)
     print(f"  speed: imitlab is {t_theirs / t_ours:.0f}× faster than pydmps; mean error imitlab "
           f"{err_ours:.4f} deg, pydmps {err_theirs:.4f} deg (pydmps/imitlab error ratio {err_theirs / err_ours:.0f}×)")

@@ -411,9 +411,8 @@ class Imitator:
             pending.append((j, joint, recog, lls, score, xi_mod, learned_err, steps))
         # Generation (eq. 12–14) of every modified joint in one vectorised rollout.
         if pending:
-            trajs = rollout([p[5] for p in pending], T, dt, offset_mode=self.offset_mode)
-            for k, (j, joint, recog, lls, score, xi_mod, learned_err, steps) in enumerate(pending):
-                traj = trajs[:, k]
+            trajs = rollout([xi_mod for *_, xi_mod, _, _ in pending], T, dt, offset_mode=self.offset_mode)
+            for (j, joint, recog, lls, score, xi_mod, learned_err, steps), traj in zip(pending, trajs.T, strict=True):
                 results[joint] = JointResult(joint, f"{recog}->{name}", False, recog, lls, score, xi_mod,
                                              traj, motion_error(motion.q[:, j], traj), learned_err, steps)
         results = {joint: results[joint] for joint in motion.joint_names}

@@ -64,6 +64,11 @@ def left_to_right_transmat(n_states: int, stay: float = 0.5) -> np.ndarray:
     return A
 
 
+def _initial_stay(n_states: int, n_frames: int) -> float:
+    """a_ii that passes N states in T frames on average: 1 − (N − 1)/(T − 1)."""
+    return max(0.0, 1.0 - (n_states - 1) / max(n_frames - 1, 1))
+
+
 def _safe_log(x):
     with np.errstate(divide="ignore"):
         return np.log(x)
@@ -221,15 +226,8 @@ class MotionSymbol:
             _log.info("a left-to-right HMM with N=%d, N_q=%d has %d free parameters, more than the %d "
                       "frames it learns from; the emission floor (%.0e) keeps unseen elements finite. "
                       "(Said once.)", N, self.n_levels, free, len(o), self.emission_floor)
-        stay = max(0.0, 1.0 - (N - 1) / max(len(o) - 1, 1))
-        # "scaling" (Rabiner's scaled forward-backward) gives the same λ as "log" to 1e-13 on
-        # A–G and is about 3× faster here; left-to-right zeros survive either way.
-        hmm = CategoricalHMM(n_components=N, n_features=self.n_levels, n_iter=self.n_iter, tol=self.tol,
-                             params="te", init_params="", random_state=self.random_state,
-                             implementation="scaling")
-        hmm.startprob_ = np.eye(N)[0]
-        hmm.transmat_ = left_to_right_transmat(N, stay)
-        hmm.emissionprob_ = self._initial_emissions(o)
+        stay = _initial_stay(N, len(o))
+        hmm = self.initial_hmm(o)
         hmm.fit(o.reshape(-1, 1))
         A = np.array(hmm.transmat_)
         # Rows of states the data never left keep their structure: an unvisited state is a
@@ -247,6 +245,25 @@ class MotionSymbol:
         self.converged_ = bool(hmm.monitor_.converged)
         self.n_iter_ = int(hmm.monitor_.iter)
         return self
+
+    def initial_hmm(self, obs, implementation: str = "scaling") -> CategoricalHMM:
+        """The unfitted hmmlearn model :meth:`fit` starts Baum-Welch from.
+
+        Left-to-right (start in S_1, a_ii = 1 − (N − 1)/(T − 1)), emissions from an even split of
+        ``obs`` over the states, and only ``t`` and ``e`` trained, so the zeros survive.
+        ``"scaling"`` (Rabiner's scaled forward-backward) gives the same λ as hmmlearn's default
+        ``"log"`` to 1e-13 on A–G and is about 3× faster here.
+        """
+        o = self._check_obs(obs)
+        N = self.n_states
+        stay = _initial_stay(N, len(o))
+        hmm = CategoricalHMM(n_components=N, n_features=self.n_levels, n_iter=self.n_iter, tol=self.tol,
+                             params="te", init_params="", random_state=self.random_state,
+                             implementation=implementation)
+        hmm.startprob_ = np.eye(N)[0]
+        hmm.transmat_ = left_to_right_transmat(N, stay)
+        hmm.emissionprob_ = self._initial_emissions(o)
+        return hmm
 
     def _check_obs(self, obs) -> np.ndarray:
         o = np.asarray(obs)
