@@ -35,3 +35,15 @@ def robot_pixels(img: np.ndarray) -> np.ndarray:
     blue_shell = (b > 100) & (b - r > 60)
     dark = (r < 60) & (g < 60) & (b < 70)
     return blue_shell | dark
+
+
+def robot_height_fraction(img: np.ndarray) -> float:
+    """Height of the robot-coloured region as a fraction of the view's height.
+
+    meshcat's dark "Open Controls" bar (top right, about 20 px) is not the robot and is ignored;
+    rows with fewer than 3 robot pixels count as empty.
+    """
+    mask = robot_pixels(img).copy()
+    mask[:24, -320:] = False
+    rows = np.where(mask.sum(axis=1) >= 3)[0]
+    return float((rows.max() - rows.min() + 1) / mask.shape[0]) if len(rows) else 0.0

@@ -67,7 +67,8 @@ def test_scene_is_built_from_model_geoms(viewer):
     m = viewer.model
     n_visual = sum(1 for g in range(m.ngeom) if m.geom_group[g] == 2 and m.geom_bodyid[g] > 0)
     cmds = scene_commands(viewer.static_html())
-    objects = {c["path"].rsplit("/", 1)[-1] for c in cmds if c["type"] == "set_object"}
+    objects = {c["path"].rsplit("/", 1)[-1] for c in cmds if c["type"] == "set_object"
+               and not c["path"].startswith(("/imitlab/floor/", "/imitlab/labels/"))}
     expected = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in range(m.ngeom)
                 if m.geom_group[g] == 2 and m.geom_bodyid[g] > 0}
     assert objects == expected
@@ -105,9 +106,67 @@ def test_two_robots_and_animation():
 
 
 def test_show_returns_iframe_or_static(viewer):
-    assert viewer.url in viewer.show().data
+    view = viewer.show()
+    assert viewer.url in view.children[0].value
     viewer.static = True
     assert "srcdoc" in viewer.show().data
+
+
+def test_a_closed_viewer_says_so_in_its_view():
+    v = RobotViewer()
+    view = v.show().children[0]
+    v.close()
+    assert "closed" in view.value and v.url not in view.value
+    assert v.player.play.disabled
+
+
+def test_player_poses_the_frame_its_slider_shows():
+    with RobotViewer(("instructor", "imitator")) as v:
+        t = np.arange(0, 1.0, 0.02)
+        q = np.zeros((len(t), 17))
+        q[:, 1] = 90 * t
+        v.animate({"instructor": Motion("ramp", t, q)}, fps=10)
+        p = v.player
+        assert p.time.max == 9 and p.play.repeat and not p.play.playing
+        sent = []
+        v.vis = _Recorder(v.vis, sent)
+        p.time.value = 5
+        assert "t =  0.50 s" in p.status.value
+        frame5 = v.player.frames["instructor"][5]
+        arm = v._bodies.index("l_upper_arm") if "l_upper_arm" in v._bodies else 1
+        assert any(np.allclose(T, frame5[arm]) for path, T in sent if path.endswith("/" + v._bodies[arm]))
+        v.close()
+        p.time.value = 6  # a closed viewer: the message shows in the player, nothing raises
+        assert "closed" in p.status.value
+
+
+class _Recorder:
+    """Stands in for meshcat's Visualizer: records set_transform calls."""
+
+    def __init__(self, vis, sent):
+        self._vis, self._sent, self._path = vis, sent, None
+
+    def __getitem__(self, path):
+        rec = _Recorder(self._vis, self._sent)
+        rec._path = path
+        return rec
+
+    def set_transform(self, T):
+        self._sent.append((self._path, np.asarray(T)))
+
+    def __getattr__(self, name):
+        return getattr(self._vis, name)
+
+
+def test_sole_on_the_floor_and_instructor_on_the_left():
+    with RobotViewer(("instructor", "imitator")) as v:
+        import mujoco
+        v._frames(np.zeros(17), "instructor")
+        soles = [v._data.site_xpos[mujoco.mj_name2id(v.model, mujoco.mjtObj.mjOBJ_SITE, s)][2]
+                 for s in ("l_sole", "r_sole")]
+        assert max(abs(z) for z in soles) < 2e-3  # the floor's top is z = 0
+        # seen from the front (the camera is at +x), the robot's right (-y) is the viewer's left
+        assert v._offsets["instructor"][1] < v._offsets["imitator"][1]
 
 
 @pytest.mark.browser

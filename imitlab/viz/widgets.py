@@ -7,6 +7,7 @@ that fails shows its message in the panel's status line, never a traceback.
 from __future__ import annotations
 
 import html
+import math
 
 import ipywidgets as W
 
@@ -20,6 +21,27 @@ def show_error(status: W.HTML, exc: BaseException) -> None:
 
 def show_ok(status: W.HTML, text: str) -> None:
     status.value = f'<span style="color:#333">{html.escape(text)}</span>'
+
+
+def anchored_range(lo: float, hi: float, step: float) -> tuple[float, float]:
+    """The largest [min, max] inside [lo, hi] on multiples of ``step``, so 0 reads 0.0.
+
+    A slider's positions are ``min + k * step``; with ``min`` a multiple of the step, the value
+    0 (and every round angle) is a position, and the browser does not nudge it and fire a
+    callback.
+    """
+    if step <= 0:
+        raise ValueError(f"step must be positive, got {step}")
+    a, b = math.ceil(lo / step - 1e-9) * step, math.floor(hi / step + 1e-9) * step
+    if a > b:
+        raise ValueError(f"no multiple of {step} lies in [{lo}, {hi}]")
+    return float(a), float(b)
+
+
+def anchored_slider(description: str, value: float, lo: float, hi: float, step: float, **kw) -> W.FloatSlider:
+    """A FloatSlider over :func:`anchored_range` (``lo``, ``hi``, ``step``)."""
+    a, b = anchored_range(lo, hi, step)
+    return W.FloatSlider(value=min(max(value, a), b), min=a, max=b, step=step, description=description, **kw)
 
 
 def guarded(status: W.HTML):
@@ -61,11 +83,11 @@ class JointSliders:
         self.on_pose = on_pose
         self.status = W.HTML()
         self.sliders = {}
+        self._syncing = False
         for name in JOINT_NAMES:
             lo, hi = JOINT_LIMITS_DEG[name]
-            s = W.FloatSlider(value=0.0, min=lo, max=hi, step=0.5, description=name,
-                              continuous_update=True, readout_format=".1f",
-                              style={"description_width": "120px"}, layout=W.Layout(width="420px"))
+            s = anchored_slider(name, 0.0, lo, hi, 0.5, continuous_update=True, readout_format=".1f",
+                                style={"description_width": "120px"}, layout=W.Layout(width="420px"))
             s.observe(self._observer, names="value")
             self.sliders[name] = s
         reset = W.Button(description="zero pose")
@@ -75,15 +97,26 @@ class JointSliders:
         self.pose = {n: 0.0 for n in JOINT_NAMES}
 
     def _observer(self, change):
-        self._callback(change["owner"].description, change["new"])
+        if not self._syncing:
+            self._callback(change["owner"].description, change["new"])
 
     def apply(self, joint: str, degrees: float) -> dict:
-        """Set one joint and pose the robot; returns the whole pose."""
+        """Set one joint and pose the robot; returns the whole pose.
+
+        The joint's slider moves to the new angle too, so the widgets always show the pose.
+        """
         if joint not in self.sliders:
             raise KeyError(f"unknown joint {joint!r}")
         lo, hi = JOINT_LIMITS_DEG[joint]
         if not (lo <= float(degrees) <= hi):
             raise ValueError(f"{joint} = {degrees} deg is outside its range [{lo:.1f}, {hi:.1f}]")
+        s = self.sliders[joint]
+        if s.value != float(degrees):
+            self._syncing = True
+            try:
+                s.value = min(max(float(degrees), s.min), s.max)
+            finally:
+                self._syncing = False
         self.pose[joint] = float(degrees)
         if self.viewer is not None:
             self.viewer.set_pose(self.pose)
