@@ -40,6 +40,9 @@ class SimResult:
         Torso origin height, m.
     tilt_deg : ndarray (T,)
         Angle between the torso's z axis and the vertical.
+    base : ndarray (T, 7) or None
+        The floating base: torso position (m) and orientation quaternion (w, x, y, z), for
+        replaying the performance (a fall included) in a viewer.
     """
 
     t: np.ndarray
@@ -47,6 +50,7 @@ class SimResult:
     target: np.ndarray
     torso_height: np.ndarray
     tilt_deg: np.ndarray
+    base: np.ndarray | None = None
 
     @property
     def upright(self) -> bool:
@@ -142,7 +146,8 @@ def perform_many(performances, *, joint_names=JOINT_NAMES, record_hz: float = 50
         tilt = np.degrees(np.arccos(np.clip(cos_tilt, -1.0, 1.0)))
         if noise_deg > 0:
             q = q + np.random.default_rng(seed + b).normal(0.0, noise_deg, q.shape)
-        out.append(SimResult(rec_t, q[:, cols], targets[:, cols], base[:, 2].copy(), tilt))
+        out.append(SimResult(rec_t, q[:, cols], targets[:, cols], base[:, 2].copy(), tilt,
+                             np.column_stack([base[:, :3], quat])))
     return out
 
 
