@@ -2,8 +2,16 @@
 
 Each exercise is a keyframe table: at a count (one count per beat of the music, at
 :data:`TEMPO_BPM`) the body takes a pose, and between keyframes the servo targets ease along a
-cosine.  The simulated KHR-2HV performs the targets in MuJoCo physics (:func:`imitlab.sim.perform`)
-and what its joint sensors read, at 50 Hz with potentiometer noise, is the instructed motion.
+cosine (or, for the continuous arm circles of C, along a shape-preserving cubic; see
+:func:`targets`).  The simulated KHR-2HV performs the targets in MuJoCo physics
+(:func:`imitlab.sim.perform`) and what its joint sensors read, at 50 Hz with potentiometer noise,
+is the instructed motion.  Every keyframe step is small enough for the servos' 7.48 rad/s
+(428.6°/s): a cosine ease over Δ degrees in s seconds peaks at (π/2)·Δ/s.
+
+The paper's own A–G were never published.  The choreography follows Table I's names, the Radio
+Taiso exercises, and the pattern of Table II (which joints each motion learns and which it reuses
+from which earlier motion); data/motions/README.md gives the evidence for each motion and where
+it departs from it.
 
 Poses are written with a few helpers that apply FACTS' signs, so the tables read as a choreographer
 would write them:
@@ -14,8 +22,8 @@ would write them:
 * ``left_arm`` / ``right_arm``: one arm, still in left-handed numbers.
 * ``squat(theta)``: knees bend with hip θ, knee −2θ, ankle −θ, feet flat, hips over the ankles.
 * ``arch(phi)``: hips extend by φ: the torso leans back (the robot has no waist).
-* ``sway(psi)``: both legs tilt sideways by ψ with the feet flat (ψ > 0: the body moves to its
-  right); the lean of the whole body line, done with hip and ankle roll.
+* ``spread(alpha)``: feet apart: both legs open sideways by α (hip roll), the ankle rolls keep the
+  feet flat; the feet slide apart on the floor (the robot has no step in these exercises).
 """
 
 from __future__ import annotations
@@ -41,13 +49,6 @@ NOISE_DEG = 0.1
 SEEDS = {k: i + 1 for i, k in enumerate("ABCDEFG")}
 
 
-def _pose(**kw):
-    out = {}
-    for k, v in kw.items():
-        out[k] = out.get(k, 0.0) + v
-    return out
-
-
 def left_arm(pitch=0.0, roll=0.0, elbow=0.0):
     return {"l_shoulder_pitch": pitch, "l_shoulder_roll": roll, "l_elbow": elbow}
 
@@ -70,8 +71,13 @@ def arch(phi):
     return {"l_hip_pitch": -phi, "r_hip_pitch": phi}
 
 
-def sway(psi):
-    return {"l_hip_roll": -psi, "r_hip_roll": -psi, "l_ankle_roll": psi, "r_ankle_roll": psi}
+def spread(alpha):
+    """Feet apart: both legs open sideways by α (hip roll), the ankles keep the feet flat."""
+    return {"l_hip_roll": -alpha, "r_hip_roll": alpha, "l_ankle_roll": alpha, "r_ankle_roll": -alpha}
+
+
+#: How far D and G open the legs, degrees of hip roll.
+SPREAD_DEG = 7.0
 
 
 def combine(*parts):
@@ -91,6 +97,7 @@ class Exercise:
     english: str
     description: str
     keyframes: tuple
+    easing: str = "cosine"
 
     @property
     def counts(self) -> float:
@@ -108,12 +115,13 @@ def _repeat(cycle, n, length, start=1.0):
 
 REST = {}
 
-# A 背伸びの運動: arms swing forward and up overhead, stretch, lower sideways; 4 counts, 4 times.
+# A 背伸びの運動: arms swing forward and up overhead, stretch, lower sideways; 4 counts, twice.
+# The legs stand still (the paper's B reuses A's hip and ankle roll, and C all of A's legs).
 _A = [(0.0, REST)] + _repeat([
-    (1.0, arms(pitch=100)),
-    (2.0, arms(pitch=180)),
+    (1.0, arms(pitch=95)),
+    (2.0, arms(pitch=186)),
     (2.5, arms(pitch=186)),
-    (3.0, arms(pitch=90, roll=90)),
+    (3.25, arms(pitch=90, roll=90)),
     (4.0, REST),
 ], 2, 4.0, start=0.0) + [(9.0, REST)]
 
@@ -128,32 +136,34 @@ _B = [(0.0, REST)] + _repeat([
     (2.0, combine(arms(pitch=0, roll=95), squat(4))),
 ], 4, 2.0, start=0.0) + [(9.0, REST)]
 
-# C 腕を回す運動: big arm circles through the sides and overhead, a knee bounce on every count.
+# C 腕を回す運動: big arm circles, forward and up, out over the sides and down; 2 counts a
+# circle.  The legs stand still (the paper's C reuses all its leg joints from A).
 _C = [(0.0, REST)] + _repeat([
-    (0.5, combine(arms(pitch=25, roll=60), squat(12))),
-    (1.0, combine(arms(pitch=10, roll=175), squat(2))),
-    (1.5, combine(arms(pitch=0, roll=95), squat(12))),
-    (2.0, combine(arms(pitch=15, roll=5), squat(2))),
+    (0.5, arms(pitch=70, roll=75)),
+    (1.0, arms(pitch=80, roll=150)),
+    (1.5, arms(pitch=20, roll=80, elbow=30)),
+    (2.0, arms(pitch=0, roll=5)),
 ], 4, 2.0, start=0.0) + [(9.0, REST)]
 
-# D 胸をそらす運動: arms swing sideways twice, then up and back with the chest arched, and down.
+# D 胸をそらす運動: the feet open, the arms cross in front and swing out to the sides, cross again
+# and swing up and back while the chest arches (by the hips: the robot has no waist); 4 counts,
+# twice; the feet close at the end.
 _D = [(0.0, REST)] + _repeat([
-    (1.0, arms(pitch=0, roll=80)),
-    (2.0, arms(pitch=20, roll=10)),
-    (3.0, arms(pitch=0, roll=80)),
-    (4.0, arms(pitch=20, roll=10)),
-    (5.5, combine(arms(pitch=186, roll=20), arch(12))),
-    (6.5, combine(arms(pitch=186, roll=20), arch(12))),
-    (8.0, REST),
-], 1, 8.0, start=0.0) + [(9.0, REST)]
+    (1.0, combine(arms(pitch=50, roll=0, elbow=-20), spread(SPREAD_DEG))),
+    (2.0, combine(arms(pitch=0, roll=80), spread(SPREAD_DEG))),
+    (3.0, combine(arms(pitch=50, roll=0, elbow=-20), spread(SPREAD_DEG))),
+    (4.0, combine(arms(pitch=0, roll=140), arch(16), spread(SPREAD_DEG))),
+], 2, 4.0, start=0.0) + [(9.0, REST)]
 
-# E 体を横にまげる運動 (right): the left arm swings up overhead while the body leans to the right;
-# bounce twice, come back; 4 counts, twice.
+# E 体を横にまげる運動 (right): the left arm swings up over the head, the right hand goes to the
+# hip; the left arm presses over to the right twice and comes back; 4 counts, twice.
+_HIP = right_arm(pitch=40, roll=35, elbow=-70)
 _E = [(0.0, REST)] + _repeat([
-    (1.0, combine(left_arm(roll=150), sway(6))),
-    (2.0, combine(left_arm(roll=176, elbow=10), sway(10))),
-    (2.5, combine(left_arm(roll=160), sway(6))),
-    (3.0, combine(left_arm(roll=176, elbow=10), sway(10))),
+    (1.0, combine(left_arm(pitch=12, roll=150), _HIP)),
+    (1.5, combine(left_arm(pitch=15, roll=182, elbow=-40), _HIP)),
+    (2.0, combine(left_arm(pitch=12, roll=158), _HIP)),
+    (2.5, combine(left_arm(pitch=15, roll=182, elbow=-40), _HIP)),
+    (3.0, combine(left_arm(pitch=12, roll=150), _HIP)),
     (4.0, REST),
 ], 2, 4.0, start=0.0) + [(9.0, REST)]
 
@@ -165,13 +175,15 @@ def _mirror_pose(pose):
 # F: the same to the left, the mirror image of E.
 _F = [(c, _mirror_pose(p)) for c, p in _E]
 
-# G 腕を上下にのばす運動: hands to the shoulders, arms up overhead, back to the shoulders, down.
-_G = [(0.0, REST)] + _repeat([
-    (1.0, arms(roll=90, elbow=90)),
-    (2.0, arms(roll=178)),
-    (3.0, arms(roll=90, elbow=90)),
-    (4.0, REST),
-], 2, 4.0, start=0.0) + [(9.0, REST)]
+# G 腕を上下にのばす運動: hands to the shoulders, arms up overhead, back to the shoulders, down;
+# 4 counts, twice, on the phrase's second beat.  The feet open and close as in D.
+_SHOULDERS = arms(pitch=30, roll=95, elbow=90)
+_G = [(0.0, REST), (1.0, spread(SPREAD_DEG))] + _repeat([
+    (1.0, combine(_SHOULDERS, spread(SPREAD_DEG))),
+    (2.0, combine(arms(pitch=180), spread(SPREAD_DEG))),
+    (3.0, combine(_SHOULDERS, spread(SPREAD_DEG))),
+    (4.0, spread(SPREAD_DEG)),
+], 2, 4.0, start=1.0)[:-1] + [(9.0, REST)]
 
 EXERCISES = {
     "A": Exercise("A", "背伸びの運動", "overstretch oneself",
@@ -180,28 +192,43 @@ EXERCISES = {
                   "arms cross in front while the knees bend, swing out to the sides while they stretch "
                   "(2 counts, 4 times)", tuple(_B)),
     "C": Exercise("C", "腕を回す運動", "swing one's arms",
-                  "big arm circles through the sides and overhead with a knee bounce (2 counts, 4 times)", tuple(_C)),
+                  "big arm circles, forward and up, out over the sides and down; legs still "
+                  "(2 counts, 4 times)", tuple(_C), easing="pchip"),
     "D": Exercise("D", "胸をそらす運動", "arch one's back",
-                  "arms swing sideways twice, then up and back with the body arched by the hips "
-                  "(8 counts)", tuple(_D)),
+                  "feet apart; arms cross in front and swing out sideways, cross again and swing up and back "
+                  "with the body arched by the hips (4 counts, twice)", tuple(_D)),
     "E": Exercise("E", "体を横にまげる運動 (右)", "lean to the right",
-                  "left arm overhead, the body leans right with hip and ankle roll, two bounces "
-                  "(4 counts, twice)", tuple(_E)),
+                  "left arm up over the head, right hand to the hip; the left arm presses over to the right "
+                  "twice (4 counts, twice)", tuple(_E)),
     "F": Exercise("F", "体を横にまげる運動 (左)", "lean to the left",
-                  "the mirror image of E: right arm overhead, leaning left (4 counts, twice)", tuple(_F)),
+                  "the mirror image of E: right arm over the head, leaning left (4 counts, twice)", tuple(_F)),
     "G": Exercise("G", "腕を上下にのばす運動", "extend one's arms above and below",
-                  "hands to the shoulders, arms up overhead, back to the shoulders, arms down "
+                  "feet apart; hands to the shoulders, arms up overhead, back to the shoulders, arms down "
                   "(4 counts, twice)", tuple(_G)),
 }
 
 
 def targets(symbol: str, rate_hz: float = 200.0, tempo_bpm: float = TEMPO_BPM) -> Motion:
-    """The choreographed servo targets of one exercise (cosine easing between keyframes)."""
+    """The choreographed servo targets of one exercise.
+
+    ``easing="cosine"``: every joint eases along a half cosine from one keyframe to the next and
+    stops at each (a pose on every beat).  ``easing="pchip"``: a shape-preserving cubic through
+    the keyframes (scipy's PCHIP), which stops only where a joint turns and passes through the
+    keyframes of a continuous swing (an arm circle, arms raised through a middle pose).
+    """
     ex = EXERCISES[symbol]
     beat = 60.0 / tempo_bpm
     key_t = np.array([c * beat for c, _ in ex.keyframes])
     key_q = np.array([[pose.get(n, 0.0) for n in JOINT_NAMES] for _, pose in ex.keyframes])
     t = np.arange(int(np.floor(key_t[-1] * rate_hz + 1e-9)) + 1) / rate_hz
+    if ex.easing == "pchip":
+        from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
+
+        slopes = PchipInterpolator(key_t, key_q, axis=0).derivative()(key_t)
+        slopes[[0, -1]] = 0.0  # start and end at rest
+        return Motion(f"{symbol}_targets", t, CubicHermiteSpline(key_t, key_q, slopes, axis=0)(t))
+    if ex.easing != "cosine":
+        raise ValueError(f"exercise {symbol}: easing must be 'cosine' or 'pchip', got {ex.easing!r}")
     seg = np.clip(np.searchsorted(key_t, t, side="right") - 1, 0, len(key_t) - 2)
     u = (t - key_t[seg]) / (key_t[seg + 1] - key_t[seg])
     w = (0.5 - 0.5 * np.cos(np.pi * np.clip(u, 0, 1)))[:, None]
