@@ -152,7 +152,7 @@ _D = [(0.0, REST)] + _repeat([
     (1.0, combine(arms(pitch=50, roll=0, elbow=-20), spread(SPREAD_DEG))),
     (2.0, combine(arms(pitch=0, roll=80), spread(SPREAD_DEG))),
     (3.0, combine(arms(pitch=50, roll=0, elbow=-20), spread(SPREAD_DEG))),
-    (4.0, combine(arms(pitch=0, roll=140), arch(16), spread(SPREAD_DEG))),
+    (4.0, combine(arms(pitch=0, roll=140), arch(13), spread(SPREAD_DEG))),
 ], 2, 4.0, start=0.0) + [(9.0, REST)]
 
 # E 体を横にまげる運動 (right): the left arm swings up over the head, the right hand goes to the
