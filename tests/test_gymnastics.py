@@ -1,15 +1,46 @@
-"""The seven instructed motions: present, long enough, performed upright, regenerated bit for bit."""
+"""The seven instructed motions: present, within the servos' speed, performed upright, regenerated
+bit for bit, and consistent with the paper's Table II under the faithful recognition settings."""
 
 import filecmp
+import math
 
+import numpy as np
 import pytest
 
 from imitlab import JOINT_NAMES
-from imitlab.gymnastics import EXERCISES, driving_joints, load_gymnastics, make_all
+from imitlab.gymnastics import EXERCISES, driving_joints, load_gymnastics, make_all, targets
 from imitlab.paths import data_dir
-from imitlab.sim import physics_check
+from imitlab.robot import load_model
+from imitlab.sim import UPRIGHT_MAX_TILT_DEG, UPRIGHT_MIN_HEIGHT, physics_check
 
 README = data_dir() / "README.md"
+#: The KRS-788HV's speed cap as the model states it (7.48 rad/s = 428.6 deg/s).
+SERVO_MAX_DEG_S = math.degrees(float(load_model().numeric("servo_max_velocity").data[0]))
+
+#: The paper's Table II, one string per joint 1-17 (imitlab.JOINT_NAMES order), motions A-G.
+PAPER_TABLE2_ROWS = [
+    "A A->B A->C A->D A->E A->F A->G",
+    "A B C B->D E F G",
+    "A B C D B->E F B->G",
+    "A B C B->D E F G",
+    "A B C B->D E F G",
+    "A B C D E B->F B->G",
+    "A B C B->D E F G",
+    "A A->B A->C D A->E A->F D->G",
+    "A B A->C D A->E A->F A->G",
+    "A B A->C A->D A->E A->F A->G",
+    "A B A->C A->D A->E A->F A->G",
+    "A A->B A->C D A->E A->F D->G",
+    "A A->B A->C D A->E A->F D->G",
+    "A B A->C D A->E A->F A->G",
+    "A B A->C A->D A->E A->F A->G",
+    "A B A->C A->D A->E A->F A->G",
+    "A A->B A->C D A->E A->F D->G",
+]
+PAPER_TABLE2 = {m: [row.split()[k] for row in PAPER_TABLE2_ROWS] for k, m in enumerate("ABCDEFG")}
+#: The recognition settings the reconstruction is made for: the Viterbi path ends in S_N and the
+#: emission floor is only a numerical guard (N = 20, N_q = 10, Th = -100 are the defaults).
+FAITHFUL = {"complete_pass": True, "emission_floor": 1e-10}
 
 
 @pytest.fixture(scope="module")
@@ -25,26 +56,114 @@ def test_seven_files_load(M):
         assert m.rate_hz == pytest.approx(50.0)
 
 
+def test_servo_speed_cap_is_the_facts_value():
+    assert SERVO_MAX_DEG_S == pytest.approx(428.6, abs=0.1)
+
+
+@pytest.mark.parametrize("s", list("ABCDEFG"))
+def test_every_joint_within_the_servo_speed(M, s):
+    m = M[s]
+    speed = np.abs(np.diff(m.q, axis=0)) * m.rate_hz  # frame differences at 50 Hz, deg/s
+    worst = speed.max(axis=0)
+    too_fast = {j: round(float(v), 1) for j, v in zip(m.joint_names, worst, strict=True) if v > SERVO_MAX_DEG_S}
+    assert not too_fast, f"{s} moves faster than {SERVO_MAX_DEG_S:.1f} deg/s: {too_fast}"
+    # the choreography itself, not only the lagging servos, keeps within the cap
+    tgt = targets(s, rate_hz=m.rate_hz)
+    assert (np.abs(np.diff(tgt.q, axis=0)) * m.rate_hz).max() < SERVO_MAX_DEG_S, s
+
+
 def test_driving_joints_listed_in_readme_move(M):
     text = README.read_text(encoding="utf-8")
     for s, m in M.items():
         dj = driving_joints(s)
         assert dj, s
-        line = next(ln for ln in text.splitlines() if ln.startswith(f"| {s} |"))
+        row = f"| {s} | {EXERCISES[s].japanese} |"
+        line = next(ln for ln in text.splitlines() if ln.startswith(row))
         for j in dj:
             assert j in line, (s, j)
             assert m.column(j).max() - m.column(j).min() >= 8.0, (s, j)
+        for j in set(JOINT_NAMES) - set(dj):
+            assert j not in line.split("|")[6], (s, j)
+
+
+def test_readme_keyframe_tables_match_the_choreography():
+    text = README.read_text(encoding="utf-8")
+    for s, ex in EXERCISES.items():
+        section = text.split(f"**{s}** ({ex.japanese}")[1].split("\n\n", 2)[1]
+        rows = [ln for ln in section.splitlines() if ln.startswith("| ") and not ln.startswith("| count")]
+        assert len(rows) == len(ex.keyframes), s
+        for (count, pose), row in zip(ex.keyframes, rows, strict=True):
+            assert float(row.split("|")[1]) == pytest.approx(count), (s, row)
+            for j, v in pose.items():
+                if abs(v) > 1e-9:
+                    assert f"{j} {round(v, 2):g}" in row, (s, count, j)
 
 
 @pytest.mark.parametrize("s", list("ABCDEFG"))
 def test_performed_upright_in_physics(M, s):
     res = physics_check(M[s])
-    assert res.torso_height.min() > 0.15
-    assert res.tilt_deg.max() < 30.0
-    assert res.upright
+    assert res.torso_height.min() > UPRIGHT_MIN_HEIGHT, s
+    assert res.tilt_deg.max() < UPRIGHT_MAX_TILT_DEG, s
+    assert res.tracking_error_deg < 2.0, s  # the servos follow the recording
 
 
+@pytest.mark.slow
 def test_regenerating_gives_identical_bytes(tmp_path):
-    make_all(tmp_path)
-    for s in EXERCISES:
-        assert filecmp.cmp(tmp_path / f"{s}.csv", data_dir() / "radio_gymnastics" / f"{s}.csv", shallow=False), s
+    for run in ("first", "second"):
+        report = make_all(tmp_path / run)
+        for s in EXERCISES:
+            assert filecmp.cmp(tmp_path / run / f"{s}.csv", data_dir() / "radio_gymnastics" / f"{s}.csv",
+                               shallow=False), (run, s)
+            assert report[s]["upright"], (run, s)
+
+
+@pytest.fixture(scope="module")
+def faithful_table2(M):
+    from imitlab.experiments import table2
+
+    return table2(M, **FAITHFUL)
+
+
+@pytest.mark.slow
+def test_table2_pattern_under_faithful_recognition(faithful_table2):
+    t = faithful_table2
+    assert t["learning_cost"]["A"] == 17
+    assert 50 <= t["total_cost"] <= 64
+    agree = sum(t["table"][m][j] == PAPER_TABLE2[m][j] for m in "ABCDEFG" for j in range(17))
+    assert agree >= 100, agree
+    cell = {(m, j + 1): t["table"][m][j] for m in "ABCDEFG" for j in range(17)}
+    # C's legs are A's; D learns 3, 6, 8, 9, 12, 13, 14, 17; G reuses 8, 12, 13, 17 from D and learns 2, 4, 5, 7
+    assert all(cell["C", j] == "A->C" for j in range(8, 18))
+    assert all(cell["D", j] == "D" for j in (3, 6, 8, 9, 12, 13, 14, 17))
+    assert all(cell["G", j] == "D->G" for j in (8, 12, 13, 17))
+    assert all(cell["G", j] == "G" for j in (2, 4, 5, 7))
+
+
+@pytest.mark.slow
+def test_modified_driving_joints_within_fig7s_bound(faithful_table2):
+    modified = [f for f in faithful_table2["fig7"] if f["modified"]]
+    assert modified
+    worst = max(modified, key=lambda f: f["error_deg"])
+    assert worst["error_deg"] <= 4.0, worst
+
+
+@pytest.mark.slow
+def test_imitative_motions_stand_and_keep_the_servo_speed(faithful_table2):
+    from imitlab.experiments import physics_column
+
+    col = physics_column(faithful_table2["results"])
+    assert sorted(col) == list("ABCDEFG")
+    for s, r in col.items():
+        assert r["min_height_m"] > UPRIGHT_MIN_HEIGHT and r["max_tilt_deg"] < UPRIGHT_MAX_TILT_DEG, (s, r)
+    for r in faithful_table2["results"]:
+        assert (np.abs(np.diff(r.motion.q, axis=0)) * r.motion.rate_hz).max() < SERVO_MAX_DEG_S, r.name
+
+
+@pytest.mark.slow
+def test_a_motion_imitated_twice_costs_nothing_the_second_time(M):
+    from imitlab.imitator import Imitator
+
+    im = Imitator(**FAITHFUL)
+    for s in "ABCDEFG":
+        im.imitate(M[s], s)
+    assert {s: im.imitate(M[s], f"{s}_again").learning_cost for s in "ABCDEFG"} == dict.fromkeys("ABCDEFG", 0)
