@@ -21,11 +21,14 @@ from __future__ import annotations
 
 import importlib
 
-from .joints import JOINT_LIMITS_DEG, JOINT_NAMES
+from .joints import JOINT_NAMES
 
 __version__ = "0.1.0"
 
+# Imported on first use, so ``import imitlab`` is quick and opens no model or data file.
 _LAZY = {
+    "JOINT_LIMITS_DEG": ("imitlab.joints", "JOINT_LIMITS_DEG"),
+    "ImitatorConfig": ("imitlab.config", "ImitatorConfig"),
     "Motion": ("imitlab.motion", "Motion"),
     "load_motion": ("imitlab.motion", "load_motion"),
     "MotionFormatError": ("imitlab.motion", "MotionFormatError"),
@@ -34,7 +37,7 @@ _LAZY = {
     "ImitationResult": ("imitlab.imitator", "ImitationResult"),
 }
 
-__all__ = ["JOINT_NAMES", "JOINT_LIMITS_DEG", "__version__", *_LAZY]
+__all__ = ["JOINT_NAMES", "__version__", *_LAZY]
 
 
 def __getattr__(name):

@@ -1,8 +1,222 @@
-"""Run-time switches read from the environment."""
+"""One configuration of the imitation system: every parameter, its default, its check and its meaning.
 
+:class:`ImitatorConfig` is the one place where a parameter of :class:`imitlab.imitator.Imitator` is
+written.  The Imitator, the order search (:mod:`imitlab.experiments`), the notebook panels, the
+knowledge manifest (:mod:`imitlab.knowledge`) and the command line (:mod:`imitlab.cli`) all read it:
+
+* ``ImitatorConfig(**kw)`` validates every value and raises ``ValueError`` naming the parameter;
+* :meth:`ImitatorConfig.to_dict` / :meth:`ImitatorConfig.from_dict` serialise it (JSON-safe), for the
+  CLI's ``params`` and the knowledge manifest;
+* :meth:`ImitatorConfig.knowledge_params` is the part that knowledge depends on (a knowledge base made
+  with other values of these cannot be reused);
+* :data:`CLI_OPTIONS` maps the command line's option names onto fields.
+
+Every reading that the paper leaves open is a field here; ``docs/readings.md`` lists them together.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
 import os
+from dataclasses import dataclass, field, fields
+
+__all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
+           "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "fast_mode"]
+
+#: The paper's stated experimental settings (§IV-A): N = 20, N_q = 10, Th_familiar = −100.
+PAPER_DEFAULTS = {"n_states": 20, "n_levels": 10, "threshold": -100.0}
+#: Default observation rate of the HMMs, frames per second (docs/results.md: why 10 Hz).
+OBS_RATE_HZ = 10.0
+#: Frames the length-normalised threshold refers to (5.6 s at 10 Hz).
+REFERENCE_FRAMES = 56
+#: Default emission floor: the least probability a state gives a motion element after training.
+EMISSION_FLOOR = 1e-3
+#: Default transition floor: the least probability of staying in a state and of moving on.
+TRANSITION_FLOOR = 0.1
+#: Default number of DMP kernels per joint.
+N_KERNELS = 300
+
+
+def _doc(text, *, cli=None, choices=None, knowledge=False):
+    return {"doc": text, "cli": cli, "choices": choices, "knowledge": knowledge}
+
+
+@dataclass(frozen=True)
+class ImitatorConfig:
+    """Every parameter of the imitation system (Fig. 2), validated.
+
+    Parameters
+    ----------
+    n_states : int
+        N, states of each left-to-right HMM (paper: 20).
+    n_levels : int
+        N_q, motion elements per joint (eq. 1; paper: 10).
+    threshold : float
+        Th_familiar (eq. 8 and §III-A; paper: −100).
+    obs_rate_hz : float
+        Observation rate of the HMMs, frames per second (10).  log P grows with the number of frames,
+        so Th only means something together with this rate.
+    n_kernels : int
+        DMP kernels ψ_i per joint (eq. 5).
+    emission_floor : float
+        Least HMM emission probability after Baum-Welch; rows are renormalised.  0 keeps true zeros
+        (an element a state never emitted then scores −∞).
+    transition_floor : float
+        Least probability of staying in a state and of moving on (keeps the model elastic in time).
+    complete_pass : bool
+        The Viterbi path must end in the last state S_N (a full traversal of Fig. 1's chain).
+    normalized_threshold : bool
+        Compare log P · (reference_frames / T) with Th, so Th means the same for any length.
+    reference_frames : int
+        The length the normalised threshold refers to (56 = 5.6 s at 10 Hz).
+    offset : {"additive", "literal"}
+        Reading of eq. 13: Y_m^recog plus E_A − D_recog ("additive"), or E_A − D_recog alone.
+    offset_window : float
+        E_A − D_recog is averaged over this many HMM states' length (0: used raw).
+    offset_mode : {"output", "attractor"}
+        A per-frame Y_m shifts the output directly, or is fed through eq. 4's attractor.
+    reference : {"expected", "nearest"}
+        How D_recog is read: recog's own observation decoded by λ_recog (eq. 10), or eq. 11 as
+        printed (nearest elements of Pos_recog^imit).
+    limits : tuple of (joint, lo, hi), optional
+        θ_min, θ_max of eq. 1 per joint; None uses the model's joint ranges.
+    random_state : int
+        Seed of every HMM fit.
+    """
+
+    n_states: int = field(default=20, metadata=_doc("N, HMM states", cli="states", knowledge=True))
+    n_levels: int = field(default=10, metadata=_doc("N_q, motion elements", cli="levels", knowledge=True))
+    threshold: float = field(default=-100.0, metadata=_doc("Th_familiar", cli="threshold"))
+    obs_rate_hz: float = field(default=OBS_RATE_HZ, metadata=_doc("HMM observation rate, Hz", knowledge=True))
+    n_kernels: int = field(default=N_KERNELS, metadata=_doc("DMP kernels per joint", knowledge=True))
+    emission_floor: float = field(default=EMISSION_FLOOR, metadata=_doc("least emission probability",
+                                                                         knowledge=True))
+    transition_floor: float = field(default=TRANSITION_FLOOR, metadata=_doc("least transition probability",
+                                                                             knowledge=True))
+    complete_pass: bool = field(default=False, metadata=_doc("Viterbi path ends in S_N"))
+    normalized_threshold: bool = field(default=False, metadata=_doc("length-normalised Th"))
+    reference_frames: int = field(default=REFERENCE_FRAMES, metadata=_doc("frames the normalised Th refers to"))
+    offset: str = field(default="additive", metadata=_doc("reading of eq. 13", choices=("additive", "literal")))
+    offset_window: float = field(default=1.5, metadata=_doc("offset average, in states"))
+    offset_mode: str = field(default="output", metadata=_doc("how a per-frame Y_m acts",
+                                                             choices=("output", "attractor")))
+    reference: str = field(default="expected", metadata=_doc("how D_recog is read", choices=("expected", "nearest")))
+    limits: tuple | None = field(default=None, metadata=_doc("θ_min, θ_max per joint (None: the model's)",
+                                                             knowledge=True))
+    random_state: int = field(default=0, metadata=_doc("seed of every HMM fit"))
+
+    def __post_init__(self):
+        def bad(name, want):
+            raise ValueError(f"{name} must be {want}, got {getattr(self, name)!r}")
+
+        def integer(name, least):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or v < least:
+                bad(name, f"an integer >= {least}")
+            object.__setattr__(self, name, int(v))
+
+        def number(name, ok, want):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not ok(v):
+                bad(name, want)
+            object.__setattr__(self, name, float(v))
+
+        integer("n_states", 1)
+        integer("n_levels", 2)
+        number("threshold", lambda v: True, "a finite number")
+        number("obs_rate_hz", lambda v: v > 0, "a positive number")
+        integer("n_kernels", 1)
+        number("emission_floor", lambda v: 0 <= v < 1 / self.n_levels, f"in [0, 1/N_q = {1 / self.n_levels:g})")
+        number("transition_floor", lambda v: 0 <= v <= 0.5, "in [0, 0.5]")
+        integer("reference_frames", 1)
+        number("offset_window", lambda v: v >= 0, "a number >= 0 (states)")
+        for f in fields(self):
+            if f.metadata.get("choices") and getattr(self, f.name) not in f.metadata["choices"]:
+                bad(f.name, " or ".join(repr(c) for c in f.metadata["choices"]))
+        for name in ("complete_pass", "normalized_threshold"):
+            if not isinstance(getattr(self, name), (bool, int)) or getattr(self, name) not in (0, 1):
+                bad(name, "True or False")
+            object.__setattr__(self, name, bool(getattr(self, name)))
+        if isinstance(self.random_state, bool) or not isinstance(self.random_state, int):
+            bad("random_state", "an integer")
+        object.__setattr__(self, "limits", _limits(self.limits))
+
+    # -- construction and serialisation -----------------------------------------------------------
+    def replace(self, **changes) -> ImitatorConfig:
+        """A copy with some fields changed (validated again)."""
+        _check_names(changes)
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """JSON-safe dict of every field (``limits`` as {joint: [lo, hi]} or None)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        d["limits"] = None if self.limits is None else {j: [lo, hi] for j, lo, hi in self.limits}
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> ImitatorConfig:
+        """Inverse of :meth:`to_dict`; an unknown key is a ValueError naming it."""
+        if not isinstance(d, dict):
+            raise ValueError(f"a configuration must be a dict, got {type(d).__name__}")
+        _check_names(d)
+        return cls(**d)
+
+    @classmethod
+    def make(cls, config: ImitatorConfig | dict | None = None, **overrides) -> ImitatorConfig:
+        """A config from another config, a dict, or keywords (keywords win)."""
+        if config is None:
+            base = cls()
+        elif isinstance(config, ImitatorConfig):
+            base = config
+        else:
+            base = cls.from_dict(config)
+        return base.replace(**overrides) if overrides else base
+
+    def knowledge_params(self, resolved_limits: dict) -> dict:
+        """The fields that learned knowledge depends on, with the limits actually used."""
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.metadata["knowledge"]}
+        d["limits"] = {k: [float(lo), float(hi)] for k, (lo, hi) in sorted(resolved_limits.items())}
+        return d
+
+    @property
+    def limits_dict(self) -> dict | None:
+        """``limits`` as ``{joint: (lo, hi)}`` (None: the model's)."""
+        return None if self.limits is None else {j: (lo, hi) for j, lo, hi in self.limits}
+
+    @classmethod
+    def describe(cls) -> dict:
+        """Field → one-line meaning (for help texts and docs)."""
+        return {f.name: f.metadata["doc"] for f in fields(cls)}
+
+
+#: Command-line option name → field (``--states`` is N, …); the CLI and the sweeps read this.
+CLI_OPTIONS = {f.metadata["cli"]: f.name for f in fields(ImitatorConfig) if f.metadata["cli"]}
+#: The fields learned knowledge depends on.
+KNOWLEDGE_FIELDS = tuple(f.name for f in fields(ImitatorConfig) if f.metadata["knowledge"])
+
+
+def _check_names(d):
+    names = {f.name for f in fields(ImitatorConfig)}
+    unknown = sorted(set(d) - names)
+    if unknown:
+        raise ValueError(f"unknown imitation parameter {unknown[0]!r}; the parameters are {sorted(names)}")
+
+
+def _limits(limits):
+    if limits is None:
+        return None
+    items = limits.items() if isinstance(limits, dict) else [(j, (lo, hi)) for j, lo, hi in limits]
+    out = []
+    for j, (lo, hi) in sorted(items):
+        lo, hi = float(lo), float(hi)
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ValueError(f"limits of {j!r} must be finite with lo < hi, got ({lo}, {hi})")
+        out.append((str(j), lo, hi))
+    return tuple(out)
 
 
 def fast_mode() -> bool:
-    """True when ``IMITLAB_FAST`` is set to something other than '' or '0' (CI shrinks its work)."""
+    """True when ``IMITLAB_FAST`` is set to something other than '' or '0': the notebooks shrink their
+    work (CI and ``make test`` set it)."""
     return os.environ.get("IMITLAB_FAST", "") not in ("", "0")

@@ -4,6 +4,9 @@ Canonical system (eq. 3), a limit-cycle oscillator with phase φ and amplitude r
 
     τ φ' = 1,        τ r' = −μ (r − r0)
 
+imitlab starts r at r0, so r ≡ r0 for all time and μ (the rate at which r would settle) never acts:
+φ(t) = t / τ and r(t) = r0 in closed form.  Eq. 4's α_z, β_z are :data:`ALPHA_Z`, :data:`BETA_Z`.
+
 Transformation system (eq. 4), whose output y is the joint trajectory::
 
     τ z' = α_z (β_z (y_m − y) − z),        τ y' = z + f(ṽ, φ)
@@ -33,13 +36,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["PrimitiveData", "RhythmicDMP", "kernel_centres", "kernel_width", "canonical", "forcing",
-           "fit_primitives", "rollout"]
+from .config import N_KERNELS as DEFAULT_N_KERNELS
 
+__all__ = ["PrimitiveData", "RhythmicDMP", "kernel_centres", "kernel_width", "fit_primitives", "rollout",
+           "ALPHA_Z", "BETA_Z", "DEFAULT_N_KERNELS"]
+
+#: α_z of eq. 4 (1/s, scaled by τ).
 ALPHA_Z = 25.0
-BETA_Z = ALPHA_Z / 4.0  # critically damped
-MU = 1.0
-DEFAULT_N_KERNELS = 300
+#: β_z of eq. 4: α_z / 4 makes the transformation system critically damped.
+BETA_Z = ALPHA_Z / 4.0
 #: Integration steps per output frame in :func:`rollout`: f is held first-order between
 #: substeps, so the rollout follows the continuous system more closely (see :func:`rollout`).
 SUBSTEPS = 2
@@ -90,22 +95,6 @@ def _kernel_band(phi, n_kernels, reach: float = 7.0):
     return idx, psi
 
 
-def canonical(t, tau, r0, *, mu: float = MU, r_init: float | None = None):
-    """Eq. 3 in closed form: φ(t) = t / τ and r(t) = r0 + (r_init − r0) e^(−μ t / τ)."""
-    t = np.asarray(t, dtype=float)
-    r_init = r0 if r_init is None else r_init
-    return t / tau, r0 + (r_init - r0) * np.exp(-mu * t / tau)
-
-
-def forcing(phi, r, weights) -> np.ndarray:
-    """Eq. 5 for one joint: f at phases ``phi`` (T,) with amplitudes ``r`` (T,), W (N, 2)."""
-    W = np.asarray(weights)
-    psi = _kernels(phi, len(W))
-    v = np.stack([r * np.cos(phi), r * np.sin(phi)], axis=-1)  # ṽ, (T, 2)
-    local = v @ W.T  # (T, N): w_iᵀ ṽ
-    return (psi * local).sum(-1) / psi.sum(-1)
-
-
 @dataclass(frozen=True)
 class PrimitiveData:
     """Primitive data ξ = {W, r0, τ, Y_m} of one joint (eq. 6).
@@ -134,7 +123,6 @@ class PrimitiveData:
     z0: float
     alpha_z: float = ALPHA_Z
     beta_z: float = BETA_Z
-    mu: float = MU
     meta: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -148,7 +136,7 @@ class PrimitiveData:
 
     def replace(self, **changes) -> PrimitiveData:
         """A copy with some fields changed (e.g. the modified τ and Y_m of eq. 12)."""
-        d = {k: getattr(self, k) for k in ("weights", "r0", "tau", "y_m", "y0", "z0", "alpha_z", "beta_z", "mu")}
+        d = {k: getattr(self, k) for k in ("weights", "r0", "tau", "y_m", "y0", "z0", "alpha_z", "beta_z")}
         d["meta"] = dict(self.meta)
         d.update(changes)
         return PrimitiveData(**d)
@@ -156,7 +144,7 @@ class PrimitiveData:
     def to_arrays(self) -> dict:
         return {"weights": np.asarray(self.weights), "r0": np.array(self.r0), "tau": np.array(self.tau),
                 "y_m": np.asarray(self.y_m, dtype=float), "y0": np.array(self.y0), "z0": np.array(self.z0),
-                "gains": np.array([self.alpha_z, self.beta_z, self.mu])}
+                "gains": np.array([self.alpha_z, self.beta_z])}
 
     @classmethod
     def from_arrays(cls, a: dict, meta=None) -> PrimitiveData:
@@ -164,12 +152,12 @@ class PrimitiveData:
         g = np.asarray(a["gains"], dtype=float)
         return cls(np.asarray(a["weights"], dtype=float), float(a["r0"]), float(a["tau"]),
                    float(ym) if ym.ndim == 0 else ym, float(a["y0"]), float(a["z0"]),
-                   float(g[0]), float(g[1]), float(g[2]), meta=dict(meta or {}))
+                   float(g[0]), float(g[1]), meta=dict(meta or {}))  # a third gain (μ) in old files is unused
 
 
 # -- learning --------------------------------------------------------------------------------------
 def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z: float = ALPHA_Z,
-                   beta_z: float = BETA_Z, mu: float = MU, ridge: float = 1e-8) -> list[PrimitiveData]:
+                   beta_z: float = BETA_Z, ridge: float = 1e-8) -> list[PrimitiveData]:
     """Learn ξ for every column of a trajectory whose whole length is one period.
 
     Parameters
@@ -223,7 +211,7 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
     y0 = Y[0]
     z0 = z[0]
     return [PrimitiveData(W[:, j].copy(), 1.0, float(tau), float(y_m[j]), float(y0[j]), float(z0[j]),
-                          alpha_z, beta_z, mu) for j in range(J)]
+                          alpha_z, beta_z) for j in range(J)]
 
 
 # -- rolling out -----------------------------------------------------------------------------------
@@ -294,8 +282,7 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
     interpolated at the output times; past the period it repeats.
 
     The system is integrated at dt / ``substeps`` (exact for f linear between substeps) and
-    returned at every frame.  At one substep the sharp reversals of C's arm circles are
-    reproduced 0.13° off on average; at two, 0.08°; at four, 0.07° (300 kernels).
+    returned at every frame (docs/results.md measures the error against the number of substeps).
     """
     if int(substeps) != substeps or substeps < 1:
         raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
@@ -402,15 +389,13 @@ class RhythmicDMP:
         The training length (one period).
     """
 
-    def __init__(self, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z: float = ALPHA_Z,
-                 beta_z: float = BETA_Z, mu: float = MU):
+    def __init__(self, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z: float = ALPHA_Z, beta_z: float = BETA_Z):
         self.n_kernels = n_kernels
-        self.alpha_z, self.beta_z, self.mu = alpha_z, beta_z, mu
+        self.alpha_z, self.beta_z = alpha_z, beta_z
 
     def fit(self, y, dt: float) -> RhythmicDMP:
         """Learn ξ from a (T, J) trajectory (the whole trajectory is one period)."""
-        self.primitives_ = fit_primitives(y, dt, self.n_kernels, alpha_z=self.alpha_z,
-                                          beta_z=self.beta_z, mu=self.mu)
+        self.primitives_ = fit_primitives(y, dt, self.n_kernels, alpha_z=self.alpha_z, beta_z=self.beta_z)
         self.dt_ = float(dt)
         self.n_frames_ = int(np.shape(y)[0])
         return self

@@ -19,42 +19,36 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .config import CLI_OPTIONS, ImitatorConfig
 from .dmp import rollout
 from .gymnastics import driving_joints, load_gymnastics
-from .imitator import Imitator, motion_error
+from .imitator import Decision, Imitator, decide, familiarity, judge, modify, motion_error, observe
 from .joints import JOINT_NAMES
+from .paper import PAPER
 from .symbols import decode_many
 
 __all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders",
            "pareto_front",
            "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER"]
 
-#: The paper's published numbers, for the results page.
-PAPER = {
-    "table2_cost": {"A": 17, "B": 12, "C": 6, "D": 8, "E": 5, "F": 5, "G": 4},
-    "table2_total": 57,
-    "fig7_max_modified_deg": 4.0,
-    "fig7_max_learned_deg": 4.7,
-    "table3_cost_range": (39, 45),
-    "table3_best": ["BADG", "BDAG", "BDGA", "DBAG", "DBGA"],
-}
 
 
 def _motions(motions):
     return load_gymnastics() if motions is None else motions
 
 
-def run_order(order, motions=None, **params) -> list:
+def run_order(order, motions=None, config=None, **params) -> list:
     """Imitate the motions in ``order`` from scratch; returns the ImitationResults."""
     motions = _motions(motions)
-    im = Imitator(**params)
+    im = Imitator(config, **params)
     return [im.imitate(motions[m], m) for m in order]
 
 
-def table2(motions=None, order="ABCDEFG", **params) -> dict:
+def table2(motions=None, order="ABCDEFG", config=None, **params) -> dict:
     """Table II and Fig. 7 for one learning order.
 
-    Returns a dict with ``order``, ``params``, ``joints``, ``table`` (motion → 17 decisions),
+    Returns a dict with ``order``, ``params`` (the configuration), ``joints``, ``table`` (motion → 17
+    notations), ``decisions`` (motion → 17 :class:`~imitlab.imitator.Decision`, not JSON),
     ``learning_cost`` (motion → int), ``total_cost``, ``errors_deg`` (motion → joint → float),
     ``learned_errors_deg`` (same, had every joint been learned), ``driving`` (motion → joints),
     ``fig7`` (list of {motion, joint, modified, error_deg, learned_error_deg}) and ``results``
@@ -62,9 +56,11 @@ def table2(motions=None, order="ABCDEFG", **params) -> dict:
     """
     motions = _motions(motions)
     t0 = time.perf_counter()
-    results = run_order(order, motions, **params)
-    out = {"order": order, "params": Imitator(**params).get_params(), "joints": list(JOINT_NAMES)}
-    out["table"] = {r.name: [r.decisions[j] for j in JOINT_NAMES] for r in results}
+    cfg = ImitatorConfig.make(config, **params)
+    results = run_order(order, motions, cfg)
+    out = {"order": order, "params": cfg.to_dict(), "joints": list(JOINT_NAMES)}
+    out["decisions"] = {r.name: [r.decisions[j] for j in JOINT_NAMES] for r in results}
+    out["table"] = {m: [d.notation for d in ds] for m, ds in out["decisions"].items()}
     out["learning_cost"] = {r.name: r.learning_cost for r in results}
     out["total_cost"] = sum(out["learning_cost"].values())
     out["errors_deg"] = {r.name: {j: round(r.errors_deg[j], 6) for j in JOINT_NAMES} for r in results}
@@ -75,7 +71,7 @@ def table2(motions=None, order="ABCDEFG", **params) -> dict:
     for r in results:
         for j in out["driving"].get(r.name, []):
             fig7.append({"motion": r.name, "joint": j, "joint_number": JOINT_NAMES.index(j) + 1,
-                         "modified": not r.joints[j].learned, "decision": r.decisions[j],
+                         "modified": not r.joints[j].learned, "decision": r.decisions[j].notation,
                          "error_deg": r.errors_deg[j], "learned_error_deg": r.learned_errors_deg[j]})
     out["fig7"] = fig7
     out["summed_error"] = float(sum(sum(e.values()) for e in out["errors_deg"].values()))
@@ -99,23 +95,32 @@ class Pieces:
         err of joint j of A when learned.
     modified_err : ndarray (J, X, A)
         err of joint j of A when modified from X (NaN where X is not familiar to A, never used).
-    threshold : float
+    config : ImitatorConfig
+        The configuration the pieces were made with (its threshold is the default one).
+    min_threshold : float
+        Modifications are precomputed for scores at least this.
     """
 
     names: list
     scores: np.ndarray
     learned_err: np.ndarray
     modified_err: np.ndarray
-    threshold: float
-    min_threshold: float = -np.inf  # modifications are precomputed for scores >= this
+    config: ImitatorConfig
+    min_threshold: float = -np.inf
+
+    @property
+    def threshold(self) -> float:
+        return self.config.threshold
 
 
-def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = None, **params) -> Pieces:
+def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = None, config=None,
+               **params) -> Pieces:
     """λ_X, ξ_X of every motion, every log P(O_A | λ_X), and every modified X→A with its error.
 
     ``min_threshold``: also compute the modified motions of pairs scoring at least this (for a
     threshold slider that goes below the Imitator's Th); default the Imitator's Th."""
     motions = _motions(motions)
+    cfg = ImitatorConfig.make(config, **params)
     names = list(names)
     n, J = len(names), len(JOINT_NAMES)
     scores = np.full((J, n, n), -np.inf)
@@ -123,61 +128,66 @@ def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = N
     modified = np.full((J, n, n), np.nan)
     solo = {}
     for a, name in enumerate(names):  # each motion learned alone: λ_X and ξ_X of every joint
-        im = Imitator(**params)
+        im = Imitator(cfg)
         r = im.imitate(motions[name], name)
         solo[name] = im
         learned[:, a] = [r.errors_deg[j] for j in JOINT_NAMES]
-    probe = Imitator(**params)
-    lowest = probe.threshold if min_threshold is None else min(min_threshold, probe.threshold)
+    elements = solo[names[0]].elements
+    lowest = cfg.threshold if min_threshold is None else min(min_threshold, cfg.threshold)
+    cache = {}
     for a, name in enumerate(names):
         m = motions[name]
-        _, O = probe.observe(m)
+        _, O = observe(m, cfg, elements)
         n_obs, dt = len(O), 1.0 / m.rate_hz
         # every joint of A under every λ_X at once (eq. 8)
         pairs = [(x, j) for x in range(n) for j in range(J)]
         lp, paths = decode_many([solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]].symbol for x, j in pairs],
-                                O.T[[j for _, j in pairs]], complete_pass=probe.complete_pass)
-        for (x, j), lp_xj in zip(pairs, lp, strict=False):
-            scores[j, x, a] = probe._judge(float(lp_xj), n_obs)
+                                O.T[[j for _, j in pairs]], complete_pass=cfg.complete_pass)
+        for (x, j), lp_xj in zip(pairs, lp, strict=True):
+            scores[j, x, a] = familiarity(float(lp_xj), n_obs, cfg)
         for x, src in enumerate(names):  # every modified X→A that some threshold >= lowest can ask for
             kb = solo[src].knowledge
             todo = [j for j in range(J) if scores[j, x, a] >= lowest]
-            xis = [probe._modify(kb.db_k[JOINT_NAMES[j]][src], paths[x * J + j], n_obs, 1.0 / probe.obs_rate_hz,
-                                 JOINT_NAMES[j])[0] for j in todo]
+            xis = [modify(kb.db_k[JOINT_NAMES[j]][src], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements,
+                          cache)[0] for j in todo]
             if xis:
-                traj = rollout(xis, len(m), dt, offset_mode=probe.offset_mode)
+                traj = rollout(xis, len(m), dt, offset_mode=cfg.offset_mode)
                 for k, j in enumerate(todo):
                     modified[j, x, a] = motion_error(m.q[:, j], traj[:, k])
-    return Pieces(names, scores, learned, modified, probe.threshold, lowest)
+    return Pieces(names, scores, learned, modified, cfg, lowest)
 
 
 def decisions_at(pieces: Pieces, order: str, threshold: float | None = None) -> dict:
     """Decisions, learning cost and errors of one order at any threshold, from the pieces.
 
-    Returns ``{"table": motion → 17 notations, "learning_cost": motion → int, "total_cost": int,
-    "errors_deg": motion → 17 floats (NaN where a modification was not precomputed)}``.
+    Returns ``{"decisions": motion → 17 Decision, "table": motion → 17 notations, "learning_cost":
+    motion → int, "total_cost": int, "errors_deg": motion → 17 floats (NaN where a modification was not
+    precomputed), "scores": motion → 17 floats (the best score over the motions each joint knew
+    before, the value compared with Th; NaN where it knew none)}``.
     """
-    th = pieces.threshold if threshold is None else float(threshold)
+    cfg = pieces.config if threshold is None else pieces.config.replace(threshold=threshold)
     idx = [pieces.names.index(c) for c in order]
     J = pieces.scores.shape[0]
-    known = [[] for _ in range(J)]
-    table, cost, errs = {}, {}, {}
+    known = [[] for _ in range(J)]  # per joint, the motions it learned, in learning order
+    decisions, cost, errs, best_scores = {}, {}, {}, {}
     for a in idx:
         name = pieces.names[a]
-        row, e, c = [], [], 0
+        row, e, sc, c = [], [], [], 0
         for j in range(J):
-            cand = [(pieces.scores[j, x, a], x) for x in known[j]]
-            best = max(cand, key=lambda sx: sx[0]) if cand else None
-            if best is None or best[0] < th:
+            best, best_score, familiar = judge(pieces.scores[j, known[j], a], cfg)
+            sc.append(float(best_score) if known[j] else float("nan"))
+            if decide(familiar, cfg):
                 known[j].append(a)
-                row.append(name)
+                row.append(Decision(True, name, name))
                 e.append(float(pieces.learned_err[j, a]))
                 c += 1
             else:
-                row.append(f"{pieces.names[best[1]]}->{name}")
-                e.append(float(pieces.modified_err[j, best[1], a]))
-        table[name], cost[name], errs[name] = row, c, e
-    return {"table": table, "learning_cost": cost, "total_cost": sum(cost.values()), "errors_deg": errs}
+                src = known[j][int(best)]
+                row.append(Decision(False, pieces.names[src], name))
+                e.append(float(pieces.modified_err[j, src, a]))
+        decisions[name], cost[name], errs[name], best_scores[name] = row, c, e, sc
+    return {"decisions": decisions, "table": {m: [d.notation for d in r] for m, r in decisions.items()},
+            "learning_cost": cost, "total_cost": sum(cost.values()), "errors_deg": errs, "scores": best_scores}
 
 
 def fig6(src: str = "B", dst: str = "G", joint: str = "l_shoulder_roll", motions=None, **params) -> dict:
@@ -192,13 +202,10 @@ def fig6(src: str = "B", dst: str = "G", joint: str = "l_shoulder_roll", motions
     im.imitate(motions[src], src)
     entry = im.knowledge.db_k[joint][src]
     m = motions[dst]
-    _, O = im.observe(m)
     j = m.joint_names.index(joint)
-    lp, states = entry.symbol.decode(O[:, j], complete_pass=im.complete_pass)
-    xi_mod, steps = im._modify(entry, states, len(O), 1.0 / im.obs_rate_hz, joint)
-    traj = rollout([xi_mod], len(m), 1.0 / m.rate_hz, offset_mode=im.offset_mode)[:, 0]
-    return {"t": m.t, "instructed": m.q[:, j], "imitative": traj, "log_p": lp, "states": states,
-            "t_obs": np.arange(len(O)) / im.obs_rate_hz, "E": steps["E"], "D": steps["D"],
+    lp, xi_mod, steps, traj = im.modify(joint, src, m)
+    return {"t": m.t, "instructed": m.q[:, j], "imitative": traj, "log_p": lp, "states": steps["states"],
+            "t_obs": np.arange(len(steps["E"])) / im.config.obs_rate_hz, "E": steps["E"], "D": steps["D"],
             "offset": steps["offset"], "offset_raw": steps["offset_raw"], "tau_scale": steps["tau_scale"],
             "y_m": np.atleast_1d(xi_mod.y_m), "error_deg": motion_error(m.q[:, j], traj),
             "source_trajectory": rollout([entry.primitive], len(motions[src]), 1.0 / motions[src].rate_hz)[:, 0],
@@ -221,24 +228,24 @@ def evaluate_orders(pieces: Pieces, orders) -> tuple[np.ndarray, np.ndarray]:
     """
     orders = np.asarray(orders)
     K, L = orders.shape
-    J, n = pieces.scores.shape[:2]
+    J = pieces.scores.shape[0]
+    cfg = pieces.config
     cost = np.zeros(K, dtype=int)
     error = np.zeros(K)
     rows = np.arange(K)
     for j in range(J):
-        known = np.zeros((K, n), dtype=bool)
+        learned = np.zeros((K, L), dtype=bool)  # position p of the order was learned by this joint
         S, Lerr, Merr = pieces.scores[j], pieces.learned_err[j], pieces.modified_err[j]
         for p in range(L):
             a = orders[:, p]
-            sc = np.where(known, S[:, a].T, -np.inf)  # (K, X)
-            # argmax over known motions; ties go to the lower index (the imitator keeps learning
-            # order — exact ties in continuous log-likelihoods do not occur in practice)
-            best = sc.argmax(axis=1)
-            learn = sc[rows, best] < pieces.threshold  # also true when nothing is known (−inf)
+            # scores of A under the motions learned so far, in learning order (the Imitator's order)
+            sc = np.where(learned[:, :p], S[orders[:, :p], a[:, None]], -np.inf)  # (K, p)
+            best, _, familiar = judge(sc, cfg)
+            learn = decide(familiar, cfg)
+            src = orders[rows, best] if p else a
             cost += learn
-            mod = Merr[best, a]
-            error += np.where(learn, Lerr[a], mod)
-            known[rows, a] |= learn
+            error += np.where(learn, Lerr[a], Merr[src, a])
+            learned[:, p] = learn
     return cost, error
 
 
@@ -330,7 +337,8 @@ def variants(motions=None, **params) -> list[dict]:
     return rows
 
 
-PARAM_NAMES = {"states": "n_states", "levels": "n_levels", "threshold": "threshold"}
+#: The swept parameters: the command line's names for config fields.
+PARAM_NAMES = CLI_OPTIONS
 
 
 def _sweep_point(param, value, motions, params):

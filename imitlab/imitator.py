@@ -12,6 +12,13 @@ For each joint of an instructed motion A:
    ξ_recog→A keeps W and r0 (eq. 12), takes the per-frame offset Y_m from E_A − D_recog (eq. 13)
    and τ scaled by T_A / T_recog (eq. 14); DB_M ∪= {ξ_recog→A} (eq. 15); generate Pos_A^imit.
 
+The decision rule
+-----------------
+:func:`familiarity`, :func:`judge` and :func:`decide` are the one place where "best score over the
+known motions < Th → learn, otherwise modify from the best" is written; :func:`modify` is eq. 10–14.
+The Imitator, the order search (:mod:`imitlab.experiments`) and the notebook panels call them.
+Ties between equally good known motions go to the one learned first (lowest index).
+
 The motion error err_X (eq. 16) is the mean absolute difference between the instructed and the
 imitative trajectory in degrees, at the instructed motion's own rate.
 
@@ -21,13 +28,11 @@ Reading eq. 13 and 14
   *replaces* y_m by e_A_i − d_recog_i, a difference near 0°, which moves the oscillation's centre
   to about 0° whatever the joint's learned offset was; ``offset="literal"`` does that, to compare.
 * E_A − D_recog is averaged over ``offset_window`` states' length, 1.5 · T_A / N frames by default
-  (``offset_smoothing="none"`` uses it raw).  Within a state E_A is one value (the state's mean
-  element), so the raw difference steps at every state change.  Measured on A…G (mean modified
-  error of driving joints in Table II / in 1.3× slower, 0.9× smaller copies): window 0 →
-  9.6° / 5.1°, 1 state → 8.4° / 4.2°, 1.5 → 8.7° / 3.8°, 2 → 9.4° / 3.4°, 3 → 11.7° / 2.8°.
+  (``offset_window=0`` uses it raw).  Within a state E_A is one value (the state's mean element),
+  so the raw difference steps at every state change (docs/results.md measures the window).
 * D_recog, ``reference="expected"`` (default): eq. 10 and eq. 11 estimate A and recog in two
   different ways — E_A is a state's *mean* element, D_recog the *nearest* element — so their
-  difference is never zero, not even when A is recog itself (4–6° of error on A…G imitated twice).
+  difference is never zero, not even when A is recog itself (docs/results.md measures it).
   imitlab reads recog the way it reads A: the element vector λ_recog was trained on, stretched
   to T_A frames, decoded by λ_recog, and its expected elements (eq. 10) are D_recog.  Then
   imitating a motion twice reproduces it exactly.  ``reference="nearest"`` is eq. 11 as
@@ -41,40 +46,19 @@ Reading eq. 13 and 14
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dmp import DEFAULT_N_KERNELS, PrimitiveData, fit_primitives, rollout
+from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
+from .dmp import PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
-from .symbols import EMISSION_FLOOR, TRANSITION_FLOOR, MotionSymbol, decode_many
+from .symbols import MotionSymbol, decode_many
 
-__all__ = ["Imitator", "ImitationResult", "JointResult", "motion_error", "OBS_RATE_HZ"]
-
-#: Default observation rate of the HMMs, frames per second.  Measured on the Radio Gymnastics
-#: motions (5.6 s each) with N = 20, N_q = 10 and the emission floor 1e-3: at 10 Hz (56 frames,
-#: about 3 per state) every joint scores −33 … −61 under its own λ, so Th = −100 accepts a motion
-#: seen before, while moving joints of other motions score far below −100.  At 15 Hz one joint
-#: of C already scores −107 under its own λ, at 20 Hz most driving joints do (−94 … −148), and
-#: at 5 Hz too much looks familiar (D's arms modified from A and B with 15–25° errors).
-OBS_RATE_HZ = 10.0
-#: Frames the length-normalised threshold refers to (5.6 s at 10 Hz).
-REFERENCE_FRAMES = 56
-
-
-def state_means(x, states) -> np.ndarray:
-    """Replace every frame of ``x`` by the mean over the run of frames in the same HMM state."""
-    x = np.asarray(x, dtype=float)
-    states = np.asarray(states)
-    out = np.empty_like(x)
-    starts = np.flatnonzero(np.r_[True, states[1:] != states[:-1]])
-    ends = np.r_[starts[1:], len(x)]
-    for a, b in zip(starts, ends, strict=False):
-        out[a:b] = x[a:b].mean()
-    return out
+__all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
+           "observe", "familiarity", "judge", "decide", "modify", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
 
 
 def smooth_periodic(x, width: float) -> np.ndarray:
@@ -99,6 +83,160 @@ def motion_error(instructed, imitative) -> float:
     return float(np.mean(np.abs(a - b)))
 
 
+# -- observation (§III-A, eq. 7) ----------------------------------------------------------------
+def observe(motion: Motion, config: ImitatorConfig, elements: MotionElements) -> tuple[np.ndarray, np.ndarray]:
+    """Pos_A at the observation rate over one period, and its motion element vector O_A (eq. 7).
+
+    The motion is taken as one period of ``len(motion) / rate_hz`` seconds (it wraps around) and
+    sampled at t_0 + k / ``config.obs_rate_hz``, k = 0 … T_obs − 1.
+
+    Returns
+    -------
+    angles : ndarray (T_obs, J), degrees
+    elements : ndarray (T_obs, J) of int, motion element indices
+    """
+    period = len(motion) / motion.rate_hz
+    n_obs = int(round(period * config.obs_rate_hz))
+    if n_obs < config.n_states:
+        raise ValueError(
+            f"motion {motion.name!r} lasts {period:.2f} s: {n_obs} frames at {config.obs_rate_hz:g} Hz, fewer "
+            f"than the N = {config.n_states} HMM states; it must last at least "
+            f"{config.n_states / config.obs_rate_hz:.2f} s")
+    t_obs = motion.t[0] + np.arange(n_obs) / config.obs_rate_hz
+    t_ext = np.append(motion.t, motion.t[0] + period)
+    q_ext = np.vstack([motion.q, motion.q[:1]])
+    pos = np.column_stack([np.interp(t_obs, t_ext, q_ext[:, j]) for j in range(q_ext.shape[1])])
+    return pos, elements.quantise(pos, motion.joint_names)
+
+
+def n_observed(motion: Motion, config: ImitatorConfig) -> int:
+    """T_obs: the number of frames :func:`observe` gives for ``motion``."""
+    return int(round(len(motion) / motion.rate_hz * config.obs_rate_hz))
+
+
+# -- the decision rule (§III-A): written once ------------------------------------------------------
+def familiarity(log_p, n_obs: int, config: ImitatorConfig):
+    """The value compared with Th_familiar: log P(O_A | λ) (eq. 8), or, with
+    ``config.normalized_threshold``, log P · reference_frames / T_A.  Works on arrays."""
+    log_p = np.asarray(log_p, dtype=float)
+    return log_p * (config.reference_frames / n_obs) if config.normalized_threshold else log_p
+
+
+def judge(scores, config: ImitatorConfig):
+    """Eq. 8 and the threshold: the most familiar known motion and whether it is familiar.
+
+    Parameters
+    ----------
+    scores : array_like (..., X)
+        :func:`familiarity` of O_A under each known λ_X, in learning order; −inf where X is not known.
+    config : ImitatorConfig
+
+    Returns
+    -------
+    best : ndarray (...) of int
+        Index of λ_recog.  Ties go to the lowest index, the motion learned first.
+    best_score : ndarray (...)
+        Its score (−inf when nothing is known).
+    familiar : ndarray (...) of bool
+        ``best_score >= Th_familiar`` (§III-A: otherwise the joint goes to the learning part).
+    """
+    scores = np.asarray(scores, dtype=float)
+    if scores.shape[-1] == 0:
+        shape = scores.shape[:-1]
+        return np.zeros(shape, dtype=int), np.full(shape, -np.inf), np.zeros(shape, dtype=bool)
+    safe = np.where(np.isnan(scores), -np.inf, scores)
+    best = np.argmax(safe, axis=-1)  # first maximum: the earliest learned motion
+    best_score = np.take_along_axis(safe, best[..., None], axis=-1)[..., 0]
+    return best, best_score, best_score >= config.threshold
+
+
+def decide(familiar, config: ImitatorConfig):
+    """Learn (True) or modify (False) each joint, given :func:`judge`'s ``familiar``."""
+    return ~np.asarray(familiar, dtype=bool)
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the system did with one joint of one motion.
+
+    Attributes
+    ----------
+    learned : bool
+        True: the learning part (eq. 9); False: the modifying part (eq. 15).
+    source : str
+        The learned motion whose knowledge generated the trajectory (the label itself when learned).
+    target : str
+        The instructed motion (its label in the knowledge when learned).
+    """
+
+    learned: bool
+    source: str
+    target: str
+
+    @property
+    def notation(self) -> str:
+        """The paper's notation: ``'A'`` (learned as A) or ``'A->B'`` (B made by modifying A)."""
+        return self.target if self.learned else f"{self.source}->{self.target}"
+
+    def __str__(self):
+        return self.notation
+
+
+# -- the modifying part (§III-C): eq. 10–14 --------------------------------------------------------
+def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: ImitatorConfig,
+           elements: MotionElements, cache: dict | None = None):
+    """ξ_recog → ξ_recog→A for one joint (eq. 10–14).
+
+    Parameters
+    ----------
+    entry : LearnedMotion
+        (λ_recog, ξ_recog) and recog's observation.
+    states : array_like (T_A,)
+        Q_A^recog, the Viterbi path of O_A under λ_recog (eq. 8).
+    n_obs : int
+        T_A, frames of A at the observation rate.
+    joint : str
+    config : ImitatorConfig
+    elements : MotionElements
+        The quantisation (eq. 1) of this joint.
+    cache : dict, optional
+        Reused D_recog per (entry, T_A) (D_recog depends on nothing else).
+
+    Returns
+    -------
+    xi : PrimitiveData
+        ξ_recog→A: W and r0 of recog (eq. 12), τ scaled by T_A / T_recog (eq. 14), Y_m from
+        E_A − D_recog (eq. 13).
+    steps : dict
+        ``states``, ``E`` (eq. 10), ``D`` (eq. 11), ``offset_raw``, ``offset``, ``tau_scale``.
+    """
+    xi = entry.primitive
+    levels = elements.angles(joint)
+    E = entry.symbol.expected_elements(states, levels)  # eq. 10
+    scale = n_obs / entry.n_obs  # eq. 14: T_A / T_recog
+    steps = {}
+    if config.reference == "nearest":
+        pos_recog = rollout([xi], n_obs, 1.0 / config.obs_rate_hz, tau_scale=scale)[:, 0]  # eq. 11
+        D = elements.quantised_angles(pos_recog[:, None], [joint])[:, 0]
+        steps["pos_recog"] = pos_recog
+    else:  # recog as λ_recog learned it, read exactly as A is read (expected elements, eq. 10)
+        key = (id(entry), n_obs, config.complete_pass)
+        hit = cache.get(key) if cache is not None else None
+        if hit is None or hit[0] is not entry:
+            idx = np.minimum((np.arange(n_obs) / scale).astype(int), len(entry.observations) - 1)
+            _, path_recog = entry.symbol.decode(entry.observations[idx], complete_pass=config.complete_pass)
+            hit = (entry, entry.symbol.expected_elements(path_recog, levels))
+            if cache is not None:
+                cache[key] = hit
+        D = hit[1]
+    raw = E - D
+    delta = smooth_periodic(raw, config.offset_window * n_obs / config.n_states)
+    y_m = xi.y_m + delta if config.offset == "additive" else delta  # eq. 13
+    xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m)  # eq. 12, 14
+    steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale})
+    return xi_mod, steps
+
+
 @dataclass
 class JointResult:
     """What happened to one joint.
@@ -106,15 +244,11 @@ class JointResult:
     Attributes
     ----------
     joint : str
-    decision : str
-        Paper notation: ``'A'`` (learned as A) or ``'A->B'`` (B made by modifying A).
-    learned : bool
-    source : str
-        The motion whose knowledge generated the trajectory (A itself when learned).
+    decision : Decision
     log_likelihoods : dict of str to float
         log P(O_A | λ_X) for every motion X the joint knew before.
     score : float or None
-        The value compared with Th (normalised when that option is on); None if nothing was known.
+        The value compared with Th (:func:`familiarity`); None if nothing was known.
     primitive : PrimitiveData
         ξ_A, or ξ_recog→A.
     trajectory : ndarray (T,)
@@ -128,9 +262,7 @@ class JointResult:
     """
 
     joint: str
-    decision: str
-    learned: bool
-    source: str
+    decision: Decision
     log_likelihoods: dict
     score: float | None
     primitive: PrimitiveData
@@ -138,6 +270,14 @@ class JointResult:
     error_deg: float
     learned_error_deg: float
     steps: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def learned(self) -> bool:
+        return self.decision.learned
+
+    @property
+    def source(self) -> str:
+        return self.decision.source
 
 
 @dataclass
@@ -160,8 +300,13 @@ class ImitationResult:
 
     @property
     def decisions(self) -> dict:
-        """Joint → notation ('A', 'A->B')."""
+        """Joint → :class:`Decision`."""
         return {j: r.decision for j, r in self.joints.items()}
+
+    @property
+    def notation(self) -> dict:
+        """Joint → the paper's notation ('A', 'A->B')."""
+        return {j: r.decision.notation for j, r in self.joints.items()}
 
     @property
     def errors_deg(self) -> dict:
@@ -183,8 +328,6 @@ class ImitationResult:
         """Number of joints learned (the paper's learning cost)."""
         return sum(r.learned for r in self.joints.values())
 
-    n_learned = learning_cost
-
     @property
     def summed_error(self) -> float:
         """Sum of all joint errors (Table III's 'Error')."""
@@ -200,155 +343,78 @@ class Imitator:
 
     Parameters
     ----------
-    n_states : int
-        N, HMM states (paper: 20).
-    n_levels : int
-        N_q, motion elements (paper: 10).
-    threshold : float
-        Th_familiar (paper: −100).
-    obs_rate_hz : float
-        Observation rate of the HMMs, frames per second (default 10; see :data:`OBS_RATE_HZ` and
-        :mod:`imitlab.symbols` for why log P, and so Th, depends on it).
-    n_kernels : int
-        DMP kernels per joint.
-    emission_floor, transition_floor : float
-        Least HMM emission and transition probabilities (see :mod:`imitlab.symbols`).
-    complete_pass : bool
-        Variant: the Viterbi path must end in the last state (off in the paper).  It stops a
-        still joint from looking familiar to a moving motion by sitting in one state.
-    normalized_threshold : bool
-        Variant: compare log P · (reference_frames / T) with Th, so Th means the same for short
-        and long motions (off in the paper).
-    reference_frames : int
-        The length the normalised threshold refers to (default 56 = 5.6 s at 10 Hz).
-    offset : {"additive", "literal"}
-        Reading of eq. 13 (see the module docstring).
-    offset_smoothing : {"state", "none"}
-        Average E_A − D_recog over ``offset_window`` HMM states' length, or use it raw.
-    offset_window : float
-        Width of that average in states (default 1.5).
-    offset_mode : {"output", "attractor"}
-        A per-frame Y_m shifts the output directly, or goes through eq. 4 (see :func:`imitlab.dmp.rollout`).
-    reference : {"expected", "nearest"}
-        How D_recog is read (see the module docstring); "nearest" is eq. 11 as printed.
-    limits : dict, optional
-        ``{joint: (θ_min, θ_max)}`` for the motion elements; default the model's joint limits.
-    random_state : int
-        Seed for every HMM fit.
+    config : ImitatorConfig or dict, optional
+        Every parameter (see :class:`imitlab.config.ImitatorConfig`); default the paper's
+        N = 20, N_q = 10, Th = −100 with imitlab's readings of what the paper leaves open.
     knowledge : MotionKnowledge, optional
-        Start from existing knowledge (e.g. :meth:`MotionKnowledge.load`).
+        Start from existing knowledge (e.g. :meth:`MotionKnowledge.load`); it must have been made
+        with the same knowledge parameters (N, N_q, rate, kernels, floors, limits).
+    **params
+        Fields of the config to override, e.g. ``Imitator(threshold=-80)``.
 
     Attributes
     ----------
+    config : ImitatorConfig
     knowledge : MotionKnowledge
         DB_K and DB_M, kept between calls to :meth:`imitate`.
+    elements : MotionElements
+        The quantisation of every joint (eq. 1).
     """
 
-    def __init__(self, n_states: int = 20, n_levels: int = 10, threshold: float = -100.0, *,
-                 obs_rate_hz: float = OBS_RATE_HZ, n_kernels: int = DEFAULT_N_KERNELS,
-                 emission_floor: float = EMISSION_FLOOR, transition_floor: float = TRANSITION_FLOOR,
-                 complete_pass: bool = False,
-                 normalized_threshold: bool = False, reference_frames: int = REFERENCE_FRAMES,
-                 offset: str = "additive", offset_smoothing: str = "state", offset_mode: str = "output",
-                 reference: str = "expected", offset_window: float = 1.5,
-                 limits: dict | None = None, random_state: int = 0,
-                 knowledge: MotionKnowledge | None = None):
-        if not isinstance(threshold, (int, float)) or not math.isfinite(threshold):
-            raise ValueError(f"threshold must be a finite number, got {threshold!r}")
-        if not (obs_rate_hz > 0 and math.isfinite(obs_rate_hz)):
-            raise ValueError(f"obs_rate_hz must be a positive number, got {obs_rate_hz!r}")
-        if offset not in ("additive", "literal"):
-            raise ValueError(f"offset must be 'additive' or 'literal', got {offset!r}")
-        if offset_smoothing not in ("state", "none"):
-            raise ValueError(f"offset_smoothing must be 'state' or 'none', got {offset_smoothing!r}")
-        if offset_mode not in ("output", "attractor"):
-            raise ValueError(f"offset_mode must be 'output' or 'attractor', got {offset_mode!r}")
-        if reference not in ("nearest", "expected"):
-            raise ValueError(f"reference must be 'nearest' or 'expected', got {reference!r}")
-        MotionSymbol(n_states, n_levels, emission_floor=emission_floor,
-                     transition_floor=transition_floor)  # validates N, N_q, floors
-        self.n_states, self.n_levels = int(n_states), int(n_levels)
-        self.threshold = float(threshold)
-        self.obs_rate_hz = float(obs_rate_hz)
-        self.n_kernels = int(n_kernels)
-        self.emission_floor = float(emission_floor)
-        self.transition_floor = float(transition_floor)
-        self.complete_pass = bool(complete_pass)
-        self.normalized_threshold = bool(normalized_threshold)
-        self.reference_frames = int(reference_frames)
-        self.offset = offset
-        self.offset_smoothing = offset_smoothing
-        self.offset_mode = offset_mode
-        self.reference = reference
-        if not offset_window >= 0:
-            raise ValueError(f"offset_window must be >= 0 states, got {offset_window!r}")
-        self.offset_window = float(offset_window)
-        self.random_state = random_state
-        self.elements = MotionElements(n_levels, limits)
-        params = self._knowledge_params()
+    def __init__(self, config: ImitatorConfig | dict | None = None, *, knowledge: MotionKnowledge | None = None,
+                 **params):
+        self.config = c = ImitatorConfig.make(config, **params)
+        MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
+                     transition_floor=c.transition_floor)  # the HMM's own checks
+        self.elements = MotionElements(c.n_levels, c.limits_dict)
+        params = {**c.to_dict(), "limits": c.knowledge_params(self.elements.limits)["limits"]}
         if knowledge is None:
             knowledge = MotionKnowledge(params=params)
-        elif knowledge.params and knowledge.params != params:
-            diff = {k: (knowledge.params.get(k), v) for k, v in params.items() if knowledge.params.get(k) != v}
-            raise ValueError(f"the knowledge was made with other parameters (stored, requested): {diff}")
+        else:
+            stored = knowledge.params or {}
+            diff = {k: (stored.get(k), params[k]) for k in KNOWLEDGE_FIELDS
+                    if k in stored and stored.get(k) != params[k]}
+            if diff:
+                raise ValueError(f"the knowledge was made with other parameters (stored, requested): {diff}")
+            knowledge.params = params
         self.knowledge = knowledge
-        self._d_cache = {}  # D_recog of a learned motion at a length (depends on nothing else)
-
-    def _knowledge_params(self) -> dict:
-        return {"n_states": self.n_states, "n_levels": self.n_levels, "obs_rate_hz": self.obs_rate_hz,
-                "n_kernels": self.n_kernels, "emission_floor": self.emission_floor,
-                "transition_floor": self.transition_floor,
-                "limits": {k: list(v) for k, v in sorted(self.elements.limits.items())}}
+        self._d_cache = {}
 
     def get_params(self) -> dict:
-        """The constructor parameters (for reports)."""
-        return {"n_states": self.n_states, "n_levels": self.n_levels, "threshold": self.threshold,
-                "obs_rate_hz": self.obs_rate_hz, "n_kernels": self.n_kernels,
-                "emission_floor": self.emission_floor, "transition_floor": self.transition_floor,
-                "complete_pass": self.complete_pass,
-                "normalized_threshold": self.normalized_threshold, "offset": self.offset,
-                "offset_smoothing": self.offset_smoothing, "offset_mode": self.offset_mode,
-                "reference": self.reference, "offset_window": self.offset_window,
-                "random_state": self.random_state}
+        """The configuration as a JSON-safe dict (:meth:`ImitatorConfig.to_dict`)."""
+        return self.config.to_dict()
 
     # -- observation -----------------------------------------------------------------------------
     def observe(self, motion: Motion) -> tuple[np.ndarray, np.ndarray]:
-        """Pos_A at the observation rate over one period, and its motion element vector O_A (eq. 7).
+        """Pos_A at the observation rate and O_A (eq. 7): :func:`observe` with this config."""
+        return observe(self._check_motion(motion), self.config, self.elements)
 
-        Returns ``(angles (T_obs, J), symbols (T_obs, J))``.  The motion is one period of
-        ``len(motion) / rate_hz`` seconds, sampled at k / obs_rate_hz.
-        """
-        period = len(motion) / motion.rate_hz
-        n_obs = int(round(period * self.obs_rate_hz))
-        if n_obs < self.n_states:
-            raise ValueError(
-                f"motion {motion.name!r} lasts {period:.2f} s: {n_obs} frames at {self.obs_rate_hz:g} Hz, fewer "
-                f"than the N = {self.n_states} HMM states; it must last at least "
-                f"{self.n_states / self.obs_rate_hz:.2f} s")
-        t_obs = motion.t[0] + np.arange(n_obs) / self.obs_rate_hz
-        t_ext = np.append(motion.t, motion.t[0] + period)
-        q_ext = np.vstack([motion.q, motion.q[:1]])  # one period: the motion wraps around
-        pos = np.column_stack([np.interp(t_obs, t_ext, q_ext[:, j]) for j in range(q_ext.shape[1])])
-        return pos, self.elements.quantise(pos, motion.joint_names)
-
-    def _judge(self, log_p: float, n_obs: int) -> float:
-        return log_p * self.reference_frames / n_obs if self.normalized_threshold else log_p
-
-    # -- the system ------------------------------------------------------------------------------
     def recognise(self, motion: Motion) -> dict:
         """Eq. 7–8 without learning: joint → {known motion: log P}.  Changes nothing."""
-        _, O = self.observe(self._check_motion(motion))
-        out = {}
-        for j, joint in enumerate(motion.joint_names):
-            out[joint] = {x: e.symbol.score(O[:, j], complete_pass=self.complete_pass)
-                          for x, e in self.knowledge.db_k.get(joint, {}).items()}
-        return out
+        _, O = self.observe(motion)
+        return {joint: {x: e.symbol.score(O[:, j], complete_pass=self.config.complete_pass)
+                        for x, e in self.knowledge.db_k.get(joint, {}).items()}
+                for j, joint in enumerate(motion.joint_names)}
 
     def _check_motion(self, motion):
         if not isinstance(motion, Motion):
             raise TypeError(f"imitate() takes an imitlab Motion, got {type(motion).__name__}")
         return motion
 
+    def modify(self, joint: str, source: str, motion: Motion):
+        """Force the modifying part (eq. 10–14) of one joint of ``motion`` from the learned ``source``.
+
+        Whatever Th says; for showing the steps of any pair (the paper's Fig. 6).  Returns
+        ``(log P, ξ_source→A, steps, trajectory)``; the knowledge is not changed."""
+        entry = self.knowledge.db_k[joint][source]
+        _, O = self.observe(motion)
+        j = motion.joint_names.index(joint)
+        lp, states = entry.symbol.decode(O[:, j], complete_pass=self.config.complete_pass)
+        xi_mod, steps = modify(entry, states, len(O), joint, self.config, self.elements, self._d_cache)
+        traj = rollout([xi_mod], len(motion), 1.0 / motion.rate_hz, offset_mode=self.config.offset_mode)[:, 0]
+        return lp, xi_mod, steps, traj
+
+    # -- the system ------------------------------------------------------------------------------
     def imitate(self, motion: Motion, name: str | None = None) -> ImitationResult:
         """Imitate one instructed motion and update the knowledge (Fig. 2).
 
@@ -363,88 +429,63 @@ class Imitator:
         -------
         ImitationResult
         """
+        c = self.config
         motion = self._check_motion(motion)
         name = str(name or motion.name)
         pos_obs, O = self.observe(motion)
         n_obs = len(O)
         dt, T = 1.0 / motion.rate_hz, len(motion)
         period = T * dt
-        dt_obs = 1.0 / self.obs_rate_hz
         # ξ_A of every joint: needed to learn, and for the learned-error comparison (Fig. 7)
-        own = fit_primitives(motion.q, dt, self.n_kernels)
+        own = fit_primitives(motion.q, dt, c.n_kernels)
         own_traj = rollout(own, T, dt)
         # Recognition (eq. 7, 8): every joint under every motion it knows, in one batched Viterbi.
-        pairs = [(j, x) for j, joint in enumerate(motion.joint_names)
-                 for x in self.knowledge.db_k.get(joint, {})]
+        pairs = [(j, x) for j, joint in enumerate(motion.joint_names) for x in self.knowledge.db_k.get(joint, {})]
         lp_all, paths_all = decode_many([self.knowledge.db_k[motion.joint_names[j]][x].symbol for j, x in pairs],
                                         O[:, [j for j, _ in pairs]].T.reshape(len(pairs), n_obs),
-                                        complete_pass=self.complete_pass)
+                                        complete_pass=c.complete_pass)
         decoded = {joint: {} for joint in motion.joint_names}
-        for (j, x), lp, path in zip(pairs, lp_all, paths_all, strict=False):
+        for (j, x), lp, path in zip(pairs, lp_all, paths_all, strict=True):
             decoded[motion.joint_names[j]][x] = (float(lp), path)
         results, pending = {}, []
         for j, joint in enumerate(motion.joint_names):
-            pos = motion.q[:, j]
-            learned_err = motion_error(pos, own_traj[:, j])
             known = self.knowledge.db_k.get(joint, {})
             lls = {x: d[0] for x, d in decoded[joint].items()}
-            recog = max(lls, key=lls.get) if lls else None
-            score = self._judge(lls[recog], n_obs) if recog else None
+            names = list(lls)
+            best, best_score, familiar = judge(familiarity([lls[x] for x in names], n_obs, c), c)
+            score = float(best_score) if names else None
+            learned_err = motion_error(motion.q[:, j], own_traj[:, j])
             steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
-            if recog is None or not score >= self.threshold:
-                label = name
-                k = 2
-                while label in known:
-                    label, k = f"{name}#{k}", k + 1
-                sym = MotionSymbol(self.n_states, self.n_levels, emission_floor=self.emission_floor,
-                                   transition_floor=self.transition_floor,
-                                   random_state=self.random_state).fit(O[:, j])
-                xi = own[j]
-                self.knowledge.learn(joint, label, LearnedMotion(sym, xi, n_obs, period, O[:, j].copy()))
-                traj = own_traj[:, j]
-                results[joint] = JointResult(joint, label, True, label, lls, score, xi, traj,
-                                             learned_err, learned_err, steps)
+            if decide(familiar, c):
+                label = _fresh_label(name, known)
+                sym = MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
+                                   transition_floor=c.transition_floor, random_state=c.random_state).fit(O[:, j])
+                self.knowledge.learn(joint, label, LearnedMotion(sym, own[j], n_obs, O[:, j].copy()))
+                results[joint] = JointResult(joint, Decision(True, label, label), lls, score, own[j],
+                                             own_traj[:, j], learned_err, learned_err, steps)
                 continue
-            xi_mod, steps2 = self._modify(known[recog], decoded[joint][recog][1], n_obs, dt_obs, joint)
+            recog = names[int(best)]
+            xi_mod, steps2 = modify(known[recog], decoded[joint][recog][1], n_obs, joint, c, self.elements,
+                                    self._d_cache)
             steps.update(steps2)
             self.knowledge.add_modifying(ModifyingData(joint, recog, name, xi_mod))
-            pending.append((j, joint, recog, lls, score, xi_mod, learned_err, steps))
+            pending.append((j, joint, Decision(False, recog, name), lls, score, xi_mod, learned_err, steps))
         # Generation (eq. 12–14) of every modified joint in one vectorised rollout.
         if pending:
-            trajs = rollout([xi_mod for *_, xi_mod, _, _ in pending], T, dt, offset_mode=self.offset_mode)
-            for (j, joint, recog, lls, score, xi_mod, learned_err, steps), traj in zip(pending, trajs.T, strict=True):
-                results[joint] = JointResult(joint, f"{recog}->{name}", False, recog, lls, score, xi_mod,
-                                             traj, motion_error(motion.q[:, j], traj), learned_err, steps)
+            trajs = rollout([p[5] for p in pending], T, dt, offset_mode=c.offset_mode)
+            for (j, joint, dec, lls, score, xi_mod, learned_err, steps), traj in zip(pending, trajs.T, strict=True):
+                results[joint] = JointResult(joint, dec, lls, score, xi_mod, traj,
+                                             motion_error(motion.q[:, j], traj), learned_err, steps)
         results = {joint: results[joint] for joint in motion.joint_names}
         imit = Motion(f"{name}_imitative", motion.t,
                       np.column_stack([results[j].trajectory for j in motion.joint_names]),
                       motion.joint_names, clip=True)
         return ImitationResult(name, results, motion, imit)
 
-    def _modify(self, entry: LearnedMotion, states, n_obs: int, dt_obs: float, joint: str):
-        """Eq. 10–14 for one joint: returns ξ_recog→A and the intermediate vectors."""
-        xi = entry.primitive
-        levels = self.elements.angles(joint)
-        E = entry.symbol.expected_elements(states, levels)  # eq. 10
-        scale = n_obs / entry.n_obs  # eq. 14: T_A / T_recog
-        steps = {}
-        if self.reference == "nearest":
-            pos_recog = rollout([xi], n_obs, dt_obs, tau_scale=scale)[:, 0]  # recog's motion, eq. 11
-            D = self.elements.quantised_angles(pos_recog[:, None], [joint])[:, 0]
-            steps["pos_recog"] = pos_recog
-        else:  # recog as λ_recog learned it, read exactly as A is read (expected elements, eq. 10)
-            key = (id(entry), n_obs, self.complete_pass)
-            hit = self._d_cache.get(key)
-            if hit is None or hit[0] is not entry:
-                idx = np.minimum((np.arange(n_obs) / scale).astype(int), len(entry.observations) - 1)
-                o_recog = entry.observations[idx]
-                _, path_recog = entry.symbol.decode(o_recog, complete_pass=self.complete_pass)
-                hit = self._d_cache[key] = (entry, entry.symbol.expected_elements(path_recog, levels))
-            D = hit[1]
-        raw = E - D
-        width = self.offset_window * n_obs / self.n_states
-        delta = smooth_periodic(raw, width) if self.offset_smoothing == "state" else raw
-        y_m = xi.y_m + delta if self.offset == "additive" else delta  # eq. 13
-        xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m)  # eq. 12
-        steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale})
-        return xi_mod, steps
+
+def _fresh_label(name: str, known: dict) -> str:
+    """``name``, or ``name#2``, ``name#3`` … when this joint already learned a motion of that name."""
+    label, k = name, 2
+    while label in known:
+        label, k = f"{name}#{k}", k + 1
+    return label

@@ -1,9 +1,11 @@
 """The KHR-2HV's joint order, limits and mirror signs, read from the MJCF model file.
 
 This module parses ``models/khr2hv/khr2hv.xml`` with the standard library only, so the algorithm
-core can know the joints without importing MuJoCo.  The model file is the single source of truth:
-:data:`JOINT_NAMES` is the document order of its hinge joints, which is also the CSV column order
-and the actuator order.  :mod:`imitlab.robot` checks that the compiled model agrees.
+core can know the joints without importing MuJoCo.  :data:`JOINT_NAMES` is the paper's joint order
+(FACTS' order), which is also the CSV column order and the actuator order; the model file's hinge
+joints must come in exactly this order.  The limits and axes come from the model file, which is
+read the first time :data:`JOINT_LIMITS_DEG` or :data:`JOINT_AXES` is used (not at import, so
+``import imitlab`` opens no file).  :mod:`imitlab.robot` checks that the compiled model agrees.
 
 Units: degrees (see ``docs/conventions.md``).
 """
@@ -89,15 +91,29 @@ def check_joint_names(names, path, expected=EXPECTED_JOINTS) -> None:
     raise ModelError(f"{path}: expected the 17 KHR-2HV hinge joints; {'; '.join(parts)}")
 
 
-_JOINTS = parse_joints()
-check_joint_names([j["name"] for j in _JOINTS], model_dir() / "khr2hv.xml")
+#: Joint names in the paper's order: the order of every (T, 17) array in imitlab.
+JOINT_NAMES: tuple[str, ...] = EXPECTED_JOINTS
 
-#: Joint names in model order: the order of every (T, 17) array in imitlab.
-JOINT_NAMES: tuple[str, ...] = tuple(j["name"] for j in _JOINTS)
-#: Joint limits in degrees, ``{name: (lo, hi)}``, from the model's ``range``.
-JOINT_LIMITS_DEG: dict[str, tuple[float, float]] = {j["name"]: j["range_deg"] for j in _JOINTS}
-#: Joint axes in the parent frame.
-JOINT_AXES: dict[str, tuple[float, float, float]] = {j["name"]: j["axis"] for j in _JOINTS}
+_MODEL: dict = {}
+
+
+def _model_joints() -> dict:
+    """The model file's joint limits and axes, parsed once, on first use."""
+    if not _MODEL:
+        path = model_dir() / "khr2hv.xml"
+        joints = parse_joints(path)
+        check_joint_names([j["name"] for j in joints], path)
+        _MODEL["JOINT_LIMITS_DEG"] = {j["name"]: j["range_deg"] for j in joints}
+        _MODEL["JOINT_AXES"] = {j["name"]: j["axis"] for j in joints}
+    return _MODEL
+
+
+def __getattr__(name):
+    # JOINT_LIMITS_DEG: {name: (lo, hi)} in degrees from the model's ``range``;
+    # JOINT_AXES: {name: axis} in the parent frame.  Both read from the model file on first use.
+    if name in ("JOINT_LIMITS_DEG", "JOINT_AXES"):
+        return _model_joints()[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def mirror_partner(name: str) -> str:
@@ -117,8 +133,9 @@ def mirror_sign(name: str) -> float:
     the pitch and arm joints have mirrored axes, and the hip and ankle rolls share the -x axis, so
     a roll toward the body's midline is + on the left and - on the right.
     """
-    a = JOINT_AXES[name]
-    b = JOINT_AXES[mirror_partner(name)]
+    axes = _model_joints()["JOINT_AXES"]
+    a = axes[name]
+    b = axes[mirror_partner(name)]
     # Reflection through the x-z plane: a rotation about axis a by q becomes a rotation about
     # M a by -q, with M = diag(1, -1, 1).  The partner angle is q' with b q' = -(M a) q.
     ma = (a[0], -a[1], a[2])

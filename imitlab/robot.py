@@ -83,12 +83,6 @@ def hinge_qpos_adr(model: mujoco.MjModel) -> np.ndarray:
     return model.jnt_qposadr[ids]
 
 
-def hinge_dof_adr(model: mujoco.MjModel) -> np.ndarray:
-    """qvel addresses of the hinge joints, in :data:`JOINT_NAMES` order."""
-    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
-    return model.jnt_dofadr[ids]
-
-
 def to_mujoco(q_deg) -> np.ndarray:
     """Degrees (imitlab) to radians (MuJoCo).  The one place the conversion happens."""
     return np.deg2rad(np.asarray(q_deg, dtype=float))

@@ -26,20 +26,20 @@ import logging
 import numpy as np
 from hmmlearn.hmm import CategoricalHMM
 
+from .config import EMISSION_FLOOR, TRANSITION_FLOOR
+
 __all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch", "decode_many", "expected_elements"]
 
 _log = logging.getLogger("imitlab.symbols")
 _said_degenerate = False
 
-#: Default emission floor: the least probability any state gives any motion element after
-#: training (then rows are renormalised).  An element never seen in training then costs
-#: log(1e-3) ≈ −6.9 per frame instead of making the whole score −∞.
-EMISSION_FLOOR = 1e-3
-#: Default transition floor: the least probability of staying in a state and of moving on.
-#: Baum-Welch drives a_ii to 0 for a state the training sequence passes in one frame, and then a
-#: slower performance of the same motion (two frames there) costs log(0): −∞.  The floor keeps
-#: a left-to-right model elastic in time; it never creates transitions the topology forbids.
-TRANSITION_FLOOR = 0.1
+# The default floors live in imitlab.config.  EMISSION_FLOOR: the least probability any state gives
+# any motion element after training (then rows are renormalised); an element never seen in training
+# then costs log(floor) per frame instead of making the whole score −∞.  TRANSITION_FLOOR: the least
+# probability of staying in a state and of moving on.  Baum-Welch drives a_ii to 0 for a state the
+# training sequence passes in one frame, and then a slower performance of the same motion (two
+# frames there) costs log(0): −∞.  The floor keeps a left-to-right model elastic in time; it never
+# creates transitions the topology forbids.
 
 
 class _DropHmmlearnDegenerate(logging.Filter):

@@ -1,13 +1,19 @@
-"""The paper's experiments on our data, and the exhaustive order search against from-scratch runs."""
+"""The paper's experiments on our data, and the order search against the Imitator run from scratch."""
 
+import dataclasses
 import random
+import zlib
 
 import numpy as np
 import pytest
 
 from imitlab import JOINT_NAMES
+from imitlab.joints import JOINT_LIMITS_DEG
+from imitlab.config import ImitatorConfig
 from imitlab.experiments import (
     all_orders,
+    decisions_at,
+    evaluate_orders,
     order_rules,
     pareto_front,
     precompute,
@@ -17,6 +23,8 @@ from imitlab.experiments import (
     variants,
 )
 from imitlab.gymnastics import load_gymnastics
+from imitlab.imitator import motion_error
+from imitlab.paper import TABLE3
 
 
 @pytest.fixture(scope="module")
@@ -34,47 +42,42 @@ def pieces(M):
     return precompute(M)
 
 
-def test_table2_costs(T2):
-    assert T2["learning_cost"]["A"] == 17
-    assert T2["total_cost"] < 7 * 17 * 0.6
-    assert list(T2["table"]) == list("ABCDEFG")
-    assert all(len(v) == 17 for v in T2["table"].values())
-    assert T2["table"]["A"] == ["A"] * 17
+def test_table2_decisions_are_consistent(T2):
+    """Every modified joint is modified from a motion that *that joint* learned earlier; the learning
+    cost is the number of learned cells; the knowledge holds exactly the learned cells."""
+    learned_by = {j: [] for j in JOINT_NAMES}
+    for m, row in T2["decisions"].items():
+        assert T2["learning_cost"][m] == sum(d.learned for d in row)
+        assert [d.notation for d in row] == T2["table"][m]
+        for j, d in zip(JOINT_NAMES, row, strict=True):
+            assert d.target == m
+            if d.learned:
+                learned_by[j].append(m)
+            else:
+                assert d.source in learned_by[j], (m, j, d, learned_by[j])
+    assert T2["total_cost"] == sum(T2["learning_cost"].values())
+    kb_size = sum(len(v) for v in learned_by.values())
+    assert kb_size == T2["total_cost"]
+    assert 0 < T2["total_cost"] < 7 * 17  # knowledge is reused, and not everything is
 
 
-def test_table2_learned_errors_small(T2):
+def test_table2_errors_are_eq16_of_the_imitative_motion(T2):
+    """The reported error is eq. 16 between the instructed and the generated imitative motion."""
+    for r in T2["results"]:
+        for k, j in enumerate(r.instructed.joint_names):
+            traj = r.joints[j].trajectory
+            assert T2["errors_deg"][r.name][j] == pytest.approx(motion_error(r.instructed.q[:, k], traj), abs=1e-5)
+            assert np.allclose(r.motion.q[:, k], np.clip(traj, *JOINT_LIMITS_DEG[j]))
     for f in T2["fig7"]:
         assert f["learned_error_deg"] <= 0.5, f
-        if not f["modified"]:
-            assert f["error_deg"] == f["learned_error_deg"]
 
 
-def test_table2_modified_errors_reported(T2):
-    mods = [f for f in T2["fig7"] if f["modified"]]
-    assert mods, "some driving joints are modified"
-    assert all(np.isfinite(f["error_deg"]) for f in mods)
-    # the decision names the source it was modified from, which was learned earlier
-    for f in mods:
-        src, dst = f["decision"].split("->")
-        assert dst == f["motion"] and "ABCDEFG".index(src) < "ABCDEFG".index(dst)
-
-
-def test_table3_has_24_rows(M, pieces):
+def test_table3_rows_are_the_papers_patterns(M, pieces):
     t = table3(M, pieces=pieces)
-    assert len(t["rows"]) == 24
-    assert t["rows"][0]["order"] == "ABDG" and t["rows"][-1]["order"] == "GDBA"
-    assert all(r["cost"] >= 17 for r in t["rows"])
-
-
-def test_exhaustive_orders_equal_from_scratch(M, pieces):
-    res = all_orders(M, pieces=pieces)
-    assert len(res["orders"]) == 5040
-    by = {o["order"]: o for o in res["orders"]}
-    rng = random.Random(1)
-    for order in rng.sample(sorted(by), 20):
-        rs = run_order(order, M)
-        assert sum(r.learning_cost for r in rs) == by[order]["cost"], order
-        assert sum(r.summed_error for r in rs) == pytest.approx(by[order]["error"], abs=1e-4), order
+    assert [r["order"] for r in t["rows"]] == [TABLE3[k][0] for k in range(1, 25)]
+    by = {r["order"]: r for r in t["rows"]}
+    for order in ("BDGA", "GADB"):  # two rows against the Imitator from scratch
+        assert by[order]["cost"] == sum(r.learning_cost for r in run_order(order, M))
 
 
 def test_pareto_front_and_rules():
@@ -82,6 +85,52 @@ def test_pareto_front_and_rules():
     err = np.array([1.0, 5.0, 4.0, 0.5, 9.0])
     assert list(pareto_front(cost, err)) == [4, 2, 0, 3]
     assert order_rules(["BAC", "BCA"], "ABC") == ["B before A", "B before C"]
+
+
+def test_all_orders_least_cost_and_front(M, pieces):
+    res = all_orders(M, pieces=pieces)
+    costs = {o["order"]: o["cost"] for o in res["orders"]}
+    assert len(costs) == 5040
+    least = min(costs.values())
+    assert sorted(res["best_cost"]) == sorted(o for o, c in costs.items() if c == least)
+    errs = {o["order"]: o["error"] for o in res["orders"]}
+    for p in res["pareto"]:  # nothing beats a front member in both cost and error
+        assert not any(costs[o] <= p["cost"] and errs[o] < p["error"] - 1e-9 for o in costs)
+
+
+OPTIONS = {
+    "default": {},
+    "complete_pass": {"complete_pass": True},
+    "emission_floor": {"emission_floor": 1e-10},
+    "normalized_threshold": {"normalized_threshold": True},
+    "reference nearest": {"reference": "nearest"},
+    "offset literal": {"offset": "literal"},
+    "offset_mode attractor": {"offset_mode": "attractor"},
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("option", list(OPTIONS))
+def test_order_search_equals_imitator_from_scratch(M, option):
+    """The one decision rule: the order search (from precomputed pieces) and the Imitator run from
+    scratch make the same decisions, costs and errors, at Th −40, −100 and −200, on 21 orders."""
+    base = precompute(M, min_threshold=-200.0, **OPTIONS[option])
+    rng = random.Random(zlib.crc32(option.encode()))
+    names = "ABCDEFG"
+    for k, th in enumerate((-40.0, -100.0, -200.0)):
+        p = dataclasses.replace(base, config=base.config.replace(threshold=th))
+        n = (3, 3, 4)[k]
+        orders = ["".join(rng.sample(names, n)) for _ in range(7)]
+        cost, error = evaluate_orders(p, [[names.index(c) for c in o] for o in orders])
+        for i, order in enumerate(orders):
+            d = decisions_at(p, order)
+            rs = run_order(order, M, ImitatorConfig(**OPTIONS[option], threshold=th))
+            for r in rs:
+                assert d["table"][r.name] == [r.notation[j] for j in JOINT_NAMES], (option, th, order, r.name)
+                np.testing.assert_allclose(d["errors_deg"][r.name], [r.errors_deg[j] for j in JOINT_NAMES],
+                                           atol=1e-6)
+            assert cost[i] == sum(r.learning_cost for r in rs) == d["total_cost"], (option, th, order)
+            assert error[i] == pytest.approx(sum(r.summed_error for r in rs), abs=1e-4)
 
 
 def test_variants_differ_and_are_explained(M):

@@ -157,12 +157,13 @@ class ElementsPanel(_Panel):
 class SymbolPanel(_Panel):
     """N and N_q sliders: Baum-Welch, A and B as heatmaps, the Viterbi path, log P against length."""
 
-    def __init__(self, motion, joint="l_shoulder_pitch", obs_rate_hz=10.0):
+    def __init__(self, motion, joint="l_shoulder_pitch", config=None):
+        from ..config import ImitatorConfig
         super().__init__()
-        self.motion, self.obs_rate_hz = motion, obs_rate_hz
+        self.motion, self.config = motion, ImitatorConfig.make(config)
         self.joint = W.Dropdown(options=list(motion.joint_names), value=joint, description="joint")
-        self.states = _slider(W.IntSlider, "N (states)", 20, 2, 60, 1)
-        self.levels = _slider(W.IntSlider, "N_q", 10, 2, 30, 1)
+        self.states = _slider(W.IntSlider, "N (states)", self.config.n_states, 2, 60, 1)
+        self.levels = _slider(W.IntSlider, "N_q", self.config.n_levels, 2, 30, 1)
         self._wire([self.joint, self.states, self.levels])
         self.widget = W.VBox([self.joint, W.HBox([self.states, self.levels]), self.status, self.out])
 
@@ -170,27 +171,31 @@ class SymbolPanel(_Panel):
         return {"joint": self.joint.value, "n_states": self.states.value, "n_levels": self.levels.value}
 
     def update(self, joint, n_states, n_levels):
+        from ..elements import MotionElements
+        from ..imitator import observe
         from ..symbols import MotionSymbol
-        m = self.motion.select([joint]).resample(self.obs_rate_hz)
+        cfg = self.config.replace(n_states=n_states, n_levels=n_levels)
+        m = self.motion.select([joint])
         lo, hi = JOINT_LIMITS_DEG[joint]
-        O = quantise(m.q[:, 0], lo, hi, n_levels)
-        if len(O) < n_states:
-            raise ValueError(f"N = {n_states} states need at least {n_states} frames; this motion has {len(O)} "
-                             f"at {self.obs_rate_hz:g} Hz")
-        sym = MotionSymbol(n_states, n_levels, random_state=0).fit(O)
-        lp, states = sym.decode(O)
+        _, O = observe(m, cfg, MotionElements(n_levels, cfg.limits_dict))  # what the Imitator observes
+        O = O[:, 0]
+        t_obs = m.t[0] + np.arange(len(O)) / cfg.obs_rate_hz
+        sym = MotionSymbol(n_states, n_levels, emission_floor=cfg.emission_floor,
+                           transition_floor=cfg.transition_floor, random_state=cfg.random_state).fit(O)
+        lp, states = sym.decode(O, complete_pass=cfg.complete_pass)
         E = sym.expected_elements(states, element_angles(lo, hi, n_levels))
         # log P against length: the motion repeated 1, 2, 3 times scored under a model of each
         lengths, scores = [], []
         for k in (1, 2, 3):
             Ok = np.tile(O, k)
-            sk = MotionSymbol(n_states, n_levels, random_state=0).fit(Ok)
+            sk = MotionSymbol(n_states, n_levels, emission_floor=cfg.emission_floor,
+                              transition_floor=cfg.transition_floor, random_state=cfg.random_state).fit(Ok)
             lengths.append(len(Ok))
-            scores.append(sk.score(Ok))
+            scores.append(sk.score(Ok, complete_pass=cfg.complete_pass))
         show_ok(self.status, f"log P(O | λ) = {lp:.1f} over T = {len(O)} frames ({lp / len(O):.2f} per frame); "
                              f"Baum-Welch: {sym.n_iter_} iterations")
-        return {"symbol": sym, "O": O, "t": m.t, "log_p": lp, "states": states, "E": E,
-                "lengths": lengths, "length_scores": scores}
+        return {"symbol": sym, "O": O, "t": t_obs, "log_p": lp, "states": states, "E": E,
+                "lengths": lengths, "length_scores": scores, "threshold": cfg.threshold}
 
     def draw(self, r):
         fig, ax = plt.subplots(1, 4, figsize=(14, 3.2), gridspec_kw={"width_ratios": [1, 1, 2, 1.2]})
@@ -204,23 +209,26 @@ class SymbolPanel(_Panel):
         ax2.step(r["t"], r["states"], "r", where="mid", label="Viterbi state")
         ax[2].set_title("Viterbi path over the trajectory")
         ax[3].plot(r["lengths"], r["length_scores"], "o-")
-        ax[3].axhline(-100, color="k", ls="--", lw=0.8)
+        ax[3].axhline(r["threshold"], color="k", ls="--", lw=0.8, label="Th_familiar")
         ax[3].set_xlabel("T (frames)")
         ax[3].set_title("log P vs length")
         fig.tight_layout()
 
 
 # -- 05: recognition ----------------------------------------------------------------------------
-def grid_html(table: dict, joints=JOINT_NAMES, errors: dict | None = None, scores: dict | None = None) -> str:
-    """Table II as a coloured HTML grid: learned cells orange, modified cells blue."""
-    motions = list(table)
+def grid_html(decisions: dict, joints=JOINT_NAMES, errors: dict | None = None, scores: dict | None = None) -> str:
+    """Table II as a coloured HTML grid: learned cells orange, modified cells blue.
+
+    ``decisions``: motion → one :class:`~imitlab.imitator.Decision` per joint (``table2()["decisions"]``
+    or ``decisions_at()["decisions"]``); ``errors`` and ``scores``: motion → one number per joint."""
+    motions = list(decisions)
     head = "".join(f"<th>{m}</th>" for m in motions)
     rows = []
     for k, j in enumerate(joints):
         cells = []
         for m in motions:
-            d = table[m][k]
-            colour = "#f6c28b" if "->" not in d else "#a9cce3"
+            d = decisions[m][k]
+            colour = "#f6c28b" if d.learned else "#a9cce3"
             extra = ""
             if errors is not None:
                 e = errors[m][k]
@@ -228,9 +236,9 @@ def grid_html(table: dict, joints=JOINT_NAMES, errors: dict | None = None, score
             if scores is not None and scores.get(m) is not None and np.isfinite(scores[m][k]):
                 extra += f"<br><small>{scores[m][k]:.0f}</small>"
             cells.append(f'<td style="background:{colour};text-align:center;padding:1px 5px">'
-                         f"{d.replace('->', '→')}{extra}</td>")
+                         f"{d.target if d.learned else d.source + '→' + d.target}{extra}</td>")
         rows.append(f"<tr><th style='text-align:left'>{k + 1} {j}</th>{''.join(cells)}</tr>")
-    cost = {m: sum("->" not in d for d in table[m]) for m in motions}
+    cost = {m: sum(d.learned for d in decisions[m]) for m in motions}
     rows.append("<tr><th>learning cost</th>" + "".join(f"<th>{cost[m]}</th>" for m in motions) + "</tr>")
     return (f"<table style='border-collapse:collapse;font-size:11px'><tr><th></th>{head}</tr>"
             + "".join(rows) + "</table>")
@@ -243,7 +251,7 @@ class RecognitionPanel(_Panel):
         super().__init__()
         self.pieces, self.order = pieces, order
         lowest = max(-400.0, float(pieces.min_threshold))
-        self.threshold = W.FloatSlider(value=-100.0, min=lowest, max=0.0, step=5.0, description="Th_familiar",
+        self.threshold = W.FloatSlider(value=pieces.threshold, min=lowest, max=0.0, step=5.0, description="Th_familiar",
                                        continuous_update=True, layout=W.Layout(width="500px"))
         self.html = W.HTML()
         self._wire([self.threshold])
@@ -266,27 +274,15 @@ class RecognitionPanel(_Panel):
             raise ValueError(f"Th = {threshold:g} is below {self.pieces_min:g}, the lowest threshold the "
                              "precomputed modifications cover")
         d = decisions_at(self.pieces, self.order, threshold)
-        best = self.best_scores(d)
         show_ok(self.status, f"Th = {threshold:g}: total learning cost {d['total_cost']} "
                              f"({', '.join(f'{m} {c}' for m, c in d['learning_cost'].items())})")
-        return {**d, "threshold": threshold, "html": grid_html(d["table"], errors=d["errors_deg"], scores=best)}
+        return {**d, "threshold": threshold,
+                "html": grid_html(d["decisions"], errors=d["errors_deg"], scores=d["scores"])}
 
     @property
     def pieces_min(self):
         return self.pieces.min_threshold
 
-    def best_scores(self, d):
-        """The best log P over the motions each joint knew before (what Th is compared with)."""
-        P, out, known = self.pieces, {}, [[] for _ in JOINT_NAMES]
-        for m in self.order:
-            a = P.names.index(m)
-            row = []
-            for j in range(len(JOINT_NAMES)):
-                row.append(max((P.scores[j, x, a] for x in known[j]), default=np.nan))
-                if "->" not in d["table"][m][j]:
-                    known[j].append(a)
-            out[m] = row
-        return out
 
 
 # -- 06: DMP ------------------------------------------------------------------------------------
@@ -360,12 +356,13 @@ class DMPPanel(_Panel):
 class ExperimentPanel(_Panel):
     """Table II as a coloured grid and Fig. 7 as bars; N, N_q, Th sliders recompute."""
 
-    def __init__(self, motions, order="ABCDEFG"):
+    def __init__(self, motions, order="ABCDEFG", config=None):
+        from ..config import ImitatorConfig
         super().__init__()
-        self.motions, self.order = motions, order
-        self.states = _slider(W.IntSlider, "N (states)", 20, 2, 40, 1)
-        self.levels = _slider(W.IntSlider, "N_q", 10, 2, 30, 1)
-        self.threshold = _slider(W.FloatSlider, "Th_familiar", -100.0, -400.0, 0.0, 5.0)
+        self.motions, self.order, self.config = motions, order, ImitatorConfig.make(config)
+        self.states = _slider(W.IntSlider, "N (states)", self.config.n_states, 2, 40, 1)
+        self.levels = _slider(W.IntSlider, "N_q", self.config.n_levels, 2, 30, 1)
+        self.threshold = _slider(W.FloatSlider, "Th_familiar", self.config.threshold, -400.0, 0.0, 5.0)
         self.html = W.HTML()
         self._wire([self.states, self.levels, self.threshold])
         self.widget = W.VBox([W.HBox([self.states, self.levels, self.threshold]), self.status, self.html, self.out])
@@ -374,16 +371,21 @@ class ExperimentPanel(_Panel):
         return {"n_states": self.states.value, "n_levels": self.levels.value, "threshold": self.threshold.value}
 
     def update(self, n_states, n_levels, threshold):
+        from ..config import ImitatorConfig
         from ..experiments import table2
-        shortest = min(len(m) / m.rate_hz for m in self.motions.values()) * 10.0
+        from ..imitator import n_observed
+        from ..paper import TABLE2_COST
+        cfg = ImitatorConfig.make(self.config, n_states=n_states, n_levels=n_levels, threshold=threshold)
+        shortest = min(n_observed(m, cfg) for m in self.motions.values())
         if n_states > shortest:
-            raise ValueError(f"N = {n_states} states is more than the {int(shortest)} frames of the shortest motion")
+            raise ValueError(f"N = {n_states} states is more than the {shortest} frames of the shortest motion "
+                             f"at {cfg.obs_rate_hz:g} Hz")
         t0 = time.perf_counter()
-        t = table2(self.motions, self.order, n_states=n_states, n_levels=n_levels, threshold=threshold)
+        t = table2(self.motions, self.order, cfg)
         errs = {m: [t["errors_deg"][m][j] for j in JOINT_NAMES] for m in t["table"]}
-        t["html"] = grid_html(t["table"], errors=errs)
+        t["html"] = grid_html(t["decisions"], errors=errs)
         show_ok(self.status, f"N = {n_states}, N_q = {n_levels}, Th = {threshold:g}: total cost {t['total_cost']} "
-                             f"(paper 57); {time.perf_counter() - t0:.1f} s")
+                             f"(paper {sum(TABLE2_COST.values())}); {time.perf_counter() - t0:.1f} s")
         return t
 
     def _refresh(self):

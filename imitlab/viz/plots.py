@@ -83,7 +83,8 @@ def plot_fig7(fig7, ax=None):
     colours = ["tab:blue" if f["modified"] else "tab:orange" for f in fig7]
     ax.bar(x - 0.2, err, 0.4, color=colours, label="imitative (blue: modified, orange: learned)")
     ax.bar(x + 0.2, learned, 0.4, color="0.6", label="if learned")
-    ax.axhline(4.0, color="k", ls="--", lw=0.8, label="paper: modified ≤ 4°")
+    from ..paper import FIG7_MAX_MODIFIED_DEG
+    ax.axhline(FIG7_MAX_MODIFIED_DEG, color="k", ls="--", lw=0.8, label=f"paper: modified ≤ {FIG7_MAX_MODIFIED_DEG:g}°")
     ax.set_xticks(x)
     ax.set_xticklabels(labels, rotation=90, fontsize=7)
     ax.set_ylabel("err (deg, eq. 16)")
