@@ -49,18 +49,41 @@ def _number(text: str, what: str) -> float:
     return v
 
 
-def _params(a) -> dict:
-    if a.levels < 2:
-        raise CLIError(f"--levels (N_q) must be at least 2, got {a.levels}")
-    if a.states < 1:
-        raise CLIError(f"--states (N) must be at least 1, got {a.states}")
-    return {"n_states": a.states, "n_levels": a.levels, "threshold": _number(a.threshold, "--threshold")}
+def _params(a, skip=()) -> dict:
+    """The config fields given on the command line (``--states`` …, see ``config.CLI_OPTIONS``),
+    validated by :class:`~imitlab.config.ImitatorConfig`; a bad value names its option."""
+    from dataclasses import fields
+
+    from .config import CLI_OPTIONS, ImitatorConfig
+
+    kinds = {f.name: type(f.default) for f in fields(ImitatorConfig)}
+    out = {}
+    for opt, name in CLI_OPTIONS.items():
+        if opt in skip:
+            continue
+        text = getattr(a, opt)
+        v = _number(text, f"--{opt}")
+        if kinds[name] is int:
+            if v != int(v):
+                raise CLIError(f"--{opt} must be an integer, got {text!r}")
+            v = int(v)
+        try:
+            ImitatorConfig(**{name: v})
+        except ValueError as exc:
+            raise CLIError(f"--{opt}: {exc}") from None
+        out[name] = v
+    return out
 
 
 def _model_args(p):
-    p.add_argument("--states", type=int, default=20, help="N, HMM states (20)")
-    p.add_argument("--levels", type=int, default=10, help="N_q, motion elements (10)")
-    p.add_argument("--threshold", default="-100", help="Th_familiar (-100)")
+    from dataclasses import fields
+
+    from .config import CLI_OPTIONS, ImitatorConfig
+
+    by_name = {f.name: f for f in fields(ImitatorConfig)}
+    for opt, name in CLI_OPTIONS.items():
+        f = by_name[name]
+        p.add_argument(f"--{opt}", default=str(f.default), help=f"{f.metadata['doc']} ({f.default:g})")
 
 
 def _print_table2(t):
@@ -137,8 +160,7 @@ def cmd_sweep(a):
                 raise CLIError(f"--values for {a.param} must be integers >= {least}, got {v!r}")
             x = int(x)
         vals.append(x)
-    params = _params(a)
-    params.pop({"states": "n_states", "levels": "n_levels", "threshold": "threshold"}[a.param])
+    params = _params(a, skip=(a.param,))
     t0 = time.perf_counter()
     rows = experiments.sweep(a.param, vals, n_jobs=a.jobs, progress=not a.json, **params)
     if a.json:
@@ -173,13 +195,13 @@ def cmd_imitate(a):
         im.knowledge.save(a.knowledge)
     if a.out:
         r.motion.save_csv(a.out)
-    out = {"motion": r.name, "decisions": r.decisions, "errors_deg": r.errors_deg,
+    out = {"motion": r.name, "decisions": r.notation, "errors_deg": r.errors_deg,
            "log_likelihoods": r.log_likelihoods, "learning_cost": r.learning_cost}
     if a.json:
         print(json.dumps(out, sort_keys=True))
     else:
         for j in r.joints:
-            print(f"{j:<18} {r.decisions[j]:<10} err {r.errors_deg[j]:6.2f} deg")
+            print(f"{j:<18} {r.notation[j]:<10} err {r.errors_deg[j]:6.2f} deg")
         print(f"learning cost {r.learning_cost}")
 
 

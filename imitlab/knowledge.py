@@ -45,7 +45,6 @@ class LearnedMotion:
     symbol: MotionSymbol
     primitive: PrimitiveData
     n_obs: int  # T_X, frames at the observation rate
-    period: float  # seconds
     observations: np.ndarray  # O_X, the motion element vector λ_X was trained on
 
 
@@ -76,10 +75,6 @@ class MotionKnowledge:
     db_k: dict = field(default_factory=dict)
     db_m: list = field(default_factory=list)
     params: dict = field(default_factory=dict)
-
-    def known(self, joint: str) -> list[str]:
-        """Motions this joint has learned, in learning order."""
-        return list(self.db_k.get(joint, {}))
 
     def learn(self, joint: str, motion: str, entry: LearnedMotion) -> None:
         """Eq. 9: DB_K = DB_K ∪ {(λ, ξ)}."""
@@ -115,7 +110,7 @@ class MotionKnowledge:
                     arrays[f"{key}/xi/{a}"] = v
                 arrays[f"{key}/observations"] = np.asarray(e.observations, dtype=np.int64)
                 k_index.append({"key": key, "joint": joint, "motion": motion, "n_obs": e.n_obs,
-                                "period": e.period, "symbol_params": e.symbol.get_params(),
+                                "symbol_params": e.symbol.get_params(),
                                 "xi_meta": e.primitive.meta})
         for m in self.db_m:
             key = f"M{len(m_index)}"
@@ -178,7 +173,7 @@ class MotionKnowledge:
                 sym = MotionSymbol.from_arrays(e["symbol_params"], _sub(arrays, f"{key}/symbol/"))
                 xi = PrimitiveData.from_arrays(_sub(arrays, f"{key}/xi/"), e.get("xi_meta"))
                 obs = arrays[f"{key}/observations"]
-                kb.learn(e["joint"], e["motion"], LearnedMotion(sym, xi, int(e["n_obs"]), float(e["period"]), obs))
+                kb.learn(e["joint"], e["motion"], LearnedMotion(sym, xi, int(e["n_obs"]), obs))
             for e in manifest["db_m"]:
                 xi = PrimitiveData.from_arrays(_sub(arrays, f"{e['key']}/xi/"), e.get("xi_meta"))
                 kb.add_modifying(ModifyingData(e["joint"], e["source"], e["target"], xi))
