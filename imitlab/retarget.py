@@ -1,0 +1,605 @@
+"""Retargeting human motion capture onto the KHR-2HV's 17 joints (numpy and scipy only).
+
+The robot copies the *directions* of the human's limbs, not their positions:
+
+1. **Frames.**  Legs are read in the pelvis frame, arms and head in the chest frame, both with
+   the robot's axes (+x forward, +y left, +z up).  The robot has no waist, so the chest's motion
+   relative to the pelvis (bend, side bend, twist) is not reproduced; :func:`retarget` lists it in
+   the report.
+2. **Arms.**  The upper-arm direction u gives the 2-DOF shoulder: with the arm hanging along −z,
+   u = R_y(b₁) R_x(b₂) (0, 0, −1), so b₂ = asin u_y and b₁ = atan2(−u_x, −u_z), or the other branch
+   (b₁ + 180°, 180° − b₂).  Both place the arm alike, but the pitch is undefined when the arm points
+   along ±y (sideways, the shoulder's singularity), where it jumps.  imitlab picks the branch closest
+   to the last *reliable* pitch (continuity, no flips), then smooths the pitch with weights
+   w = 1 − u_y² (how much the pitch moves the arm), so that through the singularity it is
+   interpolated from its neighbours, and takes b₂ = atan2(u·y, u·e(b₁)), e(b₁) the arm's down
+   direction after the pitch.  The elbow (a hinge about the upper arm's x axis) takes the human's
+   elbow angle ∠(u, f), its sign chosen per bent stretch to put the forearm nearest the human's.
+3. **Legs.**  The hip roll a₁ puts the hip–ankle line in the robot's leg plane:
+   a₁ = atan2(a_y, −a_z).  In that plane the thigh gives the hip pitch; the knee takes the human's
+   knee angle ∠(thigh, shank) with the sign of its in-plane flexion; the ankle pitch and roll are
+   what is left of the foot's rotation relative to the shank (intrinsic Y-X-Z; the Z part, hip yaw,
+   has no joint and goes to the report).
+4. **Signal.**  A zero-phase Butterworth low-pass (``sosfiltfilt``) at ``cutoff_hz``, linear
+   resampling to ``rate_hz`` (50 Hz), clipping at :data:`imitlab.JOINT_LIMITS_DEG`.  Joint values
+   follow the model's axes (docs/conventions.md): angle about +x or +y times the axis' sign.
+
+:func:`rhythmic_motion` then cuts a labelled exercise to a whole number of cycles for the rhythmic
+DMP (period by autocorrelation, at least 2 s, the loop closed), giving an :class:`imitlab.Motion`.
+Degrees everywhere; arrays time-major (T, 17).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import solveh_banded
+from scipy.signal import butter, sosfiltfilt
+
+from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner
+from .motion import Motion, MotionFormatError
+
+__all__ = ["RetargetError", "Retargeted", "retarget", "rhythmic_motion", "find_period", "motion_report",
+           "SERVO_MAX_SPEED_DEG_S", "CMU_TO_ROBOT", "MIN_DURATION_S"]
+
+#: The KRS-788HV's speed cap, 7.48 rad/s (FACTS §2), in deg/s.
+SERVO_MAX_SPEED_DEG_S = math.degrees(7.48)
+#: CMU world axes (x = subject's left, y up, z forward) → robot axes (x forward, y left, z up).
+CMU_TO_ROBOT = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+#: An observation needs N = 20 frames at 10 Hz (imitlab.imitator), so a rhythmic motion lasts ≥ 2 s.
+MIN_DURATION_S = 2.0
+
+_EX, _EY, _EZ = np.eye(3)
+
+
+class RetargetError(MotionFormatError):
+    """The motion cannot be retargeted or cut as asked (too short, no period, missing bones)."""
+
+
+def _sign(joint: str, base) -> float:
+    """+1 or −1: the joint's axis along ``base`` (the model's axes are all ± x, y or z)."""
+    s = float(np.dot(JOINT_AXES[joint], base))
+    if abs(abs(s) - 1.0) > 1e-9:
+        raise ValueError(f"{joint}'s axis {JOINT_AXES[joint]} is not along {base}")
+    return s
+
+
+def _rot(axis: str, angle_rad) -> np.ndarray:
+    a = np.asarray(angle_rad, float)
+    c, s = np.cos(a), np.sin(a)
+    m = np.zeros(a.shape + (3, 3))
+    i = "xyz".index(axis)
+    j, k = (i + 1) % 3, (i + 2) % 3
+    m[..., i, i] = 1
+    m[..., j, j] = c
+    m[..., k, k] = c
+    m[..., j, k] = -s
+    m[..., k, j] = s
+    return m
+
+
+def _unit(v):
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 0, n, 1.0)
+
+
+def _angle_between(a, b):
+    """Angle between unit vectors, radians, accurate near 0 and π."""
+    return np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, axis=-1))
+
+
+def _wrap(x):
+    return (x + np.pi) % (2 * np.pi) - np.pi
+
+
+def whittaker(y, w, lam: float) -> np.ndarray:
+    """Weighted Whittaker smoother: argmin_z Σ w_t (z_t − y_t)² + λ Σ (Δ² z_t)².
+
+    Where the weights are ~0 the result is interpolated smoothly from the neighbours.  With all
+    weights 1 it is a zero-phase low-pass with gain 1 / (1 + λ (2 − 2 cos ω)²).
+    """
+    y = np.asarray(y, float)
+    n = len(y)
+    if n < 3:
+        return y.copy()
+    w = np.asarray(w, float)
+    # D'D for second differences, as a symmetric banded matrix (upper form, 2 superdiagonals)
+    d0 = np.full(n, 6.0)
+    d0[[0, -1]] = 1.0
+    d0[[1, -2]] = 5.0
+    d1 = np.full(n - 1, -4.0)
+    d1[[0, -1]] = -2.0
+    d2 = np.ones(n - 2)
+    ab = np.zeros((3, n))
+    ab[2] = w + lam * d0
+    ab[1, 1:] = lam * d1
+    ab[0, 2:] = lam * d2
+    return solveh_banded(ab, w * y)
+
+
+def _arm_dirs(b1, b2):
+    """R_y(b1) R_x(b2) (0, 0, -1), broadcasting."""
+    return np.stack(np.broadcast_arrays(-np.cos(b2) * np.sin(b1), np.sin(b2), -np.cos(b2) * np.cos(b1)), axis=-1)
+
+
+def _best_roll(u, b1, lo, hi):
+    """The roll that brings the arm nearest u at pitch b1, within [lo, hi] (radians, about +x)."""
+    e = np.stack(np.broadcast_arrays(-np.sin(b1), 0.0 * b1, -np.cos(b1)), axis=-1)
+    r = np.arctan2(u[..., 1], np.sum(u * e, axis=-1))
+    # the roll range may straddle ±180°: take the representative nearest the range's middle
+    mid = 0.5 * (lo + hi)
+    r = mid + _wrap(r - mid)
+    return np.clip(r, lo, hi)
+
+
+def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cost: float = 80.0,
+              base_cost: float = 1.0):
+    """Shoulder pitch/roll and elbow (radians, about +y, +x, +x) from upper-arm u and forearm f.
+
+    The pitch path is the cheapest (dynamic programming) over a grid of pitches within the joint's
+    range: per frame, the squared angle (deg²) between u and the nearest arm direction the robot
+    reaches at that pitch (the roll optimal, within its range); per step, ``motion_cost`` · (Δ pitch
+    in grid steps)², and never faster than the servo (7.48 rad/s).  Away from the singularity the
+    pitch follows the human exactly; near it (arm along ±y) a tiny direction gain would need a fast
+    swing of the pitch, and the roll does the work instead — so there are no branch flips.
+    """
+    T = len(u)
+    sp, sr = _sign(f"{side}_shoulder_pitch", _EY), _sign(f"{side}_shoulder_roll", _EX)
+    plo, phi = sorted(np.radians(JOINT_LIMITS_DEG[f"{side}_shoulder_pitch"]) * sp)
+    rlo, rhi = sorted(np.radians(JOINT_LIMITS_DEG[f"{side}_shoulder_roll"]) * sr)
+    grid = np.radians(np.arange(np.degrees(plo), np.degrees(phi) + 1e-9, step_deg))
+    G = len(grid)
+    rolls = _best_roll(u[:, None, :], grid[None, :], rlo, rhi)  # (T, G)
+    dirs = _arm_dirs(grid[None, :], rolls)
+    err = np.degrees(_angle_between(dirs, u[:, None, :])) ** 2  # (T, G)
+    K = max(1, int(math.ceil(SERVO_MAX_SPEED_DEG_S / rate_hz / step_deg)))
+    cost = err[0] + np.degrees(grid) ** 2  # start near the zero pose unless the arm says otherwise
+    back = np.zeros((T, G), dtype=np.int32)
+    near = np.clip(u[:, 1] ** 2, 0.0, 1.0)  # sin² of the arm's angle to the frontal plane ... 1 at ±y
+    shifts = np.arange(-K, K + 1)
+    step_cost = (shifts * step_deg) ** 2  # (S,)
+    rows = np.arange(G)[None, :] - shifts[:, None] + K  # (S, G): source index in the padded cost
+    weight = base_cost + motion_cost * near
+    for k in range(1, T):
+        padded = np.concatenate([np.full(K, np.inf), cost, np.full(K, np.inf)])
+        cand = padded[rows] + (weight[k] * step_cost)[:, None]
+        j = np.argmin(cand, axis=0)
+        back[k] = rows[j, np.arange(G)] - K
+        cost = cand[j, np.arange(G)] + err[k]
+    path = np.empty(T, dtype=np.int64)
+    path[-1] = int(np.argmin(cost))
+    for k in range(T - 1, 0, -1):
+        path[k - 1] = back[k, path[k]]
+    b1 = whittaker(grid[path], np.ones(T), 2.0)  # remove the grid's steps
+    b1 = np.clip(b1, plo, phi)
+    b2 = _best_roll(u, b1, rlo, rhi)
+    w = np.clip(1.0 - u[:, 1] ** 2, 0.0, 1.0)
+    # elbow: the human's angle, the sign that best matches the forearm, constant while bent
+    flex = _angle_between(u, f)
+    axis = np.stack([np.cos(b1), np.zeros(T), -np.sin(b1)], axis=1)  # R_y(b1) x: the elbow axis
+    fits = []
+    for s in (1.0, -1.0):
+        # Rodrigues: rotate u about axis by s·flex (u ⟂ axis)
+        ang = s * flex
+        fr = u * np.cos(ang)[:, None] + np.cross(axis, u) * np.sin(ang)[:, None]
+        fits.append(np.sum(fr * f, axis=1))
+    straight = flex < np.radians(8.0)
+    sign = np.empty(T)
+    k, last = 0, None
+    while k < T:  # stretches of bent frames between near-straight ones
+        j = k
+        while j < T and straight[j] == straight[k]:
+            j += 1
+        if not straight[k]:
+            gain = float(np.mean(fits[0][k:j] - fits[1][k:j]))  # > 0: + fits better
+            if last is None:
+                last = 1.0 if gain >= 0 else -1.0
+            elif gain * last < -0.3:  # change sides only when the other side fits clearly better
+                last = -last
+            sign[k:j] = last
+        k = j
+    if last is None:
+        last = 1.0
+    # near-straight stretches take the sign of the next bent stretch (so a flip happens at ~0°)
+    nxt = last
+    for k in range(T - 1, -1, -1):
+        if straight[k]:
+            sign[k] = nxt
+        else:
+            nxt = sign[k]
+    b3 = sign * flex
+    return b1, b2, b3, w
+
+
+def _tilt_from_down(d):
+    """The smallest rotation taking (0, 0, −1) to the unit vector d."""
+    down = np.array([0.0, 0.0, -1.0])
+    d = d / np.linalg.norm(d)
+    v = np.cross(down, d)
+    s, c = np.linalg.norm(v), float(np.dot(down, d))
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    k = v / s
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + s * K + (1 - c) * K @ K
+
+
+def _euler_yxz(Q):
+    """Intrinsic Y-X-Z angles of rotation matrices Q = R_y(α) R_x(β) R_z(γ), radians."""
+    beta = np.arcsin(np.clip(-Q[..., 1, 2], -1.0, 1.0))
+    alpha = np.arctan2(Q[..., 0, 2], Q[..., 2, 2])
+    gamma = np.arctan2(Q[..., 1, 0], Q[..., 1, 1])
+    return alpha, beta, gamma
+
+
+def _leg(t, s, lt, ls, F):
+    """Leg angles (radians, about +x, +y, +y, +y, +x) and the foot's unreproducible yaw."""
+    a = t * lt + s * ls
+    a1 = np.unwrap(np.arctan2(a[:, 1], -a[:, 2]))
+    Rx = _rot("x", a1)
+    tp = np.einsum("tji,tj->ti", Rx, t)  # R_x(a1)ᵀ t
+    sp = np.einsum("tji,tj->ti", Rx, s)
+    a2 = np.arctan2(-tp[:, 0], -tp[:, 2])
+    ps = np.arctan2(-sp[:, 0], -sp[:, 2])
+    inplane = _wrap(ps - a2)
+    a3 = np.where(inplane >= 0, 1.0, -1.0) * _angle_between(t, s)
+    Rshank = Rx @ _rot("y", a2 + a3)
+    Q = np.swapaxes(Rshank, -1, -2) @ F
+    a4, a5, yaw = _euler_yxz(Q)
+    return a1, a2, a3, a4, a5, yaw
+
+
+@dataclass
+class Retargeted:
+    """A retargeted trial.
+
+    Attributes
+    ----------
+    name : str
+    t, q : ndarray (T,), (T, 17)
+        At ``rate_hz`` (50 Hz), degrees, clipped at the joint limits.
+    q_raw : ndarray (T, 17)
+        The same before clipping (filtered).
+    t_fine, q_fine : ndarray
+        Filtered, unclipped angles at the capture rate (120 Hz), for cutting segments.
+    human : dict of str to ndarray (T,)
+        The human's own angles at ``t``, degrees, unfiltered: ``l_knee``, ``r_knee`` (∠ thigh–shank),
+        ``l_elbow``, ``r_elbow`` (∠ upper arm–forearm), and the trunk: ``trunk_bend``,
+        ``trunk_side_bend``, ``trunk_twist`` (chest relative to pelvis, intrinsic Z-Y-X).
+    report : dict
+        See :func:`motion_report`, plus ``trunk`` and ``not_reproduced``.
+    rate_hz : float
+    """
+
+    name: str
+    t: np.ndarray
+    q: np.ndarray
+    q_raw: np.ndarray
+    t_fine: np.ndarray
+    q_fine: np.ndarray
+    human: dict
+    report: dict
+    rate_hz: float
+    info: dict = field(default_factory=dict)
+
+    @property
+    def motion(self) -> Motion:
+        """The whole trial as a Motion (17 joints, clipped)."""
+        return Motion(self.name, self.t, self.q, JOINT_NAMES)
+
+
+def motion_report(t, q, q_raw=None) -> dict:
+    """What the robot is asked to do: clipping, speeds and jumps.
+
+    Parameters
+    ----------
+    t : ndarray (T,)
+    q : ndarray (T, 17)
+        Clipped angles, degrees, JOINT_NAMES order.
+    q_raw : ndarray (T, 17), optional
+        The angles before clipping (default ``q``).
+
+    Returns
+    -------
+    dict
+        ``frames``, ``rate_hz``, ``duration_s``; ``clipped`` (joint → share of frames outside the
+        joint's limits before clipping); ``max_speed_deg_s`` (joint → peak |Δq| / Δt);
+        ``servo_max_speed_deg_s`` (428.6, 7.48 rad/s) and ``over_speed`` (joints faster than
+        that); ``max_jump_deg`` and ``max_jump_joint`` (largest frame-to-frame change).
+    """
+    t = np.asarray(t, float)
+    q = np.asarray(q, float)
+    q_raw = q if q_raw is None else np.asarray(q_raw, float)
+    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in JOINT_NAMES])
+    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in JOINT_NAMES])
+    out = (q_raw < lo - 1e-9) | (q_raw > hi + 1e-9)
+    dt = np.diff(t)
+    dq = np.abs(np.diff(q, axis=0))
+    speed = dq / dt[:, None] if len(dt) else np.zeros((0, q.shape[1]))
+    jump = dq.max(axis=0) if len(dq) else np.zeros(q.shape[1])
+    jmax = int(np.argmax(jump))
+    rate = (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 else float("nan")
+    return {
+        "frames": int(len(t)),
+        "rate_hz": round(float(rate), 9),
+        "duration_s": float(t[-1] - t[0] + (1.0 / rate if len(t) > 1 else 0.0)),
+        "clipped": {n: float(out[:, k].mean()) for k, n in enumerate(JOINT_NAMES)},
+        "max_speed_deg_s": {n: float(speed[:, k].max()) if len(speed) else 0.0 for k, n in enumerate(JOINT_NAMES)},
+        "servo_max_speed_deg_s": SERVO_MAX_SPEED_DEG_S,
+        "over_speed": [n for k, n in enumerate(JOINT_NAMES) if len(speed) and speed[:, k].max() > SERVO_MAX_SPEED_DEG_S],
+        "max_jump_deg": float(jump[jmax]),
+        "max_jump_joint": JOINT_NAMES[jmax],
+    }
+
+
+def _bones(clip):
+    need = ["pelvis", "chest", "head"] + [f"{s}_{p}" for s in "lr" for p in
+                                           ("upper_arm", "forearm", "thigh", "shank", "foot")]
+    missing = [p for p in need if p not in clip.roles]
+    if missing:
+        raise RetargetError(f"{clip.name}: the skeleton has no bones for {missing} (roles: {clip.roles})",
+                            source=clip.source)
+    return {p: clip.index(clip.roles[p]) for p in need}
+
+
+def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO_ROBOT,
+             ) -> Retargeted:
+    """Map a human motion-capture clip onto the KHR-2HV's 17 joints.
+
+    Parameters
+    ----------
+    clip : imitlab.io.mocap.MocapClip
+        Forward kinematics of the trial, with ``roles`` naming pelvis, chest, head and each
+        limb's bones.
+    rate_hz : float
+        Output rate (50 Hz).
+    cutoff_hz : float
+        Cut-off of the zero-phase 4th-order Butterworth low-pass applied to the joint angles.
+    axes : ndarray (3, 3)
+        The capture's world axes → robot axes (default CMU's y-up, facing +z).
+
+    Returns
+    -------
+    Retargeted
+    """
+    if not (rate_hz > 0 and cutoff_hz > 0):
+        raise ValueError(f"rate_hz and cutoff_hz must be positive, got {rate_hz}, {cutoff_hz}")
+    if cutoff_hz >= clip.rate_hz / 2 or cutoff_hz >= rate_hz / 2:
+        raise ValueError(f"cutoff_hz {cutoff_hz} must be below half the capture and output rates")
+    b = _bones(clip)
+    P = np.asarray(axes, float)
+    T = clip.n_frames
+    Rw = clip.rotations
+    Rp, Rc = Rw[:, b["pelvis"]], Rw[:, b["chest"]]
+    # vectors in a body frame with the robot's axes: P Rᵀ v
+    to_pelvis = np.einsum("ij,tkj->tik", P, Rp)  # P · Rpᵀ
+    to_chest = np.einsum("ij,tkj->tik", P, Rc)
+
+    def in_frame(M, part):
+        return _unit(np.einsum("tij,tj->ti", M, clip.direction(clip.roles[part])))
+
+    ang = {}  # joint -> radians, as the joint's own value
+    human = {}
+    extra = {}
+    for side in "lr":
+        u, f = in_frame(to_chest, f"{side}_upper_arm"), in_frame(to_chest, f"{side}_forearm")
+        b1, b2, b3, w = _shoulder(u, f, side, clip.rate_hz)
+        ang[f"{side}_shoulder_pitch"] = _sign(f"{side}_shoulder_pitch", _EY) * b1
+        ang[f"{side}_shoulder_roll"] = _sign(f"{side}_shoulder_roll", _EX) * b2
+        ang[f"{side}_elbow"] = _sign(f"{side}_elbow", _EX) * b3
+        human[f"{side}_elbow"] = np.degrees(_angle_between(u, f))
+        extra[f"{side}_arm_singular_share"] = float(np.mean(w < 0.25))
+        t_, s_ = in_frame(to_pelvis, f"{side}_thigh"), in_frame(to_pelvis, f"{side}_shank")
+        lt = clip.lengths[b[f"{side}_thigh"]]
+        ls = clip.lengths[b[f"{side}_shank"]]
+        Rf = Rw[:, b[f"{side}_foot"]]
+        # the rest pose's foot is square to its shank, which may be tilted (CMU: 20° outward)
+        tilt = _tilt_from_down(P @ clip.directions[b[f"{side}_shank"]])
+        F = np.einsum("tij,jk->tik", to_pelvis @ Rf, P.T) @ tilt  # P Rpᵀ Rf Pᵀ · tilt
+        a1, a2, a3, a4, a5, yaw = _leg(t_, s_, lt, ls, F)
+        ang[f"{side}_hip_roll"] = _sign(f"{side}_hip_roll", _EX) * a1
+        ang[f"{side}_hip_pitch"] = _sign(f"{side}_hip_pitch", _EY) * a2
+        ang[f"{side}_knee"] = _sign(f"{side}_knee", _EY) * a3
+        ang[f"{side}_ankle_pitch"] = _sign(f"{side}_ankle_pitch", _EY) * a4
+        ang[f"{side}_ankle_roll"] = _sign(f"{side}_ankle_roll", _EX) * a5
+        human[f"{side}_knee"] = np.degrees(_angle_between(t_, s_))
+        extra[f"{side}_foot_yaw_deg"] = np.degrees(yaw)
+    H = to_chest @ Rw[:, b["head"]] @ P.T
+    yaw_left = np.arctan2(H[:, 1, 0], H[:, 0, 0])
+    ang["neck_yaw"] = _sign("neck_yaw", _EZ) * np.unwrap(yaw_left)
+    # the trunk: chest in the pelvis frame, intrinsic Z-Y-X (twist, bend, side bend)
+    Q = to_pelvis @ Rc @ P.T
+    twist = np.arctan2(Q[:, 1, 0], Q[:, 0, 0])
+    bend = np.arcsin(np.clip(-Q[:, 2, 0], -1, 1))
+    side_bend = np.arctan2(Q[:, 2, 1], Q[:, 2, 2])
+    # joint values: continuous (unwrapped), then shifted by whole turns into each joint's range
+    q_src = np.empty((T, len(JOINT_NAMES)))
+    for k, n in enumerate(JOINT_NAMES):
+        x = np.degrees(np.unwrap(ang[n]))
+        lo, hi = JOINT_LIMITS_DEG[n]
+        mid = 0.5 * (lo + hi)
+        x = x - 360.0 * np.round((np.median(x) - mid) / 360.0)
+        q_src[:, k] = x
+    # zero-phase low-pass at the capture rate, then resample
+    sos = butter(4, cutoff_hz, btype="low", fs=clip.rate_hz, output="sos")
+    padlen = min(3 * (2 * len(sos) + 1) * 4, T - 1)
+    q_fine = sosfiltfilt(sos, q_src, axis=0, padlen=padlen) if T > 12 else q_src.copy()
+    t_src = clip.t
+    n_out = int(math.floor(clip.duration * rate_hz + 1e-9)) + 1
+    t = np.arange(n_out) / rate_hz
+    q_raw = np.column_stack([np.interp(t, t_src, q_fine[:, k]) for k in range(q_fine.shape[1])])
+    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in JOINT_NAMES])
+    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in JOINT_NAMES])
+    q = np.clip(q_raw, lo, hi)
+
+    def at_out(x):
+        return np.interp(t, t_src, x)
+
+    hum = {k: at_out(v) for k, v in human.items()}
+    hum.update({"trunk_bend": at_out(np.degrees(bend)), "trunk_side_bend": at_out(np.degrees(side_bend)),
+                "trunk_twist": at_out(np.degrees(twist))})
+    rep = motion_report(t, q, q_raw)
+    rep["trunk"] = {k: [float(hum[k].min()), float(hum[k].max())]
+                    for k in ("trunk_bend", "trunk_side_bend", "trunk_twist")}
+    rep["not_reproduced"] = {
+        "trunk_deg": "chest relative to pelvis (the robot has no waist): ranges above",
+        "foot_yaw_deg": {s: [float(extra[f"{s}_foot_yaw_deg"].min()), float(extra[f"{s}_foot_yaw_deg"].max())]
+                         for s in "lr"},
+        "arm_near_singularity_share": {s: extra[f"{s}_arm_singular_share"] for s in "lr"},
+    }
+    return Retargeted(clip.name, t, q, q_raw, t_src, q_fine, hum, rep, float(rate_hz),
+                      {"cutoff_hz": cutoff_hz, "source": clip.source})
+
+
+# -- rhythmic segments ---------------------------------------------------------------------------
+def find_period(q, rate_hz: float, *, min_s: float = 0.4, max_s: float = 4.0) -> tuple[float, float]:
+    """The period of a multi-joint rhythmic signal by autocorrelation.
+
+    r(k) = Σ_j Σ_t x_tj x_(t+k)j / sqrt(Σ x_tj² · Σ x_(t+k)j²) over the overlap, x = q − mean; the
+    period is the first local maximum of r that reaches 85 % of the highest one, refined by a
+    parabola through its neighbours.  Lags run from ``min_s`` to ``max_s`` and at most 2/3 of the
+    signal.
+
+    Returns
+    -------
+    period_s : float
+    strength : float
+        r at that lag (1 for a perfectly periodic signal).
+    """
+    x = np.asarray(q, float)
+    x = x - x.mean(axis=0)
+    n = len(x)
+    k0 = max(1, int(math.floor(min_s * rate_hz)))
+    k1 = min(int(math.ceil(max_s * rate_hz)), int(2 * n / 3))
+    if k1 <= k0 + 2:
+        raise RetargetError(f"{n / rate_hz:.2f} s is too short to find a period between {min_s} and {max_s} s")
+    lags = np.arange(k0 - 1, k1 + 2)
+    r = np.empty(len(lags))
+    for i, k in enumerate(lags):
+        a, b = x[: n - k], x[k:]
+        den = math.sqrt(float(np.sum(a * a)) * float(np.sum(b * b)))
+        r[i] = float(np.sum(a * b)) / den if den > 0 else 0.0
+    peaks = [i for i in range(1, len(r) - 1) if r[i] >= r[i - 1] and r[i] > r[i + 1]]
+    if not peaks:
+        raise RetargetError(f"no period between {min_s} and {max_s} s (no autocorrelation peak)")
+    best = max(r[i] for i in peaks)
+    if best <= 0.1:
+        raise RetargetError(f"no clear period between {min_s} and {max_s} s (autocorrelation peaks ≤ {best:.2f})")
+    i = next(i for i in peaks if r[i] >= 0.85 * best)
+    y0, y1, y2 = r[i - 1], r[i], r[i + 1]
+    den = y0 - 2 * y1 + y2
+    off = 0.5 * (y0 - y2) / den if den != 0 else 0.0
+    return float((lags[i] + np.clip(off, -0.5, 0.5)) / rate_hz), float(y1)
+
+
+def _reference_joint(q) -> int:
+    """The left joint of the mirror pair that moves most (largest summed range); the neck if none."""
+    rng = np.ptp(q, axis=0)
+    best, score = JOINT_NAMES.index("neck_yaw"), rng[JOINT_NAMES.index("neck_yaw")]
+    for k, n in enumerate(JOINT_NAMES):
+        if n.startswith("l_"):
+            s = rng[k] + rng[JOINT_NAMES.index(mirror_partner(n))]
+            if s > score:
+                best, score = k, s
+    return best
+
+
+def rhythmic_motion(ret: Retargeted, t0: float, t1: float, *, name: str | None = None,
+                    min_duration: float = MIN_DURATION_S, period: float | None = None,
+                    period_range=(0.4, 4.0)) -> tuple[Motion, dict]:
+    """Cut a rhythmic exercise to whole cycles and close the loop: a Motion for the rhythmic DMP.
+
+    1. The period P by autocorrelation (:func:`find_period`) of the filtered angles in [t0, t1].
+    2. n = the most whole cycles that fit; n · P must reach ``min_duration`` (2 s: the HMM's
+       N = 20 frames at 10 Hz).  Among the windows of n · P inside [t0, t1], the one whose end
+       best meets its start (angles and velocities).
+    3. Sampled at ``rate_hz`` with N_f = round(n · P · rate) frames over exactly n · P (a time
+       stretch below half a frame), the end-start mismatch δ is removed by the ramp δ · k / N_f,
+       so the motion repeats without a jump; then clipped at the joint limits.
+    4. Rolled (it is periodic) to start where the most-moving joint pair's left joint is at the
+       extreme of its fundamental nearest the zero pose (arms down, legs straight …), so that two
+       people's performances start at the same phase.
+
+    Returns
+    -------
+    motion : Motion
+        17 joints at ``ret.rate_hz``, times from 0.
+    info : dict
+        ``period_s``, ``cycles``, ``t0``, ``t1`` (window in the trial), ``strength``,
+        ``closure_deg`` (largest |δ|), ``reference_joint`` and the :func:`motion_report` of the cut.
+
+    Raises
+    ------
+    RetargetError
+        If [t0, t1] is shorter than ``min_duration``, or no whole number of cycles reaching it fits.
+    """
+    name = name or ret.name
+    dur = t1 - t0
+    if dur < min_duration - 1e-9:
+        raise RetargetError(f"{name}: the segment {t0:.1f}–{t1:.1f} s lasts only {dur:.1f} s, shorter than the "
+                            f"{min_duration:.1f} s an observation needs (N = 20 HMM states at 10 Hz)",
+                            source=ret.info.get("source"))
+    rate = ret.rate_hz
+    tf, qf = ret.t_fine, ret.q_fine
+    fine_rate = (len(tf) - 1) / (tf[-1] - tf[0])
+    sel = (tf >= t0 - 1e-9) & (tf <= t1 + 1e-9)
+    if period is None:
+        P, strength = find_period(qf[sel], fine_rate, min_s=period_range[0], max_s=min(period_range[1], dur))
+    else:
+        P, strength = float(period), float("nan")
+    n_max = int(math.floor(dur / P + 1e-9))
+    n_min = max(1, int(math.ceil(min_duration / P - 1e-9)))
+    if n_max < n_min:
+        raise RetargetError(f"{name}: only {n_max} whole cycle{'s' if n_max != 1 else ''} of {P:.2f} s fit in "
+                            f"{dur:.1f} s; a rhythmic motion needs at least {min_duration:.1f} s",
+                            source=ret.info.get("source"))
+
+    def window(n):
+        """The n-cycle window whose end meets its start best (angle and one-frame velocity)."""
+        L = n * P
+        nf = int(round(L * rate))
+
+        def sample(s0):
+            tt = s0 + np.arange(nf + 1) * (L / nf)
+            return np.column_stack([np.interp(tt, tf, qf[:, k]) for k in range(qf.shape[1])])
+
+        starts = t0 + np.arange(int(math.floor((dur - L) * rate + 1e-9)) + 1) / rate
+        best = (np.inf, None, None)
+        for s0 in starts:
+            x = sample(s0)
+            d0 = x[-1] - x[0]
+            dv = (x[-1] - x[-2]) - (x[1] - x[0])
+            cost = float(np.sum(d0 ** 2) + np.sum(dv ** 2) * 4.0)
+            if cost < best[0]:
+                best = (cost, s0, x)
+        return n, L, nf, best[1], best[2], float(np.max(np.abs(best[2][-1] - best[2][0])))
+
+    # the most cycles whose loop closes within 15°, else the best-closing number of cycles
+    wins = [window(n) for n in range(n_max, n_min - 1, -1)]
+    good = [w for w in wins if w[5] <= 15.0]
+    n, L, nf, best, best_q, _ = good[0] if good else min(wins, key=lambda w: w[5])
+    delta = best_q[-1] - best_q[0]
+    q = best_q[:-1] - np.outer(np.arange(nf) / nf, delta)
+    lo = np.array([JOINT_LIMITS_DEG[n_][0] for n_ in JOINT_NAMES])
+    hi = np.array([JOINT_LIMITS_DEG[n_][1] for n_ in JOINT_NAMES])
+    q_raw = q
+    q = np.clip(q_raw, lo, hi)
+    # canonical phase: the reference joint's fundamental (n cycles per window) at its rest-most extreme
+    ref = _reference_joint(q)
+    k = np.arange(nf)
+    c = np.sum((q[:, ref] - q[:, ref].mean()) * np.exp(-2j * np.pi * n * k / nf))
+    phi = float(np.angle(c))  # q ≈ mean + A cos(2π n k / nf + φ)
+    mean, amp = float(q[:, ref].mean()), 2 * abs(c) / nf
+    want = np.pi if abs(mean - amp) <= abs(mean + amp) else 0.0  # nearer zero: the minimum, or the maximum
+    shift = int(round(((want - phi) / (2 * np.pi * n)) % (1.0 / n) * nf)) % nf
+    q, q_raw = np.roll(q, -shift, axis=0), np.roll(q_raw, -shift, axis=0)
+    t = np.arange(nf) / rate
+    motion = Motion(name, t, q, JOINT_NAMES)
+    rep = motion_report(np.append(t, nf / rate), np.vstack([q, q[:1]]), np.vstack([q_raw, q_raw[:1]]))
+    rep["frames"], rep["rate_hz"], rep["duration_s"] = nf, float(rate), nf / rate
+    info = {"period_s": nf / rate / n, "period_autocorr_s": P, "cycles": n, "t0": float(best), "t1": float(best + L),
+            "strength": strength, "closure_deg": float(np.max(np.abs(delta))), "reference_joint": JOINT_NAMES[ref],
+            "phase_shift_frames": shift, "report": rep}
+    return motion, info
