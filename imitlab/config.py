@@ -107,8 +107,10 @@ class ImitatorConfig:
     random_state: int = field(default=0, metadata=_doc("seed of every HMM fit"))
 
     def __post_init__(self):
+        docs = {f.name: f.metadata["doc"] for f in fields(self)}
+
         def bad(name, want):
-            raise ValueError(f"{name} must be {want}, got {getattr(self, name)!r}")
+            raise ValueError(f"{name} ({docs[name]}) must be {want}, got {getattr(self, name)!r}")
 
         def integer(name, least):
             v = getattr(self, name)

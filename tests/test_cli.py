@@ -24,8 +24,11 @@ def test_experiment_json_keys(experiment_json):
     d = json.loads(experiment_json)
     for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg", "upright", "seconds"):
         assert k in d
-    assert d["order"] == "ABCDEFG" and len(d["table"]["A"]) == 17
-    assert d["learning_cost"]["A"] == 17
+    assert d["order"] == "ABCDEFG" and list(d["table"]) == list("ABCDEFG")
+    # the cost row counts the learned cells of the table, and the params are the whole configuration
+    assert d["learning_cost"] == {m: sum("->" not in c for c in row) for m, row in d["table"].items()}
+    from imitlab.config import ImitatorConfig
+    assert ImitatorConfig.from_dict(d["params"]) == ImitatorConfig()
     assert set(d["upright"]) == set("ABCDEFG")
 
 
@@ -52,7 +55,7 @@ def test_sweep_json(capsys):
 @pytest.mark.parametrize("args, msg", [
     (["experiment", "--order", "ABZ"], "unknown motion letter 'Z'"),
     (["experiment", "--order", "ABA"], "motion 'A' is repeated"),
-    (["experiment", "--levels", "1"], "must be at least 2"),
+    (["experiment", "--levels", "1"], "--levels: n_levels must be an integer >= 2"),
     (["experiment", "--threshold", "minus"], "--threshold must be a number"),
     (["experiment", "--threshold", "nan"], "finite number"),
     (["orders", "--motions", "AQ"], "unknown motion letter 'Q'"),
@@ -72,7 +75,14 @@ def test_imitate_with_knowledge_dir(tmp_path, capsys):
     kb = tmp_path / "kb"
     assert main(["imitate", a, "--knowledge", str(kb), "--json"]) == 0
     first = json.loads(capsys.readouterr().out)
-    assert first["learning_cost"] == 17 and (kb / "manifest.json").exists()
+    assert (kb / "manifest.json").exists()
+    manifest = json.loads((kb / "manifest.json").read_text())
+    from imitlab.config import ImitatorConfig
+    from imitlab.joints import JOINT_LIMITS_DEG
+    stored = ImitatorConfig.from_dict(manifest["params"])  # the whole configuration, serialised
+    assert stored.replace(limits=None) == ImitatorConfig()
+    assert stored.limits_dict == {j: tuple(v) for j, v in JOINT_LIMITS_DEG.items()}  # the limits used
+    assert first["learning_cost"] == len(manifest["db_k"])
     assert main(["imitate", a, "--knowledge", str(kb), "--name", "A2", "--out", str(tmp_path / "o.csv"), "--json"]) == 0
     second = json.loads(capsys.readouterr().out)
     assert second["learning_cost"] == 0 and (tmp_path / "o.csv").exists()
@@ -82,6 +92,7 @@ def test_imitate_with_knowledge_dir(tmp_path, capsys):
     assert "wrong delimiter" in capsys.readouterr().err
 
 
+@pytest.mark.shared
 def test_import_rcb_cli(tmp_path, capsys, shared):
     src = shared / "kondo" / "rcb" / "2HV011RC_Bow.RCB"
     assert main(["import-rcb", str(src), "--out", str(tmp_path / "bow.csv")]) == 0

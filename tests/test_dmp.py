@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from imitlab.dmp import PrimitiveData, RhythmicDMP, canonical, fit_primitives, rollout
+from imitlab.dmp import PrimitiveData, RhythmicDMP, fit_primitives, rollout
 
 
 def demo(T=280, dt=0.02):
@@ -21,10 +21,15 @@ def test_reproduces_training_trajectory():
     assert np.abs(out - y).mean(axis=0).max() < 0.1
 
 
-def test_canonical_closed_form():
-    phi, r = canonical([0, 1, 2], tau=0.5, r0=2.0, r_init=1.0, mu=1.0)
-    np.testing.assert_allclose(phi, [0, 2, 4])
-    np.testing.assert_allclose(r, 2 - np.exp(-np.array([0, 1, 2]) / 0.5))
+def test_r0_scales_the_oscillation_about_y_m():
+    """Eq. 3–5: f is linear in ṽ = r [cos φ, sin φ], and the transformation system is linear, so
+    r0 = 2 doubles the deviation from y_m at every frame (after the start transient)."""
+    y, dt = demo()
+    xis = fit_primitives(y, dt)
+    one = rollout(xis, 3 * len(y), dt)[len(y):]
+    two = rollout([x.replace(r0=2.0) for x in xis], 3 * len(y), dt)[len(y):]
+    y_m = np.array([x.y_m for x in xis])
+    np.testing.assert_allclose(two - y_m, 2 * (one - y_m), atol=0.05)
 
 
 def test_doubling_tau_doubles_the_period():

@@ -22,12 +22,32 @@ def stretched(m, k=1.3, amp=0.9, name="S"):
     return Motion(name, t2, mean + amp * (q2 - mean), m.joint_names, clip=True)
 
 
-def test_first_motion_learns_every_joint(M):
-    r = Imitator().imitate(M["A"])
-    assert r.learning_cost == 17
-    assert set(r.decisions.values()) == {"A"}
-    assert all(v < 0.5 for v in r.errors_deg.values())
-    assert r.motion.q.shape == M["A"].q.shape
+def test_learned_joints_recognise_their_own_motion(M):
+    """Learning stores a λ that finds its own observation familiar (what makes a repeat cost 0) and a
+    ξ that reproduces the joint (eq. 16 < 0.5°), for every joint of every motion."""
+    for s in "ABCDEFG":
+        im = Imitator()
+        r = im.imitate(M[s])
+        assert im.knowledge.size == sum(d.learned for d in r.decisions.values())
+        _, O = im.observe(M[s])
+        for k, j in enumerate(JOINT_NAMES):
+            entry = im.knowledge.db_k[j][s]
+            np.testing.assert_array_equal(entry.observations, O[:, k])
+            assert entry.symbol.score(O[:, k]) >= im.config.threshold, (s, j)
+            assert r.errors_deg[j] < 0.5, (s, j)
+        assert r.motion.q.shape == M[s].q.shape
+
+
+def test_judge_breaks_ties_by_learning_order():
+    from imitlab.config import ImitatorConfig
+    from imitlab.imitator import decide, judge
+    c = ImitatorConfig(threshold=-100)
+    best, score, familiar = judge([[-50.0, -20.0, -20.0], [-150.0, -101.0, -np.inf], [np.nan, -100.0, -99.0]], c)
+    assert best.tolist() == [1, 1, 2] and familiar.tolist() == [True, False, True]
+    assert score.tolist() == [-20.0, -101.0, -99.0]
+    assert decide(familiar, c).tolist() == [False, True, False]
+    best, score, familiar = judge(np.empty((2, 0)), c)  # nothing known: learn
+    assert familiar.tolist() == [False, False] and decide(familiar, c).all()
 
 
 @pytest.mark.parametrize("s", list("ABCDEFG"))
@@ -36,7 +56,7 @@ def test_same_motion_twice_costs_nothing(M, s):
     first = im.imitate(M[s])
     second = im.imitate(M[s], f"{s}2")
     assert second.learning_cost == 0
-    assert all(d == f"{s}->{s}2" for d in second.decisions.values())
+    assert all(d.source == s and d.target == f"{s}2" and not d.learned for d in second.decisions.values())
     for j in JOINT_NAMES:
         assert second.errors_deg[j] <= first.errors_deg[j] + 1.0, j
 
@@ -63,7 +83,7 @@ def test_stretched_scaled_copy_is_recognised_and_modified(M):
             total += 1
             if not r.joints[j].learned:
                 recognised += 1
-                assert r.decisions[j] == f"{s}->S"
+                assert r.notation[j] == f"{s}->S"
                 errs.append(r.errors_deg[j])
     assert recognised / total >= 0.7, (recognised, total)
     assert np.mean(errs) <= 4.0

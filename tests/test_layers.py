@@ -9,8 +9,8 @@ import pytest
 from imitlab.paths import REPO_ROOT
 
 PKG = REPO_ROOT / "imitlab"
-CORE = ["elements", "symbols", "dmp", "knowledge", "imitator"]
-THIRD_PARTY_CORE = {"numpy", "hmmlearn"}
+CORE = ["config", "paper", "elements", "symbols", "dmp", "knowledge", "imitator"]
+THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}
 MUJOCO_OK = {"robot", "sim", "gymnastics", "joints"}
 
@@ -42,3 +42,19 @@ def test_mujoco_and_viz_packages_stay_in_their_layers():
             assert not (found & VIZ_ONLY), f"{rel} imports {sorted(found & VIZ_ONLY)}"
         if "mujoco" in found:
             assert rel.parts[0] == "viz" or path.stem in MUJOCO_OK, f"{rel} imports mujoco"
+
+
+def test_import_imitlab_opens_no_file(tmp_path):
+    """``import imitlab`` parses no model and reads no data: every file it opens is Python's own."""
+    import subprocess
+    code = ("import sys\nopened = []\n"
+            "sys.addaudithook(lambda ev, args: opened.append(str(args[0])) if ev == 'open' else None)\n"
+            "import imitlab\n"
+            "bad = [p for p in opened if not p.endswith(('.py', '.pyc', '.pth')) and '__pycache__' not in p\n"
+            "       and not p.endswith(('/', '.so')) and 'site-packages' not in p and 'python3' not in p]\n"
+            "print('\\n'.join(bad))\n"
+            "imitlab.JOINT_LIMITS_DEG  # and the limits still load on first use\n"
+            "assert any(p.endswith('khr2hv.xml') for p in opened), 'the model is read on first use'\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "", f"import imitlab opened: {out.stdout}"

@@ -44,8 +44,12 @@ def test_symbol_panel_and_bad_combination(M):
     p = SymbolPanel(M["A"])
     r = p.update("l_shoulder_pitch", 20, 10)
     assert r["length_scores"][0] > r["length_scores"][2]  # longer sequence, lower log P
-    p.states.value = 60  # more states than the 56 frames
-    assert "need at least 60 frames" in p.status.value and "Traceback" not in p.status.value
+    # the panel observes exactly what the imitation system observes (eq. 7)
+    from imitlab.imitator import Imitator
+    _, O = Imitator().observe(M["A"])
+    np.testing.assert_array_equal(r["O"], O[:, M["A"].joint_names.index("l_shoulder_pitch")])
+    p.states.value = 60  # more states than the observed frames
+    assert "fewer than the N = 60 HMM states" in p.status.value and "Traceback" not in p.status.value
 
 
 def test_recognition_panel_threshold_changes_decisions(pieces):
@@ -66,26 +70,32 @@ def test_dmp_panel_scaling(M):
     assert base["error_deg"] < 0.1
     slow = p.update("l_shoulder_pitch", 200, 1.0, 2.0, 0.0)
     assert len(slow["out"]) == 2 * len(base["out"])
-    p.r0.value = 2.0
-    assert "amplitude" in p.status.value
+    p.r0.value = 2.0  # the widget recomputes: the deviation from y_m doubles, and the status says so
+    r = p.last
+    y_m = r["xi"].y_m
+    assert np.ptp(r["out"]) == pytest.approx(2 * np.ptp(base["out"]), rel=0.05)
+    np.testing.assert_allclose(r["out"][100:] - y_m, 2 * (base["out"][100:] - y_m), atol=0.5)
+    assert "amplitude ×2" in p.status.value
 
 
 def test_motion_browser_pose_and_bad_time(M):
     b = MotionBrowser(M)
     pose = b.pose_at("A", 1.0)
-    assert set(pose) == set(M["A"].joint_names)
-    b._callback()
+    k = int(np.argmin(np.abs(M["A"].t - 1.0)))  # 1.0 s is a sample: the pose is that frame
+    assert pose == pytest.approx(dict(zip(M["A"].joint_names, M["A"].q[k], strict=True)), abs=1e-9)
+    b.choice.value = "C"  # the dropdown recomputes for C
+    assert b.last["motion"] is M["C"] and b.status.value.find("C:") >= 0
     with pytest.raises(ValueError, match="outside"):
         b.pose_at("A", 99.0)
 
 
 def test_experiment_panel_rejects_too_many_states(M):
     p = ExperimentPanel(M)
-    p.states.value = 40
-    p.states.value = 40
-    p.update  # noqa: B018
-    with pytest.raises(ValueError, match="more than"):
+    with pytest.raises(ValueError, match="more than the 56 frames"):
         p.update(80, 10, -100.0)
+    p.states.value = 30  # through the widget: Table II recomputed with N = 30
+    assert p.last["params"]["n_states"] == 30 and "N = 30" in p.status.value
+    assert sum(d.learned for row in p.last["decisions"].values() for d in row) == p.last["total_cost"]
 
 
 def test_joint_sliders_message_not_traceback():
@@ -97,5 +107,8 @@ def test_joint_sliders_message_not_traceback():
 
 
 def test_grid_html():
-    html = grid_html({"A": ["A"] * 17, "B": ["A->B"] * 17})
-    assert html.count("→") == 17 and "learning cost" in html
+    from imitlab.imitator import Decision
+    html = grid_html({"A": [Decision(True, "A", "A")] * 17,
+                      "B": [Decision(False, "A", "B")] * 9 + [Decision(True, "B", "B")] * 8})
+    assert html.count("A→B") == 9 and html.count("#a9cce3") == 9 and html.count("#f6c28b") == 17 + 8
+    assert "<th>17</th><th>8</th>" in html  # the learning cost row
