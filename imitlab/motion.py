@@ -5,7 +5,13 @@ A :class:`Motion` holds times ``t`` in seconds, shape (T,), sampled at a regular
 (a subset of :data:`imitlab.JOINT_NAMES`, in any order).
 
 CSV format (``data/motions/README.md``): a header ``time_s,<joint>,<joint>,...`` then one row per
-frame, comma-separated, '.' decimal point, UTF-8 (a BOM is accepted).
+frame, comma-separated, '.' decimal point, UTF-8 (a BOM is accepted).  Lines end with LF, CRLF or
+CR; numbers are plain ASCII decimals (``-1.5``, ``2e-3``), so ``1_0.5`` or full-width digits are
+errors, not numbers.
+
+Size limits (checked before anything large is allocated): a motion lasts at most
+:data:`MAX_DURATION_S` seconds and has at most :data:`MAX_FRAMES` frames; a CSV file is at most
+:data:`MAX_CSV_BYTES` bytes.
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -20,10 +27,42 @@ import numpy as np
 from .joints import JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner, mirror_sign
 from .paths import write_atomic
 
-__all__ = ["Motion", "MotionFormatError", "load_motion"]
+__all__ = ["Motion", "MotionFormatError", "load_motion", "MAX_DURATION_S", "MAX_FRAMES", "MAX_CSV_BYTES"]
 
 #: Relative jitter allowed between consecutive time steps before the sampling counts as irregular.
 RATE_TOLERANCE = 0.01
+#: Longest motion accepted, in seconds (the longest Kondo scenario, demo_all, lasts 90 s).
+MAX_DURATION_S = 600.0
+#: Most frames accepted (10 minutes at 333 Hz); a (T, 17) float array of this size takes 27 MB.
+MAX_FRAMES = 200_000
+#: Largest CSV file accepted, in bytes.
+MAX_CSV_BYTES = 128 * 1024 * 1024
+
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_NONFINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+
+
+def parse_number(text: str) -> float:
+    """A plain ASCII decimal number (``-1.5``, ``2e-3``, ``nan``, ``inf``) as a float.
+
+    Python's ``float`` also reads ``1_0.5`` as 10.5 and full-width or other Unicode digits; a data
+    file with those is wrong, so they raise ValueError here.  Spaces and tabs around the number
+    are allowed.
+    """
+    s = text.strip(" \t")
+    if _NUMBER.fullmatch(s) or _NONFINITE.fullmatch(s):
+        return float(s)
+    raise ValueError(f"not a number: {text!r}")
+
+
+def _check_size(n_frames, duration, source=None):
+    if n_frames > MAX_FRAMES:
+        raise MotionFormatError(f"{n_frames} frames: more than the {MAX_FRAMES} a motion may have",
+                                source=source)
+    if duration > MAX_DURATION_S:
+        raise MotionFormatError(f"lasts {duration:.6g} s: longer than the {MAX_DURATION_S:g} s a motion may last",
+                                source=source)
 
 
 class MotionFormatError(ValueError):
@@ -54,15 +93,21 @@ def _check_names(names, source=None):
         seen[n] = i
 
 
+def _line(first_line, k):
+    """File line of row k: ``first_line`` is the first row's line, or every row's line."""
+    return int(first_line[k]) if isinstance(first_line, (list, tuple, np.ndarray)) else first_line + k
+
+
 def _check_times(t, source=None, first_line=2):
     if len(t) < 2:
         raise MotionFormatError(f"a motion needs at least 2 frames, got {len(t)}", source=source)
+    _check_size(len(t), float(t[-1] - t[0]), source)
     dt = np.diff(t)
     bad = np.flatnonzero(dt <= 0)
     if bad.size:
         k = int(bad[0]) + 1
         raise MotionFormatError(f"times must increase: {t[k]:.6g} s follows {t[k - 1]:.6g} s",
-                                source=source, line=first_line + k if source else None, column="time_s")
+                                source=source, line=_line(first_line, k) if source else None, column="time_s")
     step = float(np.median(dt))
     off = np.flatnonzero(np.abs(dt - step) > RATE_TOLERANCE * step)
     if off.size:
@@ -70,7 +115,7 @@ def _check_times(t, source=None, first_line=2):
         raise MotionFormatError(
             f"irregular sampling: step {dt[k - 1]:.6g} s at {t[k]:.6g} s, expected {step:.6g} s "
             "(resample the motion to a constant rate)",
-            source=source, line=first_line + k if source else None, column="time_s")
+            source=source, line=_line(first_line, k) if source else None, column="time_s")
 
 
 def _check_range(q, names, clip, source=None, first_line=2):
@@ -85,7 +130,7 @@ def _check_range(q, names, clip, source=None, first_line=2):
         raise MotionFormatError(
             f"{n} = {q[r, c]:.4g} deg is outside the joint's range [{lo[c]:.4g}, {hi[c]:.4g}] "
             "(pass clip=True to clip)",
-            source=source, line=first_line + r if source else None,
+            source=source, line=_line(first_line, r) if source else None,
             column=f"{c + 2} ({n!r})" if source else None)
     return q
 
@@ -118,8 +163,11 @@ class Motion:
     """
 
     def __init__(self, name, t, q, joint_names=JOINT_NAMES, *, clip: bool = False, _source=None):
-        t = np.array(t, dtype=float).reshape(-1)
-        q = np.array(q, dtype=float)
+        try:
+            t = np.array(t, dtype=float).reshape(-1)
+            q = np.array(q, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise MotionFormatError(f"t and q must be arrays of numbers: {exc}", source=_source) from None
         names = tuple(joint_names)
         if q.ndim == 1:
             q = q[:, None]
@@ -127,13 +175,15 @@ class Motion:
             raise MotionFormatError(
                 f"q must have shape (T, n_joints) = ({len(t)}, {len(names)}), got {q.shape}", source=_source)
         _check_names(names)
+        if len(t) > MAX_FRAMES:
+            _check_size(len(t), 0.0, _source)
         if not np.all(np.isfinite(t)):
             raise MotionFormatError("times contain NaN or infinity", source=_source)
         bad = ~np.isfinite(q)
         if bad.any():
             r, c = (int(x[0]) for x in np.nonzero(bad))
             raise MotionFormatError(f"{names[c]} is {q[r, c]} at frame {r} (t = {t[r]:.4g} s)", source=_source)
-        _check_times(t)
+        _check_times(t, _source)
         q = _check_range(q, names, clip)
         self.name = str(name)
         self.t = t
@@ -194,7 +244,11 @@ class Motion:
         """Linear interpolation onto a regular grid at ``rate_hz`` starting at ``t[0]``."""
         if not (rate_hz > 0 and math.isfinite(rate_hz)):
             raise ValueError(f"rate_hz must be a positive number, got {rate_hz!r}")
-        n = int(math.floor(self.duration * rate_hz + 1e-9)) + 1
+        n_float = self.duration * rate_hz
+        if n_float + 1 > MAX_FRAMES:
+            raise MotionFormatError(f"{self.duration:.4g} s at {rate_hz:g} Hz gives {n_float + 1:.0f} frames: "
+                                    f"more than the {MAX_FRAMES} a motion may have")
+        n = int(math.floor(n_float + 1e-9)) + 1
         if n < 2:
             raise MotionFormatError(
                 f"{self.duration:.4g} s at {rate_hz} Hz gives {n} frame; a motion needs at least 2")
@@ -249,14 +303,21 @@ class Motion:
         """Parse CSV text; see :func:`load_motion`."""
         if text.startswith("\ufeff"):
             text = text[1:]
-        lines = text.splitlines()
+        lines = _LINE_BREAK.split(text)
+        if lines and lines[-1] == "":
+            lines.pop()
         if not any(line.strip() for line in lines):
             raise MotionFormatError("empty file: expected a header 'time_s,<joints>' and rows", source=source)
+        n_rows = sum(1 for line in lines[1:] if line.strip())
+        if n_rows > MAX_FRAMES:
+            _check_size(n_rows, 0.0, source)
         header_line = lines[0]
-        header = [h.strip() for h in next(csv.reader([header_line]))]
+        if not header_line.strip():
+            raise MotionFormatError("the header is empty: expected 'time_s,<joints>'", source=source, line=1)
+        header = [h.strip() for h in _cells(header_line, source, 1)]
         if len(header) == 1:
             for d in (";", "\t", "|", " "):
-                if d in header_line:
+                if d in header_line.strip():
                     raise MotionFormatError(f"wrong delimiter {d!r}: columns must be separated by ','",
                                             source=source, line=1)
         if header[0] != "time_s":
@@ -273,32 +334,42 @@ class Motion:
                 raise MotionFormatError(f"missing joint columns {missing}", source=source, line=1)
             if extra:
                 raise MotionFormatError(f"extra joint columns {extra}", source=source, line=1)
-        rows, times, first = [], [], None
+        t = np.empty(n_rows)
+        q = np.empty((n_rows, len(names)))
+        r, row_lines = 0, []
         for ln, line in enumerate(lines[1:], start=2):
             if not line.strip():
                 continue
-            first = first or ln
-            cells = next(csv.reader([line]))
+            row_lines.append(ln)
+            cells = _cells(line, source, ln)
             if len(cells) != len(header):
                 raise MotionFormatError(f"expected {len(header)} cells, got {len(cells)}", source=source, line=ln)
-            vals = []
             for c, cell in enumerate(cells):
-                col = "1 ('time_s')" if c == 0 else f"{c + 1} ({header[c]!r})"
                 try:
-                    v = float(cell)
+                    v = parse_number(cell)
                 except ValueError:
-                    raise MotionFormatError(f"not a number: {cell!r}", source=source, line=ln, column=col) from None
+                    col = "1 ('time_s')" if c == 0 else f"{c + 1} ({header[c]!r})"
+                    shown = cell if len(cell) <= 40 else cell[:40] + "..."
+                    raise MotionFormatError(f"not a number: {shown!r}", source=source, line=ln, column=col) from None
                 if not math.isfinite(v):
+                    col = "1 ('time_s')" if c == 0 else f"{c + 1} ({header[c]!r})"
                     raise MotionFormatError(f"{cell.strip()} is not a finite number", source=source,
                                             line=ln, column=col)
-                vals.append(v)
-            times.append(vals[0])
-            rows.append(vals[1:])
-        t = np.array(times)
-        q = np.array(rows).reshape(len(rows), len(names))
-        _check_times(t, source, first_line=first or 2)
-        q = _check_range(q, names, clip, source, first_line=first or 2)
+                if c == 0:
+                    t[r] = v
+                else:
+                    q[r, c - 1] = v
+            r += 1
+        _check_times(t, source, first_line=row_lines)
+        q = _check_range(q, names, clip, source, first_line=row_lines)
         return cls(name, t, q, names, _source=source)
+
+
+def _cells(line: str, source, ln: int) -> list[str]:
+    try:
+        return next(csv.reader([line]), [])
+    except csv.Error as exc:
+        raise MotionFormatError(f"not CSV: {exc}", source=source, line=ln) from None
 
 
 def load_motion(path, *, joints=JOINT_NAMES, clip: bool = False, name: str | None = None) -> Motion:
@@ -323,6 +394,10 @@ def load_motion(path, *, joints=JOINT_NAMES, clip: bool = False, name: str | Non
     """
     path = Path(path)
     try:
+        size = path.stat().st_size
+        if size > MAX_CSV_BYTES:
+            raise MotionFormatError(f"{size} bytes: larger than the {MAX_CSV_BYTES} a motion file may have",
+                                    source=path)
         raw = path.read_bytes()
     except OSError as exc:
         raise MotionFormatError(f"cannot read: {exc.strerror}", source=path) from None
