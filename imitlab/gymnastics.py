@@ -160,9 +160,9 @@ _D = [(0.0, REST)] + _repeat([
 _HIP = right_arm(pitch=40, roll=35, elbow=-70)
 _E = [(0.0, REST)] + _repeat([
     (1.0, combine(left_arm(pitch=12, roll=150), _HIP)),
-    (1.5, combine(left_arm(pitch=15, roll=182, elbow=-40), _HIP)),
+    (1.5, combine(left_arm(pitch=15, roll=182, elbow=-45), _HIP)),
     (2.0, combine(left_arm(pitch=12, roll=158), _HIP)),
-    (2.5, combine(left_arm(pitch=15, roll=182, elbow=-40), _HIP)),
+    (2.5, combine(left_arm(pitch=15, roll=182, elbow=-45), _HIP)),
     (3.0, combine(left_arm(pitch=12, roll=150), _HIP)),
     (4.0, REST),
 ], 2, 4.0, start=0.0) + [(9.0, REST)]
@@ -180,7 +180,7 @@ _F = [(c, _mirror_pose(p)) for c, p in _E]
 _SHOULDERS = arms(pitch=30, roll=95, elbow=90)
 _G = [(0.0, REST), (1.0, spread(SPREAD_DEG))] + _repeat([
     (1.0, combine(_SHOULDERS, spread(SPREAD_DEG))),
-    (2.0, combine(arms(pitch=180), spread(SPREAD_DEG))),
+    (2.0, combine(arms(pitch=172), spread(SPREAD_DEG))),
     (3.0, combine(_SHOULDERS, spread(SPREAD_DEG))),
     (4.0, spread(SPREAD_DEG)),
 ], 2, 4.0, start=1.0)[:-1] + [(9.0, REST)]
