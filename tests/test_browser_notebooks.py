@@ -1,0 +1,199 @@
+"""Every notebook as a learner meets it: JupyterLab (as ``make lab`` starts it) in headless chromium.
+
+For each notebook in ``notebooks/`` (00-09 and any added later): Run All, wait for the kernel to
+finish, then
+
+* no cell has an error output, and no cell prints a stray repr (``Text(...)``, ``<matplotlib…>``,
+  a raw ``<span …>`` string, a dump of many screens);
+* every 3D view shows the robot (not meshcat's empty scene) filling at least half its height,
+  and no view says it is closed;
+* one widget is moved (a dropdown, else a slider) and the outputs change, with no new error
+  message in a panel.
+
+One JupyterLab serves every notebook (a copy of notebooks/, so autosave never touches the repo);
+kernels run in fast mode (IMITLAB_FAST=1).  Screenshots go to ``test-artifacts/notebooks/`` (or
+``$IMITLAB_SCREENSHOT_DIR``), which CI keeps.  Skips only where chromium is absent.
+"""
+
+import json
+import os
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from imitlab.paths import REPO_ROOT
+
+from .browser import CHROMIUM_FLAGS, JupyterLab, robot_height_fraction, robot_pixels
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+NOTEBOOKS = sorted(p.name for p in (REPO_ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+RUN_TIMEOUT_MS = 300_000
+STRAY = re.compile(r"^(Text\(|\[?<matplotlib|<Axes|<Figure|\[<matplotlib)")
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory, chromium):
+    lab = JupyterLab(tmp_path_factory.mktemp("lab"), REPO_ROOT / "notebooks")
+    try:
+        lab.wait_ready()
+        yield lab
+    finally:
+        lab.stop()
+
+
+@pytest.fixture(scope="module")
+def browser(lab, chromium):
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_FLAGS[1:])
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+@pytest.fixture(scope="module")
+def artifacts():
+    out = Path(os.environ.get("IMITLAB_SCREENSHOT_DIR", REPO_ROOT / "test-artifacts")) / "notebooks"
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def _outputs_snapshot(page) -> str:
+    """Everything the outputs show: their text, and the images' sources (plots are PNGs)."""
+    return page.evaluate(
+        "() => [...document.querySelectorAll('.jp-OutputArea')].map(o => o.innerText + "
+        "[...o.querySelectorAll('img')].map(i => i.src.length + i.src.slice(-64)).join('|')).join('\\n')")
+
+
+def _warnings(page) -> int:
+    return page.locator(".widget-html-content:has-text('⚠')").count()
+
+
+def _kernel_ready(lab, timeout=120.0):
+    """Wait until the page's kernel has started, is connected and idle."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        ks = lab.api("GET", "kernels")
+        if ks and all(k["execution_state"] == "idle" and k["connections"] > 0 for k in ks):
+            return
+        time.sleep(0.5)
+    raise AssertionError("the notebook's kernel did not become idle")
+
+
+def _run_all(page, lab, name):
+    page.goto(f"{lab.url}/lab/tree/{name}?token={lab.token}", timeout=120_000)
+    page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
+    page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=120_000)
+    started = "() => [...document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt')].some(e => /\\[(\\*|\\d+)\\]/.test(e.textContent))"
+    for _attempt in range(3):
+        _kernel_ready(lab)
+        page.click("li.lm-MenuBar-item:has-text('Run')")
+        page.click("li.lm-Menu-item:has-text('Run All Cells')")
+        try:
+            page.wait_for_function(started, timeout=20_000)
+            break
+        except Exception:  # the click came before the kernel listened: try again
+            page.keyboard.press("Escape")
+    # done: every code cell has an execution count, and the kernel is idle
+    page.wait_for_function(
+        "() => { const p = [...document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt')];"
+        " return p.length > 0 && p.every(e => /\\[\\d+\\]/.test(e.textContent)) && "
+        "document.querySelector(\".jp-Notebook-ExecutionIndicator[data-status='idle']\") !== null; }",
+        timeout=RUN_TIMEOUT_MS)
+
+
+def _saved_notebook(page, lab, name) -> dict:
+    """Save from the browser and read what JupyterLab wrote (the copy, never the repo)."""
+    page.locator(".jp-Notebook").first.click(position={"x": 5, "y": 5})
+    page.keyboard.press("Control+s")
+    path = lab.root / name
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        nb = json.loads(path.read_text())
+        code = [c for c in nb["cells"] if c["cell_type"] == "code"]
+        if code and all(c.get("execution_count") for c in code):
+            return nb
+        time.sleep(0.5)
+    raise AssertionError(f"{name}: JupyterLab did not save the executed notebook")
+
+
+def _check_outputs(nb, name):
+    for i, c in enumerate(nb["cells"]):
+        for o in c.get("outputs", []):
+            assert o["output_type"] != "error", f"{name} cell {i}: {o.get('ename')}: {o.get('evalue')}"
+            text = "".join(o.get("text", "")) + "".join(o.get("data", {}).get("text/plain", ""))
+            assert not STRAY.match(text.strip()), f"{name} cell {i} prints a stray repr: {text[:80]!r}"
+            assert "<span style=" not in text, f"{name} cell {i} prints raw HTML: {text[:80]!r}"
+            assert len(text) < 4000, f"{name} cell {i} prints {len(text)} characters"
+
+
+def _check_views(page, name, artifacts):
+    assert page.locator("text=This 3D view is closed").count() == 0, f"{name}: a 3D view is closed"
+    views = page.locator("iframe[src*='/static/']")
+    fractions = []
+    for k in range(views.count()):
+        v = views.nth(k)
+        v.scroll_into_view_if_needed()
+        time.sleep(2.5)  # the scene streams in over the websocket, then WebGL draws it
+        shot = artifacts / f"{name[:-6]}_view{k}.png"
+        v.screenshot(path=str(shot))
+        from matplotlib.image import imread
+        img = (imread(str(shot))[..., :3] * 255).astype(np.uint8)
+        assert robot_pixels(img).mean() > 0.01, f"{name}: no robot in 3D view {k} (meshcat's empty scene?)"
+        fractions.append(robot_height_fraction(img))
+        assert fractions[-1] >= 0.5, f"{name}: the robot fills only {fractions[-1]:.0%} of view {k}'s height"
+    return fractions
+
+
+def _move_one_widget(page, name):
+    """A dropdown (another option), else a slider (one step with the keyboard); True if moved."""
+    selects = page.locator(".widget-dropdown select")
+    if selects.count():
+        s = selects.first
+        s.scroll_into_view_if_needed()
+        current = s.input_value()
+        values = s.locator("option").evaluate_all("os => os.map(o => o.value)")
+        other = next(v for v in values if v != current)
+        s.select_option(other)
+        return True
+    handles = page.locator(".widget-slider:not(.imitlab-player) .noUi-handle")
+    if handles.count():
+        h = handles.first
+        h.scroll_into_view_if_needed()
+        h.focus()
+        page.keyboard.press("ArrowRight")
+        page.keyboard.press("ArrowRight")
+        return True
+    return False
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_notebook_in_jupyterlab(name, lab, browser, artifacts):
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    try:
+        t0 = time.monotonic()
+        _run_all(page, lab, name)
+        nb = _saved_notebook(page, lab, name)
+        _check_outputs(nb, name)
+        fractions = _check_views(page, name, artifacts)
+        page.screenshot(path=str(artifacts / f"{name[:-6]}_page.png"))
+        before, warned = _outputs_snapshot(page), _warnings(page)
+        moved = _move_one_widget(page, name)
+        assert moved, f"{name} has no widget to move"
+        page.wait_for_function("(old) => [...document.querySelectorAll('.jp-OutputArea')].map(o => o.innerText + "
+                               "[...o.querySelectorAll('img')].map(i => i.src.length + i.src.slice(-64)).join('|'))"
+                               ".join('\\n') !== old", arg=before, timeout=120_000)
+        page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=120_000)
+        time.sleep(1.0)
+        assert _warnings(page) <= warned, f"{name}: moving a widget put an error message in a panel"
+        page.screenshot(path=str(artifacts / f"{name[:-6]}_moved.png"))
+        print(f"{name}: {time.monotonic() - t0:.0f} s, robot height in views {[f'{f:.2f}' for f in fractions]}")
+    finally:
+        page.close()
+        lab.shutdown_kernels()  # its meshcat servers stop with it
