@@ -135,7 +135,7 @@ def _best_roll(u, b1, lo, hi):
 
 
 def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cost: float = 80.0,
-              base_cost: float = 1.0):
+              base_cost: float = 3.0, over_cost: float = 1.0):
     """Shoulder pitch/roll and elbow (radians, about +y, +x, +x) from upper-arm u and forearm f.
 
     The pitch path is the cheapest (dynamic programming) over a grid of pitches within the joint's
@@ -154,6 +154,9 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
     rolls = _best_roll(u[:, None, :], grid[None, :], rlo, rhi)  # (T, G)
     dirs = _arm_dirs(grid[None, :], rolls)
     err = np.degrees(_angle_between(dirs, u[:, None, :])) ** 2  # (T, G)
+    # the arm raised over the front (pitch past 90°) costs a little, so that an arm up and slightly
+    # forward stays on the frontal branch instead of swinging the pitch over the top
+    err = err + over_cost * np.maximum(np.abs(np.degrees(grid)) - 90.0, 0.0)[None, :] ** 2
     K = max(1, int(math.ceil(SERVO_MAX_SPEED_DEG_S / rate_hz / step_deg)))
     cost = err[0] + np.degrees(grid) ** 2  # start near the zero pose unless the arm says otherwise
     back = np.zeros((T, G), dtype=np.int32)
