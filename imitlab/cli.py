@@ -1,15 +1,17 @@
 """Command line: ``python -m imitlab COMMAND``.
 
-Commands: ``make-motions``, ``import-rcb``, ``export-rcb``, ``imitate``, ``experiment``,
-``orders``, ``sweep``.  Tables by default, one JSON object with ``--json``.  A bad option prints
+Commands: ``make-motions``, ``import-rcb``, ``export-rcb``, ``import-mocap``, ``human``, ``imitate``,
+``experiment``, ``orders``, ``sweep``.  Tables by default, one JSON object with ``--json``.  A bad option prints
 one line to stderr and exits with code 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
+import re
 import sys
 import time
 from pathlib import Path
@@ -26,10 +28,10 @@ class _Parser(argparse.ArgumentParser):
         raise CLIError(message)
 
 
-def _order(text: str, universe="ABCDEFG") -> str:
+def _order(text: str, universe="ABCDEFG", what="--order") -> str:
     text = text.strip().upper()
     if not text:
-        raise CLIError("--order is empty")
+        raise CLIError(f"{what} is empty")
     bad = [c for c in text if c not in universe]
     if bad:
         raise CLIError(f"unknown motion letter {bad[0]!r} in {text!r}: motions are {universe}")
@@ -40,8 +42,10 @@ def _order(text: str, universe="ABCDEFG") -> str:
 
 
 def _number(text: str, what: str) -> float:
+    from .motion import parse_number
+
     try:
-        v = float(text)
+        v = parse_number(text)
     except ValueError:
         raise CLIError(f"{what} must be a number, got {text!r}") from None
     if not math.isfinite(v):
@@ -128,9 +132,11 @@ def cmd_experiment(a):
 def cmd_orders(a):
     from . import experiments
 
-    motions = "ABCDEFG" if a.motions.lower() == "all" else _order(a.motions)
+    motions = "ABCDEFG" if a.motions.lower() == "all" else _order(a.motions, what="--motions")
     if len(motions) < 2:
         raise CLIError("--motions needs at least two motions")
+    if a.top < 1:
+        raise CLIError(f"--top must be at least 1, got {a.top}")
     res = experiments.all_orders(names=motions, **_params(a))
     out = {k: res[k] for k in ("motions", "orders", "pareto", "seconds")}
     out["best_cost"], out["rules"], out["seconds_pieces"] = res["best_cost"], res["rules"], res["seconds_pieces"]
@@ -160,6 +166,8 @@ def cmd_sweep(a):
                 raise CLIError(f"--values for {a.param} must be integers >= {least}, got {v!r}")
             x = int(x)
         vals.append(x)
+    if a.jobs < 1:
+        raise CLIError(f"--jobs must be at least 1, got {a.jobs}")
     params = _params(a, skip=(a.param,))
     t0 = time.perf_counter()
     rows = experiments.sweep(a.param, vals, n_jobs=a.jobs, progress=not a.json, **params)
@@ -173,26 +181,32 @@ def cmd_sweep(a):
 
 def cmd_imitate(a):
     from .imitator import Imitator
-    from .knowledge import KnowledgeError, MotionKnowledge
+    from .knowledge import KnowledgeError, MotionKnowledge, knowledge_lock
     from .motion import MotionFormatError, load_motion
 
+    _check_out(a.out, "--out")
+    if a.knowledge and Path(a.knowledge).exists() and not Path(a.knowledge).is_dir():
+        raise CLIError(f"--knowledge {a.knowledge}: not a directory")
     try:
         m = load_motion(a.motion, joints=None)
     except MotionFormatError as exc:
         raise CLIError(str(exc)) from None
-    kb = None
-    if a.knowledge and (Path(a.knowledge) / "manifest.json").exists():
+    params = _params(a)
+    # one step for other processes: read, imitate, merge and write under the directory's lock
+    with knowledge_lock(a.knowledge) if a.knowledge else _no_lock():
+        kb = None
+        if a.knowledge and (Path(a.knowledge) / "manifest.json").exists():
+            try:
+                kb = MotionKnowledge.load(a.knowledge)
+            except KnowledgeError as exc:
+                raise CLIError(str(exc)) from None
         try:
-            kb = MotionKnowledge.load(a.knowledge)
-        except KnowledgeError as exc:
-            raise CLIError(str(exc)) from None
-    try:
-        im = Imitator(**_params(a), knowledge=kb)
-        r = im.imitate(m, a.name or m.name)
-    except ValueError as exc:
-        raise CLIError(str(exc)) from None
-    if a.knowledge:
-        im.knowledge.save(a.knowledge)
+            im = Imitator(**params, knowledge=kb)
+            r = im.imitate(m, a.name or m.name)
+        except ValueError as exc:
+            raise CLIError(f"{a.motion}: {exc}") from None
+        if a.knowledge:
+            im.knowledge.save(a.knowledge)
     if a.out:
         r.motion.save_csv(a.out)
     out = {"motion": r.name, "decisions": r.notation, "errors_deg": r.errors_deg,
@@ -208,6 +222,8 @@ def cmd_imitate(a):
 def cmd_make_motions(a):
     from .gymnastics import make_all
 
+    if a.out and Path(a.out).exists() and not Path(a.out).is_dir():
+        raise CLIError(f"--out {a.out}: not a folder")
     rep = make_all(a.out)
     for s, v in rep.items():
         print(f"{s}: {v['duration_s']:.2f} s, {v['frames']} frames, upright {v['upright']}, "
@@ -215,28 +231,106 @@ def cmd_make_motions(a):
 
 
 def cmd_import_rcb(a):
-    from .io.rcb import RCBFormatError, read_rcb
+    from .io.rcb import MAX_RATE_HZ, RCBFormatError, read_rcb
 
+    rate = _number(a.rate, "--rate")
+    if not 0 < rate <= MAX_RATE_HZ:
+        raise CLIError(f"--rate must be in (0, {MAX_RATE_HZ:g}] Hz, got {a.rate!r}")
+    hold = _number(a.button_hold, "--button-hold")
+    if hold < 0:
+        raise CLIError(f"--button-hold must be >= 0 s, got {a.button_hold!r}")
+    out = Path(a.out) if a.out else Path(a.file).with_suffix(".csv")
+    _check_out(out, "--out")
     try:
-        m = read_rcb(a.file, rate_hz=a.rate, button_hold_s=a.button_hold)
+        m = read_rcb(a.file, rate_hz=rate, button_hold_s=hold)
     except RCBFormatError as exc:
         raise CLIError(str(exc)) from None
-    out = Path(a.out) if a.out else Path(a.file).with_suffix(".csv")
     m.save_csv(out)
     print(f"{a.file} -> {out}: {len(m)} frames, {m.duration:.2f} s")
 
 
+def cmd_import_mocap(a):
+    from .io.mocap import LABEL_NAMES, MocapFormatError, label_segments, load_mocap, read_labels
+    from .retarget import RetargetError, retarget, rhythmic_motion
+
+    if Path(a.file).suffix.lower() == ".amc" and not a.asf:
+        raise CLIError(f"{a.file}: an AMC file needs its skeleton: pass --asf FILE.asf")
+    if bool(a.labels) != bool(a.segment):
+        raise CLIError("--labels and --segment go together")
+    if a.segment and a.segment not in LABEL_NAMES.values():
+        raise CLIError(f"--segment must be one of {', '.join(LABEL_NAMES.values())}, got {a.segment!r}")
+    try:
+        clip = load_mocap(a.file, a.asf)
+        ret = retarget(clip)
+        period, cycles = None, None
+        if a.segment:
+            segs = [s for s in label_segments(read_labels(a.labels)) if s["name"] == a.segment]
+            if not segs:
+                raise CLIError(f"{a.labels}: no {a.segment} segment")
+            seg = max(segs, key=lambda s: s["duration"])
+            name = f"{clip.name}_{a.segment}"
+            m, info = rhythmic_motion(ret, seg["t0"], min(seg["t1"], clip.duration), name=name)
+            rep, period, cycles = info["report"], info["period_s"], info["cycles"]
+        else:
+            m, rep = ret.motion, ret.report
+    except (MocapFormatError, RetargetError) as exc:
+        raise CLIError(str(exc)) from None
+    out = Path(a.out) if a.out else Path(f"{m.name}.csv")
+    m.save_csv(out)
+    report = {"frames": len(m), "rate_hz": float(m.rate_hz), "period_s": period, "cycles": cycles,
+              "clipped": rep["clipped"], "max_speed_deg_s": rep["max_speed_deg_s"], "max_jump_deg": rep["max_jump_deg"],
+              "out": str(out)}
+    if a.json:
+        print(json.dumps(report, sort_keys=True))
+        return
+    print(f"{a.file} -> {out}: {len(m)} frames at {m.rate_hz:.4g} Hz ({m.duration:.2f} s)"
+          + (f", {cycles} cycles of {period:.3f} s" if cycles else ""))
+    clipped = {j: v for j, v in rep["clipped"].items() if v > 0}
+    print("clipped at the limits: " + (", ".join(f"{j} {100 * v:.0f}%" for j, v in clipped.items()) or "none"))
+    fast = [j for j, v in rep["max_speed_deg_s"].items() if v > rep["servo_max_speed_deg_s"]]
+    print(f"faster than the servo ({rep['servo_max_speed_deg_s']:.0f} deg/s): " + (", ".join(fast) or "none"))
+    print(f"largest frame-to-frame jump {rep['max_jump_deg']:.2f} deg ({rep['max_jump_joint']})")
+
+
+def cmd_human(a):
+    from . import human
+    from .io.mocap import MocapFormatError
+
+    try:
+        res = human.cross_person(data=a.data, physics=not a.no_physics)
+    except MocapFormatError as exc:
+        raise CLIError(str(exc)) from None
+    res.pop("results")
+    if a.json:
+        print(json.dumps(res, sort_keys=True))
+        return
+    order = res["order"]
+    print("Reuse across people: decisions per joint (learned = name, modified = source->name)")
+    for m in order:
+        print(f"  {m:<16} cost {res['learning_cost'][m]:>2}  summed error {sum(res['errors_deg'][m].values()):7.1f} deg")
+    print(f"total cost {res['total_cost']} (from scratch {res['scratch']['total_cost']})")
+    for s, joints in res["familiar"].items():
+        print(f"  {s}: {len(joints)} joints modified")
+    if "upright" in res:
+        print("physics (imitative): " + ", ".join(f"{m} {'upright' if u else 'FELL'}" for m, u in res["upright"].items()))
+
+
 def cmd_export_rcb(a):
-    from .io.rcb import write_rcb
+    from .io.rcb import export_rcb
     from .motion import MotionFormatError, load_motion
 
+    tol = _number(a.tolerance, "--tolerance")
+    if tol <= 0:
+        raise CLIError(f"--tolerance must be > 0 deg, got {a.tolerance!r}")
+    out = Path(a.out) if a.out else Path(a.motion).with_suffix(".RCB")
+    _check_out(out, "--out")
     try:
         m = load_motion(a.motion, joints=None)
     except MotionFormatError as exc:
         raise CLIError(str(exc)) from None
-    out = Path(a.out) if a.out else Path(a.motion).with_suffix(".RCB")
-    write_rcb(m, out, tol_deg=a.tolerance)
-    print(f"{a.motion} -> {out}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    _, plan = export_rcb(m, out, tol_deg=tol)
+    print(f"{a.motion} -> {out}: {plan.summary(m.name)}")
 
 
 def build_parser():
@@ -275,22 +369,75 @@ def build_parser():
     r = sub.add_parser("import-rcb", help="convert a Kondo RCB-3 file to CSV")
     r.add_argument("file")
     r.add_argument("--out")
-    r.add_argument("--rate", type=float, default=100.0)
-    r.add_argument("--button-hold", type=float, default=10.0, help="seconds the RC button is held (10)")
+    r.add_argument("--rate", default="100", help="sample rate, Hz (100)")
+    r.add_argument("--button-hold", default="10", help="seconds the RC button is held (10)")
     r.set_defaults(fn=cmd_import_rcb)
+    mc = sub.add_parser("import-mocap", help="retarget human motion capture (AMC + ASF, or BVH) to a motion CSV")
+    mc.add_argument("file", help="FILE.amc or FILE.bvh")
+    mc.add_argument("--asf", help="the skeleton of an AMC file")
+    mc.add_argument("--labels", help="exercise labels at 10 fps (CMU mocap6dataset format)")
+    mc.add_argument("--segment", help="exercise to cut: JumpJack, Jog, Squat, KneeRaise, ArmCircle, Twist, ...")
+    mc.add_argument("--out", help="motion CSV (default ./<name>.csv)")
+    mc.add_argument("--json", action="store_true")
+    mc.set_defaults(fn=cmd_import_mocap)
+    hu = sub.add_parser("human", help="reuse across people: learn subject 13's exercises, imitate subject 14's")
+    hu.add_argument("--data", help="CMU folder (default ../shared/mocap/cmu)")
+    hu.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")
+    hu.add_argument("--json", action="store_true")
+    hu.set_defaults(fn=cmd_human)
     x = sub.add_parser("export-rcb", help="write a motion CSV as a keyframed RCB-3 file")
     x.add_argument("motion")
     x.add_argument("--out")
-    x.add_argument("--tolerance", type=float, default=1.0, help="keyframe angle tolerance, deg")
+    x.add_argument("--tolerance", default="1", help="keyframe angle tolerance, deg (1)")
     x.set_defaults(fn=cmd_export_rcb)
     return p
 
 
+_NEGATIVE = re.compile(r"-(?:[0-9]|\.[0-9]|inf|nan)", re.IGNORECASE)
+
+
+def _join_negative(argv):
+    """``--opt -1e2`` as ``--opt=-1e2``: argparse takes a value that starts with '-' for an option."""
+    out, k = [], 0
+    while k < len(argv):
+        tok = argv[k]
+        if (tok.startswith("--") and "=" not in tok and k + 1 < len(argv)
+                and _NEGATIVE.match(argv[k + 1])):
+            out.append(f"{tok}={argv[k + 1]}")
+            k += 2
+            continue
+        out.append(tok)
+        k += 1
+    return out
+
+
+def _check_out(path, option):
+    """An output file path that can be written: not a folder, in a folder (made if missing)."""
+    if not path:
+        return
+    p = Path(path)
+    if p.is_dir():
+        raise CLIError(f"{option} {path}: is a folder, not a file")
+    for parent in p.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise CLIError(f"{option} {path}: {parent} is a file, not a folder")
+            break
+
+
+@contextlib.contextmanager
+def _no_lock():
+    yield None
+
+
 def main(argv=None) -> int:
     try:
-        a = build_parser().parse_args(argv)
+        a = build_parser().parse_args(_join_negative(sys.argv[1:] if argv is None else list(argv)))
         a.fn(a)
     except CLIError as exc:
-        print(f"imitlab: error: {exc}", file=sys.stderr)
+        print(f"imitlab: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
+    except ValueError as exc:  # the library's errors (MotionFormatError, KnowledgeError, ...) name the input
+        print(f"imitlab: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     return 0
