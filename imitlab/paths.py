@@ -32,14 +32,32 @@ _IN_FLIGHT: set[str] = set()
 _IN_FLIGHT_LOCK = threading.Lock()
 
 
+#: Where an installed wheel keeps the model and the data (pyproject's package-dir).
+PACKAGE_DIR = Path(__file__).resolve().parent
+
+
+def _first_dir(*candidates: Path) -> Path:
+    for c in candidates:
+        if c.is_dir():
+            return c
+    return candidates[0]
+
+
 def model_dir() -> Path:
-    """Folder that holds ``khr2hv.xml`` and ``scene.xml``."""
-    return Path(os.environ.get("IMITLAB_MODEL_DIR", REPO_ROOT / "models" / "khr2hv"))
+    """Folder that holds ``khr2hv.xml`` and ``scene.xml``: ``IMITLAB_MODEL_DIR``, else the checkout's
+    ``models/khr2hv``, else the installed package's copy."""
+    env = os.environ.get("IMITLAB_MODEL_DIR")
+    if env:
+        return Path(env)
+    return _first_dir(REPO_ROOT / "models" / "khr2hv", PACKAGE_DIR / "models" / "khr2hv")
 
 
 def data_dir() -> Path:
     """Folder that holds the motion data (``data/motions``)."""
-    return Path(os.environ.get("IMITLAB_DATA_DIR", REPO_ROOT / "data" / "motions"))
+    env = os.environ.get("IMITLAB_DATA_DIR")
+    if env:
+        return Path(env)
+    return _first_dir(REPO_ROOT / "data" / "motions", PACKAGE_DIR / "data" / "motions")
 
 
 def _pid_alive(pid: int) -> bool:
