@@ -90,7 +90,11 @@ def combine(*parts):
 
 @dataclass(frozen=True)
 class Exercise:
-    """One instructed motion: its Table I symbol, names, and keyframes ``(count, pose)``."""
+    """One instructed motion: its Table I symbol, names, keyframes ``(count, pose)`` and easing.
+
+    ``easing`` is how the servo targets move between keyframes (see :func:`targets`):
+    ``"cosine"`` (stop at every keyframe) or ``"pchip"`` (pass through them).
+    """
 
     symbol: str
     japanese: str
@@ -98,6 +102,10 @@ class Exercise:
     description: str
     keyframes: tuple
     easing: str = "cosine"
+
+    def __post_init__(self):
+        if self.easing not in ("cosine", "pchip"):
+            raise ValueError(f"exercise {self.symbol}: easing must be 'cosine' or 'pchip', got {self.easing!r}")
 
     @property
     def counts(self) -> float:
@@ -147,7 +155,8 @@ _C = [(0.0, REST)] + _repeat([
 
 # D 胸をそらす運動: the feet open, the arms cross in front and swing out to the sides, cross again
 # and swing up and back while the chest arches (by the hips: the robot has no waist); 4 counts,
-# twice; the feet close at the end.
+# twice; the feet close at the end.  The arms cross in front as in B and on B's counts (Table II
+# reuses D's shoulder pitch and elbow from B); knees and ankle pitch stay still (reused from A).
 _D = [(0.0, REST)] + _repeat([
     (1.0, combine(arms(pitch=50, roll=0, elbow=-20), spread(SPREAD_DEG))),
     (2.0, combine(arms(pitch=0, roll=80), spread(SPREAD_DEG))),
@@ -156,7 +165,8 @@ _D = [(0.0, REST)] + _repeat([
 ], 2, 4.0, start=0.0) + [(9.0, REST)]
 
 # E 体を横にまげる運動 (right): the left arm swings up over the head, the right hand goes to the
-# hip; the left arm presses over to the right twice and comes back; 4 counts, twice.
+# hip; the left arm presses over to the right twice and comes back; 4 counts, twice.  The legs
+# stand still (Table II reuses E's legs from A): the lean is the arms'.
 _HIP = right_arm(pitch=40, roll=35, elbow=-70)
 _E = [(0.0, REST)] + _repeat([
     (1.0, combine(left_arm(pitch=12, roll=150), _HIP)),
@@ -176,7 +186,9 @@ def _mirror_pose(pose):
 _F = [(c, _mirror_pose(p)) for c, p in _E]
 
 # G 腕を上下にのばす運動: hands to the shoulders, arms up overhead, back to the shoulders, down;
-# 4 counts, twice, on the phrase's second beat.  The feet open and close as in D.
+# 4 counts, twice, starting on the phrase's second beat so that the shoulder roll swings 0-95° on
+# B's counts (Table II reuses G's shoulder roll from B); "up" is by shoulder pitch, to 172° (A's
+# stretch goes to 186°, and G's pitch is learned in Table II).  The feet open and close as in D.
 _SHOULDERS = arms(pitch=30, roll=95, elbow=90)
 _G = [(0.0, REST), (1.0, spread(SPREAD_DEG))] + _repeat([
     (1.0, combine(_SHOULDERS, spread(SPREAD_DEG))),
@@ -227,8 +239,6 @@ def targets(symbol: str, rate_hz: float = 200.0, tempo_bpm: float = TEMPO_BPM) -
         slopes = PchipInterpolator(key_t, key_q, axis=0).derivative()(key_t)
         slopes[[0, -1]] = 0.0  # start and end at rest
         return Motion(f"{symbol}_targets", t, CubicHermiteSpline(key_t, key_q, slopes, axis=0)(t))
-    if ex.easing != "cosine":
-        raise ValueError(f"exercise {symbol}: easing must be 'cosine' or 'pchip', got {ex.easing!r}")
     seg = np.clip(np.searchsorted(key_t, t, side="right") - 1, 0, len(key_t) - 2)
     u = (t - key_t[seg]) / (key_t[seg + 1] - key_t[seg])
     w = (0.5 - 0.5 * np.cos(np.pi * np.clip(u, 0, 1)))[:, None]

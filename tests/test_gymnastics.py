@@ -72,6 +72,26 @@ def test_every_joint_within_the_servo_speed(M, s):
     assert (np.abs(np.diff(tgt.q, axis=0)) * m.rate_hz).max() < SERVO_MAX_DEG_S, s
 
 
+@pytest.mark.parametrize("s", list("ABCDEFG"))
+def test_targets_pass_through_the_keyframes_and_start_and_end_at_rest(s):
+    ex = EXERCISES[s]
+    beat = 60.0 / 96.0
+    rate = 1600.0  # every keyframe (quarter counts at 96 bpm) falls on a sample
+    tgt = targets(s, rate_hz=rate)
+    for count, pose in ex.keyframes:
+        k = int(round(count * beat * rate))
+        assert tgt.t[k] == pytest.approx(count * beat)
+        want = np.array([pose.get(j, 0.0) for j in JOINT_NAMES])
+        np.testing.assert_allclose(tgt.q[k], want, atol=1e-9, err_msg=f"{s} count {count}")
+    v = np.diff(tgt.q, axis=0) * rate
+    assert np.abs(v[0]).max() < 5.0 and np.abs(v[-1]).max() < 5.0, s  # no jump in speed at either end
+
+
+def test_unknown_easing_is_rejected():
+    with pytest.raises(ValueError, match="easing"):
+        type(EXERCISES["A"])("X", "", "", "", EXERCISES["A"].keyframes, easing="linear")
+
+
 def test_driving_joints_listed_in_readme_move(M):
     text = README.read_text(encoding="utf-8")
     for s, m in M.items():
