@@ -135,6 +135,7 @@ def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = N
     elements = solo[names[0]].elements
     lowest = cfg.threshold if min_threshold is None else min(min_threshold, cfg.threshold)
     cache = {}
+    at_lowest = cfg.replace(threshold=lowest)
     for a, name in enumerate(names):
         m = motions[name]
         _, O = observe(m, cfg, elements)
@@ -147,7 +148,7 @@ def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = N
             scores[j, x, a] = familiarity(float(lp_xj), n_obs, cfg)
         for x, src in enumerate(names):  # every modified X→A that some threshold >= lowest can ask for
             kb = solo[src].knowledge
-            todo = [j for j in range(J) if scores[j, x, a] >= lowest]
+            todo = [j for j in range(J) if judge([scores[j, x, a]], at_lowest)[2]]
             xis = [modify(kb.db_k[JOINT_NAMES[j]][src], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements,
                           cache)[0] for j in todo]
             if xis:

@@ -14,9 +14,9 @@ motion observed at twice the rate, or twice as long, scores about twice as low. 
 Th_familiar = −100 therefore only means something together with an observation rate and a motion
 length.  A left-to-right model with N states spends about (T − N) log a + (N − 1) log(1 − a)
 on transitions alone (a ≈ 1 − N/T), and each frame adds the emission's entropy.
-:class:`imitlab.imitator.Imitator` observes at 10 Hz by default, where the 5.6 s Radio Gymnastics
-motions (56 frames) score −33 … −61 under their own λ and moving joints of other motions far
-below −100; it offers a length-normalised threshold as an option.
+:class:`imitlab.imitator.Imitator` observes at 10 Hz by default (docs/results.md gives the scores
+this rate yields on the Radio Gymnastics motions); it offers a length-normalised threshold as an
+option.
 """
 
 from __future__ import annotations
