@@ -66,6 +66,9 @@ def _params(a, skip=()) -> dict:
         if opt in skip:
             continue
         text = getattr(a, opt)
+        if kinds[name] is bool:
+            out[name] = bool(text)
+            continue
         v = _number(text, f"--{opt}")
         if kinds[name] is int:
             if v != int(v):
@@ -87,7 +90,10 @@ def _model_args(p):
     by_name = {f.name: f for f in fields(ImitatorConfig)}
     for opt, name in CLI_OPTIONS.items():
         f = by_name[name]
-        p.add_argument(f"--{opt}", default=str(f.default), help=f"{f.metadata['doc']} ({f.default:g})")
+        if isinstance(f.default, bool):
+            p.add_argument(f"--{opt}", action="store_true", help=f.metadata["doc"])
+        else:
+            p.add_argument(f"--{opt}", default=str(f.default), help=f"{f.metadata['doc']} ({f.default:g})")
 
 
 def _print_table2(t):
@@ -104,7 +110,7 @@ def _print_table2(t):
         kind = "modified" if f["modified"] else "learned "
         print(f"  {f['motion']}{f['joint_number']:<3} {f['joint']:<18} {f['decision']:<6} {kind} "
               f"{f['error_deg']:6.2f}   (learned: {f['learned_error_deg']:.2f})")
-    if "upright" in t:
+    if "upright" in t and all(u is not None for u in t["upright"].values()):
         print("\nPhysics check (imitative motions in MuJoCo): "
               + ", ".join(f"{m} {'upright' if u else 'FELL'}" for m, u in t["upright"].items()))
 
@@ -116,8 +122,18 @@ def cmd_experiment(a):
     params = _params(a)
     t0 = time.perf_counter()
     t = experiments.table2(order=order, **params)
-    out = {k: t[k] for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg")}
-    if not a.no_physics:
+    out = {k: t[k] for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg",
+                             "driving", "paper_table", "paper_agreement")}
+    if params.get("verify"):
+        plain = experiments.table2(order=order, **{**params, "verify": False})
+        out["verification"] = t["verification"]
+        out["unverified_cost"] = plain["total_cost"]
+        out["extra_cost"] = t["total_cost"] - plain["total_cost"]
+        out["max_modified_error_deg"] = max((r.errors_deg[j] for r in t["results"] for j in r.joints
+                                             if not r.joints[j].learned), default=0.0)
+    if a.no_physics:
+        out["upright"] = {m: None for m in order}
+    else:
         phys = experiments.physics_column(t["results"])
         out["upright"] = {m: v["upright"] for m, v in phys.items()}
         out["tracking_error_deg"] = {m: round(v["tracking_error_deg"], 6) for m, v in phys.items()}
@@ -126,6 +142,11 @@ def cmd_experiment(a):
         print(json.dumps(out, sort_keys=True))
     else:
         _print_table2({**t, **out})
+        print(f"\n{out['paper_agreement']} of {17 * len(order)} cells equal the paper's Table II")
+        if "extra_cost" in out:
+            print(f"verified reuse (tolerance {params['tolerance_deg']:g} deg): cost {out['total_cost']}, "
+                  f"{out['extra_cost']} more than without verification ({out['unverified_cost']}); largest "
+                  f"modified error {out['max_modified_error_deg']:.2f} deg")
         print(f"\n({out['seconds']:.2f} s)")
 
 

@@ -22,7 +22,7 @@ import os
 from dataclasses import dataclass, field, fields
 
 __all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
-           "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "fast_mode"]
+           "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "fast_mode", "LEGACY_READINGS"]
 
 #: The paper's stated experimental settings (§IV-A): N = 20, N_q = 10, Th_familiar = −100.
 PAPER_DEFAULTS = {"n_states": 20, "n_levels": 10, "threshold": -100.0}
@@ -30,8 +30,12 @@ PAPER_DEFAULTS = {"n_states": 20, "n_levels": 10, "threshold": -100.0}
 OBS_RATE_HZ = 10.0
 #: Frames the length-normalised threshold refers to (5.6 s at 10 Hz).
 REFERENCE_FRAMES = 56
-#: Default emission floor: the least probability a state gives a motion element after training.
-EMISSION_FLOOR = 1e-3
+#: Default emission floor: the least probability a state gives a motion element after training.  Only a
+#: numerical guard: an element a state never emitted costs log(1e-10) ≈ −23 per frame, so it is
+#: unfamiliar (docs/readings.md; the former 1e-3 made such frames cost only −6.9).
+EMISSION_FLOOR = 1e-10
+#: The emission floor of imitlab before it read the paper's model faithfully (``legacy`` readings).
+LEGACY_EMISSION_FLOOR = 1e-3
 #: Default transition floor: the least probability of staying in a state and of moving on.
 TRANSITION_FLOOR = 0.1
 #: Default number of DMP kernels per joint.
@@ -65,7 +69,8 @@ class ImitatorConfig:
     transition_floor : float
         Least probability of staying in a state and of moving on (keeps the model elastic in time).
     complete_pass : bool
-        The Viterbi path must end in the last state S_N (a full traversal of Fig. 1's chain).
+        The Viterbi path must end in the last state S_N: a left-to-right HMM (Fig. 1) is traversed
+        from S_1 to S_N (default True; False lets a path stop in any state, the former default).
     normalized_threshold : bool
         Compare log P · (reference_frames / T) with Th, so Th means the same for any length.
     reference_frames : int
@@ -79,6 +84,15 @@ class ImitatorConfig:
     reference : {"expected", "nearest"}
         How D_recog is read: recog's own observation decoded by λ_recog (eq. 10), or eq. 11 as
         printed (nearest elements of Pos_recog^imit).
+    amplitude : {"keep", "spread"}
+        Eq. 12 keeps r0 of recog ("keep"); "spread" scales r0 by the spread of E_A against D_recog
+        (std E_A / std D_recog, within [1/4, 4]), so a smaller or larger copy is modified in amplitude
+        too (beyond the paper, which says amplitude can be modified through r0 but does not).
+    verify : bool
+        Verified reuse (beyond the paper): a modified joint whose imitative trajectory is more than
+        ``tolerance_deg`` from the observation (eq. 16) is learned instead.
+    tolerance_deg : float
+        The per-joint tolerance of ``verify``, degrees (4, Fig. 7's bound).
     limits : tuple of (joint, lo, hi), optional
         θ_min, θ_max of eq. 1 per joint; None uses the model's joint ranges.
     random_state : int
@@ -94,7 +108,7 @@ class ImitatorConfig:
                                                                          knowledge=True))
     transition_floor: float = field(default=TRANSITION_FLOOR, metadata=_doc("least transition probability",
                                                                              knowledge=True))
-    complete_pass: bool = field(default=False, metadata=_doc("Viterbi path ends in S_N"))
+    complete_pass: bool = field(default=True, metadata=_doc("Viterbi path ends in S_N"))
     normalized_threshold: bool = field(default=False, metadata=_doc("length-normalised Th"))
     reference_frames: int = field(default=REFERENCE_FRAMES, metadata=_doc("frames the normalised Th refers to"))
     offset: str = field(default="additive", metadata=_doc("reading of eq. 13", choices=("additive", "literal")))
@@ -102,6 +116,10 @@ class ImitatorConfig:
     offset_mode: str = field(default="output", metadata=_doc("how a per-frame Y_m acts",
                                                              choices=("output", "attractor")))
     reference: str = field(default="expected", metadata=_doc("how D_recog is read", choices=("expected", "nearest")))
+    amplitude: str = field(default="keep", metadata=_doc("r0 of eq. 12", choices=("keep", "spread")))
+    verify: bool = field(default=False, metadata=_doc("verified reuse: learn a modified joint beyond the tolerance",
+                                                      cli="verify"))
+    tolerance_deg: float = field(default=4.0, metadata=_doc("per-joint tolerance of --verify, deg", cli="tolerance"))
     limits: tuple | None = field(default=None, metadata=_doc("θ_min, θ_max per joint (None: the model's)",
                                                              knowledge=True))
     random_state: int = field(default=0, metadata=_doc("seed of every HMM fit"))
@@ -133,10 +151,11 @@ class ImitatorConfig:
         number("transition_floor", lambda v: 0 <= v <= 0.5, "in [0, 0.5]")
         integer("reference_frames", 1)
         number("offset_window", lambda v: v >= 0, "a number >= 0 (states)")
+        number("tolerance_deg", lambda v: v > 0, "a positive number of degrees")
         for f in fields(self):
             if f.metadata.get("choices") and getattr(self, f.name) not in f.metadata["choices"]:
                 bad(f.name, " or ".join(repr(c) for c in f.metadata["choices"]))
-        for name in ("complete_pass", "normalized_threshold"):
+        for name in ("complete_pass", "normalized_threshold", "verify"):
             if not isinstance(getattr(self, name), (bool, int)) or getattr(self, name) not in (0, 1):
                 bad(name, "True or False")
             object.__setattr__(self, name, bool(getattr(self, name)))
@@ -191,6 +210,10 @@ class ImitatorConfig:
         """Field → one-line meaning (for help texts and docs)."""
         return {f.name: f.metadata["doc"] for f in fields(cls)}
 
+
+#: imitlab's readings before issue 10 (path may end in any state, emission floor 1e-3), for comparison:
+#: ``ImitatorConfig(**LEGACY_READINGS)``.
+LEGACY_READINGS = {"complete_pass": False, "emission_floor": LEGACY_EMISSION_FLOOR}
 
 #: Command-line option name → field (``--states`` is N, …); the CLI and the sweeps read this.
 CLI_OPTIONS = {f.metadata["cli"]: f.name for f in fields(ImitatorConfig) if f.metadata["cli"]}

@@ -22,9 +22,9 @@ import numpy as np
 from .config import CLI_OPTIONS, ImitatorConfig
 from .dmp import rollout
 from .gymnastics import driving_joints, load_gymnastics
-from .imitator import Decision, Imitator, decide, familiarity, judge, modify, motion_error, observe
+from .imitator import Decision, Imitator, decide, familiarity, judge, modify, motion_error, observe, within_range
 from .joints import JOINT_NAMES
-from .paper import PAPER
+from .paper import PAPER, table2_grid
 from .symbols import decode_many
 
 __all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders",
@@ -38,10 +38,44 @@ def _motions(motions):
 
 
 def run_order(order, motions=None, config=None, **params) -> list:
-    """Imitate the motions in ``order`` from scratch; returns the ImitationResults."""
+    """Imitate the motions in ``order`` from scratch; returns the ImitationResults.
+
+    With ``config.verify`` every imitative motion is also performed in physics and made to stand
+    (:func:`imitate_verified`); the physics reports are in each result's ``verification``."""
     motions = _motions(motions)
     im = Imitator(config, **params)
+    if im.config.verify:
+        return [imitate_verified(im, motions[m], m) for m in order]
     return [im.imitate(motions[m], m) for m in order]
+
+
+def imitate_verified(im: Imitator, motion, name: str):
+    """Verified reuse (beyond the paper), the physics step.
+
+    ``im.config.verify`` already learns every modified joint beyond the tolerance (eq. 16, in
+    :func:`imitlab.imitator.decide`).  Then the imitative motion is performed in MuJoCo; while it falls,
+    the knowledge is rolled back and the motion imitated again with one more of its modified joints
+    learned, largest error first, until it stands or nothing is left to learn.  The result carries
+    ``verification = {"stands", "rounds", "relearned" (joints learned for physics), "tilt_deg"}``.
+    """
+    from .sim import perform_many
+
+    before = im.knowledge.copy()
+    forced: list[str] = []
+    rounds = 0
+    while True:
+        rounds += 1
+        r = im.imitate(motion, name, learn=forced)
+        sim = perform_many([(r.motion.t, r.motion.q)], joint_names=r.motion.joint_names,
+                           record_hz=r.motion.rate_hz)[0]
+        modified = sorted((j for j, jr in r.joints.items() if not jr.learned),
+                          key=lambda j: (-r.joints[j].error_deg, j))
+        if sim.upright or not modified:
+            r.verification = {"stands": bool(sim.upright), "rounds": rounds, "relearned": list(forced),
+                              "tilt_deg": float(sim.tilt_deg.max())}
+            return r
+        im.knowledge = before.copy()
+        forced.append(modified[0])
 
 
 def table2(motions=None, order="ABCDEFG", config=None, **params) -> dict:
@@ -75,6 +109,11 @@ def table2(motions=None, order="ABCDEFG", config=None, **params) -> dict:
                          "error_deg": r.errors_deg[j], "learned_error_deg": r.learned_errors_deg[j]})
     out["fig7"] = fig7
     out["summed_error"] = float(sum(sum(e.values()) for e in out["errors_deg"].values()))
+    out["paper_table"] = table2_grid(order)
+    out["paper_agreement"] = sum(a == b for m in order for a, b in zip(out["table"][m], out["paper_table"][m],
+                                                                         strict=True))
+    if cfg.verify:
+        out["verification"] = {r.name: r.verification for r in results}
     out["seconds"] = time.perf_counter() - t0
     out["results"] = results
     return out
@@ -152,7 +191,7 @@ def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = N
             xis = [modify(kb.db_k[JOINT_NAMES[j]][src], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements,
                           cache)[0] for j in todo]
             if xis:
-                traj = rollout(xis, len(m), dt, offset_mode=cfg.offset_mode)
+                traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode), [JOINT_NAMES[j] for j in todo])
                 for k, j in enumerate(todo):
                     modified[j, x, a] = motion_error(m.q[:, j], traj[:, k])
     return Pieces(names, scores, learned, modified, cfg, lowest)
@@ -177,13 +216,13 @@ def decisions_at(pieces: Pieces, order: str, threshold: float | None = None) -> 
         for j in range(J):
             best, best_score, familiar = judge(pieces.scores[j, known[j], a], cfg)
             sc.append(float(best_score) if known[j] else float("nan"))
-            if decide(familiar, cfg):
+            src = known[j][int(best)] if known[j] else a
+            if decide(familiar, cfg, pieces.modified_err[j, src, a]):
                 known[j].append(a)
                 row.append(Decision(True, name, name))
                 e.append(float(pieces.learned_err[j, a]))
                 c += 1
             else:
-                src = known[j][int(best)]
                 row.append(Decision(False, pieces.names[src], name))
                 e.append(float(pieces.modified_err[j, src, a]))
         decisions[name], cost[name], errs[name], best_scores[name] = row, c, e, sc
@@ -242,8 +281,8 @@ def evaluate_orders(pieces: Pieces, orders) -> tuple[np.ndarray, np.ndarray]:
             # scores of A under the motions learned so far, in learning order (the Imitator's order)
             sc = np.where(learned[:, :p], S[orders[:, :p], a[:, None]], -np.inf)  # (K, p)
             best, _, familiar = judge(sc, cfg)
-            learn = decide(familiar, cfg)
             src = orders[rows, best] if p else a
+            learn = decide(familiar, cfg, Merr[src, a])
             cost += learn
             error += np.where(learn, Lerr[a], Merr[src, a])
             learned[:, p] = learn
@@ -338,8 +377,9 @@ def variants(motions=None, **params) -> list[dict]:
     return rows
 
 
-#: The swept parameters: the command line's names for config fields.
-PARAM_NAMES = CLI_OPTIONS
+#: The swept parameters: the command line's names for the numeric config fields.
+PARAM_NAMES = {k: v for k, v in CLI_OPTIONS.items()
+               if not isinstance(getattr(ImitatorConfig(), v), bool)}
 
 
 def _sweep_point(param, value, motions, params):

@@ -53,12 +53,13 @@ import numpy as np
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
 from .dmp import PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
+from .joints import JOINT_LIMITS_DEG
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
 from .symbols import MotionSymbol, decode_many
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
-           "observe", "familiarity", "judge", "decide", "modify", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
+           "observe", "familiarity", "judge", "decide", "modify", "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
 
 
 def smooth_periodic(x, width: float) -> np.ndarray:
@@ -75,6 +76,13 @@ def smooth_periodic(x, width: float) -> np.ndarray:
     if n <= len(k):
         return np.full(n, x.mean())
     return (x[(np.arange(n)[:, None] + k) % n] * w).sum(axis=1)
+
+
+def within_range(q, joint_names) -> np.ndarray:
+    """``q`` (T, J) clipped to the robot's joint ranges: what the robot can perform (and eq. 16 measures)."""
+    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in joint_names])
+    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in joint_names])
+    return np.clip(np.asarray(q, dtype=float), lo, hi)
 
 
 def motion_error(instructed, imitative) -> float:
@@ -150,9 +158,28 @@ def judge(scores, config: ImitatorConfig):
     return best, best_score, best_score >= config.threshold
 
 
-def decide(familiar, config: ImitatorConfig):
-    """Learn (True) or modify (False) each joint, given :func:`judge`'s ``familiar``."""
-    return ~np.asarray(familiar, dtype=bool)
+def decide(familiar, config: ImitatorConfig, modified_error_deg=None, force=False):
+    """Learn (True) or modify (False) each joint: the paper's rule, and verified reuse.
+
+    Parameters
+    ----------
+    familiar : array_like of bool
+        :func:`judge`'s verdict.  Unfamiliar joints are learned (§III-A).
+    config : ImitatorConfig
+        With ``config.verify``, a familiar joint whose modified trajectory is more than
+        ``config.tolerance_deg`` from the observation (eq. 16) is learned as well.
+    modified_error_deg : array_like, optional
+        eq. 16 of the modified trajectory (needed with ``verify``; NaN counts as beyond tolerance).
+    force : array_like of bool, optional
+        Joints to learn whatever the rest says (the physics step of verified reuse).
+    """
+    learn = ~np.asarray(familiar, dtype=bool) | np.asarray(force, dtype=bool)
+    if config.verify:
+        if modified_error_deg is None:
+            raise ValueError("verified reuse needs the modified joints' errors")
+        err = np.asarray(modified_error_deg, dtype=float)
+        learn = learn | ~(err <= config.tolerance_deg)
+    return learn
 
 
 @dataclass(frozen=True)
@@ -229,10 +256,17 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
             if cache is not None:
                 cache[key] = hit
         D = hit[1]
+    r0 = xi.r0
+    if config.amplitude == "spread":  # beyond eq. 12: the amplitude follows E_A's spread against D_recog's
+        sd, se = float(np.std(D)), float(np.std(E))
+        gain = float(np.clip(se / sd, 0.25, 4.0)) if sd > 1e-9 and se > 1e-9 else 1.0
+        D = D.mean() + gain * (D - D.mean())  # recog as it will be generated with the new r0
+        r0 = xi.r0 * gain
+        steps["amplitude_gain"] = gain
     raw = E - D
     delta = smooth_periodic(raw, config.offset_window * n_obs / config.n_states)
     y_m = xi.y_m + delta if config.offset == "additive" else delta  # eq. 13
-    xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m)  # eq. 12, 14
+    xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0)  # eq. 12, 14
     steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale})
     return xi_mod, steps
 
@@ -252,9 +286,9 @@ class JointResult:
     primitive : PrimitiveData
         ξ_A, or ξ_recog→A.
     trajectory : ndarray (T,)
-        Pos_A^imit in degrees at the instructed rate.
+        Pos_A^imit in degrees at the instructed rate, within the joint's range (what the robot performs).
     error_deg : float
-        err (eq. 16).
+        err (eq. 16) of that trajectory.
     learned_error_deg : float
         The error had this joint been learned instead (Fig. 7's comparison).
     steps : dict
@@ -291,12 +325,15 @@ class ImitationResult:
     instructed : Motion
     motion : Motion
         The whole imitative motion (same times and joints as the instructed one).
+    verification : dict or None
+        With verified reuse, what the physics step did (see :func:`imitlab.experiments.imitate_verified`).
     """
 
     name: str
     joints: dict
     instructed: Motion
     motion: Motion
+    verification: dict | None = None  # the physics step of verified reuse (experiments.imitate_verified)
 
     @property
     def decisions(self) -> dict:
@@ -411,11 +448,12 @@ class Imitator:
         j = motion.joint_names.index(joint)
         lp, states = entry.symbol.decode(O[:, j], complete_pass=self.config.complete_pass)
         xi_mod, steps = modify(entry, states, len(O), joint, self.config, self.elements, self._d_cache)
-        traj = rollout([xi_mod], len(motion), 1.0 / motion.rate_hz, offset_mode=self.config.offset_mode)[:, 0]
+        traj = within_range(rollout([xi_mod], len(motion), 1.0 / motion.rate_hz, offset_mode=self.config.offset_mode),
+                            [joint])[:, 0]
         return lp, xi_mod, steps, traj
 
     # -- the system ------------------------------------------------------------------------------
-    def imitate(self, motion: Motion, name: str | None = None) -> ImitationResult:
+    def imitate(self, motion: Motion, name: str | None = None, *, learn: tuple | set = ()) -> ImitationResult:
         """Imitate one instructed motion and update the knowledge (Fig. 2).
 
         Parameters
@@ -424,6 +462,8 @@ class Imitator:
             The instructed motion; every joint in it is imitated.
         name : str, optional
             Its label in the knowledge and the notation (default ``motion.name``).
+        learn : collection of str, optional
+            Joints to learn whatever recognition says (used by verified reuse's physics step).
 
         Returns
         -------
@@ -438,7 +478,7 @@ class Imitator:
         period = T * dt
         # ξ_A of every joint: needed to learn, and for the learned-error comparison (Fig. 7)
         own = fit_primitives(motion.q, dt, c.n_kernels)
-        own_traj = rollout(own, T, dt)
+        own_traj = within_range(rollout(own, T, dt), motion.joint_names)
         # Recognition (eq. 7, 8): every joint under every motion it knows, in one batched Viterbi.
         pairs = [(j, x) for j, joint in enumerate(motion.joint_names) for x in self.knowledge.db_k.get(joint, {})]
         lp_all, paths_all = decode_many([self.knowledge.db_k[motion.joint_names[j]][x].symbol for j, x in pairs],
@@ -447,39 +487,53 @@ class Imitator:
         decoded = {joint: {} for joint in motion.joint_names}
         for (j, x), lp, path in zip(pairs, lp_all, paths_all, strict=True):
             decoded[motion.joint_names[j]][x] = (float(lp), path)
-        results, pending = {}, []
+        unknown = set(learn) - set(motion.joint_names)
+        if unknown:
+            raise ValueError(f"learn= names joints the motion does not have: {sorted(unknown)}")
+        # Recognising part: judge every joint; modify the familiar ones (eq. 10–14) in one rollout.
+        judged, candidates = {}, []
         for j, joint in enumerate(motion.joint_names):
-            known = self.knowledge.db_k.get(joint, {})
             lls = {x: d[0] for x, d in decoded[joint].items()}
             names = list(lls)
             best, best_score, familiar = judge(familiarity([lls[x] for x in names], n_obs, c), c)
-            score = float(best_score) if names else None
-            learned_err = motion_error(motion.q[:, j], own_traj[:, j])
+            judged[joint] = (lls, float(best_score) if names else None, bool(familiar))
+            if familiar:
+                recog = names[int(best)]
+                xi_mod, steps = modify(self.knowledge.db_k[joint][recog], decoded[joint][recog][1], n_obs, joint,
+                                       c, self.elements, self._d_cache)
+                candidates.append((j, joint, recog, xi_mod, steps))
+        modified = {}
+        if candidates:
+            trajs = within_range(rollout([x[3] for x in candidates], T, dt, offset_mode=c.offset_mode),
+                                 [x[1] for x in candidates])
+            for (j, joint, recog, xi_mod, steps), traj in zip(candidates, trajs.T, strict=True):
+                modified[joint] = (recog, xi_mod, steps, traj, motion_error(motion.q[:, j], traj))
+        results = {}
+        for j, joint in enumerate(motion.joint_names):
+            lls, score, familiar = judged[joint]
+            own_j = own_traj[:, j]
+            learned_err = motion_error(motion.q[:, j], own_j)
             steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
-            if decide(familiar, c):
-                label = _fresh_label(name, known)
+            mod = modified.get(joint)
+            if decide(familiar, c, mod[4] if mod else np.nan, joint in learn):
+                # Learning part (eq. 9): λ_A by Baum-Welch, ξ_A by the rhythmic DMP
+                label = _fresh_label(name, self.knowledge.db_k.get(joint, {}))
                 sym = MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
                                    transition_floor=c.transition_floor, random_state=c.random_state).fit(O[:, j])
                 self.knowledge.learn(joint, label, LearnedMotion(sym, own[j], n_obs, O[:, j].copy()))
-                results[joint] = JointResult(joint, Decision(True, label, label), lls, score, own[j],
-                                             own_traj[:, j], learned_err, learned_err, steps)
-                continue
-            recog = names[int(best)]
-            xi_mod, steps2 = modify(known[recog], decoded[joint][recog][1], n_obs, joint, c, self.elements,
-                                    self._d_cache)
-            steps.update(steps2)
-            self.knowledge.add_modifying(ModifyingData(joint, recog, name, xi_mod))
-            pending.append((j, joint, Decision(False, recog, name), lls, score, xi_mod, learned_err, steps))
-        # Generation (eq. 12–14) of every modified joint in one vectorised rollout.
-        if pending:
-            trajs = rollout([p[5] for p in pending], T, dt, offset_mode=c.offset_mode)
-            for (j, joint, dec, lls, score, xi_mod, learned_err, steps), traj in zip(pending, trajs.T, strict=True):
-                results[joint] = JointResult(joint, dec, lls, score, xi_mod, traj,
-                                             motion_error(motion.q[:, j], traj), learned_err, steps)
+                if mod:
+                    steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}
+                results[joint] = JointResult(joint, Decision(True, label, label), lls, score, own[j], own_j,
+                                             learned_err, learned_err, steps)
+            else:  # modifying part (eq. 15)
+                recog, xi_mod, steps2, traj, err = mod
+                steps.update(steps2)
+                self.knowledge.add_modifying(ModifyingData(joint, recog, name, xi_mod))
+                results[joint] = JointResult(joint, Decision(False, recog, name), lls, score, xi_mod, traj,
+                                             err, learned_err, steps)
         results = {joint: results[joint] for joint in motion.joint_names}
         imit = Motion(f"{name}_imitative", motion.t,
-                      np.column_stack([results[j].trajectory for j in motion.joint_names]),
-                      motion.joint_names, clip=True)
+                      np.column_stack([results[j].trajectory for j in motion.joint_names]), motion.joint_names)
         return ImitationResult(name, results, motion, imit)
 
 
