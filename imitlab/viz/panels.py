@@ -149,7 +149,7 @@ class ElementsPanel(_Panel):
         for lv in res["levels"]:
             ax.axhline(lv, color="0.85", lw=0.6, zorder=0)
         ax.set_xlabel("time (s)")
-        ax.set_ylabel("deg")
+        ax.set_ylabel(f"{res['joint']} angle (deg)")
         ax.legend(fontsize=8)
 
 
@@ -198,21 +198,8 @@ class SymbolPanel(_Panel):
                 "lengths": lengths, "length_scores": scores, "threshold": cfg.threshold}
 
     def draw(self, r):
-        fig, ax = plt.subplots(1, 4, figsize=(14, 3.2), gridspec_kw={"width_ratios": [1, 1, 2, 1.2]})
-        ax[0].imshow(r["symbol"].transmat_, cmap="viridis")
-        ax[0].set_title("A (transitions)")
-        ax[1].imshow(r["symbol"].emissionprob_, cmap="magma", aspect="auto")
-        ax[1].set_title("B (emissions)")
-        ax[1].set_xlabel("motion element")
-        ax[2].plot(r["t"], r["O"], ".", label="O (element)")
-        ax2 = ax[2].twinx()
-        ax2.step(r["t"], r["states"], "r", where="mid", label="Viterbi state")
-        ax[2].set_title("Viterbi path over the trajectory")
-        ax[3].plot(r["lengths"], r["length_scores"], "o-")
-        ax[3].axhline(r["threshold"], color="k", ls="--", lw=0.8, label="Th_familiar")
-        ax[3].set_xlabel("T (frames)")
-        ax[3].set_title("log P vs length")
-        fig.tight_layout()
+        from .plots import plot_symbol_panel
+        plot_symbol_panel(r)
 
 
 # -- 05: recognition ----------------------------------------------------------------------------
@@ -343,7 +330,7 @@ class DMPPanel(_Panel):
         ax[0].plot(r["t_out"], r["out"], label="DMP (r0, τ, y_m changed)")
         ax[0].legend(fontsize=8)
         ax[0].set_xlabel("time (s)")
-        ax[0].set_ylabel("deg")
+        ax[0].set_ylabel("joint angle y (deg)")
         dy = np.gradient(r["out"], r["t_out"][1] - r["t_out"][0]) if len(r["out"]) > 1 else r["out"] * 0
         ax[1].plot(r["out"], dy)
         ax[1].set_xlabel("y (deg)")

@@ -1,0 +1,105 @@
+"""Every figure the panels and plots make: every visible axis labelled, heatmaps with colour bars,
+integer ticks where the quantity is an integer."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from imitlab.experiments import decisions_at, precompute, table2  # noqa: E402
+from imitlab.gymnastics import load_gymnastics  # noqa: E402
+from imitlab.viz import panels, plots  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def M():
+    return load_gymnastics()
+
+
+@pytest.fixture(scope="module")
+def t2(M):
+    return table2(M)
+
+
+def _figures(make):
+    plt.close("all")
+    make()
+    figs = [plt.figure(n) for n in plt.get_fignums()]
+    assert figs, "nothing was drawn"
+    return figs
+
+
+def _assert_labelled(make, what):
+    for fig in _figures(make):
+        missing = plots.unlabelled_axes(fig)
+        assert not missing, f"{what}: axes without x/y labels: {missing}"
+    plt.close("all")
+
+
+def test_unlabelled_axes_finds_a_missing_label():
+    fig, ax = plt.subplots(1, 2)
+    ax[0].set_xlabel("t (s)")
+    ax[0].set_ylabel("deg")
+    ax[1].set_title("bare")
+    assert plots.unlabelled_axes(fig) == ["bare"]
+    plt.close(fig)
+
+
+def test_panel_figures_are_labelled(M, t2):
+    A = M["A"]
+    p = panels.ElementsPanel(A)
+    _assert_labelled(lambda: p.draw(p.update("l_shoulder_pitch", 10)), "ElementsPanel")
+    s = panels.SymbolPanel(A)
+    r = s.update("l_shoulder_pitch", 20, 10)
+    _assert_labelled(lambda: s.draw(r), "SymbolPanel")
+    d = panels.DMPPanel(A)
+    _assert_labelled(lambda: d.draw(d.update("l_shoulder_pitch", 50, 1.0, 1.0, 0.0)), "DMPPanel")
+    b = panels.MotionBrowser(M)
+    _assert_labelled(lambda: b.draw(b.update("A")), "MotionBrowser")
+    e = panels.ExperimentPanel(M)
+    _assert_labelled(lambda: e.draw(t2), "ExperimentPanel")
+
+
+def test_plot_figures_are_labelled(M, t2):
+    from imitlab.experiments import all_orders
+    _assert_labelled(lambda: plots.plot_kinematic_chain({"l_shoulder_pitch": 90}), "kinematic chain")
+    _assert_labelled(lambda: plots.plot_joints(M["A"], ["l_knee"] if "l_knee" in M["A"].joint_names else None), "joints")
+    _assert_labelled(lambda: plots.plot_fig7(t2["fig7"]), "Fig. 7")
+    _assert_labelled(lambda: plots.plot_fig1(), "Fig. 1")
+    _assert_labelled(lambda: plots.plot_fig2(), "Fig. 2")
+    pieces = precompute(M, "ABDG")
+    res = all_orders(M, "ABDG", pieces=pieces)
+    _assert_labelled(lambda: plots.plot_orders(res["orders"], res["pareto"]), "orders")
+    rows = [{"order": o["order"], "cost": o["cost"], "error": o["error"]} for o in res["orders"]]
+    _assert_labelled(lambda: plots.plot_table3(rows), "Table III")
+    p = precompute(M, min_threshold=-300)
+    d = decisions_at(p, "ABCDEFG", -100.0)
+    _assert_labelled(lambda: plots.plot_logp_strip(d["scores"], d["decisions"], -100.0), "log P strip")
+
+
+def test_heatmaps_have_colour_bars_and_integer_ticks(M):
+    s = panels.SymbolPanel(M["A"])
+    r = s.update("l_shoulder_pitch", 20, 10)
+    fig = _figures(lambda: plots.plot_hmm(r["symbol"]))[0]
+    images = [ax for ax in fig.axes if ax.images]
+    assert len(images) == 2
+    assert len(fig.axes) == 4  # two heatmaps, two colour bars
+    for ax in images:
+        for ticks in (ax.get_xticks(), ax.get_yticks()):
+            assert np.allclose(ticks, np.round(ticks)), f"fractional ticks on {ax.get_title()}: {ticks}"
+    plt.close("all")
+
+
+def test_fig7_names_joints_and_shows_small_learned_bars(t2):
+    ax = plots.plot_fig7(t2["fig7"])
+    labels = [t.get_text() for t in ax.get_xticklabels()]
+    assert any("l_shoulder" in lab or "knee" in lab or "_" in lab for lab in labels)
+    assert ax.get_yscale() == "log"
+    heights = np.array([b.get_height() for b in ax.patches])
+    lo, hi = np.log10(ax.get_ylim())
+    # every bar, learned ones included, rises at least a tenth of the axis above its bottom
+    assert np.all((np.log10(heights) - lo) / (hi - lo) > 0.1), heights.min()
+    plt.close("all")
