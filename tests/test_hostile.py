@@ -350,6 +350,7 @@ def test_orphan_temporary_files_go_at_the_next_save(tmp_path):
     import os
     import subprocess
     import sys
+
     from imitlab.paths import write_atomic
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
     pid = int(dead.stdout)
