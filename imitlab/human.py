@@ -198,9 +198,9 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
         k = len(order)
         out["upright_arms_only"] = {n: bool(s.upright) for n, s in zip(order, runs[2 * k:], strict=True)}
         out["upright_instructed"] = {n: bool(s.upright) for n, s in zip(order, runs[:k], strict=True)}
-        out["upright"] = {r.name: bool(s.upright) for r, s in zip(results, runs[k:], strict=True)}
+        out["upright"] = {r.name: bool(s.upright) for r, s in zip(results, runs[k:2 * k], strict=True)}
         out["tracking_error_deg"] = {r.name: round(float(s.tracking_error_deg), 6)
-                                     for r, s in zip(results, runs[k:], strict=True)}
+                                     for r, s in zip(results, runs[k:2 * k], strict=True)}
         out["max_tilt_deg"] = {n: round(float(s.tilt_deg.max()), 3) for n, s in zip(order, runs[:k], strict=True)}
     out["seconds"] = time.perf_counter() - t0
     out["results"] = results

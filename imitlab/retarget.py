@@ -149,7 +149,9 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
     sp, sr = _sign(f"{side}_shoulder_pitch", _EY), _sign(f"{side}_shoulder_roll", _EX)
     plo, phi = sorted(np.radians(JOINT_LIMITS_DEG[f"{side}_shoulder_pitch"]) * sp)
     rlo, rhi = sorted(np.radians(JOINT_LIMITS_DEG[f"{side}_shoulder_roll"]) * sr)
-    grid = np.radians(np.arange(np.degrees(plo), np.degrees(phi) + 1e-9, step_deg))
+    # multiples of the step (so 0 is on the grid), within the range
+    lo_k, hi_k = math.ceil(np.degrees(plo) / step_deg - 1e-9), math.floor(np.degrees(phi) / step_deg + 1e-9)
+    grid = np.radians(np.arange(lo_k, hi_k + 1) * step_deg)
     G = len(grid)
     rolls = _best_roll(u[:, None, :], grid[None, :], rlo, rhi)  # (T, G)
     dirs = _arm_dirs(grid[None, :], rolls)

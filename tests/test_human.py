@@ -1,0 +1,136 @@
+"""Reuse across people: subject 13's jumping jacks, knee raises, squats and jog, then subject 14's."""
+
+import json
+
+import numpy as np
+import pytest
+
+from imitlab.cli import main
+from imitlab.exercises import check_knee_angle, check_period
+from imitlab.imitator import Imitator
+
+LEGS = ("l_hip_pitch", "l_knee", "r_hip_pitch", "r_knee")
+
+
+@pytest.fixture(scope="module")
+def cmu(shared):
+    from imitlab.human import load_exercises
+
+    return load_exercises(shared / "mocap" / "cmu")
+
+
+#: The emission floor of the first imitlab defaults: with the paper's-faithful 1e-10 a single
+#: element that differs costs log(1e-10) = -23, and two people's jumping jacks differ in a few.
+TOLERANT = {"emission_floor": 1e-3}
+
+
+@pytest.mark.shared
+def test_jumping_jack_shoulder_rolls_are_reused_across_people(cmu):
+    from imitlab.human import aligned_distance
+
+    motions = cmu[0]
+    a, b = motions["JumpJack_13_29"], motions["JumpJack_14_14"]
+    for params in ({}, TOLERANT):
+        im = Imitator(**params)
+        im.imitate(a)
+        scores = im.recognise(b)
+        r = im.imitate(b)
+        for j in ("l_shoulder_roll", "r_shoulder_roll"):
+            dist = aligned_distance(a, b, j)
+            assert 2.0 < dist < 8.0, (j, dist)  # two people, alike but not the same (docs/results.md)
+            familiar = scores[j]["JumpJack_13_29"] >= im.threshold
+            assert r.joints[j].learned != familiar, (params, j, str(r.decisions[j]))
+            if params is TOLERANT:
+                assert familiar and str(r.joints[j].source) == "JumpJack_13_29", (j, scores[j])
+            if familiar:
+                # reuse lands within 6 deg, or within 1.5x the people's own distance
+                assert r.errors_deg[j] <= 6.0 or r.errors_deg[j] <= 1.5 * dist, (j, r.errors_deg[j], dist)
+
+
+@pytest.mark.shared
+def test_knee_raise_legs_are_not_familiar_to_jumping_jacks(cmu):
+    motions = cmu[0]
+    for params in ({}, TOLERANT):
+        im = Imitator(**params)
+        im.imitate(motions["JumpJack_13_29"])
+        for kr in ("KneeRaise_13_29", "KneeRaise_14_14"):
+            scores = im.recognise(motions[kr])
+            for j in LEGS:
+                assert scores[j]["JumpJack_13_29"] < im.threshold, (params, kr, j, scores[j])
+
+
+@pytest.mark.shared
+def test_cross_person_grid(cmu):
+    from imitlab.human import STUDENT, TEACHER, cross_person
+
+    res = cross_person(cmu[0], physics=False, **TOLERANT)
+    assert res["order"] == list(TEACHER) + list(STUDENT)
+    assert res["learning_cost"]["JumpJack_13_29"] == 17  # nothing known yet
+    assert res["total_cost"] < res["scratch"]["total_cost"] == 17 * 8
+    # every decision is the motion itself (learned) or source->motion with a source imitated before
+    for k, m in enumerate(res["order"]):
+        for d in res["table"][m]:
+            assert d == m or (d.endswith(f"->{m}") and d.split("->")[0] in res["order"][:k])
+    jj = res["familiar"]["JumpJack_14_14"]
+    assert jj["l_shoulder_roll"] == jj["r_shoulder_roll"] == "JumpJack_13_29"
+    assert set(res["aligned_distance_deg"]) == set(STUDENT) - {"Jog_14_14"} | {"Jog_14_14"}
+    json.dumps({k: v for k, v in res.items() if k != "results"})
+
+
+@pytest.mark.shared
+def test_physics_check_runs_the_robot(cmu):
+    from imitlab.human import cross_person
+
+    res = cross_person(cmu[0], teacher=("Squat_13_29",), student=("Squat_14_14",), physics=True)
+    assert set(res["upright"]) == set(res["upright_instructed"]) == set(res["upright_arms_only"]) == \
+        {"Squat_13_29", "Squat_14_14"}
+    assert all(isinstance(v, bool) for v in res["upright"].values())
+    assert all(0 <= v < 180 for v in res["max_tilt_deg"].values())
+
+
+def test_human_cli_bad_data_is_one_line(tmp_path, capsys):
+    assert main(["human", "--data", str(tmp_path / "nowhere"), "--json"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nowhere" in err
+    assert main(["human", "--data", str(tmp_path), "--json"]) == 2
+    assert "missing 02_template.asf" in capsys.readouterr().err
+
+
+@pytest.mark.shared
+def test_import_mocap_cli_json(shared, tmp_path, capsys):
+    d = shared / "mocap" / "cmu"
+    out = tmp_path / "jj.csv"
+    assert main(["import-mocap", str(d / "14_14.amc"), "--asf", str(d / "02_template.asf"), "--labels",
+                 str(d / "14_14_labels10fps.txt"), "--segment", "JumpJack", "--out", str(out), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert {"frames", "rate_hz", "period_s", "cycles", "clipped", "max_speed_deg_s", "max_jump_deg"} <= set(rep)
+    assert rep["rate_hz"] == pytest.approx(50.0) and 0.99 <= rep["period_s"] <= 1.21 and rep["cycles"] >= 2
+    from imitlab import load_motion
+
+    m = load_motion(out)
+    assert len(m) == rep["frames"]
+    assert main(["import-mocap", str(d / "13_30.amc"), "--asf", str(d / "02_template.asf"), "--labels",
+                 str(d / "13_30_labels10fps.txt"), "--segment", "JumpJack", "--out", str(tmp_path / "x.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "1.8 s" in err and "13_30.amc" in err
+
+
+# -- notebook 10's exercise checks ---------------------------------------------------------------
+def test_check_knee_angle_recognises_mistakes():
+    right = lambda a, b: np.degrees(np.arccos(np.clip(a @ b, -1, 1)))  # noqa: E731
+    assert check_knee_angle(right)
+    radians = check_knee_angle(lambda a, b: np.arccos(np.clip(a @ b, -1, 1)))
+    assert not radians and "radians" in radians.message
+    inner = check_knee_angle(lambda a, b: 180 - right(a, b))
+    assert not inner and "inner angle" in inner.message
+    assert not check_knee_angle(lambda a, b: 1 / 0)
+
+
+def test_check_period_recognises_mistakes():
+    rate = 50.0
+    t = np.arange(200) / rate
+    q = np.column_stack([30 * np.sin(2 * np.pi * t / 1.1), 10 * np.cos(2 * np.pi * t / 1.1)])
+    assert check_period(1.1, q, rate)
+    assert "frames" in check_period(55, q, rate).message
+    assert "half a cycle" in check_period(0.55, q, rate).message
+    assert not check_period(1.6, q, rate)
