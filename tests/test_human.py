@@ -38,7 +38,7 @@ def test_jumping_jack_shoulder_rolls_are_reused_across_people(cmu):
         for j in ("l_shoulder_roll", "r_shoulder_roll"):
             dist = aligned_distance(a, b, j)
             assert 2.0 < dist < 8.0, (j, dist)  # two people, alike but not the same (docs/results.md)
-            familiar = scores[j]["JumpJack_13_29"] >= im.threshold
+            familiar = scores[j]["JumpJack_13_29"] >= im.get_params()["threshold"]
             assert r.joints[j].learned != familiar, (params, j, str(r.decisions[j]))
             if params is TOLERANT:
                 assert familiar and str(r.joints[j].source) == "JumpJack_13_29", (j, scores[j])
@@ -56,7 +56,7 @@ def test_knee_raise_legs_are_not_familiar_to_jumping_jacks(cmu):
         for kr in ("KneeRaise_13_29", "KneeRaise_14_14"):
             scores = im.recognise(motions[kr])
             for j in LEGS:
-                assert scores[j]["JumpJack_13_29"] < im.threshold, (params, kr, j, scores[j])
+                assert scores[j]["JumpJack_13_29"] < im.get_params()["threshold"], (params, kr, j, scores[j])
 
 
 @pytest.mark.shared
