@@ -24,7 +24,7 @@ __all__ = ["Feedback", "check_learning_cost", "check_total_cost", "check_joint_c
            "check_duration", "check_range_of_motion", "check_element_angles", "check_quantise",
            "check_left_to_right", "check_log_likelihood", "check_decision", "check_threshold_cost",
            "check_phase", "check_amplitude", "check_tau_scale", "check_expected_elements", "check_offset",
-           "check_motion_error", "check_n_orders", "check_pareto"]
+           "check_motion_error", "check_n_orders", "check_pareto", "check_knee_angle", "check_period"]
 
 
 @dataclass
@@ -457,3 +457,50 @@ def check_pareto(fn) -> Feedback:
     extra = sorted(set(got.tolist()) - set(want.tolist()))
     return _no(f"missing {missing}, not on the front {extra}. An order is on the front when no other "
                "has both lower-or-equal cost and lower-or-equal error (and one strictly lower).")
+
+
+# -- 10: the human instructor -------------------------------------------------------------------
+def check_knee_angle(fn) -> Feedback:
+    """``fn(thigh, shank)`` -> the knee angle in degrees: ∠(thigh, shank) of two unit directions,
+    0 for a straight leg (what :func:`imitlab.retarget.retarget` gives the robot's knee)."""
+    cases = [((0.0, 0.0, -1.0), (0.0, 0.0, -1.0), 0.0),
+             ((0.0, 0.0, -1.0), (-np.sqrt(0.5), 0.0, -np.sqrt(0.5)), 45.0),
+             ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), 90.0),
+             ((np.sqrt(0.5), 0.0, -np.sqrt(0.5)), (-np.sqrt(0.5), 0.0, -np.sqrt(0.5)), 90.0)]
+    for thigh, shank, want in cases:
+        got, bad = _call(fn, np.array(thigh), np.array(shank))
+        if bad is not None:
+            return bad
+        v, bad = _number(got, "the angle")
+        if bad is not None:
+            return bad
+        if abs(v - want) <= 1e-6:
+            continue
+        if abs(v - np.radians(want)) <= 1e-6:
+            return _no("that is in radians; imitlab's angles are degrees (np.degrees).")
+        if abs(v - (180.0 - want)) <= 1e-6:
+            return _no("that is the inner angle at the knee (180° for a straight leg); the joint angle is "
+                       "the angle between the two bone directions, 0° when straight.")
+        return _no(f"thigh {thigh}, shank {shank}: expected {want:.0f}°, got {v:.4g}°. "
+                   "Hint: arccos of the dot product of the unit directions.")
+    return _ok("the knee angle is the angle between the bone directions: 0° straight, 90° for a right angle.")
+
+
+def check_period(answer, q, rate_hz: float) -> Feedback:
+    """The period, in seconds, of a rhythmic (T, J) trajectory sampled at ``rate_hz``, read from its
+    autocorrelation; within 10 % of :func:`imitlab.retarget.find_period`."""
+    from .retarget import find_period
+
+    v, bad = _number(answer, "the period")
+    if bad is not None:
+        return bad
+    want, _ = find_period(q, rate_hz)
+    if abs(v - want) <= 0.1 * want:
+        return _ok(f"the autocorrelation peaks at {want:.3f} s; you said {v:.3f} s.")
+    if abs(v / rate_hz - want) <= 0.1 * want:
+        return _no(f"{v:g} looks like a lag in frames; divide by the rate ({rate_hz:g} Hz) to get seconds.")
+    if abs(2 * v - want) <= 0.1 * want:
+        return _no("that is half a cycle: the first peak of the autocorrelation is one whole cycle.")
+    if abs(v - 2 * want) <= 0.1 * want:
+        return _no("that is two cycles: take the first peak that reaches nearly the highest one.")
+    return _no(f"not quite ({v:.3f} s): find the first lag > 0 where the autocorrelation peaks.")

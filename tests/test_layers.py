@@ -9,7 +9,7 @@ import pytest
 from imitlab.paths import REPO_ROOT
 
 PKG = REPO_ROOT / "imitlab"
-CORE = ["config", "paper", "elements", "symbols", "dmp", "knowledge", "imitator", "exercises"]
+CORE = ["config", "paper", "elements", "symbols", "dmp", "knowledge", "imitator", "exercises", "retarget"]
 THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}
 MUJOCO_OK = {"robot", "sim", "gymnastics", "joints"}
