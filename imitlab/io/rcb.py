@@ -482,8 +482,9 @@ class RCBExport:
         line = (f"{name}: {self.steps} steps, {self.duration_s:.2f} s, error mean {self.mean_error_deg:.2f} deg, "
                 f"largest {self.max_error_deg:.2f} deg ({self.worst_joint} at {self.worst_time_s:.2f} s)")
         if self.too_fast:
-            line += (f"; the motion is faster than an RCB step can move ({V_MAX:g} deg/s, then a {TICK_S * 1000:.0f} ms "
-                     f"hold), so no RCB file can come closer than {self.bound_deg:.2f} deg ({self.bound_joint})")
+            line += (f"; the motion is faster than an RCB step can move ({V_MAX:g} deg/s, then a "
+                     f"{TICK_S * 1000:.0f} ms hold), so no RCB file can come closer than {self.bound_deg:.2f} deg "
+                     f"({self.bound_joint})")
         return line
 
 
@@ -676,8 +677,10 @@ def _batch_errors(a, ti, ii, g, ang, goal_g, r, tri):
         rs = (tk[:, None, :, None] - TICK_S) - move  # the move ends a tick before the step does
         w = np.clip((tm[:, None, None, None, :] - rs[..., None]) / move[..., None], 0.0, 1.0)
     w = np.where(moving[..., None], w, 1.0).astype(np.float32)  # (B, P0, K, P, M)
-    played = a[:, :, None, None, None, :] + diff[:, :, :, :, None, :] * w[..., None]
-    dev = np.abs(played - gm[:, None, None, None]).max(axis=5)  # (B, P0, K, P, M)
+    dev = diff[:, :, :, :, None, :] * w[..., None]  # the played trajectory minus its start ...
+    dev += (a[:, :, None, :] - gm[:, None])[:, :, None, None]  # ... minus the goal
+    np.abs(dev, out=dev)
+    dev = dev.max(axis=5)  # (B, P0, K, P, M)
     dev = np.where(tri[None, None, :, None, :], dev, 0.0)
     err = dev.max(axis=4)
     return np.where(feasible, err, np.inf).astype(np.float32)
