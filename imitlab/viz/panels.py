@@ -66,7 +66,8 @@ class MotionBrowser(_Panel):
         first = motions[self.choice.value]
         self.time = W.FloatSlider(value=0.0, min=0.0, max=first.duration, step=0.02, description="time (s)",
                                   continuous_update=True, layout=W.Layout(width="500px"))
-        self.play = W.Play(value=0, min=0, max=int(first.duration * 25), interval=40, description="play")
+        self.play = W.Play(value=0, min=0, max=int(first.duration * 25), interval=40, description="play",
+                           repeat=True)
         self.play.observe(lambda ch: setattr(self.time, "value", min(ch["new"] / 25, self.time.max)), names="value")
         pose_cb = guarded(self.status)(lambda: self.pose_at(self.choice.value, self.time.value))
         self.time.observe(lambda _ch: pose_cb(), names="value")

@@ -36,7 +36,7 @@ def plot_kinematic_chain(pose=None, ax=None, *, title="KHR-2HV kinematic chain")
     q = pose_vector(pose) if (pose is None or isinstance(pose, dict)) else np.asarray(pose, float)
     fk = forward_kinematics(q)
     if ax is None:
-        fig, ax = plt.subplots(1, 2, figsize=(8, 4.5))
+        fig, ax = plt.subplots(1, 2, figsize=(8, 4.8), sharey=True)
     else:
         fig = ax[0].figure
     for a, (i, label) in zip(ax, [(1, "y (m), robot's left"), (0, "x (m), forward")], strict=False):
@@ -45,12 +45,13 @@ def plot_kinematic_chain(pose=None, ax=None, *, title="KHR-2HV kinematic chain")
             colour = "tab:blue" if child.startswith("l_") else "tab:red" if child.startswith("r_") else "k"
             a.plot([p[i], c[i]], [p[2], c[2]], "-o", color=colour, ms=3, lw=2)
         a.set_xlabel(label)
-        a.set_ylabel("z (m)")
-        a.set_aspect("equal")
+        a.set_ylabel("z (m), up from the torso origin")
+        a.set_xlim(-0.22, 0.22)  # the same scale in both views, so neither is squashed
+        a.set_aspect("equal", adjustable="box")
         a.grid(alpha=0.3)
-    ax[0].invert_xaxis()  # seen from the front: the robot's left is on the right
-    ax[0].set_title("front")
-    ax[1].set_title("side")
+    # seen from the front (facing the robot), the robot's left (+y) is on the viewer's right
+    ax[0].set_title("front (facing the robot)")
+    ax[1].set_title("side (from the robot's right)")
     fig.suptitle(title)
     return fig
 

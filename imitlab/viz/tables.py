@@ -35,3 +35,30 @@ def html_table(rows: list[dict], columns=None, *, cell_style=None, caption: str 
         out.append("<tr>" + "".join(cells) + "</tr>")
     out.append("</table>")
     return "".join(out)
+
+
+def table3_beside_paper(rows: list[dict]) -> str:
+    """Table III: each pattern's learning cost and summed error, the paper's beside imitlab's.
+
+    ``rows`` are ``experiments.table3()["rows"]`` ({pattern, order, cost, error}); the paper's
+    numbers come from :data:`imitlab.paper.TABLE3`.  Least-cost rows are bold, in each column pair.
+    """
+    from ..paper import TABLE3
+
+    ours = {r["order"]: r for r in rows}
+    best_paper = min(c for _, c, _ in TABLE3.values())
+    best_ours = min((r["cost"] for r in rows), default=None)
+    out = []
+    for p, (order, cost, err) in TABLE3.items():
+        r = ours.get(order, {})
+        out.append({"pattern": p, "order": " ".join(order), "cost (paper)": cost,
+                    "cost (imitlab)": r.get("cost", "—"), "error (paper, deg)": f"{err:.1f}",
+                    "error (imitlab, deg)": f"{r['error']:.1f}" if "error" in r else "—"})
+
+    def style(col, v):
+        if (col == "cost (paper)" and v == best_paper) or (col == "cost (imitlab)" and v == best_ours):
+            return "font-weight:bold;background:#e3f1df"
+        return ""
+
+    return html_table(out, cell_style=style,
+                      caption="Table III: the 24 orders of A, B, D, G (bold: the least learning cost)")

@@ -355,11 +355,12 @@ class RobotViewer:
         return (f'<div style="height:{height}px;width:100%"><iframe src="{self.url}" '
                 f'style="width:100%;height:100%;border:none"></iframe></div>')
 
-    def show(self, height: int = 420):
+    def show(self, height: int = 420, player: bool = True):
         """The viewer for a notebook cell: the 3D view and, under it, the player.
 
         Returns an ipywidgets VBox holding an iframe to :attr:`url` (which says so when the
-        viewer is closed) and the :attr:`player`; with ``static=True`` a self-contained snapshot.
+        viewer is closed) and, unless ``player=False`` (a panel with its own time slider), the
+        :attr:`player`; with ``static=True`` a self-contained snapshot.
         """
         self._check_open()
         if self.static:
@@ -369,7 +370,7 @@ class RobotViewer:
         view = W.HTML(self._iframe(height))
         view.add_class("imitlab-view")
         self._views.append(view)
-        return W.VBox([view, self.player.widget])
+        return W.VBox([view, self.player.widget] if player else [view])
 
     def close(self) -> None:
         """Stop the meshcat server; safe to call twice.  Every view shown says it is closed."""
