@@ -7,7 +7,7 @@ import pytest
 from imitlab.paths import REPO_ROOT
 
 EXPECTED = ["00_tour", "01_robot", "02_motions", "03_motion_elements", "04_motion_symbols", "05_recognition",
-            "06_dmp", "07_modifying", "08_experiment", "09_learning_order"]
+            "06_dmp", "07_modifying", "08_experiment", "09_learning_order", "10_human_instructor"]
 NOTEBOOKS = sorted((REPO_ROOT / "notebooks").glob("*.ipynb"))
 
 
