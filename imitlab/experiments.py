@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import CLI_OPTIONS, ImitatorConfig
+from .config import CLI_OPTIONS, LEGACY_READINGS, ImitatorConfig
 from .dmp import rollout
 from .gymnastics import driving_joints, load_gymnastics
 from .imitator import Decision, Imitator, decide, familiarity, judge, modify, motion_error, observe, within_range
@@ -191,7 +191,8 @@ def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = N
             xis = [modify(kb.db_k[JOINT_NAMES[j]][src], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements,
                           cache)[0] for j in todo]
             if xis:
-                traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode), [JOINT_NAMES[j] for j in todo])
+                traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
+                                    [JOINT_NAMES[j] for j in todo])
                 for k, j in enumerate(todo):
                     modified[j, x, a] = motion_error(m.q[:, j], traj[:, k])
     return Pieces(names, scores, learned, modified, cfg, lowest)
@@ -353,27 +354,44 @@ def table3(motions=None, pieces: Pieces | None = None, **params) -> dict:
 
 
 # -- options and sweeps ------------------------------------------------------------------------
+#: Table II under each reading of what the paper leaves open, and the steps beyond it (docs/readings.md).
 VARIANTS = {
-    "paper (default)": {},
-    "complete-pass Viterbi": {"complete_pass": True},
+    "imitlab defaults (faithful readings)": {},
+    "path may end in any state": {"complete_pass": False},
+    "emission floor 1e-3": {"emission_floor": LEGACY_READINGS["emission_floor"]},
+    "legacy readings (both of the above)": dict(LEGACY_READINGS),
     "length-normalised Th": {"normalized_threshold": True},
     "eq. 11 nearest D_recog": {"reference": "nearest"},
     "eq. 13 literal": {"offset": "literal"},
+    "Y_m through eq. 4's attractor": {"offset_mode": "attractor"},
+    "one 50 Hz rate (HMM and DMP)": {"obs_rate_hz": 50.0},
+    "30 kernels (paper-like learned error)": {"n_kernels": 30},
+    "amplitude from the spread (beyond eq. 12)": {"amplitude": "spread"},
+    "verified reuse (beyond the paper)": {"verify": True},
 }
 
 
-def variants(motions=None, **params) -> list[dict]:
-    """Table II under each option: cost per motion, total, and the driving joints' errors."""
+def variants(motions=None, *, physics: bool = True, names=None, **params) -> list[dict]:
+    """Table II under each option: cost per motion, total, agreement with the paper's Table II, the
+    driving joints' errors (modified and learned) and, with ``physics``, how many imitative motions stand."""
     motions = _motions(motions)
     rows = []
     for label, opt in VARIANTS.items():
+        if names is not None and label not in names:
+            continue
         t = table2(motions, **{**params, **opt})
         mods = [f["error_deg"] for f in t["fig7"] if f["modified"]]
-        rows.append({"variant": label, "options": opt, "learning_cost": t["learning_cost"],
-                     "total_cost": t["total_cost"], "summed_error": t["summed_error"],
-                     "modified_driving": len(mods),
-                     "mean_modified_error_deg": float(np.mean(mods)) if mods else 0.0,
-                     "max_modified_error_deg": float(np.max(mods)) if mods else 0.0})
+        learned = [f["error_deg"] for f in t["fig7"] if not f["modified"]]
+        row = {"variant": label, "options": opt, "learning_cost": t["learning_cost"],
+               "total_cost": t["total_cost"], "summed_error": t["summed_error"],
+               "paper_agreement": t["paper_agreement"], "modified_driving": len(mods),
+               "modified_driving_over_4": sum(e > PAPER["fig7_max_modified_deg"] for e in mods),
+               "mean_modified_error_deg": float(np.mean(mods)) if mods else 0.0,
+               "max_modified_error_deg": float(np.max(mods)) if mods else 0.0,
+               "max_learned_error_deg": float(np.max(learned)) if learned else 0.0}
+        if physics:
+            row["upright"] = sum(v["upright"] for v in physics_column(t["results"]).values())
+        rows.append(row)
     return rows
 
 

@@ -475,7 +475,6 @@ class Imitator:
         pos_obs, O = self.observe(motion)
         n_obs = len(O)
         dt, T = 1.0 / motion.rate_hz, len(motion)
-        period = T * dt
         # ξ_A of every joint: needed to learn, and for the learned-error comparison (Fig. 7)
         own = fit_primitives(motion.q, dt, c.n_kernels)
         own_traj = within_range(rollout(own, T, dt), motion.joint_names)

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from imitlab import JOINT_NAMES
-from imitlab.joints import JOINT_LIMITS_DEG
 from imitlab.config import ImitatorConfig
 from imitlab.experiments import (
     all_orders,
@@ -24,6 +23,7 @@ from imitlab.experiments import (
 )
 from imitlab.gymnastics import load_gymnastics
 from imitlab.imitator import motion_error
+from imitlab.joints import JOINT_LIMITS_DEG
 from imitlab.paper import TABLE3
 
 
@@ -134,13 +134,48 @@ def test_order_search_equals_imitator_from_scratch(M, option):
 
 
 def test_variants_differ_and_are_explained(M):
-    rows = variants(M)
-    names = [r["variant"] for r in rows]
-    assert names[0] == "paper (default)"
-    complete = rows[names.index("complete-pass Viterbi")]
-    assert complete["total_cost"] >= rows[0]["total_cost"]  # still joints no longer look familiar
-    literal = rows[names.index("eq. 13 literal")]
-    assert literal["mean_modified_error_deg"] > rows[0]["mean_modified_error_deg"]
+    pick = ["imitlab defaults (faithful readings)", "path may end in any state", "eq. 13 literal",
+            "30 kernels (paper-like learned error)"]
+    rows = {r["variant"]: r for r in variants(M, physics=False, names=pick)}
+    default = rows[pick[0]]
+    # a path that may stop in any state makes more joints look familiar: cheaper, and worse reuse
+    anywhere = rows["path may end in any state"]
+    assert anywhere["total_cost"] < default["total_cost"]
+    assert anywhere["max_modified_error_deg"] > default["max_modified_error_deg"]
+    assert rows["eq. 13 literal"]["mean_modified_error_deg"] > default["mean_modified_error_deg"]
+    assert rows["30 kernels (paper-like learned error)"]["max_learned_error_deg"] > 10 * default["max_learned_error_deg"]
+
+
+def test_fig7_bound_physics_and_paper_agreement_with_the_defaults(T2):
+    """Issue 10's claims on the defaults: every modified driving joint within Fig. 7's 4°, all seven
+    imitative motions stand, A costs 17, the total lies in 50–64, and ≥ 100 cells equal the paper's."""
+    from imitlab.experiments import physics_column
+    from imitlab.paper import FIG7_MAX_MODIFIED_DEG, TABLE2
+    mods = [f for f in T2["fig7"] if f["modified"]]
+    assert mods and max(f["error_deg"] for f in mods) <= FIG7_MAX_MODIFIED_DEG
+    assert T2["learning_cost"]["A"] == 17 and 50 <= T2["total_cost"] <= 64
+    assert T2["paper_table"] == TABLE2
+    assert T2["paper_agreement"] == sum(a == b for m in TABLE2 for a, b in zip(T2["table"][m], TABLE2[m])) >= 100
+    assert all(v["upright"] for v in physics_column(T2["results"]).values())
+
+
+@pytest.mark.slow
+def test_verified_reuse_bounds_every_modified_joint(M):
+    """--verify: every modified joint (all 17, not only the driving ones) within the tolerance, and all
+    seven stand; a tight tolerance makes the robot learn more, never less."""
+    from imitlab.experiments import physics_column
+    for tol in (4.0, 1.0):
+        t = table2(M, verify=True, tolerance_deg=tol)
+        for r in t["results"]:
+            assert r.verification["stands"], r.name
+            for j, jr in r.joints.items():
+                if not jr.learned:
+                    assert jr.error_deg <= tol, (tol, r.name, j, jr.error_deg)
+                elif "rejected_modification" in jr.steps:  # learned because the modification was off
+                    assert jr.steps["rejected_modification"]["error_deg"] > tol
+        assert all(v["upright"] for v in physics_column(t["results"]).values())
+        if tol == 1.0:
+            assert t["total_cost"] > table2(M)["total_cost"]
 
 
 def test_deterministic_table2(M, T2):
@@ -148,3 +183,36 @@ def test_deterministic_table2(M, T2):
     assert again["table"] == T2["table"]
     assert again["errors_deg"] == T2["errors_deg"]
     assert list(T2["errors_deg"]["A"]) == list(JOINT_NAMES)
+
+
+def test_verified_reuse_relearns_by_error_until_the_motion_stands(M, monkeypatch):
+    """The physics step: while the imitative motion falls, the modified joints are learned one more each
+    round, largest error first, from rolled-back knowledge (a stand-in physics that falls twice)."""
+    import imitlab.sim as sim
+    from imitlab.experiments import imitate_verified
+    from imitlab.imitator import Imitator
+
+    real = sim.perform_many
+    calls = []
+
+    def falls_twice(perf, **kw):
+        out = real(perf, **kw)
+        calls.append(1)
+        if len(calls) <= 2:
+            for r in out:
+                r.torso_height[:] = 0.0  # lying on the floor
+        return out
+
+    monkeypatch.setattr(sim, "perform_many", falls_twice)
+    im = Imitator(verify=True, tolerance_deg=20.0)
+    im.imitate(M["B"], "B")
+    size = im.knowledge.size
+    plain = Imitator(tolerance_deg=20.0)
+    plain.imitate(M["B"], "B")
+    first = plain.imitate(M["D"], "D")
+    by_error = sorted((j for j, jr in first.joints.items() if not jr.learned), key=lambda j: -first.joints[j].error_deg)
+    r = imitate_verified(im, M["D"], "D")
+    assert r.verification["rounds"] == 3 and r.verification["stands"]
+    assert r.verification["relearned"] == by_error[:2]
+    assert all(r.joints[j].learned for j in by_error[:2]) and not r.joints[by_error[2]].learned
+    assert im.knowledge.size == size + r.learning_cost  # the failed rounds left nothing behind

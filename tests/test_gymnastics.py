@@ -9,6 +9,7 @@ import pytest
 
 from imitlab import JOINT_NAMES
 from imitlab.gymnastics import EXERCISES, driving_joints, load_gymnastics, make_all, targets
+from imitlab.paper import TABLE2
 from imitlab.paths import data_dir
 from imitlab.robot import load_model
 from imitlab.sim import UPRIGHT_MAX_TILT_DEG, UPRIGHT_MIN_HEIGHT, physics_check
@@ -17,30 +18,11 @@ README = data_dir() / "README.md"
 #: The KRS-788HV's speed cap as the model states it (7.48 rad/s = 428.6 deg/s).
 SERVO_MAX_DEG_S = math.degrees(float(load_model().numeric("servo_max_velocity").data[0]))
 
-#: The paper's Table II, one string per joint 1-17 (imitlab.JOINT_NAMES order), motions A-G.
-PAPER_TABLE2_ROWS = [
-    "A A->B A->C A->D A->E A->F A->G",
-    "A B C B->D E F G",
-    "A B C D B->E F B->G",
-    "A B C B->D E F G",
-    "A B C B->D E F G",
-    "A B C D E B->F B->G",
-    "A B C B->D E F G",
-    "A A->B A->C D A->E A->F D->G",
-    "A B A->C D A->E A->F A->G",
-    "A B A->C A->D A->E A->F A->G",
-    "A B A->C A->D A->E A->F A->G",
-    "A A->B A->C D A->E A->F D->G",
-    "A A->B A->C D A->E A->F D->G",
-    "A B A->C D A->E A->F A->G",
-    "A B A->C A->D A->E A->F A->G",
-    "A B A->C A->D A->E A->F A->G",
-    "A A->B A->C D A->E A->F D->G",
-]
-PAPER_TABLE2 = {m: [row.split()[k] for row in PAPER_TABLE2_ROWS] for k, m in enumerate("ABCDEFG")}
-#: The recognition settings the reconstruction is made for: the Viterbi path ends in S_N and the
-#: emission floor is only a numerical guard (N = 20, N_q = 10, Th = -100 are the defaults).
-FAITHFUL = {"complete_pass": True, "emission_floor": 1e-10}
+#: The paper's Table II (imitlab.JOINT_NAMES order), motions A-G.
+PAPER_TABLE2 = TABLE2
+#: The recognition settings the reconstruction is made for: imitlab's defaults (the Viterbi path ends
+#: in S_N and the emission floor is only a numerical guard; N = 20, N_q = 10, Th = -100).
+FAITHFUL = {}
 
 
 @pytest.fixture(scope="module")

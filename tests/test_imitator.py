@@ -85,8 +85,28 @@ def test_stretched_scaled_copy_is_recognised_and_modified(M):
                 recognised += 1
                 assert r.notation[j] == f"{s}->S"
                 errs.append(r.errors_deg[j])
-    assert recognised / total >= 0.7, (recognised, total)
+    assert recognised / total > 0.5, (recognised, total)  # "most" (docs/results.md gives the share)
     assert np.mean(errs) <= 4.0
+
+
+def test_amplitude_from_the_spread_follows_the_copy(M):
+    """Beyond eq. 12: with ``amplitude="spread"`` r0 follows the spread of E_A against D_recog.  A 0.8×
+    smaller copy gets r0 < 1 and a 1.2× larger one r0 > 1 on its modified driving joints, and the
+    smaller copy is modified closer to it than with r0 kept (docs/results.md measures by how much)."""
+    gains, errs = {}, {}
+    for amp in (0.8, 1.2):
+        for mode in ("keep", "spread"):
+            im = Imitator(amplitude=mode)
+            im.imitate(M["B"])
+            r = im.imitate(stretched(M["B"], k=1.0, amp=amp))
+            mods = [j for j in driving_joints("B") if not r.joints[j].learned]
+            assert len(mods) >= 4, (amp, mode, mods)
+            errs[amp, mode] = np.mean([r.errors_deg[j] for j in mods])
+            if mode == "spread":
+                gains[amp] = [r.joints[j].primitive.r0 for j in mods]
+    assert max(gains[0.8]) <= 1.0 and np.mean(gains[0.8]) < 0.95, gains
+    assert min(gains[1.2]) >= 1.0 and np.mean(gains[1.2]) > 1.0, gains
+    assert errs[0.8, "spread"] < errs[0.8, "keep"], errs
 
 
 def test_normalised_threshold_recognises_more_of_the_stretched_copy(M):

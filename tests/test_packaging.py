@@ -4,10 +4,10 @@ and imitates A; pyproject's requirements agree with environment.txt's pins."""
 import os
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
+import tomllib
 from packaging.requirements import Requirement
 
 from imitlab.paths import REPO_ROOT
