@@ -333,7 +333,8 @@ def motion_report(t, q, q_raw=None) -> dict:
         "clipped": {n: float(out[:, k].mean()) for k, n in enumerate(JOINT_NAMES)},
         "max_speed_deg_s": {n: float(speed[:, k].max()) if len(speed) else 0.0 for k, n in enumerate(JOINT_NAMES)},
         "servo_max_speed_deg_s": SERVO_MAX_SPEED_DEG_S,
-        "over_speed": [n for k, n in enumerate(JOINT_NAMES) if len(speed) and speed[:, k].max() > SERVO_MAX_SPEED_DEG_S],
+        "over_speed": [n for k, n in enumerate(JOINT_NAMES)
+                       if len(speed) and speed[:, k].max() > SERVO_MAX_SPEED_DEG_S],
         "max_jump_deg": float(jump[jmax]),
         "max_jump_joint": JOINT_NAMES[jmax],
     }

@@ -5,8 +5,16 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from imitlab.cli import main
-from imitlab.io.mocap import (CMU_ASF_TO_BVH, MocapFormatError, euler_matrices, label_segments, read_amc, read_asf,
-                              read_bvh, read_labels)
+from imitlab.io.mocap import (
+    CMU_ASF_TO_BVH,
+    MocapFormatError,
+    euler_matrices,
+    label_segments,
+    read_amc,
+    read_asf,
+    read_bvh,
+    read_labels,
+)
 
 # -- a tiny skeleton, written here, for the error cases ----------------------------------------
 ASF = """:version 1.10

@@ -5,8 +5,7 @@ import pytest
 
 from imitlab import JOINT_LIMITS_DEG, JOINT_NAMES
 from imitlab.io.mocap import MocapClip
-from imitlab.retarget import (SERVO_MAX_SPEED_DEG_S, RetargetError, find_period, retarget, rhythmic_motion,
-                              whittaker)
+from imitlab.retarget import SERVO_MAX_SPEED_DEG_S, RetargetError, find_period, retarget, rhythmic_motion, whittaker
 
 # A stick person in CMU axes (x = their left, y up, z forward), T-pose at rest like CMU's ASF.
 BONES = ("root", "thorax", "head", "lhumerus", "lradius", "rhumerus", "rradius",
@@ -93,7 +92,7 @@ def test_signs_follow_the_joint_conventions():
     s, c = np.sin(np.radians(20)), np.cos(np.radians(20))
     apart = {"lfemur": (0, s, -c), "ltibia": (0, s, -c), "rfemur": (0, -s, -c), "rtibia": (0, -s, -c)}
     assert at(pose(**apart), "l_hip_roll") == pytest.approx(-20, abs=0.5)
-    assert at(pose(**apart), "r_hip_roll") == pytest.approx(-(-20), abs=0.5)
+    assert at(pose(**apart), "r_hip_roll") == pytest.approx(20, abs=0.5)
 
 
 def test_arm_overhead_through_the_side_stays_on_the_roll():
@@ -207,7 +206,8 @@ def test_jumping_jacks_roll_and_knee_raises_pitch(cmu):
 def test_report_lists_clipping_speed_and_trunk(cmu):
     *_, rets = cmu
     rep = rets["13_29"].report
-    assert set(rep["clipped"]) == set(JOINT_NAMES) and rep["servo_max_speed_deg_s"] == pytest.approx(SERVO_MAX_SPEED_DEG_S)
+    assert set(rep["clipped"]) == set(JOINT_NAMES)
+    assert rep["servo_max_speed_deg_s"] == pytest.approx(SERVO_MAX_SPEED_DEG_S)
     assert rep["clipped"]["l_knee"] > 0  # the squats pass the knee's limit
     lo, hi = rep["trunk"]["trunk_bend"]
     assert hi > 30  # toe touches bend the trunk, which the robot cannot
