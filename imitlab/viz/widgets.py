@@ -129,3 +129,86 @@ class JointSliders:
         """All joints to 0 deg."""
         for s in self.sliders.values():
             s.value = 0.0
+
+
+class ModifyPanel:
+    """Notebook 07: dropdowns for the source (learned) motion, the target motion and the joint.
+
+    Each choice forces the modification source → target of that joint (eq. 10–14, through
+    ``experiments.fig6``) and plots the instructed, the modified and the learned source trajectory
+    with E_A and D_recog; the status line gives log P, whether Th calls it familiar, and the
+    motion error (eq. 16).  Errors show in the status line.
+
+    Parameters
+    ----------
+    motions : dict of str to Motion
+    source, target, joint : str
+        The first choice.
+    threshold : float
+        Th_familiar, for the status line.
+    """
+
+    def __init__(self, motions, source="B", target="D", joint="l_shoulder_pitch", threshold=-100.0, **params):
+        self.motions, self.threshold, self.params = motions, float(threshold), params
+        names = list(motions)
+        self.source = W.Dropdown(options=names, value=source, description="learned")
+        self.target = W.Dropdown(options=names, value=target, description="instructed")
+        self.joint = W.Dropdown(options=list(JOINT_NAMES), value=joint, description="joint")
+        self.status = W.HTML()
+        self.out = W.Output()
+        self.last = None
+        self._callback = guarded(self.status)(self._refresh)
+        for c in (self.source, self.target, self.joint):
+            c.observe(lambda _ch: self._callback(), names="value")
+        self.widget = W.VBox([W.HBox([self.source, self.target, self.joint]), self.status, self.out])
+
+    def values(self) -> dict:
+        return {"source": self.source.value, "target": self.target.value, "joint": self.joint.value}
+
+    def update(self, source: str, target: str, joint: str) -> dict:
+        """The forced modification source → target of ``joint``; also sets the status line."""
+        from ..experiments import fig6
+
+        if source == target:
+            raise ValueError(f"pick two different motions (both are {source})")
+        if joint not in self.motions[target].joint_names:
+            raise KeyError(f"{target} has no joint {joint!r}")
+        f = fig6(source, target, joint, self.motions, **self.params)
+        familiar = f["log_p"] >= self.threshold
+        show_ok(self.status, f"{source}→{target}, {joint}: log P(O_{target} | λ_{source}) = {f['log_p']:.1f} "
+                             f"({'familiar' if familiar else 'unfamiliar'} at Th = {self.threshold:g}); "
+                             f"τ = {f['tau_scale']:.2f}; motion error {f['error_deg']:.2f}°")
+        return {**f, "familiar": familiar, "source": source, "target": target, "joint": joint}
+
+    def _refresh(self):
+        import matplotlib.pyplot as plt
+        from IPython.display import clear_output
+
+        res = self.update(**self.values())
+        self.last = res
+        with self.out:
+            clear_output(wait=True)
+            self.draw(res)
+            plt.show()
+        return res
+
+    def refresh(self):
+        """Recompute with the current dropdowns (guarded)."""
+        return self._callback()
+
+    @staticmethod
+    def draw(f):
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(11, 3.8))
+        ax.plot(f["t"], f["instructed"], lw=2, label=f"instructed {f['target']}")
+        ax.plot(f["t"], f["imitative"], "--", lw=2, label=f"modified from {f['source']} (eq. 12–14)")
+        ax.plot(f["source_t"], f["source_trajectory"], color="0.6", label=f"learned {f['source']} (ξ_recog)")
+        ax.step(f["t_obs"], f["E"], where="mid", alpha=0.8, label="E_A (eq. 10)")
+        ax.step(f["t_obs"], f["D"], where="mid", alpha=0.8, label="D_recog (eq. 11)")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(f"{f['joint']} angle (deg)")
+        ax.legend(fontsize=7, ncol=3)
+        ax.set_title(f"{f['source']}→{f['target']}, {f['joint']}: error {f['error_deg']:.2f}°")
+        fig.tight_layout()
+        return fig
