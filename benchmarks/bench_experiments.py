@@ -63,18 +63,17 @@ def bench_experiment(motions):
     times = _paired({"scaling": lambda: _fit_alone(learned, "scaling"),
                      "log": lambda: _fit_alone(learned, "log"),
                      "table2": lambda: table2(motions),
-                     "full": lambda: physics_column(table2(motions)["results"])}, repeats=7)
+                     "physics": lambda: physics_column(t2["results"])}, repeats=7)
     med = {k: float(np.median(v)) for k, v in times.items()}
     print(f"experiment A-G: {len(learned)} joints learned, so hmmlearn fits {len(learned)} sequences "
           "(timings interleaved, ratios are medians of paired rounds)")
     report("  hmmlearn alone, implementation='scaling' (what imitlab uses)", med["scaling"])
     report("  hmmlearn alone, implementation='log' (hmmlearn's default)", med["log"])
     report("  imitlab: recognise, learn, modify (Table II)", med["table2"])
-    report("  imitlab: Table II and the physics column (7 motions in MuJoCo)", med["full"])
+    report("  the physics column alone (7 imitative motions in MuJoCo, 2 threads)", med["physics"], 0.6)
     print(f"  ratio Table II / hmmlearn alone: {_ratio(times, 'table2', 'scaling'):.2f}× (same implementation), "
-          f"{_ratio(times, 'table2', 'log'):.2f}× (hmmlearn's default); budget 1.5×")
-    print(f"  ratio with the physics column:   {_ratio(times, 'full', 'scaling'):.2f}× (same implementation), "
-          f"{_ratio(times, 'full', 'log'):.2f}× (hmmlearn's default)")
+          f"{_ratio(times, 'table2', 'log'):.2f}× (hmmlearn's default); budget 1.5× (the imitation: the "
+          "physics column has its own budget)")
     # end to end, process against process: our command, and one that only imports hmmlearn and fits
     with tempfile.TemporaryDirectory() as d:
         seqs = Path(d) / "seqs.npz"
