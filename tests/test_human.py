@@ -134,3 +134,33 @@ def test_check_period_recognises_mistakes():
     assert "frames" in check_period(55, q, rate).message
     assert "half a cycle" in check_period(0.55, q, rate).message
     assert not check_period(1.6, q, rate)
+
+
+# -- the notebook's viewer pieces, without a browser ----------------------------------------------
+def test_skeleton_view_and_player_callbacks(tmp_path):
+    from imitlab import JOINT_NAMES, Motion
+    from imitlab.io.mocap import read_amc
+    from imitlab.viz.skeleton import HumanPlayer, SkeletonView, skeleton_frames
+    from tests.test_mocap import AMC, ASF
+
+    (tmp_path / "t.asf").write_text(ASF)
+    (tmp_path / "t.amc").write_text(AMC)
+    clip = read_amc(tmp_path / "t.amc", tmp_path / "t.asf")
+    s, e = skeleton_frames(clip, height=0.34, offset=(0.0, 0.3, 0.0))
+    assert s.shape == e.shape == (2, 2, 3)  # the root (no length) is dropped
+    pts = np.concatenate([s[0], e[0]])
+    assert np.ptp(pts[:, 2]) == pytest.approx(0.34) and min(s[..., 2].min(), e[..., 2].min()) == pytest.approx(0)
+    view = SkeletonView(None, s, e)
+    tr = view.set_frame(1)
+    for b in range(2):  # the unit segment (0,0,0)-(0,0,1) lands on the bone
+        M = tr[f"/imitlab/human/bone{b}"]
+        assert np.allclose(M @ [0, 0, 0, 1], [*s[1, b], 1]) and np.allclose(M @ [0, 0, 1, 1], [*e[1, b], 1])
+    q = np.zeros((2, 17))
+    q[:, JOINT_NAMES.index("l_knee")] = [-10.0, -20.0]
+    m = Motion("m", [0.0, 0.02], q)
+    player = HumanPlayer({"one": (m, s, e), "two": (m, s[::-1], e[::-1])}, None, view)
+    assert player.show(1)["l_knee"] == -20.0 and "frame 1" in player.status.value
+    player.dropdown.value = "two"
+    assert player.name == "two" and np.allclose(view.starts, s[::-1]) and player.slider.max == 1
+    player._select("nope")  # a bad choice shows in the status line, no traceback
+    assert "unknown segment" in player.status.value
