@@ -167,12 +167,16 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
     step_cost = (shifts * step_deg) ** 2  # (S,)
     rows = np.arange(G)[None, :] - shifts[:, None] + K  # (S, G): source index in the padded cost
     weight = base_cost + motion_cost * near
+    padded = np.full(G + 2 * K, np.inf)
+    cols = np.arange(G)
+    steps = weight[:, None] * step_cost[None, :]  # (T, S)
     for k in range(1, T):
-        padded = np.concatenate([np.full(K, np.inf), cost, np.full(K, np.inf)])
-        cand = padded[rows] + (weight[k] * step_cost)[:, None]
-        j = np.argmin(cand, axis=0)
-        back[k] = rows[j, np.arange(G)] - K
-        cost = cand[j, np.arange(G)] + err[k]
+        padded[K:K + G] = cost
+        cand = padded[rows]
+        cand += steps[k][:, None]
+        j = cand.argmin(axis=0)
+        back[k] = rows[j, cols] - K
+        cost = cand[j, cols] + err[k]
     path = np.empty(T, dtype=np.int64)
     path[-1] = int(np.argmin(cost))
     for k in range(T - 1, 0, -1):

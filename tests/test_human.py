@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from imitlab import JOINT_NAMES
 from imitlab.cli import main
 from imitlab.exercises import check_knee_angle, check_period
 from imitlab.imitator import Imitator
@@ -99,12 +100,13 @@ def test_human_cli_bad_data_is_one_line(tmp_path, capsys):
 @pytest.mark.shared
 def test_import_mocap_cli_json(shared, tmp_path, capsys):
     d = shared / "mocap" / "cmu"
-    out = tmp_path / "jj.csv"
-    assert main(["import-mocap", str(d / "14_14.amc"), "--asf", str(d / "02_template.asf"), "--labels",
-                 str(d / "14_14_labels10fps.txt"), "--segment", "JumpJack", "--out", str(out), "--json"]) == 0
+    out = tmp_path / "jog.csv"
+    assert main(["import-mocap", str(d / "13_30.amc"), "--asf", str(d / "02_template.asf"), "--labels",
+                 str(d / "13_30_labels10fps.txt"), "--segment", "Jog", "--out", str(out), "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
     assert {"frames", "rate_hz", "period_s", "cycles", "clipped", "max_speed_deg_s", "max_jump_deg"} <= set(rep)
-    assert rep["rate_hz"] == pytest.approx(50.0) and 0.99 <= rep["period_s"] <= 1.21 and rep["cycles"] >= 2
+    assert rep["rate_hz"] == pytest.approx(50.0) and 0.63 <= rep["period_s"] <= 0.77 and rep["cycles"] >= 3
+    assert set(rep["clipped"]) == set(JOINT_NAMES) and rep["max_jump_deg"] <= 20
     from imitlab import load_motion
 
     m = load_motion(out)
