@@ -22,8 +22,13 @@ def experiment_json():
 
 def test_experiment_json_keys(experiment_json):
     d = json.loads(experiment_json)
-    for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg", "upright", "seconds"):
+    for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg", "upright", "seconds",
+              "driving", "paper_table", "paper_agreement"):
         assert k in d
+    from imitlab.paper import TABLE2
+    assert d["paper_table"] == TABLE2
+    assert d["paper_agreement"] == sum(a == b for m in TABLE2 for a, b in zip(d["table"][m], TABLE2[m]))
+    assert set(d["driving"]) == set("ABCDEFG") and all(set(v) <= set(d["joints"]) for v in d["driving"].values())
     assert d["order"] == "ABCDEFG" and list(d["table"]) == list("ABCDEFG")
     # the cost row counts the learned cells of the table, and the params are the whole configuration
     assert d["learning_cost"] == {m: sum("->" not in c for c in row) for m, row in d["table"].items()}
@@ -55,7 +60,8 @@ def test_sweep_json(capsys):
 @pytest.mark.parametrize("args, msg", [
     (["experiment", "--order", "ABZ"], "unknown motion letter 'Z'"),
     (["experiment", "--order", "ABA"], "motion 'A' is repeated"),
-    (["experiment", "--levels", "1"], "--levels: n_levels must be an integer >= 2"),
+    (["experiment", "--levels", "1"], "--levels: n_levels (N_q, motion elements) must be an integer >= 2"),
+    (["experiment", "--verify", "--tolerance", "0"], "--tolerance: tolerance_deg"),
     (["experiment", "--threshold", "minus"], "--threshold must be a number"),
     (["experiment", "--threshold", "nan"], "finite number"),
     (["orders", "--motions", "AQ"], "unknown motion letter 'Q'"),
@@ -100,3 +106,16 @@ def test_import_rcb_cli(tmp_path, capsys, shared):
     bad = tmp_path / "x.RCB"
     bad.write_text("hello")
     assert main(["import-rcb", str(bad)]) == 2
+
+
+def test_experiment_verify_reports_the_extra_cost(capsys):
+    assert main(["experiment", "--verify", "--tolerance", "1", "--no-physics", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["params"]["verify"] is True and d["params"]["tolerance_deg"] == 1.0
+    assert d["extra_cost"] == d["total_cost"] - d["unverified_cost"] > 0
+    assert d["max_modified_error_deg"] <= 1.0
+    assert d["upright"] == dict.fromkeys("ABCDEFG")  # --no-physics: the key is there, the check was not run
+    assert all(v["stands"] for v in d["verification"].values())  # the physics step of --verify always runs
+    assert main(["experiment", "--verify", "--tolerance", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "verified reuse (tolerance 1 deg)" in out and f"{d['extra_cost']} more than without" in out
