@@ -1,10 +1,23 @@
 """Session-wide checks: no test may leave a process running (meshcat servers, kernels, JupyterLab)."""
 
+import os
 import time
+import uuid
 
 import psutil
 
 _START = time.time()
+# Every process this test session starts (kernels, viewers, JupyterLab) inherits this marker, so the
+# stray check below finds our own leftovers and never touches another session's processes.
+_MARK = "IMITLAB_TEST_SESSION"
+os.environ[_MARK] = uuid.uuid4().hex
+
+
+def _ours(p) -> bool:
+    try:
+        return p.environ().get(_MARK) == os.environ[_MARK]
+    except (psutil.Error, OSError):
+        return False
 
 
 def _children():
@@ -26,7 +39,8 @@ def pytest_sessionfinish(session, exitstatus):
     for p in psutil.process_iter(["cmdline", "create_time"]):
         try:
             cmd = " ".join(p.info["cmdline"] or [])
-            if "imitlab.viz.meshcat_server" in cmd and p.info["create_time"] >= _START - 1 and p not in strays:
+            if ("imitlab.viz.meshcat_server" in cmd and p.info["create_time"] >= _START - 1 and p not in strays
+                    and _ours(p)):
                 strays.append(p)
         except psutil.Error:
             pass
