@@ -155,7 +155,7 @@ def test_skeleton_view_and_player_callbacks(tmp_path):
     view = SkeletonView(None, s, e)
     tr = view.set_frame(1)
     for b in range(2):  # the unit segment (0,0,0)-(0,0,1) lands on the bone
-        M = tr[f"/imitlab/human/bone{b}"]
+        M = tr[f"/imitlab/skeleton/bone{b}"]
         assert np.allclose(M @ [0, 0, 0, 1], [*s[1, b], 1]) and np.allclose(M @ [0, 0, 1, 1], [*e[1, b], 1])
     q = np.zeros((2, 17))
     q[:, JOINT_NAMES.index("l_knee")] = [-10.0, -20.0]

@@ -48,6 +48,16 @@ def skeleton_frames(clip, start: int = 0, stop: int | None = None, *, height: fl
     return s, e
 
 
+def beside(viewer, name: str = "person") -> tuple:
+    """Make room for a skeleton in a RobotViewer made with a second robot named ``name``: that
+    robot's geometry is removed (its label stays) and its place is returned, for
+    :func:`skeleton_frames`'s ``offset``."""
+    if name not in viewer.robots:
+        raise KeyError(f"the viewer has no place {name!r}; make it with RobotViewer((robot, {name!r}))")
+    viewer.vis[f"/imitlab/{name}"].delete()
+    return tuple(float(x) for x in viewer._offsets[name])
+
+
 def _segment_matrix(a, b) -> np.ndarray:
     """A transform taking the unit segment (0,0,0)–(0,0,1) to a–b."""
     d = b - a
@@ -74,7 +84,7 @@ class SkeletonView:
         The scene node.
     """
 
-    def __init__(self, viewer, starts, ends, *, path: str = "/imitlab/human", color: int = 0xC85A00,
+    def __init__(self, viewer, starts, ends, *, path: str = "/imitlab/skeleton", color: int = 0xC85A00,
                  radius: float = 0.005):
         self.viewer, self.path = viewer, path
         self.set_data(starts, ends)
