@@ -271,22 +271,23 @@ def evaluate_orders(pieces: Pieces, orders) -> tuple[np.ndarray, np.ndarray]:
     K, L = orders.shape
     J = pieces.scores.shape[0]
     cfg = pieces.config
+    S, Lerr, Merr = pieces.scores, pieces.learned_err, pieces.modified_err  # (J, X, A), (J, A), (J, X, A)
+    jj = np.arange(J)[:, None]
+    rows = np.arange(K)[None, :]
+    learned = np.zeros((J, K, L), dtype=bool)  # joint j learned position p of order k
     cost = np.zeros(K, dtype=int)
     error = np.zeros(K)
-    rows = np.arange(K)
-    for j in range(J):
-        learned = np.zeros((K, L), dtype=bool)  # position p of the order was learned by this joint
-        S, Lerr, Merr = pieces.scores[j], pieces.learned_err[j], pieces.modified_err[j]
-        for p in range(L):
-            a = orders[:, p]
-            # scores of A under the motions learned so far, in learning order (the Imitator's order)
-            sc = np.where(learned[:, :p], S[orders[:, :p], a[:, None]], -np.inf)  # (K, p)
-            best, _, familiar = judge(sc, cfg)
-            src = orders[rows, best] if p else a
-            learn = decide(familiar, cfg, Merr[src, a])
-            cost += learn
-            error += np.where(learn, Lerr[a], Merr[src, a])
-            learned[:, p] = learn
+    for p in range(L):
+        a = orders[:, p]
+        # every joint's scores of A under the motions learned so far, in learning order (as the Imitator)
+        sc = np.where(learned[:, :, :p], S[:, orders[:, :p], a[:, None]], -np.inf)  # (J, K, p)
+        best, _, familiar = judge(sc, cfg)
+        src = orders[rows, best] if p else np.broadcast_to(a, (J, K))  # (J, K)
+        mod_err = Merr[jj, src, a[None, :]]
+        learn = decide(familiar, cfg, mod_err)
+        cost += learn.sum(axis=0)
+        error += np.where(learn, Lerr[:, a], mod_err).sum(axis=0)
+        learned[:, :, p] = learn
     return cost, error
 
 
