@@ -203,3 +203,17 @@ def plot_report(report: dict, *, title: str = "", axes=None):
         ax.set_xlabel("joint")
     plt.tight_layout()
     return axes
+
+
+def show_figure(fig=None):
+    """Display a matplotlib figure (default the current one) as a PNG image and close it, so the
+    cell shows the picture and no ``<Figure …>`` text."""
+    import io
+
+    from IPython.display import Image, display
+
+    fig = fig or plt.gcf()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    plt.close(fig)
+    display(Image(data=buf.getvalue(), format="png"))
