@@ -12,7 +12,7 @@ PKG = REPO_ROOT / "imitlab"
 CORE = ["config", "paper", "elements", "symbols", "dmp", "knowledge", "imitator", "exercises", "retarget"]
 THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}
-MUJOCO_OK = {"robot", "sim", "gymnastics", "joints"}
+MUJOCO_OK = {"robot", "sim", "gymnastics", "joints", "refine"}
 
 
 def imports(path):
