@@ -326,14 +326,23 @@ def cmd_human(a):
         print(json.dumps(res, sort_keys=True))
         return
     order = res["order"]
-    print("Reuse across people: decisions per joint (learned = name, modified = source->name)")
-    for m in order:
-        print(f"  {m:<16} cost {res['learning_cost'][m]:>2}  summed error {sum(res['errors_deg'][m].values()):7.1f} deg")
+
+    def short(name):
+        ex, tr = name.split("_", 1)
+        return {"JumpJack": "JJ", "KneeRaise": "KR", "Squat": "SQ", "Jog": "JG"}.get(ex, ex[:2]) + tr
+
+    print("Reuse across people: 'learn', or '<' the motion the joint was modified from")
+    print(" " * 18 + "".join(f"{short(m):>10}" for m in order))
+    for k, j in enumerate(res["joints"]):
+        row = [res["table"][m][k] for m in order]
+        cells = ["learn" if "->" not in d else "<" + short(d.split("->")[0]) for d in row]
+        print(f"{j:<18}" + "".join(f"{c:>10}" for c in cells))
+    print(f"{'learning cost':<18}" + "".join(f"{res['learning_cost'][m]:>10}" for m in order))
+    print(f"{'summed error':<18}" + "".join(f"{sum(res['errors_deg'][m].values()):>10.1f}" for m in order))
     print(f"total cost {res['total_cost']} (from scratch {res['scratch']['total_cost']})")
-    for s, joints in res["familiar"].items():
-        print(f"  {s}: {len(joints)} joints modified")
     if "upright" in res:
-        print("physics (imitative): " + ", ".join(f"{m} {'upright' if u else 'FELL'}" for m, u in res["upright"].items()))
+        print("physics (imitative): "
+              + ", ".join(f"{m} {'upright' if u else 'FELL'}" for m, u in res["upright"].items()))
 
 
 def cmd_export_rcb(a):
