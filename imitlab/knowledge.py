@@ -68,9 +68,27 @@ class KnowledgeError(ValueError):
 
 
 # -- the directory lock ------------------------------------------------------------------------------
-_HELD: dict[str, list] = {}  # realpath -> [fd, depth, owner thread id]
+_HELD: dict[str, list] = {}  # realpath -> [fd, depth]
 _HELD_GUARD = threading.Lock()
 _THREAD_LOCKS: dict[str, threading.RLock] = {}
+
+
+def _after_fork_in_child() -> None:
+    """A forked child holds none of its parent's locks (it must take them itself)."""
+    global _HELD_GUARD
+    for fd, _depth in list(_HELD.values()):
+        if fd is not None:
+            try:
+                os.close(fd)  # the parent's descriptor still holds the parent's lock
+            except OSError:
+                pass
+    _HELD.clear()
+    _THREAD_LOCKS.clear()
+    _HELD_GUARD = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork_in_child)
 
 
 @contextlib.contextmanager
