@@ -29,7 +29,9 @@ def rows(n=5, value="0.0"):
 
 def test_csv_round_trip_is_exact(tmp_path):
     m = sample()
-    m2 = Motion("s", m.t, m.q + np.random.default_rng(0).normal(0, 1e-3, m.q.shape) * 0 + m.q * 1e-9)
+    # arbitrary floats (not round numbers) must survive the shortest round-trip form exactly
+    m2 = Motion("s", m.t, m.q + np.random.default_rng(0).normal(0, 1e-3, m.q.shape), clip=True)
+    assert not np.array_equal(m2.q, m.q)
     for mot in (m, m2):
         p = mot.save_csv(tmp_path / "x.csv")
         back = load_motion(p, name="s")

@@ -11,7 +11,6 @@ from imitlab.io.rcb import (
     motion_to_rcb,
     parse_rcb,
     read_rcb,
-    value_to_angle,
     write_rcb,
 )
 from imitlab.motion import Motion
@@ -58,13 +57,15 @@ def test_pushups_five_reps_and_exact_values(rcb_dir):
         k = int(round(t_key * 100))
         if abs(k / 100 - t_key) < 1e-9:
             np.testing.assert_allclose(m.q[k], target, atol=1e-9)
+    # and every raw channel value of a step, turned into degrees by FACTS §5's formula written out here,
+    # is an angle the imported motion takes at some frame
     for i in set(trace):
         it = rcb.items[i]
         if it.type == 0:
             for j, ch in enumerate(CHANNELS):
                 v = it.prm[1 + ch]
                 if v < 32768:
-                    assert any(abs(f[1][j] - value_to_angle(v)) < 1e-12 for f in frames)
+                    assert np.abs(m.q[:, j] - (v - 16384) * 90.0 / 256.0).min() < 1e-9, (it.name, j, v)
 
 
 @pytest.mark.shared
