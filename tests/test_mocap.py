@@ -228,4 +228,4 @@ def test_extrinsic_bvh_reading_is_measurably_wrong(both):
     wrong = read_bvh(d / "13_29.bvh", euler="extrinsic")
     errs = _direction_errors(amc, wrong)
     rms = float(np.sqrt(np.mean(np.concatenate([e for e in errs.values()]) ** 2)))
-    assert rms > 10.0  # measured 26 deg RMS (docs/mocap.md)
+    assert rms > 10.0  # measured 22.5 deg RMS (docs/mocap.md)
