@@ -4,17 +4,22 @@ A reproduction of Okuzawa, Kato, Kanoh and Ito, *Imitative Motion Generation for
 based on the Motion Knowledge Learning and Reuse*, on the Kondo KHR-2HV.  The modules follow the
 paper's Fig. 2:
 
-=====================  =================================================================
-``imitlab.elements``   motion elements and quantisation (eq. 1, 7, 11)
-``imitlab.symbols``    motion symbols: left-to-right HMMs, Baum-Welch, Viterbi (eq. 2, 8, 10)
-``imitlab.dmp``        rhythmic dynamical movement primitives (eq. 3-6, 12-14)
-``imitlab.knowledge``  the motion knowledge DB_K and the modifying DB_M (eq. 9, 15)
-``imitlab.imitator``   recognise, learn or modify, per joint (Fig. 2, eq. 16)
-``imitlab.experiments`` Table II, Fig. 7, Table III and beyond
-=====================  =================================================================
+======================  =================================================================
+``imitlab.elements``    motion elements and quantisation (eq. 1, 7, 11)
+``imitlab.symbols``     motion symbols: left-to-right HMMs, Baum-Welch, Viterbi (eq. 2, 8, 10)
+``imitlab.dmp``         rhythmic dynamical movement primitives (eq. 3-6, 12-14)
+``imitlab.knowledge``   the motion knowledge DB_K and the modifying DB_M (eq. 9, 15)
+``imitlab.imitator``    recognise, learn or modify, per joint (Fig. 2, eq. 7-16): the decision rule
+``imitlab.config``      every parameter, once (``ImitatorConfig``)
+``imitlab.paper``       the paper's settings and published numbers
+``imitlab.experiments`` Table II, Fig. 7, Table III and beyond; verified reuse
+``imitlab.retarget``    a human skeleton onto the 17 joints (beyond the paper)
+``imitlab.human``       a human as the instructor: reuse across people (beyond the paper)
+======================  =================================================================
 
-plus ``robot`` and ``sim`` (MuJoCo), ``motion`` and ``io`` (data), and ``viz`` (meshcat, widgets,
-plots).  Heavy modules are imported on first use.
+plus ``robot``, ``sim`` and ``refine`` (MuJoCo), ``motion`` and ``io`` (CSV, Kondo RCB-3, CMU
+ASF/AMC/BVH), and ``viz`` (meshcat, widgets, plots).  ``import imitlab`` opens no file; modules are
+imported on first use.
 """
 
 from __future__ import annotations
