@@ -87,7 +87,9 @@ def _kernel_ready(lab, timeout=120.0):
 
 
 def _run_all(page, lab, name):
-    page.goto(f"{lab.url}/lab/tree/{name}?token={lab.token}", timeout=120_000)
+    # a workspace of its own, reset: JupyterLab would otherwise reopen (and start kernels for) every
+    # notebook an earlier test opened
+    page.goto(f"{lab.url}/lab/workspaces/{name[:2]}/tree/{name}?token={lab.token}&reset", timeout=120_000)
     page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
     page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=120_000)
     started = "() => [...document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt')].some(e => /\\[(\\*|\\d+)\\]/.test(e.textContent))"
@@ -127,7 +129,11 @@ def _check_outputs(nb, name):
     for i, c in enumerate(nb["cells"]):
         for o in c.get("outputs", []):
             assert o["output_type"] != "error", f"{name} cell {i}: {o.get('ename')}: {o.get('evalue')}"
-            text = "".join(o.get("text", "")) + "".join(o.get("data", {}).get("text/plain", ""))
+            data = o.get("data", {})
+            if any(k.startswith("image/") or k in ("text/html", "application/vnd.jupyter.widget-view+json")
+                   for k in data):
+                continue  # a figure, a table or a widget: its text/plain is only a fallback
+            text = "".join(o.get("text", "")) + "".join(data.get("text/plain", ""))
             assert not STRAY.match(text.strip()), f"{name} cell {i} prints a stray repr: {text[:80]!r}"
             assert "<span style=" not in text, f"{name} cell {i} prints raw HTML: {text[:80]!r}"
             assert len(text) < 4000, f"{name} cell {i} prints {len(text)} characters"
