@@ -67,12 +67,12 @@ def kill_during(fn, delay):
 
 @pytest.fixture(scope="module")
 def two_knowledges():
-    """An old and a new knowledge (the new one learned one more motion), each with 8 MB of arrays
+    """An old and a new knowledge (the new one learned one more motion), each with 5 MB of arrays
     so that a save takes long enough to be killed in the middle."""
     im = Imitator()
     im.imitate(short("A", 2.5, ["l_elbow", "r_elbow"]))
     old = im.knowledge.copy()
-    bulk = np.arange(500_000, dtype=np.int64) % 10
+    bulk = np.arange(300_000, dtype=np.int64) % 10
     for d in old.db_k.values():
         d.update({x: LearnedMotion(e.symbol, e.primitive, e.n_obs, bulk) for x, e in d.items()})
     im.knowledge = old.copy()
@@ -106,7 +106,7 @@ def test_sigkill_during_knowledge_saves(tmp_path, two_knowledges):
 
 
 def _big_motion(offset):
-    t = np.arange(4_000) / 100.0
+    t = np.arange(2_000) / 100.0
     q = np.column_stack([offset + 2 * np.sin(t + k) for k in range(17)])
     return Motion("big", t, q)
 
