@@ -105,6 +105,41 @@ def test_sigkill_during_knowledge_saves(tmp_path, two_knowledges):
     assert seen["old"] >= 1 and seen["new"] >= 1 and seen["killed mid-save"] >= 5, seen
 
 
+def test_sigkill_of_two_writers_at_once(tmp_path, two_knowledges):
+    """Two children save different knowledge into one directory and both are killed: it still loads,
+    as the old knowledge, either writer's, or both merged (the old code lost it in 2 of 20)."""
+    old, new = two_knowledges
+    other = old.copy()
+    other.db_k = {j: {f"{x}_other": e for x, e in d.items()} | d for j, d in old.db_k.items()}
+    d = tmp_path / "kb"
+    old.save(d, merge=False)
+    t0 = time.perf_counter()
+    new.save(tmp_path / "timing", merge=False)
+    t_save = time.perf_counter() - t0
+    allowed = {signature(old), signature(new), signature(other)}
+    both = new.copy()
+    both._merge_from(other, d)
+    allowed.add(signature(both))
+    rng = random.Random(5)
+    for _ in range(10):
+        pids = []
+        for kb in (new, other):
+            pid = os.fork()
+            if pid == 0:  # pragma: no cover - the child
+                try:
+                    kb.copy().save(d)
+                finally:
+                    os._exit(0)
+            pids.append(pid)
+        time.sleep(rng.uniform(0.0, 2.5 * t_save))
+        for pid in pids:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+        assert signature(MotionKnowledge.load(d)) in allowed
+        old.save(d, merge=False)
+        assert sorted(p.name for p in d.iterdir() if p.name != ".lock")[1:] == ["manifest.json"]
+
+
 def _big_motion(offset):
     t = np.arange(2_000) / 100.0
     q = np.column_stack([offset + 2 * np.sin(t + k) for k in range(17)])
