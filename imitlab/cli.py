@@ -359,7 +359,10 @@ def cmd_export_rcb(a):
     except MotionFormatError as exc:
         raise CLIError(str(exc)) from None
     out.parent.mkdir(parents=True, exist_ok=True)
-    _, plan = export_rcb(m, out, tol_deg=tol)
+    try:
+        _, plan = export_rcb(m, out, tol_deg=tol)
+    except ValueError as exc:
+        raise CLIError(f"{a.motion}: {exc}") from None
     print(f"{a.motion} -> {out}: {plan.summary(m.name)}")
 
 

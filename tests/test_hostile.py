@@ -380,3 +380,10 @@ def test_fresh_rcb_export_of_a_tiny_motion_is_not_stretched(tmp_path):
     back = read_rcb(write_rcb(m, tmp_path / "tiny.RCB"), rate_hz=50)
     assert back.duration == pytest.approx(2.0, abs=0.02 + 0.02)  # 1 %, and read back at 50 Hz
     assert np.abs(back.q[: len(m)] - m.q[: len(back)]).max() < 0.5
+
+
+def test_export_of_a_motion_shorter_than_a_tick(tmp_path, capsys):
+    p = tmp_path / "blink.csv"
+    p.write_text(csv_text([[0] + [0] * 17, [0.01] + [1] * 17]), encoding="utf-8")
+    one_line_error(capsys, ["export-rcb", str(p), "--out", str(tmp_path / "b.RCB")], "blink.csv", "32 ms")
+    assert not (tmp_path / "b.RCB").exists()

@@ -514,12 +514,15 @@ def plan_rcb(motion: Motion, *, tol_deg: float = 1.0, name: str | None = None, c
     Raises
     ------
     ValueError
-        ``tol_deg`` not a finite positive number.
+        ``tol_deg`` not a finite positive number, or a motion shorter than one tick.
     """
     if not (isinstance(tol_deg, (int, float, np.floating)) and math.isfinite(tol_deg) and tol_deg > 0):
         raise ValueError(f"tol_deg must be a finite number > 0 degrees, got {tol_deg!r}")
     if not (isinstance(ctrl, (int, np.integer)) and 0 <= ctrl <= 65535):
         raise ValueError(f"ctrl must be a button code in 0…65535, got {ctrl!r}")
+    if motion.duration < TICK_S:
+        raise ValueError(f"motion {motion.name!r} lasts {motion.duration:.3g} s, less than one "
+                         f"{TICK_S * 1000:.0f} ms RCB step")
     present = np.array([n in motion.joint_names for n in JOINT_NAMES])
     lo = np.array([JOINT_LIMITS_DEG[n][0] for n in JOINT_NAMES])
     hi = np.array([JOINT_LIMITS_DEG[n][1] for n in JOINT_NAMES])
@@ -609,7 +612,7 @@ def _plan(t, ref, goal, lo, hi, tol):
                 sl = slice(i + 1, i + 1 + K)
                 worst[sl] = np.minimum(worst[sl], np.maximum(err[i, p0], w0))
     e_star = float(worst[end].min())
-    if not math.isfinite(e_star):  # pragma: no cover - a one-tick step always reaches
+    if not math.isfinite(e_star):  # pragma: no cover - past one tick, holds always reach the end
         raise ValueError("no RCB step sequence reaches the end of the motion")
     cap = max(e_star + _SLACK_DEG, tol)
     # pass 2: fewest items (plus excess beyond tol) among steps within the cap
