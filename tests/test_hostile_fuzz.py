@@ -277,3 +277,34 @@ def test_mocap_bvh_reader(text):
         documented(exc, "fuzz.bvh")
     else:
         assert clip is not None
+
+
+# -- the RCB exporter ------------------------------------------------------------------------------
+@st.composite
+def small_motions(draw):
+    joints = draw(st.lists(st.sampled_from(["l_elbow", "r_elbow", "l_knee", "neck_yaw"]), min_size=1, max_size=3,
+                           unique=True))
+    rate = draw(st.sampled_from([10.0, 50.0, 100.0, 30.0]))
+    n = draw(st.integers(2, 60))
+    t = np.arange(n) / rate + draw(st.sampled_from([0.0, 3.0]))
+    knots = draw(st.lists(st.floats(-50, 50), min_size=2, max_size=6))
+    q = np.column_stack([np.interp(np.linspace(0, 1, n), np.linspace(0, 1, len(knots)), np.roll(knots, k))
+                         for k in range(len(joints))])
+    return Motion("fuzz", t, q, joints)
+
+
+@settings(FUZZ, max_examples=40)
+@given(m=small_motions(), tol=st.sampled_from([0.1, 1.0, 5.0]))
+def test_rcb_exporter(m, tol):
+    from imitlab.io.rcb import TICK_S, V_MAX, parse_rcb_text, plan_rcb, speed_bound
+    try:
+        plan = plan_rcb(m, tol_deg=tol)
+    except ValueError as exc:
+        assert m.duration < TICK_S and "RCB step" in str(exc)
+        return
+    rcb = parse_rcb_text(plan.text, "fuzz")
+    assert len(rcb.items) == plan.steps >= 1
+    # the player starts at the zero pose: reaching the first frame may take longer than the motion
+    reach = np.abs(m.q[0]).max() / V_MAX + TICK_S
+    assert abs(plan.duration_s - m.duration) <= max(0.01 * m.duration, TICK_S) or plan.duration_s <= reach + 1e-9
+    assert plan.max_error_deg >= speed_bound(m)[0] - 1e-6

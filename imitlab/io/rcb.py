@@ -612,8 +612,10 @@ def _plan(t, ref, goal, lo, hi, tol):
                 sl = slice(i + 1, i + 1 + K)
                 worst[sl] = np.minimum(worst[sl], np.maximum(err[i, p0], w0))
     e_star = float(worst[end].min())
-    if not math.isfinite(e_star):  # pragma: no cover - past one tick, holds always reach the end
-        raise ValueError("no RCB step sequence reaches the end of the motion")
+    if not math.isfinite(e_star):
+        # too short to get from the zero pose to the motion at 275 deg/s: one step as fast as the
+        # servos go, which plays longer than the motion
+        return _realise([(float(g[-1]), vals[-1, 1])], J)
     cap = max(e_star + _SLACK_DEG, tol)
     # pass 2: fewest items (plus excess beyond tol) among steps within the cap
     cost = np.full((T + K, P), np.inf)
