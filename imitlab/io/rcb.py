@@ -721,37 +721,36 @@ def _played(keys, values, t_eval):
 def _refine(keys, t, ref, goal, lo, hi, sweeps=2):
     """Move each keyframe off the grid (time and phase) where that lowers its two steps' largest error."""
     keys = list(keys)
-    shifts = np.array([-10, -5, 0, 5, 10]) * 1e-3
-    phases = np.linspace(0.0, TICK_S, 3)
+    offsets = [(d * 1e-3, float(ph)) for d in (-10, -5, 0, 5, 10) for ph in np.linspace(0.0, TICK_S, 3)]
     start = np.zeros(ref.shape[1])
 
-    def value(tau, ph):
-        return (_ref_values(t, ref, np.array([tau - ph]), lo, hi)[0] - 16384.0) * 90.0 / 256.0
+    def values(cands):
+        at = np.array([tau - ph for tau, ph in cands])
+        return (_ref_values(t, ref, at, lo, hi) - 16384.0) * 90.0 / 256.0
 
+    kv = values(keys)
     for _ in range(sweeps):
         changed = False
         for k in range(len(keys) - 1):  # the last keyframe is the end of the motion
             t_prev = keys[k - 1][0] if k > 0 else 0.0
-            v_prev = value(*keys[k - 1]) if k > 0 else start
-            t_next, v_next = keys[k + 1][0], value(*keys[k + 1])
+            v_prev = kv[k - 1] if k > 0 else start
+            t_next, v_next = keys[k + 1][0], kv[k + 1]
             sel = (t > t_prev) & (t <= t_next)
             ts, gs = t[sel], goal[sel]
-
-            def local(tau, ph, t_prev=t_prev, v_prev=v_prev, t_next=t_next, v_next=v_next, ts=ts, gs=gs):
+            cands = [keys[k]] + [(keys[k][0] + d, ph) for d, ph in offsets]
+            cv = values(cands)
+            best, best_e = 0, np.inf
+            for c, (tau, _ph) in enumerate(cands):
                 if not t_prev + TICK_S * 0.999 <= tau <= t_next - TICK_S * 0.999:
-                    return np.inf
-                pl = _played([t_prev, tau, t_next], [v_prev, value(tau, ph), v_next], ts)
-                return np.inf if pl is None else float(np.abs(pl - gs).max())
-
-            best = (local(*keys[k]), keys[k])
-            for d in shifts:
-                for ph in phases:
-                    cand = (keys[k][0] + d, float(ph))
-                    e = local(*cand)
-                    if e < best[0] - 1e-3:
-                        best = (e, cand)
-            if best[1] != keys[k]:
-                keys[k] = best[1]
+                    continue
+                pl = _played([t_prev, tau, t_next], [v_prev, cv[c], v_next], ts)
+                if pl is None:
+                    continue
+                e = float(np.abs(pl - gs).max()) if len(ts) else 0.0
+                if e < best_e - (1e-3 if c else 0.0):
+                    best, best_e = c, e
+            if best:
+                keys[k], kv[k] = cands[best], cv[best]
                 changed = True
         if not changed:
             break
