@@ -195,7 +195,8 @@ def check_element_angles(fn) -> Feedback:
                 return _no("divide by N_q − 1, not N_q: the last element must be exactly θ_max.")
             if np.allclose(got, lo + (hi - lo) * np.arange(1, n + 1) / (n - 1)):
                 return _no("count i from 0, so that the first element is exactly θ_min.")
-            return _no(f"for θ_min = {lo}, θ_max = {hi}, N_q = {n} expected {np.round(want, 2)}, got {np.round(got, 2)}")
+            return _no(f"for θ_min = {lo}, θ_max = {hi}, N_q = {n} expected {np.round(want, 2)}, "
+                       f"got {np.round(got, 2)}")
     return _ok("eq. 1: N_q evenly spaced angles from θ_min to θ_max.")
 
 
@@ -217,7 +218,8 @@ def check_quantise(fn) -> Feedback:
         return _no("the symbols count from 0 here (hmmlearn's categories 0…N_q−1).")
     if not np.array_equal(got, want):
         k = int(np.flatnonzero(got != want)[0])
-        return _no(f"angle {q[k]:.3f}° should map to element {want[k]} (θ = {element_angles(lo, hi, n)[want[k]]:.1f}°), "
+        theta = element_angles(lo, hi, n)[want[k]]
+        return _no(f"angle {q[k]:.3f}° should map to element {want[k]} (θ = {theta:.1f}°), "
                    f"got {got[k]}: take the nearest element, not the one below.")
     return _ok("eq. 7: every frame becomes the index of its nearest motion element.")
 
@@ -231,7 +233,8 @@ def check_left_to_right(A) -> Feedback:
     if np.any(A < 0):
         return _no("probabilities cannot be negative")
     if not np.allclose(A.sum(axis=1), 1.0):
-        return _no(f"each row is a distribution over the next state and sums to 1; rows sum to {np.round(A.sum(1), 3)}")
+        return _no("each row is a distribution over the next state and sums to 1; "
+                   f"rows sum to {np.round(A.sum(1), 3)}")
     i, j = np.indices(A.shape)
     if np.any(A[(j != i) & (j != i + 1)] > 0):
         bad = [(int(a), int(b)) for a, b in zip(*np.nonzero((A > 0) & (j != i) & (j != i + 1)), strict=False)]

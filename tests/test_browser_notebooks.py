@@ -89,10 +89,13 @@ def _kernel_ready(lab, timeout=120.0):
 def _run_all(page, lab, name):
     # a workspace of its own, reset: JupyterLab would otherwise reopen (and start kernels for) every
     # notebook an earlier test opened
+    t0 = time.monotonic()
     page.goto(f"{lab.url}/lab/workspaces/{name[:2]}/tree/{name}?token={lab.token}&reset", timeout=120_000)
     page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
     page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=120_000)
-    started = "() => [...document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt')].some(e => /\\[(\\*|\\d+)\\]/.test(e.textContent))"
+    print(f"{name}: JupyterLab and the notebook loaded in {time.monotonic() - t0:.0f} s")
+    started = ("() => [...document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt')]"
+               ".some(e => /\\[(\\*|\\d+)\\]/.test(e.textContent))")
     for _attempt in range(3):
         _kernel_ready(lab)
         page.click("li.lm-MenuBar-item:has-text('Run')")
@@ -185,9 +188,11 @@ def test_notebook_in_jupyterlab(name, lab, browser, artifacts):
     try:
         t0 = time.monotonic()
         _run_all(page, lab, name)
+        t_run = time.monotonic() - t0
         nb = _saved_notebook(page, lab, name)
         _check_outputs(nb, name)
         fractions = _check_views(page, name, artifacts)
+        t_views = time.monotonic() - t0
         page.screenshot(path=str(artifacts / f"{name[:-6]}_page.png"))
         before, warned = _outputs_snapshot(page), _warnings(page)
         moved = _move_one_widget(page, name)
@@ -199,7 +204,8 @@ def test_notebook_in_jupyterlab(name, lab, browser, artifacts):
         time.sleep(1.0)
         assert _warnings(page) <= warned, f"{name}: moving a widget put an error message in a panel"
         page.screenshot(path=str(artifacts / f"{name[:-6]}_moved.png"))
-        print(f"{name}: {time.monotonic() - t0:.0f} s, robot height in views {[f'{f:.2f}' for f in fractions]}")
+        print(f"{name}: {time.monotonic() - t0:.0f} s (open and Run All {t_run:.0f} s, views {t_views - t_run:.0f} s), "
+              f"robot height in views {[f'{f:.2f}' for f in fractions]}")
     finally:
         page.close()
         lab.shutdown_kernels()  # its meshcat servers stop with it

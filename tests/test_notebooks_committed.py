@@ -1,6 +1,7 @@
 """The teaching notebooks: all ten exist, one concept each, and are committed without outputs."""
 
 import json
+import re
 
 import pytest
 
@@ -24,7 +25,7 @@ def test_committed_stripped(path):
         assert c.get("outputs") == [], f"{path.name}: code cell {i} has outputs"
         assert c.get("execution_count") is None, f"{path.name}: code cell {i} has an execution count"
     assert nb["cells"][0]["cell_type"] == "markdown" and nb["cells"][0]["source"], f"{path.name} opens without a title"
-    # each notebook closes its meshcat servers at the end, if it opened any
-    src = "".join("".join(c["source"]) for c in code)
-    if "RobotViewer(" in src or "Viewer(" in src:
-        assert ".close()" in "".join(code[-1]["source"]), f"{path.name}: the last cell does not close its viewer"
+    # Run All must leave every 3D view open: no cell closes a viewer (viewers close with the kernel)
+    for i, c in enumerate(code):
+        closes = re.search(r"viewer\w*\.close\(\)", "".join(c["source"]))
+        assert not closes, f"{path.name}: code cell {i} closes a viewer"
