@@ -182,3 +182,20 @@ def test_browser_shows_robot_and_changes_when_a_joint_moves(chromium, tmp_path):
         after = screenshot(chromium, v.url, tmp_path / "after.png")
     changed = np.any(np.abs(before.astype(int) - after.astype(int)) > 40, axis=-1)
     assert changed.mean() > 0.005, f"screenshot hardly changed: {changed.mean():.4f}"
+
+
+def test_replay_with_a_floating_base_moves_the_torso():
+    with RobotViewer(("imitator",)) as v:
+        t = np.arange(0, 1.0, 0.1)
+        q = np.zeros((len(t), 17))
+        base = np.zeros((len(t), 7))
+        base[:, 0] = 0.5 + 0.1 * t  # drifting forward from x = 0.5
+        base[:, 2] = 0.209 - 0.1 * t  # and sinking
+        base[:, 3] = 1.0
+        v.animate({"imitator": Motion("fall", t, q)}, fps=10, base={"imitator": base})
+        torso = v._bodies.index("torso") if "torso" in v._bodies else 0
+        first, last = v.player.frames["imitator"][0][torso], v.player.frames["imitator"][-1][torso]
+        assert first[0, 3] == pytest.approx(0.0, abs=1e-9)  # starts in its place
+        assert last[0, 3] == pytest.approx(0.09, abs=1e-6) and last[2, 3] == pytest.approx(0.209 - 0.09, abs=1e-6)
+        with pytest.raises(ValueError, match="shape"):
+            v.animate({"imitator": Motion("fall", t, q)}, base={"imitator": base[:3]})

@@ -297,7 +297,8 @@ class RobotViewer:
         base : dict of str to array_like (T, 7), optional
             ``{robot: [x, y, z, qw, qx, qy, qz]}`` at the motion's times: the floating base (m, and
             a unit quaternion) recorded by physics (``SimResult.base``), so a fall is replayed.
-            Default: standing still.
+            x and y are taken relative to the first frame, so the robot starts in its place in
+            the scene.  Default: standing still.
         """
         self._check_open()
         motions = motion if isinstance(motion, dict) else {self._robot(robot): motion}
@@ -320,6 +321,7 @@ class RobotViewer:
                     raise ValueError(f"base[{r!r}] needs shape ({len(t)}, 7), got {b.shape}")
                 k = np.clip(np.searchsorted(t, tk), 0, len(t) - 1)
                 b = np.column_stack([*(np.interp(tk, t, b[:, i]) for i in range(3)), b[k, 3:]])
+                b[:, :2] -= b[0, :2]  # start in the robot's place in the scene; keep how it moves from there
             frames[r] = [self._frames(rows[k], r, None if b is None else b[k]) for k in range(n)]
             n_frames = n if n_frames is None else max(n_frames, n)
             t0 = t[0] if t0 is None else min(t0, t[0])
