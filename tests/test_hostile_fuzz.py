@@ -308,3 +308,19 @@ def test_rcb_exporter(m, tol):
     reach = np.abs(m.q[0]).max() / V_MAX + TICK_S
     assert abs(plan.duration_s - m.duration) <= max(0.01 * m.duration, TICK_S) or plan.duration_s <= reach + 1e-9
     assert plan.max_error_deg >= speed_bound(m)[0] - 1e-6
+
+
+@pytest.mark.skipif(not HAVE_MOCAP, reason="imitlab.io.mocap is not there yet")
+@pytest.mark.xfail(reason="found by a 4,000-example run of this fuzz: read_bvh raises IndexError on an End Site "
+                          "after unbalanced braces (imitlab/io/mocap.py, not yet fixed)", strict=False)
+def test_mocap_bvh_end_site_after_unbalanced_braces():
+    from imitlab.io.mocap import MocapFormatError, read_bvh
+    lines = list(BVH_LINES)
+    lines[0] = ""
+    lines[6] = ""  # JOINT Leg's "{"
+    lines[10], lines[11] = "}", "{"
+    p = WORK / "unbalanced.bvh"
+    p.write_text("\n".join(lines), encoding="utf-8")
+    with pytest.raises(MocapFormatError) as err:
+        read_bvh(p)
+    documented(err.value, "unbalanced.bvh")
