@@ -428,11 +428,12 @@ class MocapClip:
                 f"{len(self.bones)} bones)")
 
 
-def _chain(local, parents, directions, lengths, root_pos, offsets=None):
+def _chain(local, parents, directions, lengths, root_pos, offsets=None, translations=None):
     """World rotations and bone ends by forward kinematics.
 
     ASF (``offsets`` None): a bone starts at its parent's end and ends at start + length · R · d.
-    BVH: a joint starts at parent start + R_parent · offset and ends at start + length · R · d."""
+    BVH: a joint starts at parent start + R_parent · offset (+ its own position channels,
+    ``translations`` (T, B, 3)) and ends at start + length · R · d."""
     T, B = local.shape[:2]
     R = np.empty_like(local)
     starts = np.empty((T, B, 3))
@@ -445,6 +446,8 @@ def _chain(local, parents, directions, lengths, root_pos, offsets=None):
         else:
             R[:, i] = R[:, p] @ local[:, i]
             starts[:, i] = ends[:, p] if offsets is None else starts[:, p] + R[:, p] @ offsets[i]
+            if translations is not None:
+                starts[:, i] += translations[:, i]
         ends[:, i] = starts[:, i] + lengths[i] * (R[:, i] @ directions[i])
     return R, starts, ends
 
@@ -742,17 +745,7 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
             lens[i] = np.linalg.norm(cand[0])
             dirs[i] = cand[0] / lens[i]
     # BVH: a joint starts at the parent's start + R_parent · offset (+ its own position channels)
-    R = np.empty_like(local)
-    starts = np.empty((n_frames, B, 3))
-    for i in range(B):
-        p = parents[i]
-        if p < 0:
-            R[:, i] = local[:, i]
-            starts[:, i] = root_pos
-        else:
-            R[:, i] = R[:, p] @ local[:, i]
-            starts[:, i] = starts[:, p] + R[:, p] @ (offs[i]) + trans[:, i]
-    ends = starts + lens[None, :, None] * np.einsum("tbij,bj->tbi", R, dirs)
+    R, starts, ends = _chain(local, parents, dirs, lens, root_pos, offsets=offs, translations=trans)
     roles = {k_: v for k_, v in CMU_BVH_ROLES.items() if v in names}
     rate = 1.0 / dt
     if abs(rate - round(rate)) < 1e-4 * rate:  # "Frame Time: .0083333" is 120 Hz written to 7 digits
