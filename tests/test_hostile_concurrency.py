@@ -65,6 +65,25 @@ def kill_during(fn, delay):
         os.close(r)
 
 
+def child_seconds(fn):
+    """How long fn takes in a forked child (as the killed children run it)."""
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child
+        try:
+            os.close(r)
+            t0 = time.perf_counter()
+            fn()
+            os.write(w, repr(time.perf_counter() - t0).encode())
+        finally:
+            os._exit(0)
+    os.close(w)
+    os.waitpid(pid, 0)
+    out = float(os.read(r, 100))
+    os.close(r)
+    return out
+
+
 @pytest.fixture(scope="module")
 def two_knowledges():
     """An old and a new knowledge (the new one learned one more motion), each with 5 MB of arrays
@@ -85,13 +104,13 @@ def test_sigkill_during_knowledge_saves(tmp_path, two_knowledges):
     d = tmp_path / "kb"
     old.save(d, merge=False)
     old.save(tmp_path / "timing", merge=False)
-    t0 = time.perf_counter()
-    new.save(tmp_path / "timing")  # as the child will: read, merge, write
-    t_save = time.perf_counter() - t0
+    t_save = child_seconds(lambda: new.save(tmp_path / "timing"))  # as the children will: read, merge, write
     rng = random.Random(13)
     seen = {"old": 0, "new": 0, "killed mid-save": 0}
-    for _trial in range(20):
-        finished = kill_during(lambda: new.save(d), rng.uniform(0.0, 1.3 * t_save))
+    for trial in range(20):
+        # half the kills anywhere in the save, half around its end (before and after the rename)
+        delay = rng.uniform(0.0, t_save) if trial % 2 else rng.uniform(0.7 * t_save, 1.5 * t_save)
+        finished = kill_during(lambda: new.save(d), delay)
         seen["killed mid-save"] += not finished
         got = signature(MotionKnowledge.load(d))
         assert got in (signature(old), signature(new))
