@@ -9,6 +9,7 @@ import hashlib
 import importlib.util
 import io
 import json
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -25,6 +26,12 @@ from imitlab.motion import Motion, MotionFormatError
 FUZZ = settings(derandomize=True, database=None, deadline=None, print_blob=True,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much])
 WORK = Path(tempfile.mkdtemp(prefix="imitlab-fuzz-"))
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _remove_work():
+    yield
+    shutil.rmtree(WORK, ignore_errors=True)
 
 
 def documented(exc, source: str):
