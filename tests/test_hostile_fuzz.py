@@ -318,9 +318,8 @@ def test_rcb_exporter(m, tol):
 
 
 @pytest.mark.skipif(not HAVE_MOCAP, reason="imitlab.io.mocap is not there yet")
-@pytest.mark.xfail(reason="found by a 4,000-example run of this fuzz: read_bvh raises IndexError on an End Site "
-                          "after unbalanced braces (imitlab/io/mocap.py, not yet fixed)", strict=False)
 def test_mocap_bvh_end_site_after_unbalanced_braces():
+    """Found by a 4,000-example run of the fuzz: an End Site after unbalanced braces was an IndexError."""
     from imitlab.io.mocap import MocapFormatError, read_bvh
     lines = list(BVH_LINES)
     lines[0] = ""

@@ -617,7 +617,7 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
                 raise _err("a second ROOT (only one skeleton per file is supported)", path, ln)
             if head == "JOINT" and not stack:
                 raise _err("JOINT outside the ROOT's braces", path, ln)
-            pending = ("joint", tok[1])
+            pending = ("joint", tok[1], head)
         elif head == "END":
             if not stack:
                 raise _err("End Site outside a joint", path, ln)
@@ -625,6 +625,11 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
         elif head == "{":
             if pending is None:
                 raise _err("'{' without ROOT, JOINT or End Site", path, ln)
+            if not stack and not (pending[0] == "joint" and pending[2] == "ROOT"):
+                raise _err(f"'{{' of {'an End Site' if pending[0] == 'end' else 'a JOINT'} outside the ROOT's braces",
+                           path, ln)
+            if stack and isinstance(stack[-1], tuple):
+                raise _err("'{' inside an End Site", path, ln)
             if pending[0] == "joint":
                 names.append(pending[1])
                 parents.append(stack[-1] if stack else -1)
