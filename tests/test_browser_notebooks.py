@@ -52,7 +52,8 @@ def browser(lab, chromium):
     with sync_playwright() as pw:
         b = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_FLAGS[1:])
         try:
-            yield b
+            # one context for every notebook: JupyterLab's scripts load from its cache after the first
+            yield b.new_context(viewport={"width": 1200, "height": 850})
         finally:
             b.close()
 
@@ -149,11 +150,15 @@ def _check_views(page, name, artifacts):
     for k in range(views.count()):
         v = views.nth(k)
         v.scroll_into_view_if_needed()
-        time.sleep(2.5)  # the scene streams in over the websocket, then WebGL draws it
         shot = artifacts / f"{name[:-6]}_view{k}.png"
-        v.screenshot(path=str(shot))
         from matplotlib.image import imread
-        img = (imread(str(shot))[..., :3] * 255).astype(np.uint8)
+        deadline = time.monotonic() + 15  # the scene streams in over the websocket, then WebGL draws it
+        while True:
+            time.sleep(0.7)
+            v.screenshot(path=str(shot))
+            img = (imread(str(shot))[..., :3] * 255).astype(np.uint8)
+            if robot_pixels(img).mean() > 0.01 or time.monotonic() > deadline:
+                break
         assert robot_pixels(img).mean() > 0.01, f"{name}: no robot in 3D view {k} (meshcat's empty scene?)"
         fractions.append(robot_height_fraction(img))
         assert fractions[-1] >= 0.5, f"{name}: the robot fills only {fractions[-1]:.0%} of view {k}'s height"
@@ -184,7 +189,9 @@ def _move_one_widget(page, name):
 
 @pytest.mark.parametrize("name", NOTEBOOKS)
 def test_notebook_in_jupyterlab(name, lab, browser, artifacts):
-    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    if lab.proc.poll() is not None:
+        pytest.fail("JupyterLab is no longer running: " + (lab.tmp / "lab.log").read_text()[-1500:])
+    page = browser.new_page()
     try:
         t0 = time.monotonic()
         _run_all(page, lab, name)
