@@ -59,6 +59,13 @@ def browser(lab, chromium):
 
 
 @pytest.fixture(scope="module")
+def page(browser):
+    p = browser.new_page()
+    yield p
+    p.close()
+
+
+@pytest.fixture(scope="module")
 def artifacts():
     out = Path(os.environ.get("IMITLAB_SCREENSHOT_DIR", REPO_ROOT / "test-artifacts")) / "notebooks"
     out.mkdir(parents=True, exist_ok=True)
@@ -80,18 +87,49 @@ def _kernel_ready(lab, timeout=120.0):
     """Wait until the page's kernel has started, is connected and idle."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        ks = lab.api("GET", "kernels")
-        if ks and all(k["execution_state"] == "idle" and k["connections"] > 0 for k in ks):
+        live = [k for k in lab.api("GET", "kernels") if k["connections"] > 0]
+        if live and all(k["execution_state"] == "idle" for k in live):
             return
         time.sleep(0.5)
     raise AssertionError("the notebook's kernel did not become idle")
 
 
-def _run_all(page, lab, name):
+def _answer_dialogs(page, rounds=3):
+    """Answer JupyterLab's dialogs when closing a notebook: discard changes, shut the kernel down."""
+    for _ in range(rounds):
+        try:
+            page.wait_for_selector(".jp-Dialog", timeout=2_000)
+        except Exception:
+            return
+        warn = page.locator(".jp-Dialog .jp-Dialog-button.jp-mod-warn")
+        (warn if warn.count() else page.locator(".jp-Dialog .jp-Dialog-button.jp-mod-accept")).first.click()
+        time.sleep(0.3)
+
+
+def _open(page, lab, name):
+    """Open ``name``: the first time by URL (a fresh, reset workspace), then inside the running app
+    (close the previous notebook, double-click the next in the file browser), which saves loading
+    JupyterLab again for every notebook."""
+    if page.url.startswith(lab.url + "/lab") and page.locator(".jp-NotebookPanel").count():
+        try:
+            page.click("li.lm-MenuBar-item:has-text('File')")
+            page.click("li.lm-Menu-item:has-text('Close and Shut Down Notebook')")
+            _answer_dialogs(page)
+            page.wait_for_function("() => document.querySelectorAll('.jp-NotebookPanel').length === 0",
+                                   timeout=20_000)
+            page.locator(".jp-DirListing-itemText", has_text=name).first.dblclick()
+            page.wait_for_selector(".jp-NotebookPanel .jp-Notebook .jp-Cell", timeout=60_000)
+            return
+        except Exception as exc:  # fall back to loading the page afresh
+            print(f"{name}: opening inside the app failed ({type(exc).__name__}); reloading")
     # a workspace of its own, reset: JupyterLab would otherwise reopen (and start kernels for) every
     # notebook an earlier test opened
-    t0 = time.monotonic()
     page.goto(f"{lab.url}/lab/workspaces/{name[:2]}/tree/{name}?token={lab.token}&reset", timeout=120_000)
+
+
+def _run_all(page, lab, name):
+    t0 = time.monotonic()
+    _open(page, lab, name)
     page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
     page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=120_000)
     print(f"{name}: JupyterLab and the notebook loaded in {time.monotonic() - t0:.0f} s")
@@ -188,10 +226,9 @@ def _move_one_widget(page, name):
 
 
 @pytest.mark.parametrize("name", NOTEBOOKS)
-def test_notebook_in_jupyterlab(name, lab, browser, artifacts):
+def test_notebook_in_jupyterlab(name, lab, page, artifacts):
     if lab.proc.poll() is not None:
         pytest.fail("JupyterLab is no longer running: " + (lab.tmp / "lab.log").read_text()[-1500:])
-    page = browser.new_page()
     try:
         t0 = time.monotonic()
         _run_all(page, lab, name)
@@ -214,5 +251,4 @@ def test_notebook_in_jupyterlab(name, lab, browser, artifacts):
         print(f"{name}: {time.monotonic() - t0:.0f} s (open and Run All {t_run:.0f} s, views {t_views - t_run:.0f} s), "
               f"robot height in views {[f'{f:.2f}' for f in fractions]}")
     finally:
-        page.close()
-        lab.shutdown_kernels()  # its meshcat servers stop with it
+        page.keyboard.press("Escape")  # the next test closes this notebook and shuts its kernel down
