@@ -159,7 +159,11 @@ def _saved_notebook(page, lab, name) -> dict:
     path = lab.root / name
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
-        nb = json.loads(path.read_text())
+        try:
+            nb = json.loads(path.read_text())
+        except json.JSONDecodeError:  # caught JupyterLab in the middle of writing it
+            time.sleep(0.5)
+            continue
         code = [c for c in nb["cells"] if c["cell_type"] == "code"]
         if code and all(c.get("execution_count") for c in code):
             return nb
