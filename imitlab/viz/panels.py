@@ -238,7 +238,7 @@ class RecognitionPanel(_Panel):
     def __init__(self, pieces, order="ABCDEFG"):
         super().__init__()
         self.pieces, self.order = pieces, order
-        lowest = max(-400.0, float(pieces.min_threshold))
+        lowest = max(-400.0, float(np.ceil(pieces.min_threshold / 5.0) * 5.0))  # on the 5-step grid: -100 reads -100
         self.threshold = W.FloatSlider(value=pieces.threshold, min=lowest, max=0.0, step=5.0, description="Th_familiar",
                                        continuous_update=True, layout=W.Layout(width="500px"))
         self.html = W.HTML()
