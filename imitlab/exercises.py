@@ -281,8 +281,15 @@ def check_log_likelihood(fn) -> Feedback:
 # -- 05: recognition ----------------------------------------------------------------------------
 def check_decision(fn) -> Feedback:
     """``fn(log_p, threshold)`` -> "learn" or "modify", the rule after eq. 8."""
-    cases = [(-250.0, -100.0, "learn"), (-40.0, -100.0, "modify"), (-100.0, -100.0, "modify"),
-             (-100.5, -100.0, "learn"), (float("-inf"), -100.0, "learn")]
+    from .config import ImitatorConfig
+    from .imitator import decide, judge
+
+    def rule(lp, th):  # the system's own rule, written once in imitlab.imitator
+        cfg = ImitatorConfig(threshold=th)
+        return "learn" if bool(decide(judge([lp], cfg)[2], cfg)) else "modify"
+
+    cases = [(lp, th, rule(lp, th)) for lp, th in
+             [(-250.0, -100.0), (-40.0, -100.0), (-100.0, -100.0), (-100.5, -100.0), (float("-inf"), -100.0)]]
     for lp, th, want in cases:
         got, bad = _call(fn, lp, th)
         if bad is not None:

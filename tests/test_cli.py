@@ -27,7 +27,7 @@ def test_experiment_json_keys(experiment_json):
         assert k in d
     from imitlab.paper import TABLE2
     assert d["paper_table"] == TABLE2
-    assert d["paper_agreement"] == sum(a == b for m in TABLE2 for a, b in zip(d["table"][m], TABLE2[m]))
+    assert d["paper_agreement"] == sum(a == b for m in TABLE2 for a, b in zip(d["table"][m], TABLE2[m], strict=True))
     assert set(d["driving"]) == set("ABCDEFG") and all(set(v) <= set(d["joints"]) for v in d["driving"].values())
     assert d["order"] == "ABCDEFG" and list(d["table"]) == list("ABCDEFG")
     # the cost row counts the learned cells of the table, and the params are the whole configuration

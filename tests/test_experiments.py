@@ -143,7 +143,8 @@ def test_variants_differ_and_are_explained(M):
     assert anywhere["total_cost"] < default["total_cost"]
     assert anywhere["max_modified_error_deg"] > default["max_modified_error_deg"]
     assert rows["eq. 13 literal"]["mean_modified_error_deg"] > default["mean_modified_error_deg"]
-    assert rows["30 kernels (paper-like learned error)"]["max_learned_error_deg"] > 10 * default["max_learned_error_deg"]
+    few = rows["30 kernels (paper-like learned error)"]
+    assert few["max_learned_error_deg"] > 10 * default["max_learned_error_deg"]
 
 
 def test_fig7_bound_physics_and_paper_agreement_with_the_defaults(T2):
@@ -155,7 +156,7 @@ def test_fig7_bound_physics_and_paper_agreement_with_the_defaults(T2):
     assert mods and max(f["error_deg"] for f in mods) <= FIG7_MAX_MODIFIED_DEG
     assert T2["learning_cost"]["A"] == 17 and 50 <= T2["total_cost"] <= 64
     assert T2["paper_table"] == TABLE2
-    assert T2["paper_agreement"] == sum(a == b for m in TABLE2 for a, b in zip(T2["table"][m], TABLE2[m])) >= 100
+    assert T2["paper_agreement"] == sum(a == b for m in TABLE2 for a, b in zip(T2["table"][m], TABLE2[m], strict=True)) >= 100
     assert all(v["upright"] for v in physics_column(T2["results"]).values())
 
 

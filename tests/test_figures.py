@@ -67,7 +67,7 @@ def test_plot_figures_are_labelled(M, t2):
     from imitlab.experiments import all_orders
     _assert_labelled(lambda: plots.plot_kinematic_chain({"l_shoulder_pitch": 90}), "kinematic chain")
     _assert_labelled(lambda: plots.plot_joints(M["A"], ["l_knee", "l_shoulder_pitch"]), "joints")
-    from imitlab.viz.widgets import ModifyPanel
+    from imitlab.viz.panels import ModifyPanel
     mp = ModifyPanel(M, "B", "D", "l_shoulder_pitch")
     _assert_labelled(lambda: mp.draw(mp.update("B", "D", "l_shoulder_pitch")), "ModifyPanel")
     _assert_labelled(lambda: plots.plot_fig7(t2["fig7"]), "Fig. 7")

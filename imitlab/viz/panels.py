@@ -391,5 +391,75 @@ class ExperimentPanel(_Panel):
         plot_fig7(t["fig7"])
 
 
-__all__ = ["MotionBrowser", "ElementsPanel", "SymbolPanel", "RecognitionPanel", "DMPPanel", "ExperimentPanel",
-           "quantisation_summary", "grid_html", "show_error", "display", "HTML"]
+# -- 07: modifying ------------------------------------------------------------------------------
+class ModifyPanel(_Panel):
+    """Notebook 07: dropdowns for the source (learned) motion, the target motion and the joint.
+
+    Each choice forces the modification source → target of that joint (eq. 10–14, through
+    ``experiments.fig6``) and plots the instructed, the modified and the learned source trajectory
+    with E_A and D_recog; the status line gives log P, whether the system's decision rule
+    (:func:`imitlab.imitator.judge`) calls it familiar, and the motion error (eq. 16).  Errors show in
+    the status line.
+
+    Parameters
+    ----------
+    motions : dict of str to Motion
+    source, target, joint : str
+        The first choice.
+    config : ImitatorConfig or dict, optional
+        The imitation system's configuration (its Th decides "familiar"); keywords override fields.
+    """
+
+    def __init__(self, motions, source="B", target="D", joint="l_shoulder_pitch", config=None, **params):
+        from ..config import ImitatorConfig
+        super().__init__()
+        self.motions, self.config = motions, ImitatorConfig.make(config, **params)
+        names = list(motions)
+        self.source = W.Dropdown(options=names, value=source, description="learned")
+        self.target = W.Dropdown(options=names, value=target, description="instructed")
+        self.joint = W.Dropdown(options=list(JOINT_NAMES), value=joint, description="joint")
+        self._wire([self.source, self.target, self.joint])
+        self.widget = W.VBox([W.HBox([self.source, self.target, self.joint]), self.status, self.out])
+
+    @property
+    def threshold(self) -> float:
+        return self.config.threshold
+
+    def values(self) -> dict:
+        return {"source": self.source.value, "target": self.target.value, "joint": self.joint.value}
+
+    def update(self, source: str, target: str, joint: str) -> dict:
+        """The forced modification source → target of ``joint``; also sets the status line."""
+        from ..experiments import fig6
+        from ..imitator import familiarity, judge
+
+        if source == target:
+            raise ValueError(f"pick two different motions (both are {source})")
+        if joint not in self.motions[target].joint_names:
+            raise KeyError(f"{target} has no joint {joint!r}")
+        cfg = self.config
+        f = fig6(source, target, joint, self.motions, config=cfg)
+        familiar = bool(judge([familiarity(f["log_p"], len(f["E"]), cfg)], cfg)[2])
+        show_ok(self.status, f"{source}→{target}, {joint}: log P(O_{target} | λ_{source}) = {f['log_p']:.1f} "
+                             f"({'familiar' if familiar else 'unfamiliar'} at Th = {cfg.threshold:g}); "
+                             f"τ = {f['tau_scale']:.2f}; motion error {f['error_deg']:.2f}°")
+        return {**f, "familiar": familiar, "source": source, "target": target, "joint": joint}
+
+    @staticmethod
+    def draw(f):
+        fig, ax = plt.subplots(figsize=(11, 3.8))
+        ax.plot(f["t"], f["instructed"], lw=2, label=f"instructed {f['target']}")
+        ax.plot(f["t"], f["imitative"], "--", lw=2, label=f"modified from {f['source']} (eq. 12–14)")
+        ax.plot(f["source_t"], f["source_trajectory"], color="0.6", label=f"learned {f['source']} (ξ_recog)")
+        ax.step(f["t_obs"], f["E"], where="mid", alpha=0.8, label="E_A (eq. 10)")
+        ax.step(f["t_obs"], f["D"], where="mid", alpha=0.8, label="D_recog (eq. 11)")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(f"{f['joint']} angle (deg)")
+        ax.legend(fontsize=7, ncol=3)
+        ax.set_title(f"{f['source']}→{f['target']}, {f['joint']}: error {f['error_deg']:.2f}°")
+        fig.tight_layout()
+        return fig
+
+
+__all__ = ["MotionBrowser", "ModifyPanel", "ElementsPanel", "SymbolPanel", "RecognitionPanel", "DMPPanel",
+           "ExperimentPanel", "quantisation_summary", "grid_html", "show_error", "display", "HTML"]
