@@ -156,7 +156,8 @@ def test_fig7_bound_physics_and_paper_agreement_with_the_defaults(T2):
     assert mods and max(f["error_deg"] for f in mods) <= FIG7_MAX_MODIFIED_DEG
     assert T2["learning_cost"]["A"] == 17 and 50 <= T2["total_cost"] <= 64
     assert T2["paper_table"] == TABLE2
-    assert T2["paper_agreement"] == sum(a == b for m in TABLE2 for a, b in zip(T2["table"][m], TABLE2[m], strict=True)) >= 100
+    agree = sum(a == b for m in TABLE2 for a, b in zip(T2["table"][m], TABLE2[m], strict=True))
+    assert T2["paper_agreement"] == agree >= 100
     assert all(v["upright"] for v in physics_column(T2["results"]).values())
 
 
