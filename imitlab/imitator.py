@@ -104,7 +104,7 @@ def observe(motion: Motion, config: ImitatorConfig, elements: MotionElements) ->
     elements : ndarray (T_obs, J) of int, motion element indices
     """
     period = len(motion) / motion.rate_hz
-    n_obs = int(round(period * config.obs_rate_hz))
+    n_obs = n_observed(motion, config)
     if n_obs < config.n_states:
         raise ValueError(
             f"motion {motion.name!r} lasts {period:.2f} s: {n_obs} frames at {config.obs_rate_hz:g} Hz, fewer "

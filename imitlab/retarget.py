@@ -66,7 +66,8 @@ def _sign(joint: str, base) -> float:
     return s
 
 
-def _rot(axis: str, angle_rad) -> np.ndarray:
+def axis_rotation(axis: str, angle_rad) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) about the x, y or z axis by ``angle_rad`` (any shape)."""
     a = np.asarray(angle_rad, float)
     c, s = np.cos(a), np.sin(a)
     m = np.zeros(a.shape + (3, 3))
@@ -247,14 +248,14 @@ def _leg(t, s, lt, ls, F):
     """Leg angles (radians, about +x, +y, +y, +y, +x) and the foot's unreproducible yaw."""
     a = t * lt + s * ls
     a1 = np.unwrap(np.arctan2(a[:, 1], -a[:, 2]))
-    Rx = _rot("x", a1)
+    Rx = axis_rotation("x", a1)
     tp = np.einsum("tji,tj->ti", Rx, t)  # R_x(a1)ᵀ t
     sp = np.einsum("tji,tj->ti", Rx, s)
     a2 = np.arctan2(-tp[:, 0], -tp[:, 2])
     ps = np.arctan2(-sp[:, 0], -sp[:, 2])
     inplane = _wrap(ps - a2)
     a3 = np.where(inplane >= 0, 1.0, -1.0) * _angle_between(t, s)
-    Rshank = Rx @ _rot("y", a2 + a3)
+    Rshank = Rx @ axis_rotation("y", a2 + a3)
     Q = np.swapaxes(Rshank, -1, -2) @ F
     a4, a5, yaw = _euler_yxz(Q)
     return a1, a2, a3, a4, a5, yaw

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..motion import MotionFormatError
+from ..retarget import axis_rotation
 
 __all__ = ["MocapFormatError", "AsfSkeleton", "MocapClip", "read_asf", "read_amc", "read_bvh", "read_labels",
            "label_segments", "load_mocap", "LABEL_NAMES", "CMU_ROLES", "CMU_BVH_ROLES", "CMU_ASF_TO_BVH"]
@@ -162,15 +163,7 @@ def euler_matrices(axes: str, angles, *, intrinsic: bool, degrees: bool = True) 
     out = None
     seq = range(len(axes)) if intrinsic else range(len(axes) - 1, -1, -1)
     for k in seq:
-        c, s_ = np.cos(a[..., k]), np.sin(a[..., k])
-        m = np.zeros(a.shape[:-1] + (3, 3))
-        i = "xyz".index(axes[k].lower())
-        j, l_ = (i + 1) % 3, (i + 2) % 3
-        m[..., i, i] = 1.0
-        m[..., j, j] = c
-        m[..., l_, l_] = c
-        m[..., j, l_] = -s_
-        m[..., l_, j] = s_
+        m = axis_rotation(axes[k].lower(), a[..., k])
         out = m if out is None else out @ m
     return out
 
