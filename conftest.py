@@ -8,7 +8,8 @@ import psutil
 
 _START = time.time()
 # Every process this test session starts (kernels, viewers, JupyterLab) inherits this marker, so the
-# stray check below finds our own leftovers and never touches another session's processes.
+# stray check below finds our own leftovers and never touches another session's processes.  Each
+# pytest-xdist worker imports this file afresh, so each worker has a marker of its own.
 _MARK = "IMITLAB_TEST_SESSION"
 os.environ[_MARK] = uuid.uuid4().hex
 
@@ -28,6 +29,8 @@ def _children():
 
 
 def pytest_sessionfinish(session, exitstatus):
+    if session.config.pluginmanager.has_plugin("dsession"):
+        return  # pytest-xdist's controller: its children are the workers, and each checks its own
     # Stop whatever imitlab itself still tracks (viewers closed at exit), then look for strays.
     try:
         from imitlab.viz.server import close_all

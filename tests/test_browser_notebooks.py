@@ -1,6 +1,7 @@
 """Every notebook as a learner meets it: JupyterLab (as ``make lab`` starts it) in headless chromium.
 
-For each notebook in ``notebooks/`` (00-09 and any added later): Run All, wait for the kernel to
+For each notebook in ``notebooks/`` (00-10 and any added later; this file runs five of them and
+test_browser_notebooks_2.py the rest): Run All, wait for the kernel to
 finish, then
 
 * no cell has an error output, and no cell prints a stray repr (``Text(...)``, ``<matplotlib…>``,
@@ -31,6 +32,9 @@ from .browser import CHROMIUM_FLAGS, JupyterLab, robot_height_fraction, robot_pi
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 NOTEBOOKS = sorted(p.name for p in (REPO_ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+#: The notebooks this file runs; test_browser_notebooks_2.py runs the others (and any added later),
+#: so that ``make test``'s two workers each take about half.
+FIRST = [n for n in NOTEBOOKS if n[:2] in {"00", "03", "04", "06", "07"}]
 RUN_TIMEOUT_MS = 300_000
 STRAY = re.compile(r"^(Text\(|\[?<matplotlib|<Axes|<Figure|\[<matplotlib)")
 
@@ -229,8 +233,13 @@ def _move_one_widget(page, name):
     return False
 
 
-@pytest.mark.parametrize("name", NOTEBOOKS)
+@pytest.mark.parametrize("name", FIRST)
 def test_notebook_in_jupyterlab(name, lab, page, artifacts):
+    check_notebook(name, lab, page, artifacts)
+
+
+def check_notebook(name, lab, page, artifacts):
+    """Run All in JupyterLab, check the outputs and the 3D views, move a widget."""
     if lab.proc.poll() is not None:
         pytest.fail("JupyterLab is no longer running: " + (lab.tmp / "lab.log").read_text()[-1500:])
     try:

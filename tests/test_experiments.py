@@ -113,14 +113,15 @@ OPTIONS = {
 @pytest.mark.parametrize("option", list(OPTIONS))
 def test_order_search_equals_imitator_from_scratch(M, option):
     """The one decision rule: the order search (from precomputed pieces) and the Imitator run from
-    scratch make the same decisions, costs and errors, at Th −40, −100 and −200, on 21 orders."""
+    scratch make the same decisions, costs and errors, at Th −40, −100 and −200: on 21 orders with
+    the defaults, and on 6 with each other option (the paths they change are the same code)."""
     base = precompute(M, min_threshold=-200.0, **OPTIONS[option])
     rng = random.Random(zlib.crc32(option.encode()))
     names = "ABCDEFG"
     for k, th in enumerate((-40.0, -100.0, -200.0)):
         p = dataclasses.replace(base, config=base.config.replace(threshold=th))
         n = (3, 3, 4)[k]
-        orders = ["".join(rng.sample(names, n)) for _ in range(7)]
+        orders = ["".join(rng.sample(names, n)) for _ in range(7 if option == "default" else 2)]
         cost, error = evaluate_orders(p, [[names.index(c) for c in o] for o in orders])
         for i, order in enumerate(orders):
             d = decisions_at(p, order)

@@ -315,6 +315,7 @@ def test_rcb_exporter(m, tol):
     reach = np.abs(m.q[0]).max() / V_MAX + TICK_S
     assert abs(plan.duration_s - m.duration) <= max(0.01 * m.duration, TICK_S) or plan.duration_s <= reach + 1e-9
     assert plan.max_error_deg >= speed_bound(m)[0] - 1e-6
+    assert plan.max_error_deg >= plan.bound_deg - 1e-6  # the step bound (with its holds) is a bound too
 
 
 @pytest.mark.skipif(not HAVE_MOCAP, reason="imitlab.io.mocap is not there yet")

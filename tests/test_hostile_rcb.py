@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from imitlab.cli import main
-from imitlab.io.rcb import TICK_S, V_MAX, export_rcb, read_rcb, speed_bound
+from imitlab.io.rcb import TICK_S, V_MAX, export_rcb, read_rcb, speed_bound, step_bound
 from imitlab.joints import JOINT_LIMITS_DEG
 from imitlab.motion import Motion, load_motion
 from imitlab.paths import data_dir
@@ -59,24 +59,43 @@ def test_speed_bound_matches_the_definition(round_trips, s):
 
 
 @pytest.mark.parametrize("s", "ABCDEFG")
-def test_largest_error_within_3_deg_of_the_speed_bound(round_trips, s, tmp_path):
+def test_largest_error_within_3_deg_of_the_bound(round_trips, s):
     m, _, plan, err = round_trips[s]
     bound = brute_bound(m)
     assert err.max() >= bound - 1e-6  # no player at 275 deg/s can do better: the bound is a bound
-    if err.max() <= bound + 3.0:
-        return
-    # An RCB step moves every joint together and then holds them all for a tick, so a joint that
-    # turns forces a hold on a joint that is still running flat out.  The bound knows nothing of
-    # that coupling.  Each joint that misses the bound must come within 3 deg of its own bound when
-    # exported alone; then the miss is the format's, and the case is an expected failure.
-    worst = np.flatnonzero(err.max(axis=0) > bound + 3.0)
-    for j in worst:
-        alone = m.select([m.joint_names[j]])
-        _, p1 = export_rcb(alone, tmp_path / f"{s}_{j}.RCB")
-        b1 = brute_bound(alone)
-        assert p1.max_error_deg <= b1 + 3.0, (m.joint_names[j], p1.max_error_deg, b1)
-    pytest.xfail(f"{s}: largest error {err.max():.2f} deg, bound {bound:.2f} deg; every joint alone is within "
-                 "3 deg of its bound, together they are not (one step timing for all joints)")
+    # An RCB step moves every joint on one clock and then holds them all for a tick, so a joint that
+    # turns forces a hold on a joint that may still be running flat out (C: the elbows bend while the
+    # shoulder rolls sweep at 339 deg/s).  step_bound adds that hold to the speed limit.
+    step, joint, _ = step_bound(m)
+    assert bound - 1e-9 <= step == pytest.approx(plan.bound_deg)
+    assert err.max() >= step - 1e-6, (s, err.max(), step)
+    assert err.max() <= step + 3.0, (s, err.max(), step, joint)
+
+
+def test_step_bound_of_a_turn_during_a_flat_out_sweep(tmp_path):
+    """One joint sweeps 145 deg in 0.5 s (290 deg/s); another peaks in the middle of the sweep.
+
+    The speed bound is (145 − 275·0.5) / 2.  But the peak needs a keyframe, and every joint holds
+    still for 32 ms there, so the sweep has only 0.468 s to move in: (145 − 275·0.468) / 2.
+    """
+    t = np.arange(0, 2.0 + 1e-9, 0.01)
+    q = np.zeros((len(t), 2))
+    q[:, 0] = np.interp(t, [0, 0.5, 1.0, 2.0], [0, 0, 145, 145])
+    q[:, 1] = np.interp(t, [0, 0.65, 0.75, 0.85, 2.0], [0, 0, 20, 0, 0])  # 200 deg/s: slow enough
+    m = Motion("turn", t, q, ["l_shoulder_roll", "l_elbow"])
+    assert brute_bound(m) == pytest.approx((145 - V_MAX * 0.5) / 2, abs=1e-6)
+    step, joint, at = step_bound(m)
+    expected = (145 - V_MAX * (0.5 - TICK_S)) / 2
+    assert joint == "l_elbow" and at == pytest.approx(0.75)
+    assert expected - 0.5 <= step <= expected + 1e-6
+    path, plan = export_rcb(m, tmp_path / "turn.RCB")
+    back = read_rcb(path, rate_hz=100).select(m.joint_names)
+    n = min(len(back), len(m))
+    err = np.abs(back.q[:n] - m.q[:n]).max()
+    assert step - 1e-6 <= err <= step + 3.0
+    # alone, the sweep has no turn to make: its bound is the speed bound
+    alone = m.select(["l_shoulder_roll"])
+    assert step_bound(alone)[0] == pytest.approx(brute_bound(alone), abs=1e-6)
 
 
 @pytest.mark.parametrize("s", "BE")

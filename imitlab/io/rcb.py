@@ -33,7 +33,7 @@ from ..paths import write_atomic
 
 __all__ = ["RCBFormatError", "RCBMotion", "RCBExport", "parse_rcb", "parse_rcb_text", "read_rcb", "write_rcb",
            "export_rcb", "plan_rcb", "speed_bound", "motion_to_rcb",
-           "speed_to_velocity", "velocity_to_speed", "value_to_angle", "angle_to_value", "TICK_S", "CHANNELS"]
+           "speed_to_velocity", "velocity_to_speed", "step_bound", "value_to_angle", "angle_to_value", "TICK_S", "CHANNELS"]
 
 TICK_S = 0.032
 #: RCB-3 channel of each joint, in JOINT_NAMES order (channels 4, 8, 9, 15, 21–23 are unused).
@@ -415,6 +415,101 @@ def speed_bound(motion: Motion, v_max: float = V_MAX) -> tuple[float, str, float
     return best, where[0], where[1]
 
 
+#: Spacing of the hold positions :func:`step_bound` tries, seconds (wider for long motions, so that
+#: it tries at most :data:`_MAX_HOLDS`).
+_HOLD_GRID_S = 0.002
+_MAX_HOLDS = 4000
+#: At most this many of the motion's samples (every k-th) enter :func:`step_bound`.
+_MAX_SAMPLES = 3000
+
+
+def _hold_gaps(t, X, v, holds):
+    """Half the largest gap between the speed-limited envelopes of ``X`` (T, J), for each hold.
+
+    The same as :func:`speed_bound` per joint, except that every joint stands still during
+    ``[h, h + TICK_S]``: the distance a joint can move between samples s < t is
+    ``v·(t − s − |[s, t] ∩ hold|)``.  Returns (H, J).
+    """
+    a, b = t[:-1], t[1:]
+    h = np.asarray(holds, dtype=float)[:, None]
+    overlap = np.clip(np.minimum(b, h + TICK_S) - np.maximum(a, h), 0.0, None)  # (H, T-1)
+    reach = v * ((b - a)[None, :] - overlap)
+    X = np.asarray(X, dtype=float)
+    lo = np.repeat(X[:, None, :], len(h), axis=1)  # (T, H, J): one sample's rows are contiguous
+    hi = lo.copy()
+    reach = np.ascontiguousarray(reach.T)[:, :, None]  # (T-1, H, 1)
+    for k in range(1, len(lo)):
+        np.minimum(lo[k], lo[k - 1] + reach[k - 1], out=lo[k])
+        np.maximum(hi[k], hi[k - 1] - reach[k - 1], out=hi[k])
+    for k in range(len(lo) - 2, -1, -1):
+        np.minimum(lo[k], lo[k + 1] + reach[k], out=lo[k])
+        np.maximum(hi[k], hi[k + 1] - reach[k], out=hi[k])
+    return (hi - lo).max(axis=0) / 2
+
+
+def step_bound(motion: Motion, v_max: float = V_MAX) -> tuple[float, str, float]:
+    """A lower bound on the largest error of any RCB-3 file that plays ``motion``, in degrees.
+
+    :func:`speed_bound` knows only the 275 deg/s limit.  An RCB step also ends with every joint
+    holding still for one 32 ms tick, and its joints all move on the same clock (FACTS §4–5).  So a
+    joint that must turn (a peak of height G at a sample) forces a hold on every joint near its
+    peak: the played curve is piecewise linear between holds, so some hold value is at least
+    G − E for a largest error E, and every sample under that hold has a goal of at least
+    G − 2E.  Meanwhile a joint that is running flat out loses ``v_max · 32 ms`` during any hold.
+    For each joint's peak (and trough) this gives the least E over every hold position h that
+    satisfies both: ``max((G − min goal under h) / 2, B(h))``, where B(h) is the speed bound with
+    every joint held still during h.  The start (the zero pose at t = 0) can stand in for a hold,
+    which caps each peak's bound at |G|.  The bound is the largest over peaks, and at least
+    :func:`speed_bound`.  Hold positions are tried every 2 ms (at most 4,000 of them, spread wider
+    for longer motions); ``v_max`` times a quarter of that spacing is taken off for the positions
+    in between, so the bound stays a bound.
+
+    Returns ``(bound_deg, joint, time_s)``: the joint whose peak forces the bound, and the peak's
+    time (for :func:`speed_bound`'s own bound, its joint and time).
+    """
+    plain = speed_bound(motion, v_max)
+    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in motion.joint_names])
+    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in motion.joint_names])
+    stride = max(1, int(math.ceil(len(motion.t) / _MAX_SAMPLES)))  # a subset of the samples bounds them all
+    t = np.asarray(motion.t[::stride] - motion.t[0], dtype=float)
+    X = np.clip(np.asarray(motion.q[::stride], dtype=float), lo, hi)
+    moving = np.flatnonzero(np.ptp(X, axis=0) > 0.05)
+    if len(t) < 3 or not len(moving):
+        return plain
+    spacing = max(_HOLD_GRID_S, t[-1] / (_MAX_HOLDS - 1))
+    holds = np.linspace(0.0, t[-1], int(round(t[-1] / spacing)) + 1)
+    chunk = 512
+    B = np.concatenate([_hold_gaps(t, X[:, moving], v_max, holds[i:i + chunk]).max(axis=1)
+                        for i in range(0, len(holds), chunk)])  # (H,)
+    B = np.maximum(B - v_max * (holds[1] - holds[0]) / 4, plain[0])  # positions between the grid's
+    # samples under each hold: [h, h + tick]
+    first = np.searchsorted(t, holds, side="left")
+    last = np.searchsorted(t, holds + TICK_S, side="right")
+    has = last > first
+    best, where = plain[0], (plain[1], plain[2])
+    for j in moving:
+        x = X[:, j]
+        for sign in (1.0, -1.0):
+            g = sign * x
+            # the least goal under each hold (windows of a few samples)
+            under = np.full(len(holds), np.inf)
+            width = int(np.max(last - first)) if has.any() else 0
+            for d in range(width):
+                k = first + d
+                ok = has & (k < last)
+                under[ok] = np.minimum(under[ok], g[k[ok]])
+            peaks = np.flatnonzero((g[1:-1] >= g[:-2]) & (g[1:-1] >= g[2:]) & (g[1:-1] > 0)) + 1
+            if not len(peaks):
+                continue
+            G = g[peaks]  # (P,)
+            need = np.maximum((G[:, None] - under[None, :]) / 2, B[None, :])  # (P, H)
+            e = np.minimum(need.min(axis=1), G)  # the start may stand in for the hold
+            k = int(np.argmax(e))
+            if e[k] > best:
+                best, where = float(e[k]), (motion.joint_names[j], float(t[peaks[k]]))
+    return best, where[0], where[1]
+
+
 def _envelopes(t, x, v):
     """The largest v-Lipschitz function below ``x`` and the smallest above it, at the samples ``t``.
 
@@ -461,9 +556,13 @@ class RCBExport:
     worst_time_s : float
         Where the largest error is.
     bound_deg : float
-        :func:`speed_bound`: the least largest error any replay at 275 deg/s can have.
+        :func:`step_bound`: no RCB file can play the motion with a smaller largest error.
+    bound_joint : str
+        The joint that forces it.
     too_fast : bool
-        True when the motion is faster than an RCB step can move (bound > 0).
+        True when the motion is faster than an RCB step can move (:func:`speed_bound` > 0).
+    speed_bound_deg : float
+        :func:`speed_bound`: the least largest error of any replay at 275 deg/s, holds aside.
     """
 
     text: str
@@ -476,6 +575,7 @@ class RCBExport:
     bound_deg: float
     bound_joint: str
     too_fast: bool
+    speed_bound_deg: float = 0.0
 
     def summary(self, name: str) -> str:
         """One line for the user: the round trip, and the speed limit when it was hit."""
@@ -550,9 +650,10 @@ def plan_rcb(motion: Motion, *, tol_deg: float = 1.0, name: str | None = None, c
     played = np.column_stack([np.interp(t, kt, kq[:, j]) for j in cols])
     err = np.abs(played - full[:, cols])
     r, c = np.unravel_index(int(np.argmax(err)), err.shape)
-    bound, bjoint, _ = speed_bound(motion)
+    plain = speed_bound(motion)[0]
+    bound, bjoint, _ = step_bound(motion)
     return RCBExport(text, len(steps), float(kt[-1]), float(err.max()), float(err.mean()),
-                     JOINT_NAMES[cols[c]], float(t[r]), bound, bjoint, bound > 0.05)
+                     JOINT_NAMES[cols[c]], float(t[r]), bound, bjoint, plain > 0.05, plain)
 
 
 #: Keyframe phases: a step's keyframe value is the curve this long before the step ends.
