@@ -10,7 +10,8 @@ LAB_PORT  ?= 8888
 ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 # Notebooks run the real thing by default; `make test` shrinks their work (fast mode).
 IMITLAB_FAST ?= 1
-# Test workers (pytest-xdist): one per core on the 2-core machines we test on; a file stays on one worker.
+# Test workers (pytest-xdist): one per core on the 2-core machines we test on.  A file stays on one
+# worker, and files start in their order (the browser tests, the longest, first).
 TEST_JOBS ?= 2
 
 .PHONY: lab test setup lint bench clean
@@ -30,7 +31,7 @@ lab: setup
 		--ServerApp.port_retries=0 --ServerApp.root_dir=notebooks $(ALLOW_ROOT)
 
 test: setup
-	IMITLAB_FAST=$(IMITLAB_FAST) $(PY) -m pytest --nbval-lax --nbval-current-env -q -n $(TEST_JOBS) --dist loadfile
+	IMITLAB_FAST=$(IMITLAB_FAST) $(PY) -m pytest --nbval-lax --nbval-current-env -q -n $(TEST_JOBS) --dist loadfile --no-loadscope-reorder
 
 lint: setup
 	$(VENV)/bin/ruff check imitlab tests benchmarks

@@ -5,8 +5,16 @@ A file of its own so that pytest-xdist (``--dist loadfile``) runs it beside the 
 
 import pytest
 
-from .test_browser_notebooks import FIRST, NOTEBOOKS, check_notebook
-from .test_browser_notebooks import artifacts, browser, lab, page  # noqa: F401  (module-scoped fixtures)
+# the fixtures are module-scoped: imported here, this file gets a JupyterLab and a browser of its own
+from .test_browser_notebooks import (  # noqa: F401
+    FIRST,
+    NOTEBOOKS,
+    artifacts,
+    browser,
+    check_notebook,
+    lab,
+    page,
+)
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 

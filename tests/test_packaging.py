@@ -4,6 +4,7 @@ and imitates A; pyproject's requirements agree with environment.txt's pins."""
 import os
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import pytest
@@ -46,10 +47,17 @@ def test_wheel_installs_and_imitates_outside_the_checkout(tmp_path):
                    check=True, capture_output=True, cwd=tmp_path, env=env, timeout=600)
     wheel = next(dist.glob("imitlab-*.whl"))
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=120)
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
     py = venv / "bin" / "python"
-    # the runtime dependencies only, at environment.txt's pins (from pip's cache on this machine)
-    out = subprocess.run([str(py), "-m", "pip", "install", "-q", str(wheel), "-c", str(REPO_ROOT / "environment.txt")],
+    # The runtime dependencies come from the test environment, through a .pth line after the fresh
+    # venv's own site-packages (installing numpy, scipy and mujoco afresh took a minute of `make
+    # test`).  pip resolves the wheel's requirements against them, at environment.txt's pins, and
+    # installs the wheel alone; imitlab itself can only come from the wheel (the test env's editable
+    # imitlab is a finder that a .pth line does not load).
+    site = next((venv / "lib").glob("python3*/site-packages"))
+    (site / "test-env.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    out = subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "-q", str(wheel),
+                          "-c", str(REPO_ROOT / "environment.txt")],
                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=900)
     assert out.returncode == 0, out.stderr[-2000:]
     code = """

@@ -32,8 +32,8 @@ from ..motion import MAX_DURATION_S, MAX_FRAMES, Motion, MotionFormatError
 from ..paths import write_atomic
 
 __all__ = ["RCBFormatError", "RCBMotion", "RCBExport", "parse_rcb", "parse_rcb_text", "read_rcb", "write_rcb",
-           "export_rcb", "plan_rcb", "speed_bound", "motion_to_rcb",
-           "speed_to_velocity", "velocity_to_speed", "step_bound", "value_to_angle", "angle_to_value", "TICK_S", "CHANNELS"]
+           "export_rcb", "plan_rcb", "speed_bound", "step_bound", "motion_to_rcb",
+           "speed_to_velocity", "velocity_to_speed", "value_to_angle", "angle_to_value", "TICK_S", "CHANNELS"]
 
 TICK_S = 0.032
 #: RCB-3 channel of each joint, in JOINT_NAMES order (channels 4, 8, 9, 15, 21–23 are unused).
