@@ -10,7 +10,7 @@ import numpy as np
 CHROMIUM_FLAGS = [
     "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
     "--disable-background-networking", "--disable-component-update", "--no-first-run",
-    "--disable-sync", "--disable-quic",
+    "--disable-sync", "--disable-quic", "--disable-gpu-compositing",
 ]
 
 
