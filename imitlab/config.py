@@ -22,7 +22,8 @@ import os
 from dataclasses import dataclass, field, fields
 
 __all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
-           "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "fast_mode", "LEGACY_READINGS"]
+           "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "fast_mode", "LEGACY_READINGS",
+           "HUMAN_EMISSION_FLOOR", "HUMAN_READINGS"]
 
 #: The paper's stated experimental settings (§IV-A): N = 20, N_q = 10, Th_familiar = −100.
 PAPER_DEFAULTS = {"n_states": 20, "n_levels": 10, "threshold": -100.0}
@@ -214,6 +215,17 @@ class ImitatorConfig:
 #: imitlab's readings before issue 10 (path may end in any state, emission floor 1e-3), for comparison:
 #: ``ImitatorConfig(**LEGACY_READINGS)``.
 LEGACY_READINGS = {"complete_pass": False, "emission_floor": LEGACY_EMISSION_FLOOR}
+
+#: Emission floor for a human instructor (imitlab.human; docs/results.md measures it).  A robot
+#: replays its motions exactly, so an element its λ never emitted should cost log(1e-10) ≈ −23.  A
+#: person never repeats a motion exactly: two people's jumping jacks, 5–6° apart on average, differ
+#: in a handful of the 22 elements, and at −23 each that alone passes Th = −100.  At 1e-4 such an
+#: element costs −9.2, so about ten of them fit under Th; a different exercise (knee raises under
+#: jumping-jack knowledge) still scores −206 or less.
+HUMAN_EMISSION_FLOOR = 1e-4
+#: The readings of the human-instructor experiment: the defaults with :data:`HUMAN_EMISSION_FLOOR`,
+#: ``ImitatorConfig(**HUMAN_READINGS)``.
+HUMAN_READINGS = {"emission_floor": HUMAN_EMISSION_FLOOR}
 
 #: Command-line option name → field (``--states`` is N, …); the CLI and the sweeps read this.
 CLI_OPTIONS = {f.metadata["cli"]: f.name for f in fields(ImitatorConfig) if f.metadata["cli"]}

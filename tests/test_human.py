@@ -7,6 +7,9 @@ import pytest
 
 from imitlab import JOINT_NAMES
 from imitlab.cli import main
+# The human instructor's readings (emission floor 1e-4): with the robot's 1e-10 a single element that
+# differs costs log(1e-10) = -23, and two people's jumping jacks differ in a few.
+from imitlab.config import HUMAN_READINGS
 from imitlab.exercises import check_knee_angle, check_period
 from imitlab.imitator import Imitator
 
@@ -20,9 +23,6 @@ def cmu(shared):
     return load_exercises(shared / "mocap" / "cmu")
 
 
-#: The emission floor of the first imitlab defaults: with the paper's-faithful 1e-10 a single
-#: element that differs costs log(1e-10) = -23, and two people's jumping jacks differ in a few.
-TOLERANT = {"emission_floor": 1e-3}
 
 
 @pytest.mark.shared
@@ -31,7 +31,7 @@ def test_jumping_jack_shoulder_rolls_are_reused_across_people(cmu):
 
     motions = cmu[0]
     a, b = motions["JumpJack_13_29"], motions["JumpJack_14_14"]
-    for params in ({}, TOLERANT):
+    for params in ({}, HUMAN_READINGS):
         im = Imitator(**params)
         im.imitate(a)
         scores = im.recognise(b)
@@ -41,17 +41,17 @@ def test_jumping_jack_shoulder_rolls_are_reused_across_people(cmu):
             assert 2.0 < dist < 8.0, (j, dist)  # two people, alike but not the same (docs/results.md)
             familiar = scores[j]["JumpJack_13_29"] >= im.get_params()["threshold"]
             assert r.joints[j].learned != familiar, (params, j, str(r.decisions[j]))
-            if params is TOLERANT:
+            if params is HUMAN_READINGS:  # the human experiment's readings: reused, within 6 deg
                 assert familiar and str(r.joints[j].source) == "JumpJack_13_29", (j, scores[j])
-            if familiar:
-                # reuse lands within 6 deg, or within 1.5x the people's own distance
-                assert r.errors_deg[j] <= 6.0 or r.errors_deg[j] <= 1.5 * dist, (j, r.errors_deg[j], dist)
+                assert r.errors_deg[j] <= 6.0, (j, r.errors_deg[j], dist)
+                # and no better than a plain copy could be: the reuse keeps the teacher's shape
+                assert r.errors_deg[j] >= 0.5 * dist, (j, r.errors_deg[j], dist)
 
 
 @pytest.mark.shared
 def test_knee_raise_legs_are_not_familiar_to_jumping_jacks(cmu):
     motions = cmu[0]
-    for params in ({}, TOLERANT):
+    for params in ({}, HUMAN_READINGS):
         im = Imitator(**params)
         im.imitate(motions["JumpJack_13_29"])
         for kr in ("KneeRaise_13_29", "KneeRaise_14_14"):
@@ -64,7 +64,8 @@ def test_knee_raise_legs_are_not_familiar_to_jumping_jacks(cmu):
 def test_cross_person_grid(cmu):
     from imitlab.human import STUDENT, TEACHER, cross_person
 
-    res = cross_person(cmu[0], physics=False, **TOLERANT)
+    res = cross_person(cmu[0], physics=False)
+    assert res["params"]["emission_floor"] == HUMAN_READINGS["emission_floor"]
     assert res["order"] == list(TEACHER) + list(STUDENT)
     assert res["learning_cost"]["JumpJack_13_29"] == 17  # nothing known yet
     assert res["total_cost"] < res["scratch"]["total_cost"] == 17 * 8
