@@ -18,10 +18,11 @@ TEST_JOBS ?= 2
 
 setup: $(STAMP)
 
+# --no-compile: Python compiles what it imports on first use, a small part of what pip would compile.
 $(STAMP): environment.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -r environment.txt
+	$(PY) -m pip install --quiet --no-compile -r environment.txt
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
