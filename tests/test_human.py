@@ -7,13 +7,13 @@ import pytest
 
 from imitlab import JOINT_NAMES
 from imitlab.cli import main
-# The human instructor's readings (emission floor 1e-4): with the robot's 1e-10 a single element that
-# differs costs log(1e-10) = -23, and two people's jumping jacks differ in a few.
-from imitlab.config import HUMAN_READINGS
+from imitlab.config import HUMAN_READINGS  # the human instructor's readings (emission floor 1e-4)
 from imitlab.exercises import check_knee_angle, check_period
 from imitlab.imitator import Imitator
 
 LEGS = ("l_hip_pitch", "l_knee", "r_hip_pitch", "r_knee")
+# With the robot's floor 1e-10 a single element that differs costs log(1e-10) = -23, and two people's
+# jumping jacks differ in a few; HUMAN_READINGS' 1e-4 makes it -9.2.
 
 
 @pytest.fixture(scope="module")

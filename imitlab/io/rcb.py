@@ -421,6 +421,8 @@ _HOLD_GRID_S = 0.002
 _MAX_HOLDS = 4000
 #: At most this many of the motion's samples (every k-th) enter :func:`step_bound`.
 _MAX_SAMPLES = 3000
+#: At most this many peaks (and troughs) per joint enter it, the most prominent.
+_MAX_PEAKS = 200
 
 
 def _hold_gaps(t, X, v, holds):
@@ -453,16 +455,18 @@ def step_bound(motion: Motion, v_max: float = V_MAX) -> tuple[float, str, float]
     :func:`speed_bound` knows only the 275 deg/s limit.  An RCB step also ends with every joint
     holding still for one 32 ms tick, and its joints all move on the same clock (FACTS §4–5).  So a
     joint that must turn (a peak of height G at a sample) forces a hold on every joint near its
-    peak: the played curve is piecewise linear between holds, so some hold value is at least
-    G − E for a largest error E, and every sample under that hold has a goal of at least
-    G − 2E.  Meanwhile a joint that is running flat out loses ``v_max · 32 ms`` during any hold.
-    For each joint's peak (and trough) this gives the least E over every hold position h that
-    satisfies both: ``max((G − min goal under h) / 2, B(h))``, where B(h) is the speed bound with
-    every joint held still during h.  The start (the zero pose at t = 0) can stand in for a hold,
+    peak: the played curve is piecewise linear between holds, so for a largest error E it runs
+    linearly from the peak to a hold whose value is at least G − E, and every sample from the
+    peak through that hold has a goal of at least G − 2E.  Meanwhile a joint that is running flat
+    out loses ``v_max · 32 ms`` during any hold.  For each joint's peak (and trough) this gives the
+    least E over every hold position h (a hold after the motion's end included) that satisfies
+    both: ``max((G − min goal from the peak through h) / 2, B(h))``, where B(h) is the speed bound
+    with every joint held still during h.  The start (the zero pose at t = 0) can stand in for a hold,
     which caps each peak's bound at |G|.  The bound is the largest over peaks, and at least
     :func:`speed_bound`.  Hold positions are tried every 2 ms (at most 4,000 of them, spread wider
-    for longer motions); ``v_max`` times a quarter of that spacing is taken off for the positions
-    in between, so the bound stays a bound.
+    for longer motions); for the positions in between, B is lowered by ``v_max`` times a quarter
+    of that spacing and only the samples that every nearby hold covers count, so the bound stays a
+    bound.
 
     Returns ``(bound_deg, joint, time_s)``: the joint whose peak forces the bound, and the peak's
     time (for :func:`speed_bound`'s own bound, its joint and time).
@@ -481,32 +485,43 @@ def step_bound(motion: Motion, v_max: float = V_MAX) -> tuple[float, str, float]
     chunk = 512
     B = np.concatenate([_hold_gaps(t, X[:, moving], v_max, holds[i:i + chunk]).max(axis=1)
                         for i in range(0, len(holds), chunk)])  # (H,)
-    B = np.maximum(B - v_max * (holds[1] - holds[0]) / 4, plain[0])  # positions between the grid's
-    # samples under each hold: [h, h + tick]
-    first = np.searchsorted(t, holds, side="left")
-    last = np.searchsorted(t, holds + TICK_S, side="right")
-    has = last > first
+    half = (holds[1] - holds[0]) / 2  # a hold anywhere is within half a spacing of a grid position
+    B = np.maximum(B - v_max * half / 2, plain[0])
+    # a hold after the motion's end (the file may play longer): no sample under it, B is the plain bound
+    B = np.append(B, plain[0])
+    # the samples every hold near a grid position covers: [h + half, h + tick − half]
+    lo_i = np.searchsorted(t, holds + half, side="left")
+    hi_i = np.searchsorted(t, holds + TICK_S - half, side="right") - 1
+    lo_i = np.append(lo_i, len(t))  # the hold after the end
+    hi_i = np.append(hi_i, len(t) - 1)
     best, where = plain[0], (plain[1], plain[2])
     for j in moving:
-        x = X[:, j]
         for sign in (1.0, -1.0):
-            g = sign * x
-            # the least goal under each hold (windows of a few samples)
-            under = np.full(len(holds), np.inf)
-            width = int(np.max(last - first)) if has.any() else 0
-            for d in range(width):
-                k = first + d
-                ok = has & (k < last)
-                under[ok] = np.minimum(under[ok], g[k[ok]])
-            peaks = np.flatnonzero((g[1:-1] >= g[:-2]) & (g[1:-1] >= g[2:]) & (g[1:-1] > 0)) + 1
-            if not len(peaks):
-                continue
-            G = g[peaks]  # (P,)
-            need = np.maximum((G[:, None] - under[None, :]) / 2, B[None, :])  # (P, H)
-            e = np.minimum(need.min(axis=1), G)  # the start may stand in for the hold
-            k = int(np.argmax(e))
-            if e[k] > best:
-                best, where = float(e[k]), (motion.joint_names[j], float(t[peaks[k]]))
+            g = sign * X[:, j]
+            mid = g[1:-1]
+            peaks = np.flatnonzero((mid >= g[:-2]) & (mid >= g[2:]) & ((mid > g[:-2]) | (mid > g[2:]))
+                                   & (mid > 0)) + 1
+            if len(peaks) > _MAX_PEAKS:  # any subset of the peaks gives a bound: keep the most prominent
+                w = max(1, len(t) // 50)
+                pad = np.pad(g, w, mode="edge")
+                left = np.array([pad[i:i + w].min() for i in peaks])
+                right = np.array([pad[i + w + 1:i + 2 * w + 1].min() for i in peaks])
+                prom = g[peaks] - np.maximum(left, right)
+                peaks = np.sort(peaks[np.argsort(-prom, kind="stable")[:_MAX_PEAKS]])
+            for i in peaks:
+                G = g[i]
+                # The played curve is linear from the peak's sample to a hold whose value c is at
+                # least G − E; every sample from the peak through that hold is then within E of a
+                # value of at least G − E.  Its least goal, for each hold position:
+                fwd = np.minimum.accumulate(g[i:])  # min of g[i..k]
+                bwd = np.minimum.accumulate(g[i::-1])  # min of g[k..i]
+                after = hi_i >= i
+                under = np.where(after, fwd[np.clip(np.maximum(hi_i, i) - i, 0, len(fwd) - 1)],
+                                 bwd[np.clip(i - np.minimum(lo_i, i), 0, len(bwd) - 1)])
+                need = np.maximum((G - under) / 2, B)
+                e = min(float(need.min()), float(G))  # the start (zero pose) may stand in for the hold
+                if e > best:
+                    best, where = e, (motion.joint_names[j], float(t[i]))
     return best, where[0], where[1]
 
 
