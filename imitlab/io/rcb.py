@@ -406,12 +406,13 @@ def speed_bound(motion: Motion, v_max: float = V_MAX) -> tuple[float, str, float
     interval starts.
     """
     t = motion.t - motion.t[0]
+    lo, hi = _envelopes(motion.q, (np.diff(t) * v_max)[:, None])
+    gap = hi - lo  # (T, J)
     best, where = 0.0, (motion.joint_names[0], 0.0)
     for j, name in enumerate(motion.joint_names):
-        lo, hi = _envelopes(t, motion.q[:, j], v_max)
-        k = int(np.argmax(hi - lo))
-        if (hi[k] - lo[k]) / 2 > best:
-            best, where = float(hi[k] - lo[k]) / 2, (name, float(t[k]))
+        k = int(np.argmax(gap[:, j]))
+        if gap[k, j] / 2 > best:
+            best, where = float(gap[k, j]) / 2, (name, float(t[k]))
     return best, where[0], where[1]
 
 
@@ -435,17 +436,9 @@ def _hold_gaps(t, X, v, holds):
     a, b = t[:-1], t[1:]
     h = np.asarray(holds, dtype=float)[:, None]
     overlap = np.clip(np.minimum(b, h + TICK_S) - np.maximum(a, h), 0.0, None)  # (H, T-1)
-    reach = v * ((b - a)[None, :] - overlap)
+    reach = np.ascontiguousarray((v * ((b - a)[None, :] - overlap)).T)[:, :, None]  # (T-1, H, 1)
     X = np.asarray(X, dtype=float)
-    lo = np.repeat(X[:, None, :], len(h), axis=1)  # (T, H, J): one sample's rows are contiguous
-    hi = lo.copy()
-    reach = np.ascontiguousarray(reach.T)[:, :, None]  # (T-1, H, 1)
-    for k in range(1, len(lo)):
-        np.minimum(lo[k], lo[k - 1] + reach[k - 1], out=lo[k])
-        np.maximum(hi[k], hi[k - 1] - reach[k - 1], out=hi[k])
-    for k in range(len(lo) - 2, -1, -1):
-        np.minimum(lo[k], lo[k + 1] + reach[k], out=lo[k])
-        np.maximum(hi[k], hi[k + 1] - reach[k], out=hi[k])
+    lo, hi = _envelopes(np.repeat(X[:, None, :], len(h), axis=1), reach)  # (T, H, J)
     return (hi - lo).max(axis=0) / 2
 
 
@@ -525,22 +518,25 @@ def step_bound(motion: Motion, v_max: float = V_MAX) -> tuple[float, str, float]
     return best, where[0], where[1]
 
 
-def _envelopes(t, x, v):
-    """The largest v-Lipschitz function below ``x`` and the smallest above it, at the samples ``t``.
+def _envelopes(x, reach):
+    """The largest speed-limited function below ``x`` and the smallest above it, at its samples.
 
-    ``lo(t) = min_s x(s) + v|t − s|`` and ``hi(t) = max_s x(s) − v|t − s|``, by one forward and one
-    backward pass; ``max (hi − lo) / 2`` is the speed bound of :func:`speed_bound`, and
-    ``(lo + hi) / 2`` is a v-Lipschitz curve that attains it.
+    ``x`` is (T, ...), time first; ``reach`` (T − 1, ...), broadcast against ``x[1:]``, is how far a
+    joint can move between consecutive samples (``v · Δt``, less under a hold).  With d(s, t) the
+    summed reach between samples s and t, ``lo(t) = min_s x(s) + d(s, t)`` and
+    ``hi(t) = max_s x(s) − d(s, t)``, by one forward and one backward pass; ``max (hi − lo) / 2`` is
+    the speed bound of :func:`speed_bound`, and ``(lo + hi) / 2`` is a speed-limited curve that
+    attains it.
     """
     lo = np.array(x, dtype=float)
     hi = lo.copy()
-    dt = np.diff(t) * v
+    reach = np.asarray(reach, dtype=float)
     for k in range(1, len(lo)):
-        lo[k] = min(lo[k], lo[k - 1] + dt[k - 1])
-        hi[k] = max(hi[k], hi[k - 1] - dt[k - 1])
+        np.minimum(lo[k], lo[k - 1] + reach[k - 1], out=lo[k])
+        np.maximum(hi[k], hi[k - 1] - reach[k - 1], out=hi[k])
     for k in range(len(lo) - 2, -1, -1):
-        lo[k] = min(lo[k], lo[k + 1] + dt[k])
-        hi[k] = max(hi[k], hi[k + 1] - dt[k])
+        np.minimum(lo[k], lo[k + 1] + reach[k], out=lo[k])
+        np.maximum(hi[k], hi[k + 1] - reach[k], out=hi[k])
     return lo, hi
 
 
@@ -645,10 +641,9 @@ def plan_rcb(motion: Motion, *, tol_deg: float = 1.0, name: str | None = None, c
     t = motion.t - motion.t[0]
     # the speed-limited curve to follow (equal to the motion wherever it is slow enough)
     ref = full.copy()
-    for j in np.flatnonzero(present):
-        e_lo, e_hi = _envelopes(t, full[:, j], V_MAX)
-        ref[:, j] = (e_lo + e_hi) / 2
     cols = np.flatnonzero(present)
+    e_lo, e_hi = _envelopes(full[:, cols], (np.diff(t) * V_MAX)[:, None])
+    ref[:, cols] = (e_lo + e_hi) / 2
     values = _plan(t, ref[:, cols], full[:, cols], lo[cols], hi[cols], float(tol_deg))
     steps = []
     for speed, vals in values:
