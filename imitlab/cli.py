@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 from .joints import JOINT_NAMES
+from .paper import MOTIONS
 
 
 class CLIError(Exception):
@@ -28,7 +29,7 @@ class _Parser(argparse.ArgumentParser):
         raise CLIError(message)
 
 
-def _order(text: str, universe="ABCDEFG", what="--order") -> str:
+def _order(text: str, universe=MOTIONS, what="--order") -> str:
     text = text.strip().upper()
     if not text:
         raise CLIError(f"{what} is empty")
@@ -153,7 +154,7 @@ def cmd_experiment(a):
 def cmd_orders(a):
     from . import experiments
 
-    motions = "ABCDEFG" if a.motions.lower() == "all" else _order(a.motions, what="--motions")
+    motions = MOTIONS if a.motions.lower() == "all" else _order(a.motions, what="--motions")
     if len(motions) < 2:
         raise CLIError("--motions needs at least two motions")
     if a.top < 1:
@@ -315,6 +316,7 @@ def cmd_import_mocap(a):
 
 def cmd_human(a):
     from . import human
+    from .imitator import Decision
     from .io.mocap import MocapFormatError
 
     try:
@@ -335,7 +337,7 @@ def cmd_human(a):
     print(" " * 18 + "".join(f"{short(m):>10}" for m in order))
     for k, j in enumerate(res["joints"]):
         row = [res["table"][m][k] for m in order]
-        cells = ["learn" if "->" not in d else "<" + short(d.split("->")[0]) for d in row]
+        cells = [("learn" if dec.learned else "<" + short(dec.source)) for dec in map(Decision.parse, row)]
         print(f"{j:<18}" + "".join(f"{c:>10}" for c in cells))
     print(f"{'learning cost':<18}" + "".join(f"{res['learning_cost'][m]:>10}" for m in order))
     print(f"{'summed error':<18}" + "".join(f"{sum(res['errors_deg'][m].values()):>10.1f}" for m in order))
@@ -370,7 +372,7 @@ def build_parser():
     p = _Parser(prog="python -m imitlab", description="imitlab: imitation by motion knowledge learning and reuse")
     sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
     e = sub.add_parser("experiment", help="Table II / Fig. 7 for one order, with the physics check")
-    e.add_argument("--order", default="ABCDEFG")
+    e.add_argument("--order", default=MOTIONS)
     _model_args(e)
     e.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")
     e.add_argument("--json", action="store_true")

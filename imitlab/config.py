@@ -21,12 +21,12 @@ import math
 import os
 from dataclasses import dataclass, field, fields
 
+from .paper import FIG7_MAX_MODIFIED_DEG, N_LEVELS, N_STATES, PAPER_DEFAULTS, THRESHOLD
+
 __all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
            "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "fast_mode", "LEGACY_READINGS",
            "HUMAN_EMISSION_FLOOR", "HUMAN_READINGS"]
 
-#: The paper's stated experimental settings (§IV-A): N = 20, N_q = 10, Th_familiar = −100.
-PAPER_DEFAULTS = {"n_states": 20, "n_levels": 10, "threshold": -100.0}
 #: Default observation rate of the HMMs, frames per second (docs/results.md: why 10 Hz).
 OBS_RATE_HZ = 10.0
 #: Frames the length-normalised threshold refers to (5.6 s at 10 Hz).
@@ -100,9 +100,9 @@ class ImitatorConfig:
         Seed of every HMM fit.
     """
 
-    n_states: int = field(default=20, metadata=_doc("N, HMM states", cli="states", knowledge=True))
-    n_levels: int = field(default=10, metadata=_doc("N_q, motion elements", cli="levels", knowledge=True))
-    threshold: float = field(default=-100.0, metadata=_doc("Th_familiar", cli="threshold"))
+    n_states: int = field(default=N_STATES, metadata=_doc("N, HMM states", cli="states", knowledge=True))
+    n_levels: int = field(default=N_LEVELS, metadata=_doc("N_q, motion elements", cli="levels", knowledge=True))
+    threshold: float = field(default=THRESHOLD, metadata=_doc("Th_familiar", cli="threshold"))
     obs_rate_hz: float = field(default=OBS_RATE_HZ, metadata=_doc("HMM observation rate, Hz", knowledge=True))
     n_kernels: int = field(default=N_KERNELS, metadata=_doc("DMP kernels per joint", knowledge=True))
     emission_floor: float = field(default=EMISSION_FLOOR, metadata=_doc("least emission probability",
@@ -120,7 +120,8 @@ class ImitatorConfig:
     amplitude: str = field(default="keep", metadata=_doc("r0 of eq. 12", choices=("keep", "spread")))
     verify: bool = field(default=False, metadata=_doc("verified reuse: learn a modified joint beyond the tolerance",
                                                       cli="verify"))
-    tolerance_deg: float = field(default=4.0, metadata=_doc("per-joint tolerance of --verify, deg", cli="tolerance"))
+    tolerance_deg: float = field(default=FIG7_MAX_MODIFIED_DEG,
+                                 metadata=_doc("per-joint tolerance of --verify, deg", cli="tolerance"))
     limits: tuple | None = field(default=None, metadata=_doc("θ_min, θ_max per joint (None: the model's)",
                                                              knowledge=True))
     random_state: int = field(default=0, metadata=_doc("seed of every HMM fit"))

@@ -24,7 +24,7 @@ from .dmp import rollout
 from .gymnastics import driving_joints, load_gymnastics
 from .imitator import Decision, Imitator, decide, familiarity, judge, modify, motion_error, observe, within_range
 from .joints import JOINT_NAMES
-from .paper import PAPER, table2_grid
+from .paper import MOTIONS, PAPER, table2_grid
 from .symbols import decode_many
 
 __all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders",
@@ -78,7 +78,7 @@ def imitate_verified(im: Imitator, motion, name: str):
         forced.append(modified[0])
 
 
-def table2(motions=None, order="ABCDEFG", config=None, **params) -> dict:
+def table2(motions=None, order=MOTIONS, config=None, **params) -> dict:
     """Table II and Fig. 7 for one learning order.
 
     Returns a dict with ``order``, ``params`` (the configuration), ``joints``, ``table`` (motion → 17
@@ -100,7 +100,7 @@ def table2(motions=None, order="ABCDEFG", config=None, **params) -> dict:
     out["errors_deg"] = {r.name: {j: round(r.errors_deg[j], 6) for j in JOINT_NAMES} for r in results}
     out["learned_errors_deg"] = {r.name: {j: round(r.learned_errors_deg[j], 6) for j in JOINT_NAMES}
                                  for r in results}
-    out["driving"] = {m: driving_joints(m) for m in order if m in "ABCDEFG"}
+    out["driving"] = {m: driving_joints(m) for m in order if m in MOTIONS}
     fig7 = []
     for r in results:
         for j in out["driving"].get(r.name, []):
@@ -152,7 +152,7 @@ class Pieces:
         return self.config.threshold
 
 
-def precompute(motions=None, names="ABCDEFG", *, min_threshold: float | None = None, config=None,
+def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = None, config=None,
                **params) -> Pieces:
     """λ_X, ξ_X of every motion, every log P(O_A | λ_X), and every modified X→A with its error.
 
@@ -312,7 +312,7 @@ def order_rules(orders: list[str], universe: str) -> list[str]:
     return rules
 
 
-def all_orders(motions=None, names="ABCDEFG", pieces: Pieces | None = None, top: int = 10, **params) -> dict:
+def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: int = 10, **params) -> dict:
     """Every order of ``names``: cost and summed error, the Pareto front and the best orders.
 
     Returns ``motions``, ``orders`` (list of {order, cost, error}), ``pareto`` (orders on the

@@ -34,6 +34,7 @@ import numpy as np
 
 from .joints import JOINT_NAMES, mirror_partner, mirror_sign
 from .motion import Motion
+from .paper import MOTIONS
 from .paths import data_dir
 
 __all__ = ["TEMPO_BPM", "EXERCISES", "Exercise", "targets", "driving_joints", "make_motion", "make_all",
@@ -46,7 +47,7 @@ RATE_HZ = 50.0
 #: Potentiometer noise, standard deviation in degrees (peaks about ±0.3°).
 NOISE_DEG = 0.1
 #: Seed of each motion's sensor noise.
-SEEDS = {k: i + 1 for i, k in enumerate("ABCDEFG")}
+SEEDS = {k: i + 1 for i, k in enumerate(MOTIONS)}
 
 
 def left_arm(pitch=0.0, roll=0.0, elbow=0.0):
@@ -263,7 +264,7 @@ def make_motion(symbol: str, *, rate_hz: float = RATE_HZ, noise_deg: float = NOI
     return Motion(symbol, t, q, clip=True), res
 
 
-def make_all(out_dir=None, symbols="ABCDEFG") -> dict:
+def make_all(out_dir=None, symbols=MOTIONS) -> dict:
     """Regenerate ``data/motions/radio_gymnastics/{A..G}.csv`` (seeded: byte-identical)."""
     from pathlib import Path
 
@@ -285,4 +286,4 @@ def load_gymnastics(directory=None) -> dict:
     from .motion import load_motion
 
     d = Path(directory) if directory is not None else data_dir() / "radio_gymnastics"
-    return {s: load_motion(d / f"{s}.csv", name=s) for s in "ABCDEFG"}
+    return {s: load_motion(d / f"{s}.csv", name=s) for s in MOTIONS}

@@ -200,10 +200,31 @@ class Decision:
     source: str
     target: str
 
+    #: The arrow of the paper's notation ("A->B": B made by modifying A; the paper prints A → B).
+    ARROW = "->"
+
     @property
     def notation(self) -> str:
         """The paper's notation: ``'A'`` (learned as A) or ``'A->B'`` (B made by modifying A)."""
-        return self.target if self.learned else f"{self.source}->{self.target}"
+        return self.target if self.learned else f"{self.source}{self.ARROW}{self.target}"
+
+    @classmethod
+    def parse(cls, notation: str) -> Decision:
+        """The inverse of :attr:`notation`: ``'A'`` → learned A, ``'A->B'`` → B modified from A.
+
+        Raises
+        ------
+        ValueError
+            For an empty label or more than one arrow, naming the text.
+        """
+        if not isinstance(notation, str):
+            raise ValueError(f"a decision is written 'A' or 'A->B', got {notation!r}")
+        parts = [p.strip() for p in notation.split(cls.ARROW)]
+        if len(parts) > 2 or not all(parts):
+            raise ValueError(f"a decision is written 'A' or 'A->B', got {notation!r}")
+        if len(parts) == 1:
+            return cls(True, parts[0], parts[0])
+        return cls(False, parts[0], parts[1])
 
     def __str__(self):
         return self.notation

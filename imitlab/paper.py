@@ -8,10 +8,16 @@ from __future__ import annotations
 
 import itertools
 
-from .config import PAPER_DEFAULTS
+__all__ = ["PAPER", "PAPER_DEFAULTS", "MOTIONS", "N_STATES", "N_LEVELS", "THRESHOLD", "TABLE2", "TABLE2_COST",
+           "TABLE3", "FIG7_MAX_MODIFIED_DEG", "FIG7_MAX_LEARNED_DEG", "TABLE3_BEST_PATTERNS", "table2_grid"]
 
-__all__ = ["PAPER", "PAPER_DEFAULTS", "TABLE2", "TABLE2_COST", "TABLE3", "FIG7_MAX_MODIFIED_DEG",
-           "FIG7_MAX_LEARNED_DEG", "TABLE3_BEST_PATTERNS", "table2_grid"]
+#: The seven instructed motions of Table I, in the order they were taught (§IV-A).
+MOTIONS = "ABCDEFG"
+#: The paper's stated experimental settings (§IV-A): N = 20, N_q = 10, Th_familiar = −100.
+N_STATES = 20
+N_LEVELS = 10
+THRESHOLD = -100.0
+PAPER_DEFAULTS = {"n_states": N_STATES, "n_levels": N_LEVELS, "threshold": THRESHOLD}
 
 #: Table II as printed, one string per joint 1–17 (the paper's joint numbers = imitlab.JOINT_NAMES
 #: order): the decision for motions A…G, "X" learned as X, "X->Y" Y made by modifying X.
@@ -35,7 +41,7 @@ _TABLE2_ROWS = [
     "A A->B A->C D A->E A->F D->G",
 ]
 #: Table II: motion → the 17 decisions, in the form of ``experiments.table2()["table"]``.
-TABLE2 = {m: [row.split()[k] for row in _TABLE2_ROWS] for k, m in enumerate("ABCDEFG")}
+TABLE2 = {m: [row.split()[k] for row in _TABLE2_ROWS] for k, m in enumerate(MOTIONS)}
 #: Table II's learning cost row.
 TABLE2_COST = {"A": 17, "B": 12, "C": 6, "D": 8, "E": 5, "F": 5, "G": 4}
 #: Fig. 7: every modified driving joint is within this error (deg) ...
@@ -67,6 +73,6 @@ PAPER = {
 }
 
 
-def table2_grid(order: str = "ABCDEFG") -> dict:
+def table2_grid(order: str = MOTIONS) -> dict:
     """The paper's Table II for the motions in ``order`` (motion → 17 decisions)."""
     return {m: list(TABLE2[m]) for m in order}

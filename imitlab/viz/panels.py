@@ -16,6 +16,7 @@ from IPython.display import HTML, clear_output, display
 
 from ..elements import element_angles, quantise, quantised_angles
 from ..joints import JOINT_LIMITS_DEG, JOINT_NAMES
+from ..paper import MOTIONS
 from .widgets import guarded, show_error, show_ok
 
 
@@ -235,7 +236,7 @@ def grid_html(decisions: dict, joints=JOINT_NAMES, errors: dict | None = None, s
 class RecognitionPanel(_Panel):
     """A Th slider over precomputed log-likelihoods: familiar and unfamiliar, decisions live."""
 
-    def __init__(self, pieces, order="ABCDEFG"):
+    def __init__(self, pieces, order=MOTIONS):
         super().__init__()
         self.pieces, self.order = pieces, order
         lowest = max(-400.0, float(np.ceil(pieces.min_threshold / 5.0) * 5.0))  # on the 5-step grid: -100 reads -100
@@ -344,7 +345,7 @@ class DMPPanel(_Panel):
 class ExperimentPanel(_Panel):
     """Table II as a coloured grid and Fig. 7 as bars; N, N_q, Th sliders recompute."""
 
-    def __init__(self, motions, order="ABCDEFG", config=None):
+    def __init__(self, motions, order=MOTIONS, config=None):
         from ..config import ImitatorConfig
         super().__init__()
         self.motions, self.order, self.config = motions, order, ImitatorConfig.make(config)

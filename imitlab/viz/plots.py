@@ -6,6 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..joints import JOINT_NAMES
+from ..paper import THRESHOLD
 from ..robot import forward_kinematics, pose_vector
 
 #: Parent -> child links of the kinematic chain drawn as a stick figure (body and site names).
@@ -278,8 +279,8 @@ def plot_symbol_panel(r):
     a2.legend(l1 + l2, [x.get_label() for x in l1 + l2], fontsize=7, loc="upper left")
     a2.set_title("Viterbi path over the trajectory")
     ax[3].plot(r["lengths"], r["length_scores"], "o-", label="log P(O | λ) of O repeated 1, 2, 3×")
-    ax[3].axhline(r.get("threshold", -100.0), color="k", ls="--", lw=0.8,
-                  label=f"Th_familiar = {r.get('threshold', -100.0):g}")
+    ax[3].axhline(r.get("threshold", THRESHOLD), color="k", ls="--", lw=0.8,
+                  label=f"Th_familiar = {r.get('threshold', THRESHOLD):g}")
     ax[3].set_xlabel("T (frames)")
     ax[3].set_ylabel("log P(O | λ)")
     ax[3].xaxis.set_major_locator(MaxNLocator(integer=True))
