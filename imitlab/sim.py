@@ -83,7 +83,7 @@ def _servo_commands(goals: np.ndarray, start: np.ndarray, max_step: float) -> np
     return cmd
 
 
-def _prepare(model, t, q_deg, joint_names, record_hz, settle_s):
+def _prepare(model, t, q_deg, joint_names, record_hz, settle_s, base0=None):
     """Initial state, per-step controls and the recording plan of one performance."""
     t = np.asarray(t, float)
     q = np.asarray(q_deg, float)
@@ -96,6 +96,8 @@ def _prepare(model, t, q_deg, joint_names, record_hz, settle_s):
     target_rad = to_mujoco(full)
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    if base0 is not None:  # the floating base of the first pose (e.g. imitlab.balance's, feet on the floor)
+        data.qpos[:7] = np.asarray(base0, float)
     data.qpos[hinge_qpos_adr(model)] = target_rad[0]
     data.ctrl[:] = target_rad[0]
     mujoco.mj_forward(model, data)
@@ -118,16 +120,22 @@ def _prepare(model, t, q_deg, joint_names, record_hz, settle_s):
 
 
 def perform_many(performances, *, joint_names=JOINT_NAMES, record_hz: float = 50.0, noise_deg: float = 0.0,
-                 seed: int = 0, settle_s: float = 0.5, model=None, n_threads: int = 2) -> list:
+                 seed: int = 0, settle_s: float = 0.5, model=None, n_threads: int = 2, bases=None) -> list:
     """:func:`perform` for several trajectories ``[(t, q_deg), …]`` at once, in parallel threads.
 
     MuJoCo's ``rollout`` runs every performance in C without the GIL, ``n_threads`` at a time.
     Results equal :func:`perform`'s one by one; performance b draws its sensor noise from seed + b.
+    ``bases``: per performance, the floating base (x, y, z, qw, qx, qy, qz) of its first pose, or
+    None for the home keyframe's (the robot standing straight).
     """
     model = model or _scene()
     if settle_s <= 0:
         raise ValueError(f"settle_s must be positive, got {settle_s}")
-    plans = [_prepare(model, t, q, joint_names, record_hz, settle_s) for t, q in performances]
+    bases = [None] * len(performances) if bases is None else list(bases)
+    if len(bases) != len(performances):
+        raise ValueError(f"bases has {len(bases)} entries for {len(performances)} performances")
+    plans = [_prepare(model, t, q, joint_names, record_hz, settle_s, b)
+             for (t, q), b in zip(performances, bases, strict=True)]
     if not plans:
         return []
     n_step = max(len(p[1]) for p in plans)
