@@ -174,6 +174,50 @@ class Robot:
         self.sole_height = float(d.xpos[self.torso][2] - d.site_xpos[self.site["l"]["sole"]][2])
         self.ankle_over_sole = float(d.xpos[self.body["l"]["ankle"]][2] - d.site_xpos[self.site["l"]["sole"]][2])
 
+    def _subtrees(self):
+        if not hasattr(self, "_sub"):
+            m = self.model
+            child = [m.jnt_bodyid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in JOINT_NAMES]
+            inside = np.zeros((len(JOINT_NAMES), m.nbody), bool)
+            for j, c in enumerate(child):
+                for b in range(m.nbody):
+                    x = b
+                    while x > 0 and x != c:
+                        x = m.body_parentid[x]
+                    inside[j, b] = x == c
+            self._sub = inside
+            self._kp = m.actuator_gainprm[:, 0].copy()
+        return self._sub
+
+    def sag_deg(self, data, share) -> np.ndarray:
+        """How far each servo sags under the weight it holds, degrees (17,), in a pose with
+        ``share`` (side → fraction of the weight on that foot): q_reached ≈ q_command − sag.
+
+        A position servo holds torque τ = kp (q_command − q): a joint whose far side hangs free
+        holds that side's weight; a joint of a supporting leg holds the rest of the robot above it,
+        in the share of the weight that leg carries."""
+        inside = self._subtrees()
+        m = self.model
+        g = np.array([0.0, 0.0, -9.81])
+        mass = m.body_mass
+        ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
+        out = np.empty(len(JOINT_NAMES))
+        for j, (n, jid) in enumerate(zip(JOINT_NAMES, ids, strict=True)):
+            a, p = data.xaxis[jid], data.xanchor[jid]
+            sub = inside[j]
+            side = n[0] if n[1] == "_" else None
+            leg = any(x in n for x in ("hip", "knee", "ankle"))
+            f = share.get(side, 0.0) if leg else 0.0
+            tau_child = float(a @ np.sum(np.cross(data.xipos[sub] - p, mass[sub, None] * g), axis=0))
+            rest = ~sub
+            rest[0] = False
+            tau_rest = float(a @ np.sum(np.cross(data.xipos[rest] - p, mass[rest, None] * g), axis=0))
+            # the actuator torque that holds the pose: −τ_child with the far side free; +τ_rest when
+            # the foot below carries the rest (a fraction f of the time/weight)
+            tau = (1.0 - f) * (-tau_child) + f * tau_rest
+            out[j] = math.degrees(tau / self._kp[j])
+        return out
+
     def qpos(self, q_deg, base=None):
         """A qpos from 17 angles (degrees) and a base (x, y, z, qw, qx, qy, qz)."""
         qp = np.zeros(self.model.nq)
@@ -343,10 +387,10 @@ def _se3(R, p):
 
 def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = None, contacts=None,
             iterations: int = 1, posture_cost: float = 1.0, hand_cost: float = 2.0, foot_cost: float = 20.0,
-            stance_cost: float = 400.0, com_cost: float = 30.0, torso_cost: float = 40.0, margin: float = 0.006,
-            lift_margin: float = 0.012, preview_s: float = 0.6, min_single_s: float = 0.15, com_accel: float = 1.2,
+            stance_cost: float = 400.0, com_cost: float = 100.0, torso_cost: float = 40.0, margin: float = 0.006,
+            lift_margin: float = 0.012, preview_s: float = 0.6, min_single_s: float = 0.15, com_accel: float = 0.8,
             torso_min_height: float = 0.165, warmup_s: float = 1.0, swing_speed: float = 0.2,
-            swing_joint_speed: float = 2.5, keep_feet_down: bool = False) -> Balanced:
+            swing_joint_speed: float = 1.5, compensate_sag: bool = True, keep_feet_down: bool = False) -> Balanced:
     """Make a motion performable standing: posture, hands and feet, CoM over the support, limits.
 
     The motion is taken as periodic (a rhythmic cut): the robot starts standing straight on both
@@ -379,10 +423,15 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
         Shorter single supports of the person (an uneven landing) are planned as double.
     com_accel : float
         Peak acceleration of the CoM's reference as it moves between feet (m/s²): a weight shift
-        of the robot's 66 mm between soles takes 0.52 s at 1.2 m/s².
+        of the robot's 46 mm between ankles takes 0.53 s at 0.8 m/s².
+    swing_joint_speed : float
+        The speed limit of a lifted leg's joints (rad/s, below the servo's 7.48): a lift that
+        waited for the CoM does not catch up with a jerk that would tip the robot.
+    compensate_sag : bool
+        Add to each commanded angle the sag of its position servo under the weight it holds
+        (:meth:`Robot.sag_deg`), so that the robot reaches the planned angles.
     swing_speed : float
-        The fastest a lifted foot follows the person's (m/s): a lift that waited for the CoM does
-        not catch up with a jerk that would tip the robot.
+        The fastest a lifted foot follows the person's (m/s).
     torso_min_height : float
         The torso's origin stays this high (m); the physics check counts a robot below 0.15 m fallen.
     keep_feet_down : bool
@@ -477,7 +526,7 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
             if state[s] == "landing":
                 sid = rob.site[s]["sole"]
                 R = d.site_xmat[sid].reshape(3, 3)
-                if rob.sole_corners(d, s)[:, 2].max() < 0.003:
+                if rob.sole_corners(d, s)[:, 2].max() < 0.0015:
                     state[s] = "stance"
                     p = d.site_xpos[sid]
                     feet[s].set_target(_se3(_flat(R), np.array([p[0], p[1], 0.0])))
@@ -530,12 +579,13 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
                         p = ank + step * (swing_speed * h / n)
                     swing[s].set_orientation_cost(0.0)
                     swing[s].set_target(_se3(np.eye(3), p))
-                else:  # landing: straight down, the sole flat
-                    p = np.array([ank[0], ank[1], max(ankle_over_sole, ank[2] - 0.25 * dt)])
+                else:  # landing: straight down, the sole flat, slowing to touch the floor softly
+                    above = ank[2] - ankle_over_sole
+                    p = np.array([ank[0], ank[1], ank[2] - min(0.25 * h, 0.25 * above + 0.0002)])
                     swing[s].set_orientation_cost(foot_cost * 0.1)
                     swing[s].set_target(_se3(_flat(d.xmat[rob.body[s]["ankle"]].reshape(3, 3)), p))
                 tasks.append(swing[s])
-            lifted = [s for s in _SIDES if state[s] == "swing"]
+            lifted = [s for s in _SIDES if state[s] != "stance"]
             lim = limits + [speed[lifted[0] if len(lifted) == 1 else ""]]
             try:
                 v = mink.solve_ik(conf, tasks, h, "daqp", damping=1e-5, limits=lim + [poly_limit])
@@ -545,6 +595,16 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
             conf.integrate_inplace(v, h)
         if record:
             out_q[k] = from_mujoco(d.qpos[rob.adr])
+            if compensate_sag:
+                c = d.subtree_com[1][:2]
+                if len(stance) == 2:
+                    pl, pr = sole_center("l"), sole_center("r")
+                    u = pr - pl
+                    x = float(np.clip(np.dot(c - pl, u) / max(np.dot(u, u), 1e-12), 0.0, 1.0))
+                    share = {"l": 1.0 - x, "r": x}
+                else:
+                    share = {stance[0]: 1.0}
+                out_q[k] += rob.sag_deg(d, share)
             out_base[k] = d.qpos[:7]
             for s in _SIDES:
                 out_contact[s][k] = state[s] == "stance"
