@@ -639,6 +639,7 @@ def metrics(q_deg, base, person: Person | None = None, *, robot: Robot | None = 
     ee = {f"{s}_{p}": [] for s in _SIDES for p in ("hand", "foot")}
     sole_xy = {s: np.empty((T, 2)) for s in _SIDES}
     on = {s: np.empty(T, bool) for s in _SIDES}
+    lift = {s: np.empty(T) for s in _SIDES}
     margin = np.empty(T)
     tilt = np.empty(T)
     for k in range(T):
@@ -657,6 +658,7 @@ def metrics(q_deg, base, person: Person | None = None, *, robot: Robot | None = 
             corners = rob.sole_corners(d, s)
             sole_xy[s][k] = d.site_xpos[rob.site[s]["sole"]][:2]
             on[s][k] = corners[:, 2].min() < contact_height
+            lift[s][k] = corners[:, 2].min()
         pts = [rob.sole_corners(d, s) for s in _SIDES if on[s][k]]
         margin[k] = 1000 * polygon_margin(d.subtree_com[1], support_polygon(np.vstack(pts))) if pts else np.nan
     speeds = []
@@ -672,7 +674,48 @@ def metrics(q_deg, base, person: Person | None = None, *, robot: Robot | None = 
            "max_tilt_deg": float(tilt.max()),
            "com_margin_mm": {"min": float(np.nanmin(margin)) if np.isfinite(margin).any() else None,
                              "mean": float(np.nanmean(margin)) if np.isfinite(margin).any() else None},
-           "feet_on_floor_share": {s: float(on[s].mean()) for s in _SIDES}}
+           "feet_on_floor_share": {s: float(on[s].mean()) for s in _SIDES},
+           "foot_lift_mm": {s: 1000 * float(lift[s].max()) for s in _SIDES}}
     if person is not None:
         out["end_effector_error_mm"] = {k: 1000 * float(np.mean(v)) for k, v in ee.items()}
+    return out
+
+
+#: The settings :func:`balance_and_perform` tries, in order, until the robot stands in physics:
+#: the default; slower lifted legs and weight shifts; both feet down throughout.
+RUNGS = ({}, {"swing_joint_speed": 1.0, "com_accel": 0.6}, {"keep_feet_down": True})
+
+
+def balance_and_perform(items, *, robot: Robot | None = None, rungs=RUNGS, **kw) -> list:
+    """Balance several motions and perform them in MuJoCo; a motion that falls is balanced again
+    with the next, more careful settings (:data:`RUNGS`) until it stands.
+
+    Parameters
+    ----------
+    items : list of (t, q_deg, Person or None)
+
+    Returns
+    -------
+    list of (Balanced, SimResult)
+        ``Balanced.report["rung"]`` is the index of the settings that stood (or the last tried),
+        ``report["settings"]`` those settings.
+    """
+    from .sim import perform_many
+
+    rob = robot or Robot()
+    out = [None] * len(items)
+    todo = list(range(len(items)))
+    for r, extra in enumerate(rungs):
+        done = [balance(items[i][0], items[i][1], items[i][2], robot=rob, **{**kw, **extra}) for i in todo]
+        sims = perform_many([(items[i][0], b.q) for i, b in zip(todo, done, strict=True)],
+                            bases=[b.base[0] for b in done])
+        left = []
+        for i, b, s in zip(todo, done, sims, strict=True):
+            b.report["rung"], b.report["settings"] = r, dict(extra)
+            out[i] = (b, s)
+            if not s.upright:
+                left.append(i)
+        todo = left
+        if not todo:
+            break
     return out

@@ -27,11 +27,12 @@ from .config import HUMAN_READINGS
 from .imitator import Imitator
 from .io.mocap import MocapFormatError, label_segments, read_amc, read_asf, read_labels
 from .joints import JOINT_NAMES
+from .motion import Motion
 from .paths import shared_dir
 from .retarget import RetargetError, retarget, rhythmic_motion
 
 __all__ = ["RHYTHMIC", "TRIALS", "TEACHER", "STUDENT", "mocap_dir", "load_exercises", "aligned_distance",
-           "cross_person", "HumanDataError"]
+           "cross_person", "balance_summary", "balance_limits", "HumanDataError"]
 
 #: The rhythmic exercises the robot can perform (no waist: twists and toe touches are left out).
 RHYTHMIC = ("JumpJack", "KneeRaise", "Squat", "Jog")
@@ -77,12 +78,15 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
         ``"<Exercise>_<trial>"`` → the rhythmic motion (17 joints, 50 Hz).
     infos : dict of str to dict
         The same keys → :func:`imitlab.retarget.rhythmic_motion`'s info, plus ``segment`` (label
-        times) and ``trial``.
+        times), ``trial``, ``t_clip`` (the capture time of each frame) and ``person`` (the
+        person's hand and foot vectors and foot contacts, :class:`imitlab.balance.Person`).
     skipped : dict of str to str
         Segments that could not be used → the reason (e.g. shorter than 2 s).
     retargeted : dict of str to Retargeted
         Trial → the whole retargeted trial.
     """
+    from .balance import person_from_clip, rhythmic_clip_times
+
     d = mocap_dir(data)
     for f in [asf] + [f"{t}.amc" for t in trials] + [f"{t}_labels10fps.txt" for t in trials]:
         if not (d / f).is_file():
@@ -109,6 +113,8 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
                 skipped[name] = str(exc)
                 continue
             info.update({"segment": (seg["t0"], t1), "trial": tr, "exercise": seg["name"]})
+            info["t_clip"] = rhythmic_clip_times(info, len(m))
+            info["person"] = person_from_clip(clip, info["t_clip"])
             motions[name], infos[name] = m, info
     out = (motions, infos, skipped, rets)
     if cache:
@@ -129,7 +135,7 @@ def _exercise(name: str) -> str:
 
 
 def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, physics: bool = True,
-                 **params) -> dict:
+                 balance: bool = True, infos=None, **params) -> dict:
     """Learn one person's exercises, then imitate another's: Table II across people.
 
     Parameters
@@ -139,7 +145,13 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
     teacher, student : sequence of str
         Motion names, imitated in this order (teacher first).
     physics : bool
-        Perform every retargeted and imitative motion in MuJoCo (:func:`imitlab.sim.perform_many`).
+        Perform every motion in MuJoCo (:func:`imitlab.sim.perform_many`).
+    balance : bool
+        Put the balance step (:mod:`imitlab.balance`) between retargeting and the imitator, and
+        again between the imitator and the robot: the imitator watches the balanced motions, and
+        the imitative motions are balanced before they are performed.
+    infos : dict, optional
+        :func:`load_exercises`' infos (the person of each motion); read from ``data`` when None.
     **params
         Imitator parameters.  Default: the paper's N = 20, N_q = 10, Th = −100, with the human
         instructor's emission floor (:data:`imitlab.config.HUMAN_READINGS`, 1e-4; pass
@@ -152,22 +164,43 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
         (motion → joint → err, eq. 16), ``learning_cost``, ``total_cost``; ``scratch`` (every motion
         learned alone: ``total_cost`` and ``errors_deg``); ``familiar`` (student motion → the joints
         modified, with their source); ``aligned_distance_deg`` (student motion → joint → the distance
-        to the teacher's same exercise, :func:`aligned_distance`); ``upright`` and
-        ``upright_instructed`` (motion → the robot stayed up), ``upright_arms_only`` (the retargeted
-        motion with the legs held straight: the exercise without the jump or the steps),
-        ``tracking_error_deg``, ``max_tilt_deg``; ``seconds``;
-        ``results`` (the ImitationResults, not JSON).
+        to the teacher's same exercise, :func:`aligned_distance`).  With ``physics``:
+        ``upright_retargeted`` and ``max_tilt_retargeted_deg`` (the retargeted motion as it is),
+        ``upright_arms_only`` (retargeted, the legs held straight), ``upright_instructed`` and
+        ``max_tilt_deg`` (the motion the imitator watched: balanced), ``upright`` and
+        ``tracking_error_deg`` (the imitative motion, balanced); with ``balance`` also ``balance``
+        (motion → ``instructed`` and ``imitative``: the metrics of :func:`imitlab.balance.metrics`
+        in physics and what the balance step did, ``knee_range_deg``, ``foot_lift_mm``; ``limits``:
+        what the robot could not do, in words); ``seconds``; ``results`` (not JSON).
     """
     t0 = time.perf_counter()
     if motions is None:
-        motions = load_exercises(data)[0]
+        motions, infos = load_exercises(data)[:2]
     order = [n for n in list(teacher) + list(student)]
     missing = [n for n in order if n not in motions]
     if missing:
         raise KeyError(f"no motions {missing}; have {sorted(motions)}")
+    if balance and infos is None:
+        try:
+            infos = load_exercises(data)[1]
+        except MocapFormatError:
+            infos = {}
+    person = {n: (infos or {}).get(n, {}).get("person") for n in order}
+    shown = dict(motions)
+    bal_in = {}
+    if balance:
+        from .balance import balance as balance_step
+        from .balance import balance_and_perform
+
+        if physics:
+            runs = balance_and_perform([(motions[n].t, motions[n].q, person[n]) for n in order])
+        else:
+            runs = [(balance_step(motions[n].t, motions[n].q, person[n]), None) for n in order]
+        bal_in = dict(zip(order, runs, strict=True))
+        shown = {n: Motion(n, motions[n].t, bal_in[n][0].q, JOINT_NAMES) for n in order}
     im = Imitator(**{**HUMAN_READINGS, **params})
-    results = [im.imitate(motions[n], n) for n in order]
-    out = {"order": order, "joints": list(JOINT_NAMES), "params": im.get_params()}
+    results = [im.imitate(shown[n], n) for n in order]
+    out = {"order": order, "joints": list(JOINT_NAMES), "params": im.get_params(), "balance_step": bool(balance)}
     out["table"] = {r.name: [str(r.decisions[j]) for j in JOINT_NAMES] for r in results}
     out["errors_deg"] = {r.name: {j: round(float(r.errors_deg[j]), 6) for j in JOINT_NAMES} for r in results}
     out["learning_cost"] = {r.name: int(r.learning_cost) for r in results}
@@ -184,7 +217,7 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
         mates = [t for t in teacher if _exercise(t) == _exercise(s)]
         if mates:
             dist[s] = {"teacher": mates[0],
-                       **{j: round(aligned_distance(motions[mates[0]], motions[s], j), 6) for j in JOINT_NAMES}}
+                       **{j: round(aligned_distance(shown[mates[0]], shown[s], j), 6) for j in JOINT_NAMES}}
     out["aligned_distance_deg"] = dist
     if physics:
         from .sim import perform_many
@@ -196,16 +229,101 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
             q[:, legs] = 0.0
             return q
 
-        runs = perform_many([(motions[n].t, motions[n].q) for n in order]
-                            + [(r.motion.t, r.motion.q) for r in results]
-                            + [(motions[n].t, arms_only(motions[n].q)) for n in order], record_hz=50.0)
         k = len(order)
-        out["upright_arms_only"] = {n: bool(s.upright) for n, s in zip(order, runs[2 * k:], strict=True)}
-        out["upright_instructed"] = {n: bool(s.upright) for n, s in zip(order, runs[:k], strict=True)}
-        out["upright"] = {r.name: bool(s.upright) for r, s in zip(results, runs[k:2 * k], strict=True)}
-        out["tracking_error_deg"] = {r.name: round(float(s.tracking_error_deg), 6)
-                                     for r, s in zip(results, runs[k:2 * k], strict=True)}
-        out["max_tilt_deg"] = {n: round(float(s.tilt_deg.max()), 3) for n, s in zip(order, runs[:k], strict=True)}
+        plain = perform_many([(motions[n].t, motions[n].q) for n in order]
+                             + [(motions[n].t, arms_only(motions[n].q)) for n in order], record_hz=50.0)
+        out["upright_retargeted"] = {n: bool(s.upright) for n, s in zip(order, plain[:k], strict=True)}
+        out["max_tilt_retargeted_deg"] = {n: round(float(s.tilt_deg.max()), 3)
+                                          for n, s in zip(order, plain[:k], strict=True)}
+        out["upright_arms_only"] = {n: bool(s.upright) for n, s in zip(order, plain[k:], strict=True)}
+        if balance:
+            from .balance import balance_and_perform
+
+            for r in results:
+                if len(r.motion) != len(motions[r.name]):
+                    raise ValueError(f"{r.name}: the imitative motion has {len(r.motion)} frames, "
+                                     f"the instructed {len(motions[r.name])}")
+            bal_out = dict(zip(order, balance_and_perform([(r.motion.t, r.motion.q, person[r.name])
+                                                          for r in results]), strict=True))
+            sims_in = [bal_in[n][1] for n in order]
+            sims_out = [bal_out[n][1] for n in order]
+            out["balance"] = {n: balance_summary(motions[n], bal_in[n], bal_out[n], person[n]) for n in order}
+        else:
+            sims = perform_many([(shown[n].t, shown[n].q) for n in order]
+                                + [(r.motion.t, r.motion.q) for r in results], record_hz=50.0)
+            sims_in, sims_out = sims[:k], sims[k:]
+        out["upright_instructed"] = {n: bool(s.upright) for n, s in zip(order, sims_in, strict=True)}
+        out["max_tilt_deg"] = {n: round(float(s.tilt_deg.max()), 3) for n, s in zip(order, sims_in, strict=True)}
+        out["upright"] = {n: bool(s.upright) for n, s in zip(order, sims_out, strict=True)}
+        out["tracking_error_deg"] = {n: round(float(s.tracking_error_deg), 6)
+                                     for n, s in zip(order, sims_out, strict=True)}
     out["seconds"] = time.perf_counter() - t0
     out["results"] = results
     return out
+
+
+def _side_range(q, joint):
+    return max(float(np.ptp(q[:, JOINT_NAMES.index(f"{s}_{joint}")])) for s in "lr")
+
+
+def balance_summary(retargeted, instructed, imitative, person) -> dict:
+    """What the balance step did to one exercise and what it cost, as JSON.
+
+    Parameters
+    ----------
+    retargeted : Motion
+        The retargeted motion.
+    instructed, imitative : (Balanced, SimResult)
+        The balanced instructed and imitative motions and their performances.
+    person : Person or None
+    """
+    from .balance import metrics
+
+    out = {}
+    for key, (b, s) in (("instructed", instructed), ("imitative", imitative)):
+        mt = metrics(s.q, s.base, person)
+        mt["upright"] = bool(s.upright)
+        mt["knee_range_deg"] = round(_side_range(s.q, "knee"), 3)
+        mt["step"] = {k: v for k, v in b.report.items()}
+        out[key] = _rounded(mt)
+    out["retargeted_knee_range_deg"] = round(_side_range(retargeted.q, "knee"), 3)
+    out["limits"] = balance_limits(instructed[0].report, out, person)
+    return out
+
+
+def balance_limits(report, summary, person) -> list:
+    """What the robot could not do of the person's exercise, in sentences."""
+    notes = ["no waist: the torso is kept upright; the person's trunk bend is not reproduced"]
+    if person is None:
+        notes.append("no capture of the person: the feet stay down, only the angles and the CoM are followed")
+        return notes
+    fl = report["flight_share"]
+    if fl > 0.02:
+        notes.append(f"both of the person's feet are off the floor in {100 * fl:.0f}% of the frames (a jump or a "
+                     "run): the robot cannot jump (position servos, 1.6 kg), so it keeps both feet down there "
+                     "and in the steps that begin or end in the air")
+        if sum(report["lifts"].values()) == 0:
+            notes.append("so the feet do not spread or step: the person moves them while in the air")
+    if report.get("keep_feet_down"):
+        notes.append("the feet were kept down throughout: with them lifting, the robot fell in physics")
+    for s, name in (("l", "left"), ("r", "right")):
+        if report["lifts"][s] and report["lift_delay_s"][s] > 0.02:
+            notes.append(f"the {name} foot lifts {report['lift_delay_s'][s]:.2f} s after the person's on average: "
+                         "the robot first moves its weight over the other foot (about 0.5 s)")
+    kr, kb = summary["retargeted_knee_range_deg"], summary["instructed"]["knee_range_deg"]
+    if kb < 0.9 * kr:
+        notes.append(f"the knees move {kb:.0f}° of the person's {kr:.0f}°: the torso stays upright above the "
+                     "feet and at least 0.165 m high (the physics check counts a robot below 0.15 m fallen)")
+    return notes
+
+
+def _rounded(x, nd=3):
+    if isinstance(x, dict):
+        return {k: _rounded(v, nd) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_rounded(v, nd) for v in x]
+    if isinstance(x, float):
+        return round(x, nd)
+    if isinstance(x, (np.floating, np.integer, np.bool_)):
+        return _rounded(x.item(), nd)
+    return x
