@@ -185,38 +185,32 @@ class Robot:
                     while x > 0 and x != c:
                         x = m.body_parentid[x]
                     inside[j, b] = x == c
-            self._sub = inside
+            self._sub = inside.astype(float)
             self._kp = m.actuator_gainprm[:, 0].copy()
+            self._jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
+            self._leg = [any(x in n for x in ("hip", "knee", "ankle")) for n in JOINT_NAMES]
         return self._sub
 
     def sag_deg(self, data, share) -> np.ndarray:
         """How far each servo sags under the weight it holds, degrees (17,), in a pose with
         ``share`` (side → fraction of the weight on that foot): q_reached ≈ q_command − sag.
 
-        A position servo holds torque τ = kp (q_command − q): a joint whose far side hangs free
-        holds that side's weight; a joint of a supporting leg holds the rest of the robot above it,
-        in the share of the weight that leg carries."""
+        A position servo holds torque τ = kp (q_command − q).  A joint whose far side hangs free holds
+        that side's weight, τ = −a · ((c − p) × M g) with M, c the far side's mass and centre; a joint
+        of a supporting leg holds the rest of the robot above it instead, in the share of the weight
+        that leg carries."""
         inside = self._subtrees()
         m = self.model
         g = np.array([0.0, 0.0, -9.81])
-        mass = m.body_mass
-        ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
-        out = np.empty(len(JOINT_NAMES))
-        for j, (n, jid) in enumerate(zip(JOINT_NAMES, ids, strict=True)):
-            a, p = data.xaxis[jid], data.xanchor[jid]
-            sub = inside[j]
-            side = n[0] if n[1] == "_" else None
-            leg = any(x in n for x in ("hip", "knee", "ankle"))
-            f = share.get(side, 0.0) if leg else 0.0
-            tau_child = float(a @ np.sum(np.cross(data.xipos[sub] - p, mass[sub, None] * g), axis=0))
-            rest = ~sub
-            rest[0] = False
-            tau_rest = float(a @ np.sum(np.cross(data.xipos[rest] - p, mass[rest, None] * g), axis=0))
-            # the actuator torque that holds the pose: −τ_child with the far side free; +τ_rest when
-            # the foot below carries the rest (a fraction f of the time/weight)
-            tau = (1.0 - f) * (-tau_child) + f * tau_rest
-            out[j] = math.degrees(tau / self._kp[j])
-        return out
+        mx = m.body_mass[:, None] * data.xipos  # (nbody, 3)
+        ms = inside @ m.body_mass  # (17,) mass beyond each joint
+        cs = inside @ mx
+        m_all, c_all = float(m.body_mass[1:].sum()), mx[1:].sum(axis=0)
+        a, p = data.xaxis[self._jid], data.xanchor[self._jid]
+        tau_child = np.einsum("ij,ij->i", a, np.cross(cs - ms[:, None] * p, g))
+        tau_rest = np.einsum("ij,ij->i", a, np.cross((c_all - cs) - (m_all - ms)[:, None] * p, g))
+        f = np.array([share.get(n[0], 0.0) if self._leg[j] else 0.0 for j, n in enumerate(JOINT_NAMES)])
+        return np.degrees(((1.0 - f) * -tau_child + f * tau_rest) / self._kp)
 
     def qpos(self, q_deg, base=None):
         """A qpos from 17 angles (degrees) and a base (x, y, z, qw, qx, qy, qz)."""
@@ -501,8 +495,16 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
         weight puts no torque on the compliant ankle servos (the sole's centre is 10 mm outward)."""
         return d.xpos[rob.body[s]["foot"]][:2].copy()
 
+    polys = {}
+
     def sole_poly(sides):
-        return support_polygon(np.vstack([rob.sole_corners(d, s) for s in sides]))
+        """The support polygon of the supporting soles, where their tasks hold them (kept until the
+        supports change)."""
+        key = (tuple(sides), tuple(id(feet[s].transform_target_to_world) for s in sides))
+        if key not in polys:
+            polys.clear()
+            polys[key] = support_polygon(np.vstack([rob.sole_corners(d, s) for s in sides]))
+        return polys[key]
 
     warm = min(T, int(round(warmup_s / dt)))
     for i, k in enumerate(list(range(T - warm, T)) + list(range(T))):
@@ -682,8 +684,8 @@ def metrics(q_deg, base, person: Person | None = None, *, robot: Robot | None = 
 
 
 #: The settings :func:`balance_and_perform` tries, in order, until the robot stands in physics:
-#: the default; slower lifted legs and weight shifts; both feet down throughout.
-RUNGS = ({}, {"swing_joint_speed": 1.0, "com_accel": 0.6}, {"keep_feet_down": True})
+#: faster lifted legs (higher knee raises); the default; slower legs and weight shifts; both feet down.
+RUNGS = ({"swing_joint_speed": 2.5}, {}, {"swing_joint_speed": 1.0, "com_accel": 0.6}, {"keep_feet_down": True})
 
 
 def balance_and_perform(items, *, robot: Robot | None = None, rungs=RUNGS, **kw) -> list:
