@@ -17,7 +17,7 @@ paper's Fig. 2:
 ``imitlab.human``       a human as the instructor: reuse across people (beyond the paper)
 ======================  =================================================================
 
-plus ``robot``, ``sim`` and ``refine`` (MuJoCo), ``motion`` and ``io`` (CSV, Kondo RCB-3, CMU
+plus ``robot``, ``sim`` and ``balance`` (MuJoCo; mink), ``motion`` and ``io`` (CSV, Kondo RCB-3, CMU
 ASF/AMC/BVH), and ``viz`` (meshcat, widgets, plots).  ``import imitlab`` opens no file; modules are
 imported on first use.
 """

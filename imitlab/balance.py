@@ -383,13 +383,14 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
             iterations: int = 1, posture_cost: float = 1.0, hand_cost: float = 2.0, foot_cost: float = 20.0,
             stance_cost: float = 400.0, com_cost: float = 100.0, torso_cost: float = 40.0, margin: float = 0.006,
             lift_margin: float = 0.012, preview_s: float = 0.6, min_single_s: float = 0.15, com_accel: float = 0.8,
-            torso_min_height: float = 0.165, warmup_s: float = 1.0, swing_speed: float = 0.2,
+            torso_min_height: float = 0.165, warmup_s: float = 1.0, periodic: bool = True, swing_speed: float = 0.2,
             swing_joint_speed: float = 1.5, compensate_sag: bool = True, keep_feet_down: bool = False) -> Balanced:
     """Make a motion performable standing: posture, hands and feet, CoM over the support, limits.
 
-    The motion is taken as periodic (a rhythmic cut): the robot starts standing straight on both
-    feet ``warmup_s`` before the end of the cycle, steps through to the end (not recorded), then
-    through the whole cycle, so the first frame continues from the last.
+    A periodic motion (a rhythmic cut): the robot starts standing straight on both feet
+    ``warmup_s`` before the end of the cycle, steps through to the end (not recorded), then through
+    the whole cycle, so the first frame continues from the last.  Otherwise (``periodic=False``) it
+    steps from standing into the first frame for ``warmup_s``.
 
     Parameters
     ----------
@@ -507,9 +508,10 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
         return polys[key]
 
     warm = min(T, int(round(warmup_s / dt)))
-    for i, k in enumerate(list(range(T - warm, T)) + list(range(T))):
+    lead_in = list(range(T - warm, T)) if periodic else [0] * warm
+    for i, k in enumerate(lead_in + list(range(T))):
         record = i >= warm
-        settled = shift is not None and (k - shift[2]) % T * dt >= shift[3]
+        settled = shift is not None and (k - shift[2]) % T * dt >= shift[3] - 1e-9
         # 1. supports: a foot lifts when asked and the CoM rests over the other; lands when low
         for s in _SIDES:
             o = "r" if s == "l" else "l"
@@ -539,7 +541,7 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
             goal = sole_center(stance[0])
         else:
             for j in range(k, k + n_prev):
-                up = [s for s in _SIDES if not want[s][j % T]]
+                up = [s for s in _SIDES if not want[s][j % T if periodic else min(j, T - 1)]]
                 if len(up) == 1:
                     o = "r" if up[0] == "l" else "l"
                     goal = sole_center(o)
@@ -622,17 +624,32 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
 
 
 def metrics(q_deg, base, person: Person | None = None, *, robot: Robot | None = None, rate_hz: float = 50.0,
-            contact_height: float = 0.004) -> dict:
+            contact_height: float = 0.004, q_command=None) -> dict:
     """What a performance achieved, from its joint angles and floating base (e.g. from physics).
+
+    Parameters
+    ----------
+    q_deg : array_like (T, 17)
+        Joint angles reached (e.g. ``SimResult.q``), degrees.
+    base : array_like (T, 7)
+        The floating base (``SimResult.base``).
+    person : Person, optional
+        For the end-effector error.
+    contact_height : float
+        A sole whose lowest corner is below this (m) is on the floor.
+    q_command : array_like (T, 17), optional
+        The commanded angles, for ``clipped_share`` (default ``q_deg``).
 
     Returns
     -------
     dict
-        ``end_effector_error_mm`` (hands and feet: mean |robot − scaled person| of the hand − shoulder
-        and ankle − hip vectors in the heading frame, robot scale), ``foot_skating_mm_s`` (mean and max
-        horizontal speed of a sole in contact), ``clipped_share`` (frames with a joint at a limit),
-        ``max_tilt_deg``, ``upright``, ``com_margin_mm`` (min and mean of the CoM's distance inside the
-        support polygon of the soles on the floor; negative outside).
+        ``end_effector_error_mm`` (``l_hand``, ``r_hand``, ``l_foot``, ``r_foot``: mean |robot − scaled
+        person| of the hand − shoulder and ankle − hip vectors in the heading frame, robot scale),
+        ``foot_skating_mm_s`` (mean and max horizontal speed of a sole on the floor),
+        ``clipped_share`` (frames with a commanded joint at a limit), ``max_tilt_deg``,
+        ``com_margin_mm`` (min and mean distance of the CoM inside the support polygon of the soles
+        on the floor; negative outside), ``feet_on_floor_share`` and ``foot_lift_mm`` (per side, the
+        highest its sole's lowest corner rose).
     """
     rob = robot or Robot()
     m, d = rob.model, rob.data
@@ -669,7 +686,8 @@ def metrics(q_deg, base, person: Person | None = None, *, robot: Robot | None = 
         both = on[s][1:] & on[s][:-1]
         speeds.append(v[both])
     sp = np.concatenate(speeds) * 1000
-    at_limit = (q <= rob.lo + 0.05) | (q >= rob.hi - 0.05)
+    qc = q if q_command is None else np.asarray(q_command, float)
+    at_limit = (qc <= rob.lo + 0.05) | (qc >= rob.hi - 0.05)
     out = {"foot_skating_mm_s": {"mean": float(sp.mean()) if len(sp) else 0.0,
                                  "max": float(sp.max()) if len(sp) else 0.0},
            "clipped_share": float(at_limit.any(axis=1).mean()),

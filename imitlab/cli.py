@@ -298,10 +298,13 @@ def cmd_import_mocap(a):
     except (MocapFormatError, RetargetError) as exc:
         raise CLIError(str(exc)) from None
     out = Path(a.out) if a.out else Path(f"{m.name}.csv")
+    bal = None
+    if not a.no_balance:
+        m, bal = _balance_import(clip, m, info if a.segment else None)
     m.save_csv(out)
     report = {"frames": len(m), "rate_hz": float(m.rate_hz), "period_s": period, "cycles": cycles,
               "clipped": rep["clipped"], "max_speed_deg_s": rep["max_speed_deg_s"], "max_jump_deg": rep["max_jump_deg"],
-              "out": str(out)}
+              "out": str(out), "balance": bal}
     if a.json:
         print(json.dumps(report, sort_keys=True))
         return
@@ -312,6 +315,29 @@ def cmd_import_mocap(a):
     fast = [j for j, v in rep["max_speed_deg_s"].items() if v > rep["servo_max_speed_deg_s"]]
     print(f"faster than the servo ({rep['servo_max_speed_deg_s']:.0f} deg/s): " + (", ".join(fast) or "none"))
     print(f"largest frame-to-frame jump {rep['max_jump_deg']:.2f} deg ({rep['max_jump_joint']})")
+    if bal:
+        print(f"retargeted only: {'upright' if bal['upright_retargeted'] else 'FELL'} "
+              f"(tilt {bal['max_tilt_retargeted_deg']:.0f} deg); balanced (the CSV):")
+        _print_balance({m.name: bal})
+
+
+def _balance_import(clip, m, info):
+    """The balance step on an imported motion, performed in MuJoCo: (the balanced Motion, its report)."""
+    from . import human
+    from .balance import balance_and_perform, person_from_clip, rhythmic_clip_times
+    from .motion import Motion
+    from .sim import perform_many
+
+    periodic = info is not None
+    t_clip = rhythmic_clip_times(info, len(m)) if periodic else m.t
+    person = person_from_clip(clip, t_clip)
+    (b, s), = balance_and_perform([(m.t, m.q, person)], periodic=periodic)
+    plain = perform_many([(m.t, m.q)], record_hz=m.rate_hz)[0]
+    summary = human.balance_summary(m, (b, s), (b, s), person)
+    out = {"upright_retargeted": bool(plain.upright), "max_tilt_retargeted_deg": round(float(plain.tilt_deg.max()), 3),
+           "instructed": summary["instructed"], "retargeted_knee_range_deg": summary["retargeted_knee_range_deg"],
+           "limits": summary["limits"]}
+    return Motion(m.name, m.t, b.q, m.joint_names), out
 
 
 def cmd_human(a):
@@ -343,8 +369,32 @@ def cmd_human(a):
     print(f"{'summed error':<18}" + "".join(f"{sum(res['errors_deg'][m].values()):>10.1f}" for m in order))
     print(f"total cost {res['total_cost']} (from scratch {res['scratch']['total_cost']})")
     if "upright" in res:
+        print("physics (retargeted only): "
+              + ", ".join(f"{short(m)} {'upright' if u else 'FELL'}" for m, u in res["upright_retargeted"].items()))
+        print("physics (instructed): "
+              + ", ".join(f"{short(m)} {'upright' if u else 'FELL'}" for m, u in res["upright_instructed"].items()))
         print("physics (imitative): "
-              + ", ".join(f"{m} {'upright' if u else 'FELL'}" for m, u in res["upright"].items()))
+              + ", ".join(f"{short(m)} {'upright' if u else 'FELL'}" for m, u in res["upright"].items()))
+    if "balance" in res:
+        _print_balance(res["balance"])
+
+
+def _print_balance(bal):
+    """The balance step's metrics, one row per exercise (instructed, in physics), and its limits."""
+    print(f"\nbalance step (instructed motion, physics): {'exercise':<16} end-effector error mm (hands, feet) | "
+          "skating mm/s | clipped | tilt deg | CoM margin mm | knee range deg | foot lift mm")
+    for n, b in bal.items():
+        m = b["instructed"]
+        ee = m.get("end_effector_error_mm")
+        hands = f"{(ee['l_hand'] + ee['r_hand']) / 2:5.0f}" if ee else "    -"
+        feet = f"{(ee['l_foot'] + ee['r_foot']) / 2:4.0f}" if ee else "   -"
+        print(f"  {n:<16} {'upright' if m['upright'] else 'FELL':<7} {hands} {feet} | "
+              f"{m['foot_skating_mm_s']['mean']:5.1f} | {100 * m['clipped_share']:4.0f}% | {m['max_tilt_deg']:5.1f} | "
+              f"{m['com_margin_mm']['min']:5.1f} | {m['knee_range_deg']:4.0f} of "
+              f"{b['retargeted_knee_range_deg']:4.0f} | "
+              f"{max(m['foot_lift_mm'].values()):5.1f}")
+        for note in b["limits"]:
+            print(f"      - {note}")
 
 
 def cmd_export_rcb(a):
@@ -413,6 +463,8 @@ def build_parser():
     mc.add_argument("--labels", help="exercise labels at 10 fps (CMU mocap6dataset format)")
     mc.add_argument("--segment", help="exercise to cut: JumpJack, Jog, Squat, KneeRaise, ArmCircle, Twist, ...")
     mc.add_argument("--out", help="motion CSV (default ./<name>.csv)")
+    mc.add_argument("--no-balance", action="store_true",
+                    help="write the retargeted angles as they are (no balance step, no physics)")
     mc.add_argument("--json", action="store_true")
     mc.set_defaults(fn=cmd_import_mocap)
     hu = sub.add_parser("human", help="reuse across people: learn subject 13's exercises, imitate subject 14's")

@@ -281,7 +281,7 @@ def balance_summary(retargeted, instructed, imitative, person) -> dict:
 
     out = {}
     for key, (b, s) in (("instructed", instructed), ("imitative", imitative)):
-        mt = metrics(s.q, s.base, person)
+        mt = metrics(s.q, s.base, person, q_command=b.q)
         mt["upright"] = bool(s.upright)
         mt["knee_range_deg"] = round(_side_range(s.q, "knee"), 3)
         mt["step"] = {k: v for k, v in b.report.items()}
@@ -298,7 +298,7 @@ def balance_limits(report, summary, person) -> list:
         notes.append("no capture of the person: the feet stay down, only the angles and the CoM are followed")
         return notes
     fl = report["flight_share"]
-    if fl > 0.02:
+    if fl >= 0.15:
         notes.append(f"both of the person's feet are off the floor in {100 * fl:.0f}% of the frames (a jump or a "
                      "run): the robot cannot jump (position servos, 1.6 kg), so it keeps both feet down there "
                      "and in the steps that begin or end in the air")
@@ -312,8 +312,9 @@ def balance_limits(report, summary, person) -> list:
                          "the robot first moves its weight over the other foot (about 0.5 s)")
     kr, kb = summary["retargeted_knee_range_deg"], summary["instructed"]["knee_range_deg"]
     if kb < 0.9 * kr:
-        notes.append(f"the knees move {kb:.0f}° of the person's {kr:.0f}°: the torso stays upright above the "
-                     "feet and at least 0.165 m high (the physics check counts a robot below 0.15 m fallen)")
+        notes.append(f"the knees move {kb:.0f}° of the person's {kr:.0f}°: the feet stay flat where they are, the "
+                     "torso upright above them and at least 0.165 m high (the physics check counts a robot below "
+                     "0.15 m fallen)")
     return notes
 
 

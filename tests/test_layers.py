@@ -12,7 +12,7 @@ PKG = REPO_ROOT / "imitlab"
 CORE = ["config", "paper", "elements", "symbols", "dmp", "knowledge", "imitator", "exercises", "retarget"]
 THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}
-MUJOCO_OK = {"robot", "sim", "gymnastics", "joints", "refine"}
+MUJOCO_OK = {"robot", "sim", "gymnastics", "joints", "balance"}
 
 
 def imports(path):
@@ -42,6 +42,8 @@ def test_mujoco_and_viz_packages_stay_in_their_layers():
             assert not (found & VIZ_ONLY), f"{rel} imports {sorted(found & VIZ_ONLY)}"
         if "mujoco" in found:
             assert rel.parts[0] == "viz" or path.stem in MUJOCO_OK, f"{rel} imports mujoco"
+        if "mink" in found:
+            assert path.stem == "balance", f"{rel} imports mink (the balance step's, robot layer)"
 
 
 def test_import_imitlab_opens_no_file(tmp_path):

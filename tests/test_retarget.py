@@ -212,25 +212,3 @@ def test_report_lists_clipping_speed_and_trunk(cmu):
     lo, hi = rep["trunk"]["trunk_bend"]
     assert hi > 30  # toe touches bend the trunk, which the robot cannot
     assert rep["max_jump_deg"] == pytest.approx(np.abs(np.diff(rets["13_29"].q, axis=0)).max())
-
-
-@pytest.mark.shared
-def test_refinement_moves_hands_and_ankles_toward_the_person(cmu, shared):
-    from imitlab.io.mocap import read_amc
-    from imitlab.refine import refine_positions
-
-    motions, infos, *_ = cmu
-    name = "JumpJack_14_14"
-    m, info = motions[name], infos[name]
-    d = shared / "mocap" / "cmu"
-    clip = read_amc(d / "14_14.amc", d / "02_template.asf")
-    n = len(m)
-    t = info["t0"] + ((np.arange(n) + info["phase_shift_frames"]) % n) * (info["t1"] - info["t0"]) / n
-    part = m.slice(0.0, 0.3)
-    q, rep = refine_positions(part, clip, t_clip=t[: len(part)])
-    lo = np.array([JOINT_LIMITS_DEG[j][0] for j in JOINT_NAMES])
-    hi = np.array([JOINT_LIMITS_DEG[j][1] for j in JOINT_NAMES])
-    assert np.all(q >= lo - 1e-9) and np.all(q <= hi + 1e-9)
-    assert rep["hand_error_mm"]["after"] < rep["hand_error_mm"]["before"]
-    assert rep["ankle_error_mm"]["after"] < rep["ankle_error_mm"]["before"]
-    assert rep["max_change_deg"] < 45  # the prior keeps the analytic branch
