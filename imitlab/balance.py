@@ -189,6 +189,7 @@ class Robot:
             self._kp = m.actuator_gainprm[:, 0].copy()
             self._jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
             self._leg = [any(x in n for x in ("hip", "knee", "ankle")) for n in JOINT_NAMES]
+            self._roll = [j for j, n in enumerate(JOINT_NAMES) if n.endswith(("hip_roll", "ankle_roll"))]
         return self._sub
 
     def sag_deg(self, data, share) -> np.ndarray:
@@ -198,7 +199,7 @@ class Robot:
         A position servo holds torque τ = kp (q_command − q).  A joint whose far side hangs free holds
         that side's weight, τ = −a · ((c − p) × M g) with M, c the far side's mass and centre; a joint
         of a supporting leg holds the rest of the robot above it instead, in the share of the weight
-        that leg carries."""
+        that leg carries (on both feet the pitches only: the rolls close a loop through the floor)."""
         inside = self._subtrees()
         m = self.model
         g = np.array([0.0, 0.0, -9.81])
@@ -210,7 +211,11 @@ class Robot:
         tau_child = np.einsum("ij,ij->i", a, np.cross(cs - ms[:, None] * p, g))
         tau_rest = np.einsum("ij,ij->i", a, np.cross((c_all - cs) - (m_all - ms)[:, None] * p, g))
         f = np.array([share.get(n[0], 0.0) if self._leg[j] else 0.0 for j, n in enumerate(JOINT_NAMES)])
-        return np.degrees(((1.0 - f) * -tau_child + f * tau_rest) / self._kp)
+        sag = np.degrees(((1.0 - f) * -tau_child + f * tau_rest) / self._kp)
+        if min(share.get("l", 0.0), share.get("r", 0.0)) > 0:
+            # on both feet the legs' rolls close a loop: the floor, not their servos, takes the side load
+            sag[self._roll] = 0.0
+        return sag
 
     def qpos(self, q_deg, base=None):
         """A qpos from 17 angles (degrees) and a base (x, y, z, qw, qx, qy, qz)."""
@@ -240,7 +245,8 @@ def support_polygon(points) -> np.ndarray:
     def half(pts):
         h = []
         for q in pts:
-            while len(h) >= 2 and np.cross(h[-1] - h[-2], q - h[-2]) <= 0:
+            while len(h) >= 2 and ((h[-1][0] - h[-2][0]) * (q[1] - h[-2][1])
+                                   - (h[-1][1] - h[-2][1]) * (q[0] - h[-2][0])) <= 0:
                 h.pop()
             h.append(q)
         return h
@@ -438,6 +444,7 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
         ``report``: ``flight_share`` (frames the person has both feet up), ``kept_down_share``
         (per side: frames the person's foot is up and the robot's down), ``lifts`` and
         ``lift_delay_s`` (per side: the robot's lifts, and their mean wait for the CoM),
+        ``lift_frames`` (side and frame of each lift, in order),
         ``min_com_margin_mm``, ``qp_fallbacks`` (steps solved without the support polygon).
     """
     rob = robot or Robot()
@@ -486,6 +493,7 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
     margins = np.empty(T)
     kept_down = {s: 0 for s in _SIDES}
     delays = {s: [] for s in _SIDES}
+    lift_frames = []
     waiting = {s: 0 for s in _SIDES}
     fallbacks = 0
     n_prev = max(1, int(round(preview_s / dt)))
@@ -521,6 +529,7 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
                     state[s] = "swing"
                     if record:
                         delays[s].append(waiting[s] * dt)
+                        lift_frames.append((s, int(k)))
                     waiting[s] = 0
                 else:
                     waiting[s] += 1
@@ -616,7 +625,7 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
     out_q = np.clip(out_q, rob.lo, rob.hi)
     rep = {"flight_share": flight_share,
            "kept_down_share": {s: kept_down[s] / T for s in _SIDES},
-           "lifts": {s: len(delays[s]) for s in _SIDES},
+           "lifts": {s: len(delays[s]) for s in _SIDES}, "lift_frames": lift_frames,
            "lift_delay_s": {s: float(np.mean(delays[s])) if delays[s] else 0.0 for s in _SIDES},
            "min_com_margin_mm": float(margins.min()),
            "qp_fallbacks": int(fallbacks), "keep_feet_down": bool(keep_feet_down)}
