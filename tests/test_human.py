@@ -83,11 +83,81 @@ def test_cross_person_grid(cmu):
 def test_physics_check_runs_the_robot(cmu):
     from imitlab.human import cross_person
 
-    res = cross_person(cmu[0], teacher=("Squat_13_29",), student=("Squat_14_14",), physics=True)
+    res = cross_person(cmu[0], teacher=("Squat_13_29",), student=("Squat_14_14",), physics=True, balance=False)
     assert set(res["upright"]) == set(res["upright_instructed"]) == set(res["upright_arms_only"]) == \
         {"Squat_13_29", "Squat_14_14"}
     assert all(isinstance(v, bool) for v in res["upright"].values())
     assert all(0 <= v < 180 for v in res["max_tilt_deg"].values())
+    assert res["upright_retargeted"] == res["upright_instructed"]  # without the balance step: the same motion
+    assert "balance" not in res
+
+
+# -- the balance step on all eight exercises (one cross_person run, ~25 s, shared by the tests below) ----
+@pytest.fixture(scope="module")
+def balanced(cmu):
+    from imitlab.human import cross_person
+
+    return cross_person(cmu[0], infos=cmu[1])
+
+
+@pytest.mark.shared
+@pytest.mark.slow
+def test_every_exercise_stands_instructed_and_imitative(balanced):
+    order = balanced["order"]
+    assert len(order) == 8
+    assert not any(balanced["upright_retargeted"].values())  # retargeted only, every one falls ...
+    assert all(balanced["upright_instructed"][n] for n in order), balanced["upright_instructed"]
+    assert all(balanced["upright"][n] for n in order), balanced["upright"]  # ... balanced, every one stands
+    for n in order:
+        for kind in ("instructed", "imitative"):
+            m = balanced["balance"][n][kind]
+            assert m["upright"] and m["max_tilt_deg"] < 15, (n, kind, m["max_tilt_deg"])
+            assert m["com_margin_mm"]["min"] > 0, (n, kind)  # the CoM over the feet on the floor throughout
+
+
+@pytest.mark.shared
+@pytest.mark.slow
+def test_the_legs_still_move(balanced):
+    bal = balanced["balance"]
+    for n in ("Squat_13_29", "Squat_14_14"):
+        for kind in ("instructed", "imitative"):  # the robot's knees (measured) against the retargeted ones
+            assert bal[n][kind]["knee_range_deg"] >= 0.6 * bal[n]["retargeted_knee_range_deg"], (n, kind)
+    for n in ("KneeRaise_13_29", "KneeRaise_14_14"):
+        for kind in ("instructed", "imitative"):
+            m = bal[n][kind]
+            assert min(m["foot_lift_mm"].values()) >= 20, (n, kind, m["foot_lift_mm"])  # each foot, 2 cm
+            sides = [s for s, _ in m["step"]["lift_frames"]]
+            assert len(sides) >= 2 and all(a != b for a, b in zip(sides, sides[1:], strict=False)), (n, sides)
+    for n in ("JumpJack_13_29", "JumpJack_14_14"):  # the feet do not spread, and the report says why
+        m = bal[n]["instructed"]
+        assert max(m["foot_lift_mm"].values()) < 2
+        text = " ".join(bal[n]["limits"])
+        assert "cannot jump" in text and "do not spread" in text, text
+
+
+@pytest.mark.shared
+@pytest.mark.slow
+def test_metrics_for_every_exercise(balanced):
+    for n, b in balanced["balance"].items():
+        for kind in ("instructed", "imitative"):
+            m = b[kind]
+            ee = m["end_effector_error_mm"]
+            assert set(ee) == {"l_hand", "r_hand", "l_foot", "r_foot"}
+            assert all(0 < v < 150 for v in ee.values()), (n, kind, ee)
+            assert 0 <= m["foot_skating_mm_s"]["mean"] <= m["foot_skating_mm_s"]["max"]
+            assert 0 <= m["clipped_share"] <= 1 and 0 <= m["max_tilt_deg"] < 30
+            assert m["com_margin_mm"]["min"] <= m["com_margin_mm"]["mean"]
+        assert b["limits"][0].startswith("no waist")
+    json.dumps({k: v for k, v in balanced.items() if k != "results"})
+
+
+@pytest.mark.shared
+@pytest.mark.slow
+def test_shoulder_rolls_are_still_reused_after_the_balance_step(balanced):
+    jj = balanced["familiar"]["JumpJack_14_14"]
+    for j in ("l_shoulder_roll", "r_shoulder_roll"):
+        assert jj[j] == "JumpJack_13_29"
+        assert balanced["errors_deg"]["JumpJack_14_14"][j] <= 6.0, (j, balanced["errors_deg"]["JumpJack_14_14"][j])
 
 
 def test_human_cli_bad_data_is_one_line(tmp_path, capsys):
@@ -106,6 +176,11 @@ def test_import_mocap_cli_json(shared, tmp_path, capsys):
                  str(d / "13_30_labels10fps.txt"), "--segment", "Jog", "--out", str(out), "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
     assert {"frames", "rate_hz", "period_s", "cycles", "clipped", "max_speed_deg_s", "max_jump_deg"} <= set(rep)
+    bal = rep["balance"]  # the balance step: the CSV stands in physics, the retargeted angles do not
+    assert bal["instructed"]["upright"] and not bal["upright_retargeted"]
+    assert {"end_effector_error_mm", "foot_skating_mm_s", "clipped_share", "max_tilt_deg",
+            "com_margin_mm"} <= set(bal["instructed"])
+    assert any("cannot jump" in note for note in bal["limits"])  # a jog has flight phases
     assert rep["rate_hz"] == pytest.approx(50.0) and 0.63 <= rep["period_s"] <= 0.77 and rep["cycles"] >= 3
     assert set(rep["clipped"]) == set(JOINT_NAMES) and rep["max_jump_deg"] <= 20
     from imitlab import load_motion
