@@ -21,6 +21,7 @@ import math
 import os
 from dataclasses import dataclass, field, fields
 
+from .joints import JOINT_NAMES
 from .paper import FIG7_MAX_MODIFIED_DEG, N_LEVELS, N_STATES, PAPER_DEFAULTS, THRESHOLD
 
 __all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
@@ -41,6 +42,11 @@ LEGACY_EMISSION_FLOOR = 1e-3
 TRANSITION_FLOOR = 0.1
 #: Default number of DMP kernels per joint.
 N_KERNELS = 300
+#: Upper bounds of the sizes (far beyond any useful value; they refuse a typo before it fills memory).
+MAX_STATES = 1000
+MAX_LEVELS = 1000
+MAX_KERNELS = 10000
+MAX_OBS_RATE_HZ = 1000.0
 
 
 def _doc(text, *, cli=None, choices=None, knowledge=False):
@@ -65,10 +71,10 @@ class ImitatorConfig:
     n_kernels : int
         DMP kernels ψ_i per joint (eq. 5).
     emission_floor : float
-        Least HMM emission probability after Baum-Welch; rows are renormalised.  0 keeps true zeros
-        (an element a state never emitted then scores −∞).
+        Least HMM emission probability after Baum-Welch, in (0, 1/N_q); rows are renormalised.
     transition_floor : float
-        Least probability of staying in a state and of moving on (keeps the model elastic in time).
+        Least probability of staying in a state and of moving on, in [0, 0.5] (keeps the model
+        elastic in time).
     complete_pass : bool
         The Viterbi path must end in the last state S_N: a left-to-right HMM (Fig. 1) is traversed
         from S_1 to S_N (default True; False lets a path stop in any state, the former default).
@@ -97,7 +103,12 @@ class ImitatorConfig:
     limits : tuple of (joint, lo, hi), optional
         θ_min, θ_max of eq. 1 per joint; None uses the model's joint ranges.
     random_state : int
-        Seed of every HMM fit.
+        Seed of every HMM fit, in [0, 2**32 − 1].
+
+    Every value is checked here, and only here: :class:`imitlab.symbols.MotionSymbol` validates its
+    arguments through this class, so a value is refused with the same message wherever it is given
+    (``Imitator(...)``, ``MotionSymbol(...)``, a knowledge manifest or a command-line option).  The
+    upper bounds keep a value from exhausting the machine before anything is computed.
     """
 
     n_states: int = field(default=N_STATES, metadata=_doc("N, HMM states", cli="states", knowledge=True))
@@ -132,10 +143,11 @@ class ImitatorConfig:
         def bad(name, want):
             raise ValueError(f"{name} ({docs[name]}) must be {want}, got {getattr(self, name)!r}")
 
-        def integer(name, least):
+        def integer(name, least, most):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or v < least:
-                bad(name, f"an integer >= {least}")
+            if (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v != int(v)
+                    or not least <= v <= most):
+                bad(name, f"an integer from {least} to {most}")
             object.__setattr__(self, name, int(v))
 
         def number(name, ok, want):
@@ -144,14 +156,14 @@ class ImitatorConfig:
                 bad(name, want)
             object.__setattr__(self, name, float(v))
 
-        integer("n_states", 1)
-        integer("n_levels", 2)
+        integer("n_states", 1, MAX_STATES)
+        integer("n_levels", 2, MAX_LEVELS)
         number("threshold", lambda v: True, "a finite number")
-        number("obs_rate_hz", lambda v: v > 0, "a positive number")
-        integer("n_kernels", 1)
-        number("emission_floor", lambda v: 0 <= v < 1 / self.n_levels, f"in [0, 1/N_q = {1 / self.n_levels:g})")
+        number("obs_rate_hz", lambda v: 0 < v <= MAX_OBS_RATE_HZ, f"a positive number up to {MAX_OBS_RATE_HZ:g}")
+        integer("n_kernels", 1, MAX_KERNELS)
+        number("emission_floor", lambda v: 0 < v < 1 / self.n_levels, f"in (0, 1/N_q = {1 / self.n_levels:g})")
         number("transition_floor", lambda v: 0 <= v <= 0.5, "in [0, 0.5]")
-        integer("reference_frames", 1)
+        integer("reference_frames", 1, 10**6)
         number("offset_window", lambda v: v >= 0, "a number >= 0 (states)")
         number("tolerance_deg", lambda v: v > 0, "a positive number of degrees")
         for f in fields(self):
@@ -161,8 +173,9 @@ class ImitatorConfig:
             if not isinstance(getattr(self, name), (bool, int)) or getattr(self, name) not in (0, 1):
                 bad(name, "True or False")
             object.__setattr__(self, name, bool(getattr(self, name)))
-        if isinstance(self.random_state, bool) or not isinstance(self.random_state, int):
-            bad("random_state", "an integer")
+        if (isinstance(self.random_state, bool) or not isinstance(self.random_state, int)
+                or not 0 <= self.random_state <= 2**32 - 1):
+            bad("random_state", "an integer from 0 to 2**32 - 1")
         object.__setattr__(self, "limits", _limits(self.limits))
 
     # -- construction and serialisation -----------------------------------------------------------
@@ -244,10 +257,16 @@ def _check_names(d):
 def _limits(limits):
     if limits is None:
         return None
-    items = limits.items() if isinstance(limits, dict) else [(j, (lo, hi)) for j, lo, hi in limits]
+    want = "limits (θ_min, θ_max per joint) must be {joint: (lo, hi)} or ((joint, lo, hi), ...)"
+    try:
+        items = limits.items() if isinstance(limits, dict) else [(j, (lo, hi)) for j, lo, hi in limits]
+        items = [(j, float(lo), float(hi)) for j, (lo, hi) in items]
+    except (TypeError, ValueError):
+        raise ValueError(f"{want}, got {limits!r}") from None
     out = []
-    for j, (lo, hi) in sorted(items):
-        lo, hi = float(lo), float(hi)
+    for j, lo, hi in sorted(items, key=lambda x: str(x[0])):
+        if j not in JOINT_NAMES:
+            raise ValueError(f"limits name {j!r}, which is not a joint; the joints are {list(JOINT_NAMES)}")
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ValueError(f"limits of {j!r} must be finite with lo < hi, got ({lo}, {hi})")
         out.append((str(j), lo, hi))

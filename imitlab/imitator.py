@@ -53,7 +53,7 @@ import numpy as np
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
 from .dmp import PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
-from .joints import JOINT_LIMITS_DEG
+from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
 from .symbols import MotionSymbol, decode_many
@@ -80,9 +80,7 @@ def smooth_periodic(x, width: float) -> np.ndarray:
 
 def within_range(q, joint_names) -> np.ndarray:
     """``q`` (T, J) clipped to the robot's joint ranges: what the robot can perform (and eq. 16 measures)."""
-    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in joint_names])
-    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in joint_names])
-    return np.clip(np.asarray(q, dtype=float), lo, hi)
+    return np.clip(np.asarray(q, dtype=float), *limit_arrays(joint_names))
 
 
 def motion_error(instructed, imitative) -> float:
@@ -422,8 +420,6 @@ class Imitator:
     def __init__(self, config: ImitatorConfig | dict | None = None, *, knowledge: MotionKnowledge | None = None,
                  **params):
         self.config = c = ImitatorConfig.make(config, **params)
-        MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
-                     transition_floor=c.transition_floor)  # the HMM's own checks
         self.elements = MotionElements(c.n_levels, c.limits_dict)
         params = {**c.to_dict(), "limits": c.knowledge_params(self.elements.limits)["limits"]}
         if knowledge is None:
@@ -538,8 +534,7 @@ class Imitator:
             if decide(familiar, c, mod[4] if mod else np.nan, joint in learn):
                 # Learning part (eq. 9): λ_A by Baum-Welch, ξ_A by the rhythmic DMP
                 label = _fresh_label(name, self.knowledge.db_k.get(joint, {}))
-                sym = MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
-                                   transition_floor=c.transition_floor, random_state=c.random_state).fit(O[:, j])
+                sym = MotionSymbol.from_config(c).fit(O[:, j])
                 self.knowledge.learn(joint, label, LearnedMotion(sym, own[j], n_obs, O[:, j].copy()))
                 if mod:
                     steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}

@@ -16,6 +16,8 @@ import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
+
 from .paths import model_dir
 
 #: The 17 joints the paper's robot has, in FACTS' order (RCB channels 0-3, 5-7, 10-14, 16-20).
@@ -74,6 +76,29 @@ def parse_joints(path: str | Path | None = None) -> list[dict]:
     return out
 
 
+def parse_numeric(name: str, path: str | Path | None = None) -> float:
+    """The value of the MJCF ``<numeric name=...>`` element ``name`` (the servo's speed and torque).
+
+    Raises
+    ------
+    ModelError
+        If the file has no such element, or its data is not one number.
+    """
+    path = Path(path) if path is not None else model_dir() / "khr2hv.xml"
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise ModelError(f"{path}: cannot read the robot model: {exc}") from None
+    for el in root.iter("numeric"):
+        if el.get("name") == name:
+            try:
+                (value,) = (float(v) for v in el.get("data", "").split())
+            except ValueError:
+                raise ModelError(f"{path}: <numeric name={name!r}> must hold one number") from None
+            return value
+    raise ModelError(f"{path}: the model has no <numeric name={name!r}>")
+
+
 def check_joint_names(names, path, expected=EXPECTED_JOINTS) -> None:
     """Raise :class:`ModelError` naming the file and the difference when ``names != expected``."""
     names = tuple(names)
@@ -105,15 +130,34 @@ def _model_joints() -> dict:
         check_joint_names([j["name"] for j in joints], path)
         _MODEL["JOINT_LIMITS_DEG"] = {j["name"]: j["range_deg"] for j in joints}
         _MODEL["JOINT_AXES"] = {j["name"]: j["axis"] for j in joints}
+        # the servos' speed cap (KRS-788HV: 7.48 rad/s, FACTS §2), as the model states it, in deg/s
+        _MODEL["SERVO_MAX_SPEED_DEG_S"] = math.degrees(parse_numeric("servo_max_velocity", path))
     return _MODEL
 
 
 def __getattr__(name):
     # JOINT_LIMITS_DEG: {name: (lo, hi)} in degrees from the model's ``range``;
-    # JOINT_AXES: {name: axis} in the parent frame.  Both read from the model file on first use.
-    if name in ("JOINT_LIMITS_DEG", "JOINT_AXES"):
+    # JOINT_AXES: {name: axis} in the parent frame; SERVO_MAX_SPEED_DEG_S: the model's
+    # ``servo_max_velocity`` in deg/s.  All read from the model file on first use.
+    if name in ("JOINT_LIMITS_DEG", "JOINT_AXES", "SERVO_MAX_SPEED_DEG_S"):
         return _model_joints()[name]
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def limit_arrays(names=JOINT_NAMES) -> tuple[np.ndarray, np.ndarray]:
+    """θ_min and θ_max of ``names`` (degrees, the model's ranges) as two arrays, in that order.
+
+    The one place that turns :data:`JOINT_LIMITS_DEG` into the (J,) arrays every clip and range
+    check uses.  An unknown name is a ``KeyError`` naming it.
+    """
+    limits = _model_joints()["JOINT_LIMITS_DEG"]
+    lo, hi = zip(*(limits[n] for n in names), strict=True) if len(names) else ((), ())
+    return np.array(lo, dtype=float), np.array(hi, dtype=float)
+
+
+def servo_max_speed_deg_s() -> float:
+    """The servos' speed cap in deg/s, read from the model (``<numeric name="servo_max_velocity">``)."""
+    return _model_joints()["SERVO_MAX_SPEED_DEG_S"]
 
 
 def mirror_partner(name: str) -> str:

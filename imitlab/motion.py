@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .joints import JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner, mirror_sign
+from .joints import JOINT_NAMES, limit_arrays, mirror_partner, mirror_sign
 from .paths import write_atomic
 
 __all__ = ["Motion", "MotionFormatError", "load_motion", "MAX_DURATION_S", "MAX_FRAMES", "MAX_CSV_BYTES"]
@@ -119,8 +119,7 @@ def _check_times(t, source=None, first_line=2):
 
 
 def _check_range(q, names, clip, source=None, first_line=2):
-    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in names])
-    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in names])
+    lo, hi = limit_arrays(names)
     if clip:
         return np.clip(q, lo, hi)
     out = (q < lo) | (q > hi)

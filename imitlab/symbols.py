@@ -22,11 +22,12 @@ option.
 from __future__ import annotations
 
 import logging
+import math
 
 import numpy as np
 from hmmlearn.hmm import CategoricalHMM
 
-from .config import EMISSION_FLOOR, TRANSITION_FLOOR
+from .config import EMISSION_FLOOR, TRANSITION_FLOOR, ImitatorConfig
 
 __all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch", "decode_many", "expected_elements"]
 
@@ -174,21 +175,30 @@ class MotionSymbol:
     def __init__(self, n_states: int = 20, n_levels: int = 10, *, emission_floor: float = EMISSION_FLOOR,
                  transition_floor: float = TRANSITION_FLOOR, n_iter: int = 50, tol: float = 1e-3,
                  random_state: int = 0):
-        if int(n_states) != n_states or n_states < 1:
-            raise ValueError(f"N (n_states) must be a positive integer, got {n_states!r}")
-        if int(n_levels) != n_levels or n_levels < 2:
-            raise ValueError(f"N_q (n_levels) must be an integer >= 2, got {n_levels!r}")
-        if not 0 < emission_floor < 1.0 / n_levels:
-            raise ValueError(f"emission_floor must be in (0, 1/N_q), got {emission_floor!r}")
-        self.n_states = int(n_states)
-        self.n_levels = int(n_levels)
-        self.emission_floor = float(emission_floor)
-        if not 0 <= transition_floor < 0.5:
-            raise ValueError(f"transition_floor must be in [0, 0.5), got {transition_floor!r}")
-        self.transition_floor = float(transition_floor)
+        # the configuration is the one validator of these values (same rule, same message everywhere)
+        c = ImitatorConfig(n_states=n_states, n_levels=n_levels, emission_floor=emission_floor,
+                           transition_floor=transition_floor, random_state=random_state)
+        if isinstance(n_iter, bool) or not isinstance(n_iter, int) or n_iter < 1:
+            raise ValueError(f"n_iter (Baum-Welch iterations) must be an integer >= 1, got {n_iter!r}")
+        if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol >= 0):
+            raise ValueError(f"tol (Baum-Welch tolerance) must be a finite number >= 0, got {tol!r}")
+        self.n_states = c.n_states
+        self.n_levels = c.n_levels
+        self.emission_floor = c.emission_floor
+        self.transition_floor = c.transition_floor
         self.n_iter = int(n_iter)
         self.tol = float(tol)
         self.random_state = random_state
+
+    @classmethod
+    def from_config(cls, config: ImitatorConfig) -> MotionSymbol:
+        """The (unfitted) motion symbol of a configuration: N, N_q, the floors and the seed.
+
+        The one place where the library turns an :class:`~imitlab.config.ImitatorConfig` into a
+        motion symbol (the Imitator, the order search and the panels call it).
+        """
+        return cls(config.n_states, config.n_levels, emission_floor=config.emission_floor,
+                   transition_floor=config.transition_floor, random_state=config.random_state)
 
     # -- training --------------------------------------------------------------------------------
     def _initial_emissions(self, o):

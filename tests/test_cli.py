@@ -60,7 +60,7 @@ def test_sweep_json(capsys):
 @pytest.mark.parametrize("args, msg", [
     (["experiment", "--order", "ABZ"], "unknown motion letter 'Z'"),
     (["experiment", "--order", "ABA"], "motion 'A' is repeated"),
-    (["experiment", "--levels", "1"], "--levels: n_levels (N_q, motion elements) must be an integer >= 2"),
+    (["experiment", "--levels", "1"], "--levels: n_levels (N_q, motion elements) must be an integer from 2 to 1000"),
     (["experiment", "--verify", "--tolerance", "0"], "--tolerance: tolerance_deg"),
     (["experiment", "--threshold", "minus"], "--threshold must be a number"),
     (["experiment", "--threshold", "nan"], "finite number"),

@@ -182,16 +182,14 @@ class SymbolPanel(_Panel):
         _, O = observe(m, cfg, MotionElements(n_levels, cfg.limits_dict))  # what the Imitator observes
         O = O[:, 0]
         t_obs = m.t[0] + np.arange(len(O)) / cfg.obs_rate_hz
-        sym = MotionSymbol(n_states, n_levels, emission_floor=cfg.emission_floor,
-                           transition_floor=cfg.transition_floor, random_state=cfg.random_state).fit(O)
+        sym = MotionSymbol.from_config(cfg).fit(O)
         lp, states = sym.decode(O, complete_pass=cfg.complete_pass)
         E = sym.expected_elements(states, element_angles(lo, hi, n_levels))
         # log P against length: the motion repeated 1, 2, 3 times scored under a model of each
         lengths, scores = [], []
         for k in (1, 2, 3):
             Ok = np.tile(O, k)
-            sk = MotionSymbol(n_states, n_levels, emission_floor=cfg.emission_floor,
-                              transition_floor=cfg.transition_floor, random_state=cfg.random_state).fit(Ok)
+            sk = MotionSymbol.from_config(cfg).fit(Ok)
             lengths.append(len(Ok))
             scores.append(sk.score(Ok, complete_pass=cfg.complete_pass))
         show_ok(self.status, f"log P(O | λ) = {lp:.1f} over T = {len(O)} frames ({lp / len(O):.2f} per frame); "
