@@ -16,11 +16,12 @@ import sys
 import time
 from pathlib import Path
 
+from .errors import ImitlabError
 from .joints import JOINT_NAMES
 from .paper import MOTIONS
 
 
-class CLIError(Exception):
+class CLIError(ImitlabError):
     """A bad option or input: printed as one line, exit code 2."""
 
 
@@ -317,11 +318,10 @@ def cmd_import_mocap(a):
 def cmd_human(a):
     from . import human
     from .imitator import Decision
-    from .io.mocap import MocapFormatError
 
     try:
         res = human.cross_person(data=a.data, physics=not a.no_physics)
-    except MocapFormatError as exc:
+    except ImitlabError as exc:  # a missing folder or segment (DataError), a malformed file (FormatError)
         raise CLIError(str(exc)) from None
     res.pop("results")
     if a.json:

@@ -21,6 +21,7 @@ import math
 import os
 from dataclasses import dataclass, field, fields
 
+from .errors import ConfigError
 from .joints import JOINT_NAMES
 from .paper import FIG7_MAX_MODIFIED_DEG, N_LEVELS, N_STATES, PAPER_DEFAULTS, THRESHOLD
 
@@ -141,7 +142,7 @@ class ImitatorConfig:
         docs = {f.name: f.metadata["doc"] for f in fields(self)}
 
         def bad(name, want):
-            raise ValueError(f"{name} ({docs[name]}) must be {want}, got {getattr(self, name)!r}")
+            raise ConfigError(f"{name} ({docs[name]}) must be {want}, got {getattr(self, name)!r}")
 
         def integer(name, least, most):
             v = getattr(self, name)
@@ -194,7 +195,7 @@ class ImitatorConfig:
     def from_dict(cls, d: dict) -> ImitatorConfig:
         """Inverse of :meth:`to_dict`; an unknown key is a ValueError naming it."""
         if not isinstance(d, dict):
-            raise ValueError(f"a configuration must be a dict, got {type(d).__name__}")
+            raise ConfigError(f"a configuration must be a dict, got {type(d).__name__}")
         _check_names(d)
         return cls(**d)
 
@@ -251,7 +252,7 @@ def _check_names(d):
     names = {f.name for f in fields(ImitatorConfig)}
     unknown = sorted(set(d) - names)
     if unknown:
-        raise ValueError(f"unknown imitation parameter {unknown[0]!r}; the parameters are {sorted(names)}")
+        raise ConfigError(f"unknown imitation parameter {unknown[0]!r}; the parameters are {sorted(names)}")
 
 
 def _limits(limits):
@@ -262,13 +263,13 @@ def _limits(limits):
         items = limits.items() if isinstance(limits, dict) else [(j, (lo, hi)) for j, lo, hi in limits]
         items = [(j, float(lo), float(hi)) for j, (lo, hi) in items]
     except (TypeError, ValueError):
-        raise ValueError(f"{want}, got {limits!r}") from None
+        raise ConfigError(f"{want}, got {limits!r}") from None
     out = []
     for j, lo, hi in sorted(items, key=lambda x: str(x[0])):
         if j not in JOINT_NAMES:
-            raise ValueError(f"limits name {j!r}, which is not a joint; the joints are {list(JOINT_NAMES)}")
+            raise ConfigError(f"limits name {j!r}, which is not a joint; the joints are {list(JOINT_NAMES)}")
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ValueError(f"limits of {j!r} must be finite with lo < hi, got ({lo}, {hi})")
+            raise ConfigError(f"limits of {j!r} must be finite with lo < hi, got ({lo}, {hi})")
         out.append((str(j), lo, hi))
     return tuple(out)
 

@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from .config import HUMAN_READINGS
+from .errors import DataError
 from .imitator import Imitator
-from .io.mocap import MocapFormatError, label_segments, read_amc, read_asf, read_labels
+from .io.mocap import label_segments, read_amc, read_asf, read_labels
 from .joints import JOINT_NAMES
 from .paths import shared_dir
 from .retarget import RetargetError, retarget, rhythmic_motion
@@ -45,7 +46,7 @@ STUDENT = ("JumpJack_14_14", "KneeRaise_14_14", "Squat_14_14", "Jog_14_14")
 KNOWN_PERIOD_S = {"JumpJack": (1.1, 1.1), "Jog": (0.7, 0.7), "KneeRaise": (2.0, 3.0), "Squat": (2.0, 3.0)}
 
 
-class HumanDataError(MocapFormatError):
+class HumanDataError(DataError):
     """The motion-capture folder is missing or lacks a file."""
 
 

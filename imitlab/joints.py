@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import FormatError
 from .paths import model_dir
 
 #: The 17 joints the paper's robot has, in FACTS' order (RCB channels 0-3, 5-7, 10-14, 16-20).
@@ -30,7 +31,7 @@ EXPECTED_JOINTS: tuple[str, ...] = (
 )
 
 
-class ModelError(ValueError):
+class ModelError(FormatError):
     """The robot model file is missing, malformed, or has unexpected joints."""
 
 

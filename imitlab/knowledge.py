@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from .dmp import PrimitiveData
+from .errors import FormatError
 from .paths import remove_orphans, write_atomic
 from .symbols import MotionSymbol
 
@@ -63,7 +64,7 @@ _SHA_RE = re.compile(r"[0-9a-f]{64}")
 _LOAD_ATTEMPTS = 50
 
 
-class KnowledgeError(ValueError):
+class KnowledgeError(FormatError):
     """A knowledge directory is missing, corrupt, of another schema version, or cannot be merged."""
 
 

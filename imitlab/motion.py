@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import FormatError
 from .joints import JOINT_NAMES, limit_arrays, mirror_partner, mirror_sign
 from .paths import write_atomic
 
@@ -65,19 +66,8 @@ def _check_size(n_frames, duration, source=None):
                                 source=source)
 
 
-class MotionFormatError(ValueError):
+class MotionFormatError(FormatError):
     """Bad motion data; the message names the source, and where known the line and the column."""
-
-    def __init__(self, message, *, source=None, line=None, column=None):
-        where = []
-        if source is not None:
-            where.append(str(source))
-        if line is not None:
-            where.append(f"line {line}")
-        if column is not None:
-            where.append(f"column {column}")
-        super().__init__((": ".join([", ".join(where), message])) if where else message)
-        self.source, self.line, self.column = source, line, column
 
 
 def _check_names(names, source=None):

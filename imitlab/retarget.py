@@ -38,8 +38,9 @@ import numpy as np
 from scipy.linalg import solveh_banded
 from scipy.signal import butter, sosfiltfilt
 
+from .errors import RetargetError
 from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner
-from .motion import Motion, MotionFormatError
+from .motion import Motion
 
 __all__ = ["RetargetError", "Retargeted", "retarget", "rhythmic_motion", "find_period", "motion_report",
            "SERVO_MAX_SPEED_DEG_S", "CMU_TO_ROBOT", "MIN_DURATION_S"]
@@ -54,10 +55,7 @@ MIN_DURATION_S = 2.0
 _EX, _EY, _EZ = np.eye(3)
 
 
-class RetargetError(MotionFormatError):
-    """The motion cannot be retargeted or cut as asked (too short, no period, missing bones)."""
-
-
+# RetargetError lives in imitlab.errors (a sibling of the format errors); it is imported here.
 def _sign(joint: str, base) -> float:
     """+1 or −1: the joint's axis along ``base`` (the model's axes are all ± x, y or z)."""
     s = float(np.dot(JOINT_AXES[joint], base))

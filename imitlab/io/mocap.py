@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..motion import MotionFormatError
+from ..errors import FormatError
 from ..retarget import axis_rotation
 
 __all__ = ["MocapFormatError", "AsfSkeleton", "MocapClip", "read_asf", "read_amc", "read_bvh", "read_labels",
@@ -65,7 +65,7 @@ for _a, _b in (("l", "Left"), ("r", "Right")):
                            f"{_a}thumb": f"{_c}Thumb"})
 
 
-class MocapFormatError(MotionFormatError):
+class MocapFormatError(FormatError):
     """A malformed ASF, AMC, BVH or labels file; the message names the file and the line."""
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...errors import FormatError
 from ...joints import JOINT_NAMES, limit_arrays
 from ...motion import MAX_DURATION_S, MAX_FRAMES, Motion, MotionFormatError
 
@@ -34,7 +35,7 @@ MAX_RCB_BYTES = 16 * 1024 * 1024
 MAX_ITEMS = 100_000
 
 
-class RCBFormatError(ValueError):
+class RCBFormatError(FormatError):
     """A malformed RCB file; the message names the file and the section."""
 
 
