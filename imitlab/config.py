@@ -18,13 +18,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from dataclasses import dataclass, field, fields
 
 from .paper import FIG7_MAX_MODIFIED_DEG, N_LEVELS, N_STATES, PAPER_DEFAULTS, THRESHOLD
 
 __all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
-           "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "fast_mode", "LEGACY_READINGS",
+           "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "LEGACY_READINGS",
            "HUMAN_EMISSION_FLOOR", "HUMAN_READINGS"]
 
 #: Default observation rate of the HMMs, frames per second (docs/results.md: why 10 Hz).
@@ -252,9 +251,3 @@ def _limits(limits):
             raise ValueError(f"limits of {j!r} must be finite with lo < hi, got ({lo}, {hi})")
         out.append((str(j), lo, hi))
     return tuple(out)
-
-
-def fast_mode() -> bool:
-    """True when ``IMITLAB_FAST`` is set to something other than '' or '0': the notebooks shrink their
-    work (CI and ``make test`` set it)."""
-    return os.environ.get("IMITLAB_FAST", "") not in ("", "0")

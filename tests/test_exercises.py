@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from imitlab import exercises as ex
+from imitlab import course as ex
+from imitlab.course import nb04
 from imitlab.elements import element_angles, quantise
 from imitlab.motion import Motion
 
@@ -41,7 +42,7 @@ def test_joint_column_and_t_pose():
     passes(ex.check_joint_column(k, "l_shoulder_pitch"))
     fails(ex.check_joint_column(k + 1, "l_shoulder_pitch"), "1-based")
     passes(ex.check_t_pose({"l_shoulder_roll": 90, "r_shoulder_roll": -90}))
-    fails(ex.check_t_pose({"l_shoulder_roll": -90, "r_shoulder_roll": 90}), "mirrored")
+    fails(ex.check_t_pose({"l_shoulder_roll": -90, "r_shoulder_roll": 90}), "swapped in sign")
     fails(ex.check_t_pose({"l_shoulder_roll": 1.57, "r_shoulder_roll": -1.57}), "radians")
     fails(ex.check_t_pose({"l_shoulder_roll": 90, "r_shoulder_roll": -90, "neck_yaw": 30}), "stay at 0")
     fails(ex.check_t_pose({"tail": 3}), "unknown joint")
@@ -58,9 +59,10 @@ def test_duration_and_range(motion):
 
 def test_elements_and_quantise():
     passes(ex.check_element_angles(element_angles))
-    fails(ex.check_element_angles(lambda lo, hi, n: lo + (hi - lo) * np.arange(n) / n), "N_q − 1")
+    fails(ex.check_element_angles(lambda lo, hi, n: lo + (hi - lo) * np.arange(n) / n), "falls short")
     passes(ex.check_quantise(quantise))
-    fails(ex.check_quantise(lambda q, lo, hi, n: element_angles(lo, hi, n)[quantise(q, lo, hi, n)]), "indices")
+    angles = lambda q, lo, hi, n: element_angles(lo, hi, n)[quantise(q, lo, hi, n)]  # noqa: E731
+    fails(ex.check_quantise(angles), "index of the element")
     floor = lambda q, lo, hi, n: np.floor((np.asarray(q) - lo) / ((hi - lo) / (n - 1))).astype(int)  # noqa: E731
     fails(ex.check_quantise(floor), "nearest")
     fails(ex.check_quantise(lambda q, lo, hi, n: 1 / 0), "ZeroDivisionError")
@@ -84,7 +86,7 @@ def test_left_to_right_and_forward():
 
     passes(ex.check_log_likelihood(forward))
     fails(ex.check_log_likelihood(lambda *a: np.exp(forward(*a))), "logarithm")
-    fails(ex.check_log_likelihood(lambda *a: forward(*a) - 1.0), "Hint")
+    fails(ex.check_log_likelihood(lambda *a: forward(*a) - 1.0), "Check the")
     # the reference agrees with hmmlearn's forward algorithm
     from hmmlearn.hmm import CategoricalHMM
     rng = np.random.default_rng(3)
@@ -92,25 +94,25 @@ def test_left_to_right_and_forward():
     h.startprob_, h.transmat_, h.emissionprob_ = np.eye(3)[0], A, rng.dirichlet(np.ones(4), 3)
     h.n_features = 4
     O = rng.integers(0, 4, 30)
-    assert ex._forward_log_p(h.startprob_, A, h.emissionprob_, O) == pytest.approx(h.score(O[:, None]))
+    assert nb04._forward_log_p(h.startprob_, A, h.emissionprob_, O) == pytest.approx(h.score(O[:, None]))
 
 
 def test_decision_and_threshold():
     passes(ex.check_decision(lambda lp, th: "learn" if lp < th else "modify"))
     fails(ex.check_decision(lambda lp, th: "learn" if lp <= th else "modify"), "exactly")
-    fails(ex.check_decision(lambda lp, th: "modify" if lp < th else "learn"), "should give")
+    fails(ex.check_decision(lambda lp, th: "modify" if lp < th else "learn"), "other way round")
     cost_at = lambda th: 40 if th <= -150 else 57  # noqa: E731
     passes(ex.check_threshold_cost(-200, cost_at, 45))
-    fails(ex.check_threshold_cost(-100, cost_at, 45), "lower Th")
+    fails(ex.check_threshold_cost(-100, cost_at, 45), "which way")
 
 
 def test_dmp_checks():
     passes(ex.check_phase(lambda t, tau: t / tau))
-    fails(ex.check_phase(lambda t, tau: t * tau), "divide by τ")
+    fails(ex.check_phase(lambda t, tau: t * tau), "faster for a larger τ")
     passes(ex.check_amplitude(lambda t, r, r0, mu, tau: r0 + (r - r0) * np.exp(-mu * t / tau)))
-    fails(ex.check_amplitude(lambda t, r, r0, mu, tau: r0 + (r - r0) * np.exp(-mu * t * tau)), "μ/τ")
-    passes(ex.check_tau_scale(6.0 / 4.0, 6.0, 4.0))
-    fails(ex.check_tau_scale(4.0 / 6.0, 6.0, 4.0), "upside down")
+    fails(ex.check_amplitude(lambda t, r, r0, mu, tau: r0 + (r - r0) * np.exp(-mu * t * tau)), "wrong speed")
+    passes(ex.check_tau_scale(lambda a, r: a / r))
+    fails(ex.check_tau_scale(lambda a, r: r / a), "upside down")
 
 
 def test_modifying_checks():
@@ -125,7 +127,7 @@ def test_experiment_and_order_checks():
     fails(ex.check_motion_error(lambda a, b: np.sum(np.abs(a - b))), "sum")
     fails(ex.check_motion_error(lambda a, b: np.mean(a - b)), "absolute")
     passes(ex.check_n_orders(24, "ABDG"))
-    fails(ex.check_n_orders(256, "ABDG"), "n^n")
+    fails(ex.check_n_orders(256, "ABDG"), "twice")
     from imitlab.experiments import pareto_front
     passes(ex.check_pareto(lambda c, e: pareto_front(c, e)))
     fails(ex.check_pareto(lambda c, e: [int(np.argmin(c))]), "missing")

@@ -8,7 +8,7 @@ import pytest
 from imitlab import JOINT_NAMES
 from imitlab.cli import main
 from imitlab.config import HUMAN_READINGS  # the human instructor's readings (emission floor 1e-4)
-from imitlab.exercises import check_knee_angle, check_period
+from imitlab.course.nb10 import check_knee_angle, check_period
 from imitlab.imitator import Imitator
 
 LEGS = ("l_hip_pitch", "l_knee", "r_hip_pitch", "r_knee")

@@ -1,5 +1,6 @@
 """Imports point down only: the algorithm core uses numpy and hmmlearn, MuJoCo stays in robot/sim
-(and the data modules that perform in physics), meshcat/ipywidgets/matplotlib stay under viz."""
+(and the data modules that perform in physics), meshcat/ipywidgets/matplotlib stay under viz, and the
+course wing (imitlab/course: the notebooks' checks and helpers) sits on top: nothing imports it."""
 
 import ast
 import sys
@@ -9,7 +10,7 @@ import pytest
 from imitlab.paths import REPO_ROOT
 
 PKG = REPO_ROOT / "imitlab"
-CORE = ["config", "paper", "elements", "symbols", "dmp", "knowledge", "imitator", "exercises", "retarget"]
+CORE = ["config", "paper", "elements", "symbols", "dmp", "knowledge", "imitator", "retarget"]
 THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}
 MUJOCO_OK = {"robot", "sim", "gymnastics", "joints", "refine"}
@@ -32,6 +33,40 @@ def test_core_imports_numpy_and_hmmlearn_only(mod):
     assert external <= THIRD_PARTY_CORE, f"imitlab.{mod} imports {sorted(external - THIRD_PARTY_CORE)}"
     upward = {m for m in found if m.startswith(".")} - {f".{c}" for c in CORE} - {".motion", ".joints", ".paths"}
     assert not upward, f"imitlab.{mod} imports upward: {sorted(upward)}"
+
+
+def absolute_imports(path):
+    """Every module ``path`` imports (anywhere in the file), relative imports resolved to imitlab.…"""
+    package = ["imitlab", *path.relative_to(PKG).parts[:-1]]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = package[: len(package) - node.level + 1] if node.level else []
+            out.add(".".join(base + ([node.module] if node.module else [])))
+    return out
+
+
+def _course_imports(path):
+    return sorted(m for m in absolute_imports(path) if m == "imitlab.course" or m.startswith("imitlab.course."))
+
+
+def test_course_sits_above_the_core():
+    """imitlab/course is a package above everything else: no module outside it imports it, the core
+    included, and the course itself pulls widgets and plots only from imitlab.viz (lazily)."""
+    course = PKG / "course"
+    assert (course / "__init__.py").is_file()
+    mods = sorted(p.stem for p in course.glob("*.py"))
+    assert {f"nb{k:02d}" for k in range(11)} <= set(mods), mods
+    for path in PKG.rglob("*.py"):
+        rel = path.relative_to(PKG)
+        if rel.parts[0] == "course":
+            assert not (imports(path) & VIZ_ONLY), f"{rel} imports {sorted(imports(path) & VIZ_ONLY)}"
+            continue
+        assert not _course_imports(path), f"{rel} imports the course wing: {_course_imports(path)}"
+    for mod in CORE:  # the core in particular, by name
+        assert not _course_imports(PKG / f"{mod}.py")
 
 
 def test_mujoco_and_viz_packages_stay_in_their_layers():

@@ -234,17 +234,21 @@ def grid_html(decisions: dict, joints=JOINT_NAMES, errors: dict | None = None, s
 
 
 class RecognitionPanel(_Panel):
-    """A Th slider over precomputed log-likelihoods: familiar and unfamiliar, decisions live."""
+    """A Th slider over precomputed log-likelihoods: familiar and unfamiliar, decisions live.
 
-    def __init__(self, pieces, order=MOTIONS):
+    With ``strip=True`` the panel also draws every joint's best log P against Th
+    (:func:`~imitlab.viz.plots.plot_logp_strip`) from the same decisions: one ``decisions_at`` per move.
+    """
+
+    def __init__(self, pieces, order=MOTIONS, *, strip: bool = False):
         super().__init__()
-        self.pieces, self.order = pieces, order
+        self.pieces, self.order, self.strip = pieces, order, strip
         lowest = max(-400.0, float(np.ceil(pieces.min_threshold / 5.0) * 5.0))  # on the 5-step grid: -100 reads -100
         self.threshold = W.FloatSlider(value=pieces.threshold, min=lowest, max=0.0, step=5.0, description="Th_familiar",
                                        continuous_update=True, layout=W.Layout(width="500px"))
         self.html = W.HTML()
         self._wire([self.threshold])
-        self.widget = W.VBox([self.threshold, self.status, self.html])
+        self.widget = W.VBox([self.threshold, self.status, self.html] + ([self.out] if strip else []))
 
     def values(self):
         return {"threshold": self.threshold.value}
@@ -253,6 +257,12 @@ class RecognitionPanel(_Panel):
         res = self.update(**self.values())
         self.last = res
         self.html.value = res["html"]
+        if self.strip:
+            from .plots import plot_logp_strip
+            with self.out:
+                clear_output(wait=True)
+                plot_logp_strip(res["scores"], res["decisions"], res["threshold"])
+                plt.show()
         return res
 
     def update(self, threshold):

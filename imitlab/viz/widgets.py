@@ -129,3 +129,59 @@ class JointSliders:
         """All joints to 0 deg."""
         for s in self.sliders.values():
             s.value = 0.0
+
+
+class Choice:
+    """A dropdown whose choice runs ``show(value)``; the text it returns goes to the status line.
+
+    The callback is guarded: an error shows in the status line, never as a traceback.
+
+    Attributes
+    ----------
+    dropdown : Dropdown
+    status : HTML
+    widget : VBox
+        The dropdown over the status line, to display.
+    """
+
+    def __init__(self, options, show, value=None, description: str = "", **kw):
+        options = list(options)
+        self.dropdown = W.Dropdown(options=options, value=options[0] if value is None else value,
+                                   description=description, **kw)
+        self.status = W.HTML()
+        self.show = show
+        self._callback = guarded(self.status)(self.select)
+        self.dropdown.observe(lambda change: self._callback(change["new"]), names="value")
+        self.widget = W.VBox([self.dropdown, self.status])
+        self._callback(self.dropdown.value)
+
+    def select(self, value):
+        """Run ``show(value)`` and put its text in the status line; returns that text."""
+        text = self.show(value)
+        if text is not None:
+            show_ok(self.status, str(text))
+        return text
+
+
+class LivePlot:
+    """An output area redrawn by ``draw(*args)`` on every :meth:`update` (a matplotlib figure).
+
+    ``update`` is guarded: an error shows in the status line under the plot.
+    """
+
+    def __init__(self, draw):
+        self.draw = draw
+        self.out = W.Output()
+        self.status = W.HTML()
+        self.widget = W.VBox([self.out, self.status])
+        self.update = guarded(self.status)(self._update)
+
+    def _update(self, *args, **kwargs):
+        import matplotlib.pyplot as plt
+        from IPython.display import clear_output
+
+        with self.out:
+            clear_output(wait=True)
+            self.draw(*args, **kwargs)
+            plt.show()
+        self.status.value = ""

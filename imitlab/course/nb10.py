@@ -1,0 +1,137 @@
+"""Notebook 10 (a human instructor): the knee angle, the period, and the person beside the robot."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .feedback import Feedback, call, no, num, number, ok, vec
+from .mode import fast_mode
+
+__all__ = ["check_knee_angle", "check_period", "full_trials", "person_segments", "cross_person_grid"]
+
+
+def check_knee_angle(fn) -> Feedback:
+    """``fn(thigh, shank)`` -> the knee angle in degrees: ∠(thigh, shank) of two unit directions,
+    0 for a straight leg (what :func:`imitlab.retarget.retarget` gives the robot's knee).
+
+    The last case is two unit vectors whose dot product, rounded, is a little above 1: an arccos
+    without a clip returns nan there.
+    """
+    h = np.sqrt(0.5)
+    tilt = np.array([np.sin(1e-8), 0.0, -np.cos(1e-8)])
+    tilt /= np.linalg.norm(tilt)
+    cases = [((0.0, 0.0, -1.0), (0.0, 0.0, -1.0), 0.0),
+             ((0.0, 0.0, -1.0), (-h, 0.0, -h), 45.0),
+             ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), 90.0),
+             ((h, 0.0, -h), (-h, 0.0, -h), 90.0),
+             ((0.6, 0.0, -0.8), (0.6, 0.0, -0.8), 0.0),
+             (tuple(tilt), tuple(tilt), 0.0)]
+    for thigh, shank, want in cases:
+        thigh, shank = np.array(thigh), np.array(shank)
+        with np.errstate(invalid="ignore"):
+            got, bad = call(fn, thigh.copy(), shank.copy())
+        if bad is not None:
+            return bad
+        if got is None:
+            return no("your function returns None: end it with return angle")
+        try:
+            v = float(got)
+        except (TypeError, ValueError):
+            return no(f"the angle is one number, got {type(got).__name__}")
+        if np.isnan(v):
+            d = float(np.dot(thigh, shank))
+            return no(f"nan for thigh {vec(thigh)}, shank {vec(shank)}: their dot product is {d!r} after rounding, "
+                      "just outside arccos's domain [−1, 1]. Clip it first.")
+        if abs(v - want) <= 1e-6:
+            continue
+        if abs(v - np.radians(want)) <= 1e-6:
+            return no("that is in radians; imitlab's angles are degrees (np.degrees).")
+        if abs(v - (180.0 - want)) <= 1e-6:
+            return no("that is the inner angle at the knee (180° for a straight leg); the joint angle is "
+                      "the angle between the two bone directions, 0° when straight.")
+        return no(f"thigh {vec(thigh)}, shank {vec(shank)}: the angle between them is not {num(v)}°. "
+                  "How does the dot product of two unit vectors relate to their angle?")
+    return ok("the knee angle is the angle between the bone directions: 0° straight, 90° for a right angle.")
+
+
+def check_period(answer, q, rate_hz: float) -> Feedback:
+    """The period, in seconds, of a rhythmic (T, J) trajectory sampled at ``rate_hz``, read from its
+    autocorrelation; within 10 % of :func:`imitlab.retarget.find_period`."""
+    from ..retarget import find_period
+
+    v, bad = number(answer, "the period")
+    if bad is not None:
+        return bad
+    want, _ = find_period(q, rate_hz)
+    if v <= 0:
+        return no("a period is a positive time: read the lag of a peak on the x axis, in seconds.")
+    if abs(v - want) <= 0.1 * want:
+        return ok(f"the autocorrelation peaks at {want:.3f} s; you said {num(v)} s.")
+    if abs(v / rate_hz - want) <= 0.1 * want:
+        return no(f"{num(v)} looks like a lag in frames; divide by the rate ({num(rate_hz)} Hz) to get seconds.")
+    if abs(2 * v - want) <= 0.1 * want:
+        return no("that is half a cycle: the peak there is low, because the left and right alternate; one "
+                  "whole cycle is both.")
+    if abs(v - 2 * want) <= 0.1 * want:
+        return no("that is two cycles: take the first peak that reaches nearly the highest one.")
+    return no(f"not quite ({num(v)} s): find the first lag > 0 where the autocorrelation peaks nearly as high "
+              "as its highest peak.")
+
+
+def full_trials():
+    """The folder of the full CMU trials (``../shared/mocap/cmu``), or None on a clone without it."""
+    from ..paths import shared_dir
+
+    sh = shared_dir()
+    d = None if sh is None else sh / "mocap" / "cmu"
+    return d if d is not None and d.is_dir() else None
+
+
+def _trial_clip(trial: str):
+    from ..human import mocap_dir
+    from ..io.mocap import read_amc, read_asf
+
+    d = mocap_dir()
+    return read_amc(d / f"{trial}.amc", read_asf(d / "02_template.asf"))
+
+
+def person_segments(motions: dict, infos: dict, offset, *, fast: bool | None = None) -> dict:
+    """Each exercise's robot motion and the person's skeleton at the same instants, for
+    :class:`imitlab.viz.skeleton.HumanPlayer`: name → (motion, starts, ends).
+
+    Motion frame k is frame (k + phase_shift) mod n of the cut [t0, t1] of the trial (the cut was
+    rotated so that it starts where its loop closes best), at time t0 + that·(t1 − t0)/n; the
+    skeleton's frame is the capture frame nearest that time, at the capture's own rate. In fast mode
+    (``IMITLAB_FAST``) only the first three exercises.
+    """
+    from ..viz.skeleton import skeleton_frames
+
+    fast = fast_mode() if fast is None else fast
+    names = list(motions)[:3] if fast else list(motions)
+    frames, rates, out = {}, {}, {}
+    for name in names:
+        info, m = infos[name], motions[name]
+        tr = info["trial"]
+        if tr not in frames:
+            clip = _trial_clip(tr)
+            frames[tr], rates[tr] = skeleton_frames(clip, offset=offset), clip.rate_hz
+        s, e = frames[tr]
+        n = len(m)
+        t = info["t0"] + ((np.arange(n) + info["phase_shift_frames"]) % n) * (info["t1"] - info["t0"]) / n
+        idx = np.clip(np.round(t * rates[tr]).astype(int), 0, len(s) - 1)
+        out[name] = (m, s[idx], e[idx])
+    return out
+
+
+def cross_person_grid(motions: dict, *, fast: bool | None = None):
+    """:func:`imitlab.human.cross_person` and its grid: returns (result, html). Physics runs except in
+    fast mode (``IMITLAB_FAST``)."""
+    from ..human import cross_person
+    from ..joints import JOINT_NAMES
+    from ..viz.panels import grid_html
+
+    fast = fast_mode() if fast is None else fast
+    res = cross_person(motions, physics=not fast)
+    decisions = {r.name: [r.decisions[j] for j in JOINT_NAMES] for r in res["results"]}
+    errors = {m: [res["errors_deg"][m][j] for j in JOINT_NAMES] for m in res["order"]}
+    return res, grid_html(decisions, errors=errors)
