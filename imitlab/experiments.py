@@ -292,7 +292,15 @@ def evaluate_orders(pieces: Pieces, orders) -> tuple[np.ndarray, np.ndarray]:
 
 
 def pareto_front(cost, error) -> np.ndarray:
-    """Indices of the orders that no other order beats in both cost and error."""
+    """Indices of the orders that no other order beats in both cost and error (the Pareto front).
+
+    An order is on the front when no other order has a lower-or-equal cost and a lower-or-equal
+    error, one of them strictly lower.  **Ties:** orders with the same cost and the same error
+    (within 1e-12) are one point of the front, and the first of them in the input stands for it, so
+    the front has one order per point.  The indices come in order of increasing cost (and
+    decreasing error).  This is the one definition: ``all_orders`` and notebook 09's exercise
+    (:func:`imitlab.course.nb09.check_pareto`) use it.
+    """
     cost, error = np.asarray(cost), np.asarray(error)
     idx = np.lexsort((error, cost))
     front, best = [], np.inf

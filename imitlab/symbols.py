@@ -31,6 +31,18 @@ from .config import EMISSION_FLOOR, TRANSITION_FLOOR
 __all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch", "decode_many", "expected_elements"]
 
 _log = logging.getLogger("imitlab.symbols")
+
+
+class _ExpectedZeroRows(logging.Filter):
+    """Drops hmmlearn's one warning that is expected here: "Some rows of transmat_ have zero sum" is
+    a state the data never left, which a left-to-right model has whenever the motion ends before
+    its last states (:meth:`MotionSymbol.fit` restores those rows).  Every other record passes."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not record.getMessage().startswith("Some rows of transmat_ have zero sum")
+
+
+_HMMLEARN_LOG = logging.getLogger("hmmlearn.base")
 _said_degenerate = False
 
 # The default floors live in imitlab.config.  EMISSION_FLOOR: the least probability any state gives
@@ -228,7 +240,12 @@ class MotionSymbol:
                       "(Said once.)", N, self.n_levels, free, len(o), self.emission_floor)
         stay = _initial_stay(N, len(o))
         hmm = self.initial_hmm(o)
-        hmm.fit(o.reshape(-1, 1))
+        expected = _ExpectedZeroRows()
+        _HMMLEARN_LOG.addFilter(expected)
+        try:
+            hmm.fit(o.reshape(-1, 1))
+        finally:
+            _HMMLEARN_LOG.removeFilter(expected)
         A = np.array(hmm.transmat_)
         # Rows of states the data never left keep their structure: an unvisited state is a
         # self-loop-or-next state as initialised (Baum-Welch cannot create non-zeros).
