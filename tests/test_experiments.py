@@ -100,8 +100,8 @@ def test_all_orders_least_cost_and_front(M, pieces):
 
 OPTIONS = {
     "default": {},
-    "complete_pass": {"complete_pass": True},
-    "emission_floor": {"emission_floor": 1e-10},
+    "path ends anywhere": {"complete_pass": False},
+    "emission_floor 1e-3": {"emission_floor": 1e-3},
     "normalized_threshold": {"normalized_threshold": True},
     "reference nearest": {"reference": "nearest"},
     "offset literal": {"offset": "literal"},

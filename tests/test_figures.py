@@ -99,7 +99,9 @@ def test_heatmaps_have_colour_bars_and_integer_ticks(M):
 def test_fig7_names_joints_and_shows_small_learned_bars(t2):
     ax = plots.plot_fig7(t2["fig7"])
     labels = [t.get_text() for t in ax.get_xticklabels()]
-    assert any("l_shoulder" in lab or "knee" in lab or "_" in lab for lab in labels)
+    # one bar pair per driving joint, in Fig. 7's order, each named as the paper names it ("D2") and by joint
+    assert labels == [f"{f['motion']}{f['joint_number']} · {f['joint']}" for f in t2["fig7"]]
+    assert len(ax.patches) == 2 * len(t2["fig7"])
     assert ax.get_yscale() == "log"
     heights = np.array([b.get_height() for b in ax.patches])
     lo, hi = np.log10(ax.get_ylim())
