@@ -15,12 +15,16 @@ The robot copies the *directions* of the human's limbs, not their positions:
    interpolated from its neighbours, and takes b₂ = atan2(u·y, u·e(b₁)), e(b₁) the arm's down
    direction after the pitch.  The elbow (a hinge about the upper arm's x axis) takes the human's
    elbow angle ∠(u, f), its sign chosen per bent stretch to put the forearm nearest the human's.
-3. **Legs.**  The hip roll a₁ puts the hip–ankle line in the robot's leg plane:
-   a₁ = atan2(a_y, −a_z).  In that plane the thigh gives the hip pitch; the knee takes the human's
-   knee angle ∠(thigh, shank) with the sign of its in-plane flexion; the ankle pitch and roll are
-   what is left of the foot's rotation relative to the shank (intrinsic Y-X-Z; the Z part, hip yaw,
-   has no joint and goes to the report).
-4. **Signal.**  A zero-phase Butterworth low-pass (``sosfiltfilt``) at ``cutoff_hz``, linear
+3. **Legs.**  The hip roll a₁ puts the hip–ankle line in the robot's leg plane, on the side of the
+   person's own knee axis thigh × shank (:func:`_leg_plane`; a bent, turned-out leg with the ankle
+   level with the hip follows the knee axis instead).  In that plane the thigh gives the hip pitch;
+   the knee takes the human's knee angle ∠(thigh, shank), never negative (the plane's side makes it
+   bend the person's way); the ankle pitch and roll are what is left of the foot's rotation
+   relative to the shank (intrinsic Y-X-Z; the Z part, hip yaw, has no joint and goes to the
+   report).  :func:`bent_against` checks the result on the robot's own kinematics: a knee bent
+   against the person's is refused (:class:`RetargetError`), an elbow's share is reported.
+4. **Signal.**  Angles from atan2 (hip, ankle, neck) are unwrapped, the knee and elbow (bounded
+   limb angles with a side) are not.  A zero-phase Butterworth low-pass (``sosfiltfilt``) at ``cutoff_hz``, linear
    resampling to ``rate_hz`` (50 Hz), clipping at :data:`imitlab.JOINT_LIMITS_DEG`.  Joint values
    follow the model's axes (docs/conventions.md): angle about +x or +y times the axis' sign.
 
@@ -244,17 +248,74 @@ def _euler_yxz(Q):
     return alpha, beta, gamma
 
 
+def _leg_plane(t, s, a):
+    """The robot leg's hip roll a1 (radians, about +x), frame by frame, from the limb's own geometry.
+
+    The robot's thigh and shank move in the plane through +x whose normal, the robot's knee axis,
+    is n(a1) = R_x(a1) y = (0, cos a1, sin a1).  Two candidates for n:
+
+    * n_a ⟂ the hip–ankle line a: the plane holds a, so the robot's ankle lies in the person's
+      direction from the hip.  Of the two opposite normals ±(−a_z, a_y) the one nearest the
+      person's knee axis is taken where the knee is bent (and its axis is not along x), else the one
+      nearest the previous frame's (the first frame: n = +y, the zero pose), blended.  Nothing
+      flips when the thigh passes the horizontal.
+    * n_k, the part across x of the person's own knee axis k = t × s (the axis a flexion turns the
+      thigh's direction into the shank's), where the knee is bent.
+
+    n is n_a, except where the knee is bent, the ankle is near the hip's height (a within 15° of
+    level, blended to 30°) and n_a and n_k differ by more than 60° (blended from 30°): a bent,
+    turned-out leg as in sitting down, where the level line a would make n_a lay the robot's leg
+    flat and bend its knee sideways.  There n is n_k.  Below 10° of knee bend (a smoothstep to 30°)
+    n is n_a.
+    """
+    T = len(t)
+    k = np.cross(t, s)
+    kn = np.linalg.norm(k, axis=1)
+    nk = k[:, 1:] / np.where(kn > 0, kn, 1.0)[:, None]
+    na = np.stack([-a[:, 2], a[:, 1]], axis=1)
+    na = na / np.maximum(np.linalg.norm(na, axis=1, keepdims=True), 1e-12)
+
+    def smooth(x):
+        x = np.clip(x, 0.0, 1.0)
+        return x * x * (3 - 2 * x)
+
+    bent = smooth((np.degrees(_angle_between(t, s)) - 10.0) / 20.0) * np.minimum(np.linalg.norm(nk, axis=1) / 0.3, 1.0)
+    ca = np.abs(np.sum(na * nk, axis=1)) / np.maximum(np.linalg.norm(nk, axis=1), 1e-12)  # cos(n_a, n_k)
+    gap = np.degrees(np.arccos(np.clip(ca, -1.0, 1.0)))
+    level = smooth((0.5 - np.abs(a[:, 2]) / np.linalg.norm(a, axis=1)) / 0.25)  # a within 15° (to 30°) of level
+    wk = (bent * level * smooth((gap - 30.0) / 30.0)).tolist()
+    side = bent.tolist()  # how far the knee axis, not the previous frame, picks n_a's side
+    na_, nk_ = na.tolist(), nk.tolist()
+    out = np.empty(T)
+    ry, rz = 1.0, 0.0  # the previous frame's normal
+    for i in range(T):
+        ay, az = na_[i]
+        ky, kz = nk_[i]
+        w = wk[i]
+        b = side[i]
+        if ay * (b * ky + (1.0 - b) * ry) + az * (b * kz + (1.0 - b) * rz) < 0:
+            ay, az = -ay, -az
+        vy, vz = w * ky + (1.0 - w) * ay + 1e-3 * ry, w * kz + (1.0 - w) * az + 1e-3 * rz
+        n = math.hypot(vy, vz)
+        ry, rz = vy / n, vz / n
+        out[i] = math.atan2(rz, ry)
+    return out
+
+
 def _leg(t, s, lt, ls, F):
-    """Leg angles (radians, about +x, +y, +y, +y, +x) and the foot's unreproducible yaw."""
+    """Leg angles (radians, about +x, +y, +y, +y, +x) and the foot's unreproducible yaw.
+
+    The knee takes the person's angle ∠(thigh, shank), never negative: its side comes from the
+    leg plane (:func:`_leg_plane`), which follows the person's knee axis, not from a sign of the
+    in-plane flexion (that sign flipped, and np.unwrap added 360°, once the thigh rose past
+    horizontal with the ankle above the hip: issue 21).
+    """
     a = t * lt + s * ls
-    a1 = np.unwrap(np.arctan2(a[:, 1], -a[:, 2]))
+    a1 = _leg_plane(t, s, a)
     Rx = axis_rotation("x", a1)
     tp = np.einsum("tji,tj->ti", Rx, t)  # R_x(a1)ᵀ t
-    sp = np.einsum("tji,tj->ti", Rx, s)
     a2 = np.arctan2(-tp[:, 0], -tp[:, 2])
-    ps = np.arctan2(-sp[:, 0], -sp[:, 2])
-    inplane = _wrap(ps - a2)
-    a3 = np.where(inplane >= 0, 1.0, -1.0) * _angle_between(t, s)
+    a3 = _angle_between(t, s)
     Rshank = Rx @ axis_rotation("y", a2 + a3)
     Q = np.swapaxes(Rshank, -1, -2) @ F
     a4, a5, yaw = _euler_yxz(Q)
@@ -345,6 +406,63 @@ def motion_report(t, q, q_raw=None) -> dict:
     }
 
 
+#: A knee or elbow "bends against the person" where both bend by more than this (deg) and about axes
+#: more than 120° apart (cos < −0.5).
+BEND_CHECK_DEG = 15.0
+
+
+def bent_against(q, limbs) -> dict:
+    """Per knee and elbow, the share of frames where the robot bends it the other way than the person.
+
+    The robot's limbs come from its own joint angles (the leg R_x(hip roll) R_y(hip pitch), the knee
+    about the same y; the arm R_y(pitch) R_x(roll), the elbow about the same x), the person's from
+    the capture, both in the same body frame.  A bend turns the upper limb's direction into the
+    lower one's about the axis e = unit(upper × lower); a joint counts in a frame where both bend by
+    more than :data:`BEND_CHECK_DEG` (and less than 180° minus it, where e is still defined) and the
+    robot's e and the person's are more than 120° apart.  (Axes near 90° apart are a pose the robot
+    cannot take, such as a knee turned out to the side; not a bend the other way.)  The check does
+    not depend on how the angles were found.
+
+    Parameters
+    ----------
+    q : ndarray (T, 17)
+        Degrees, JOINT_NAMES order.
+    limbs : dict
+        ``"l_knee"`` … → (upper, lower): the person's unit limb directions (T, 3), robot axes.
+
+    Returns
+    -------
+    dict
+        Joint → share of the frames.
+    """
+    q = np.radians(np.asarray(q, float))
+    down = np.array([0.0, 0.0, -1.0])
+    lim = math.radians(BEND_CHECK_DEG)
+
+    def col(n, base):
+        return q[:, JOINT_NAMES.index(n)] * _sign(n, base)
+
+    out = {}
+    for j, (hu, hl) in limbs.items():
+        side = j[0]
+        if j.endswith("_knee"):
+            Rx = axis_rotation("x", col(f"{side}_hip_roll", _EX))
+            a2 = col(f"{side}_hip_pitch", _EY)
+            ru = Rx @ axis_rotation("y", a2) @ down
+            rl = Rx @ axis_rotation("y", a2 + col(j, _EY)) @ down
+        else:
+            Ry = axis_rotation("y", col(f"{side}_shoulder_pitch", _EY))
+            b2 = col(f"{side}_shoulder_roll", _EX)
+            ru = Ry @ axis_rotation("x", b2) @ down
+            rl = Ry @ axis_rotation("x", b2 + col(j, _EX)) @ down
+        er, eh = _unit(np.cross(ru, rl)), _unit(np.cross(hu, hl))
+        br, bh = _angle_between(ru, rl), _angle_between(hu, hl)
+        bent = (br > lim) & (bh > lim) & (br < np.pi - lim) & (bh < np.pi - lim)
+        bad = bent & (np.sum(er * eh, axis=-1) < -0.5)
+        out[j] = float(bad.mean()) if len(bad) else 0.0
+    return out
+
+
 def _bones(clip):
     need = ["pelvis", "chest", "head"] + [f"{s}_{p}" for s in "lr" for p in
                                            ("upper_arm", "forearm", "thigh", "shank", "foot")]
@@ -393,6 +511,7 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
 
     ang = {}  # joint -> radians, as the joint's own value
     human = {}
+    limbs = {}  # knee and elbow -> the person's (upper, lower) limb directions
     extra = {}
     for side in "lr":
         u, f = in_frame(to_chest, f"{side}_upper_arm"), in_frame(to_chest, f"{side}_forearm")
@@ -401,6 +520,7 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
         ang[f"{side}_shoulder_roll"] = _sign(f"{side}_shoulder_roll", _EX) * b2
         ang[f"{side}_elbow"] = _sign(f"{side}_elbow", _EX) * b3
         human[f"{side}_elbow"] = np.degrees(_angle_between(u, f))
+        limbs[f"{side}_elbow"] = (u, f)
         extra[f"{side}_arm_singular_share"] = float(np.mean(w < 0.25))
         t_, s_ = in_frame(to_pelvis, f"{side}_thigh"), in_frame(to_pelvis, f"{side}_shank")
         lt = clip.lengths[b[f"{side}_thigh"]]
@@ -416,6 +536,7 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
         ang[f"{side}_ankle_pitch"] = _sign(f"{side}_ankle_pitch", _EY) * a4
         ang[f"{side}_ankle_roll"] = _sign(f"{side}_ankle_roll", _EX) * a5
         human[f"{side}_knee"] = np.degrees(_angle_between(t_, s_))
+        limbs[f"{side}_knee"] = (t_, s_)
         extra[f"{side}_foot_yaw_deg"] = np.degrees(yaw)
     H = to_chest @ Rw[:, b["head"]] @ P.T
     yaw_left = np.arctan2(H[:, 1, 0], H[:, 0, 0])
@@ -425,10 +546,12 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
     twist = np.arctan2(Q[:, 1, 0], Q[:, 0, 0])
     bend = np.arcsin(np.clip(-Q[:, 2, 0], -1, 1))
     side_bend = np.arctan2(Q[:, 2, 1], Q[:, 2, 2])
-    # joint values: continuous (unwrapped), then shifted by whole turns into each joint's range
+    # joint values: continuous, then shifted by whole turns into each joint's range.  Only angles that
+    # come from atan2 (hip, ankle, neck) can pass ±180° and are unwrapped; the knee and elbow are the
+    # person's limb angles with a side, within ±180° (a jump there is a change of side, not a turn)
     q_src = np.empty((T, len(JOINT_NAMES)))
     for k, n in enumerate(JOINT_NAMES):
-        x = np.degrees(np.unwrap(ang[n]))
+        x = np.degrees(ang[n] if n.endswith(("_knee", "_elbow")) else np.unwrap(ang[n]))
         lo, hi = JOINT_LIMITS_DEG[n]
         mid = 0.5 * (lo + hi)
         x = x - 360.0 * np.round((np.median(x) - mid) / 360.0)
@@ -448,10 +571,23 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
     def at_out(x):
         return np.interp(t, t_src, x)
 
+    def at_out_vec(v):
+        return _unit(np.column_stack([at_out(v[:, i]) for i in range(3)]))
+
     hum = {k: at_out(v) for k, v in human.items()}
     hum.update({"trunk_bend": at_out(np.degrees(bend)), "trunk_side_bend": at_out(np.degrees(side_bend)),
                 "trunk_twist": at_out(np.degrees(twist))})
     rep = motion_report(t, q, q_raw)
+    rep["bent_against"] = bent_against(q, {j: (at_out_vec(a), at_out_vec(b_)) for j, (a, b_) in limbs.items()})
+    # a knee is a hinge like the robot's: one bent the other way is a fault, refused.  The robot's elbow
+    # is not the person's (no upper-arm rotation): its side is kept per bent stretch, so that it never
+    # swings through straight at speed, and the frames on the other side are reported
+    against = {j: v for j, v in rep["bent_against"].items() if v > 0 and j.endswith("_knee")}
+    if against:
+        raise RetargetError(f"{clip.name}: the robot's " + ", ".join(f"{j} in {100 * v:.1f}% of the frames"
+                                                                      for j, v in against.items())
+                            + " would bend against the person's (a retargeting fault; please report it)",
+                            source=clip.source)
     rep["trunk"] = {k: [float(hum[k].min()), float(hum[k].max())]
                     for k in ("trunk_bend", "trunk_side_bend", "trunk_twist")}
     rep["not_reproduced"] = {

@@ -1,5 +1,7 @@
 """ASF/AMC and BVH readers: conventions checked on CMU 13_29 read both ways, and bad files."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -229,3 +231,69 @@ def test_extrinsic_bvh_reading_is_measurably_wrong(both):
     errs = _direction_errors(amc, wrong)
     rms = float(np.sqrt(np.mean(np.concatenate([e for e in errs.values()]) ** 2)))
     assert rms > 10.0  # measured 22.5 deg RMS (docs/mocap.md)
+
+
+# -- a BVH writer for the tests: re-export a motion under other names, channel orders and End Sites --
+def bvh_skeleton(clip):
+    """The hierarchy of a clip read from a BVH: names, parents, offsets (from frame 0) and End Sites."""
+    B = len(clip.bones)
+    offsets = np.zeros((B, 3))
+    for i, p in enumerate(clip.parents):
+        if p >= 0:
+            offsets[i] = clip.rotations[0, p].T @ (clip.starts[0, i] - clip.starts[0, p])
+    children = {p for p in clip.parents if p >= 0}
+    ends = {i: clip.lengths[i] * clip.directions[i] for i in range(B) if i not in children}
+    return {"names": list(clip.bones), "parents": list(clip.parents), "offsets": offsets, "end_sites": ends}
+
+
+def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", root_order=None, zero_end_sites=(),
+              position_channels_last=False, newline="\n"):
+    """Write a BVH: ``local`` (T, B, 3, 3) rotations, ``root_pos`` (T, 3).
+
+    ``names`` renames the joints (a dict or a function); ``orders`` gives each joint's rotation
+    channel order (one string, or a dict by original name); ``zero_end_sites`` lists joints whose End
+    Site gets a zero offset (the bone then takes no length from it).
+    """
+    B = len(sk["names"])
+    rename = (names if callable(names) else (lambda n: (names or {}).get(n, n)))
+    order = [orders.get(n, "ZYX") if isinstance(orders, dict) else orders for n in sk["names"]]
+    if root_order:
+        order[0] = root_order
+    kids = {i: [j for j in range(B) if sk["parents"][j] == i] for i in range(B)}
+    lines = ["HIERARCHY"]
+
+    def emit(i, depth):
+        ind = "\t" * depth
+        lines.append(f"{ind}{'ROOT' if depth == 0 else 'JOINT'} {rename(sk['names'][i])}")
+        lines.append(f"{ind}{{")
+        o = sk["offsets"][i]
+        lines.append(f"{ind}\tOFFSET {o[0]:.6f} {o[1]:.6f} {o[2]:.6f}")
+        rot = [f"{a}rotation" for a in order[i]]
+        if depth == 0:
+            pos = ["Xposition", "Yposition", "Zposition"]
+            chs = rot + pos if position_channels_last else pos + rot
+        else:
+            chs = rot
+        lines.append(f"{ind}\tCHANNELS {len(chs)} {' '.join(chs)}")
+        for j in kids[i]:
+            emit(j, depth + 1)
+        if i in sk["end_sites"]:
+            e = np.zeros(3) if sk["names"][i] in zero_end_sites else sk["end_sites"][i]
+            lines.extend([f"{ind}\tEnd Site", f"{ind}\t{{", f"{ind}\t\tOFFSET {e[0]:.6f} {e[1]:.6f} {e[2]:.6f}",
+                      f"{ind}\t}}"])
+        lines.append(f"{ind}}}")
+
+    emit(0, 0)
+    T = len(local)
+    lines += ["MOTION", f"Frames: {T}", f"Frame Time: {1.0 / rate_hz:.7f}"]
+    cols = []
+    for i in range(B):
+        ang = Rotation.from_matrix(local[:, i]).as_euler(order[i].upper(), degrees=True)  # intrinsic
+        if i == 0:
+            cols += [ang, root_pos] if position_channels_last else [root_pos, ang]
+        else:
+            cols.append(ang)
+    data = np.hstack(cols)
+    lines += [" ".join(f"{v:.6f}" for v in row) for row in data]
+    Path(path).write_text(newline.join(lines) + newline, encoding="utf-8", newline="")
+    return Path(path)

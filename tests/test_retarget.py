@@ -234,3 +234,90 @@ def test_refinement_moves_hands_and_ankles_toward_the_person(cmu, shared):
     assert rep["hand_error_mm"]["after"] < rep["hand_error_mm"]["before"]
     assert rep["ankle_error_mm"]["after"] < rep["ankle_error_mm"]["before"]
     assert rep["max_change_deg"] < 45  # the prior keeps the analytic branch
+
+
+# -- issue 21: the knee that bent the wrong way ---------------------------------------------------
+def _flexion(r, side):
+    """The robot's knee flexion (deg, positive bends like a person's knee) from the joint value."""
+    k = JOINT_NAMES.index(f"{side}_knee")
+    return -r.q[:, k] if side == "l" else r.q[:, k]
+
+
+def test_knee_bends_the_persons_way_with_the_ankle_above_the_hip():
+    """A high kick: the thigh rises to 125° and the knee bends only 45°, so the ankle passes above the hip.
+    The old sign of the in-plane flexion flipped there and np.unwrap added 360°."""
+    def kick(t):
+        p = np.sin(np.pi * t / 2.0) ** 2
+        f, kn = np.radians(125 * p), np.radians(45 * p)
+        th = (np.sin(f), 0.0, -np.cos(f))
+        sh = (np.sin(f - kn), 0.0, -np.cos(f - kn))
+        return pose(lfemur=th, ltibia=sh, rfemur=th, rtibia=sh)
+
+    r = retarget(stick_clip(kick, T=int(2.0 * 120)))
+    for side in "lr":
+        flex, person = _flexion(r, side), r.human[f"{side}_knee"]
+        assert np.all(flex > -1.0), side
+        assert np.abs(flex - person).max() < 3.0, (side, float(np.abs(flex - person).max()))
+    assert r.report["over_speed"] == [] and r.report["bent_against"]["l_knee"] == 0.0
+    hp = r.q[:, JOINT_NAMES.index("l_hip_pitch")]
+    assert hp.max() == pytest.approx(JOINT_LIMITS_DEG["l_hip_pitch"][1], abs=0.1)  # 125° is past the limit
+
+
+def test_bent_against_counts_a_knee_bent_backwards():
+    """The check sees a robot knee bent the other way, whatever produced it."""
+    from imitlab.retarget import bent_against
+
+    T = 10
+    q = np.zeros((T, len(JOINT_NAMES)))
+    q[:, JOINT_NAMES.index("l_knee")] = -60.0  # bent like a person's
+    q[5:, JOINT_NAMES.index("l_knee")] = 40.0  # bent backwards
+    s45 = np.sqrt(0.5)
+    thigh = np.tile([0.0, 0.0, -1.0], (T, 1))
+    shank = np.tile([-s45, 0.0, -s45], (T, 1))  # the shank behind the thigh: a person's knee bent 45°
+    share = bent_against(q, {"l_knee": (thigh, shank)})["l_knee"]
+    assert share == pytest.approx(0.5)
+
+
+def sit_down_bvh(shared, path, rate=120.0):
+    """A person who sits down on a low seat and stands up, as a BVH on the CMU skeleton (13_29.bvh's
+    hierarchy and its T-pose frame): over 4 s the pelvis tilts back by up to 45°, the thighs rise to
+    140° from the pelvis' down axis (past horizontal) and the knees bend by up to 90°; then 2 s of
+    standing with the knees at 16°."""
+    from imitlab.io.mocap import read_bvh
+    from imitlab.retarget import axis_rotation
+    from tests.test_mocap import bvh_skeleton, write_bvh
+
+    cmu = read_bvh(shared / "mocap" / "cmu" / "13_29.bvh")
+    T = int(6 * rate)
+    t = np.arange(T) / rate
+    L = np.repeat(cmu.local[:1], T, axis=0).copy()
+    root = np.repeat(cmu.starts[:1, 0], T, axis=0).copy()
+    p = np.where(t < 4.0, np.sin(np.pi * t / 4.0) ** 2, 0.0)
+    stand = np.clip((t - 4.0) / 0.5, 0, 1)
+    ix = cmu.bones.index
+    L[:, ix("Hips")] = axis_rotation("x", -np.radians(45) * p)
+    for s, sg in (("Left", 1), ("Right", -1)):
+        L[:, ix(f"{s}Arm")] = axis_rotation("z", -sg * np.radians(75))  # arms down from the T-pose
+        L[:, ix(f"{s}UpLeg")] = axis_rotation("x", -np.radians(140) * p - np.radians(8) * stand)
+        L[:, ix(f"{s}Leg")] = axis_rotation("x", np.radians(90) * p + np.radians(17) * stand)
+    root[:, 1] -= 6 * p
+    return write_bvh(path, bvh_skeleton(cmu), L, root, rate)
+
+
+@pytest.mark.shared
+def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path):
+    from imitlab.io.mocap import read_bvh
+
+    r = retarget(read_bvh(sit_down_bvh(shared, tmp_path / "sit.bvh")))
+    for side in "lr":
+        j = f"{side}_knee"
+        k = JOINT_NAMES.index(j)
+        flex, person = _flexion(r, side), r.human[j]
+        assert person.max() > 80 and person[-50:].min() > 14  # the sit, and the last second's stand
+        assert np.all(flex[person > 5] > 0), j  # every frame bends the person's way
+        lo, hi = JOINT_LIMITS_DEG[j]
+        free = (r.q_raw[:, k] > lo) & (r.q_raw[:, k] < hi)
+        assert free.all() and np.abs(flex - person).max() < 10.0, (j, float(np.abs(flex - person).max()))
+        assert r.report["bent_against"][j] == 0.0
+    assert r.report["over_speed"] == [], r.report["max_speed_deg_s"]
+    assert max(r.report["max_speed_deg_s"].values()) < SERVO_MAX_SPEED_DEG_S
