@@ -22,14 +22,14 @@ def check_left_to_right(A) -> Feedback:
     if np.any(A[j == i - 1] > 0) and not np.any(A[j == i + 1] > 0):
         return no("your band is below the diagonal: a_ij is the move from S_i (row) to S_j (column), "
                   "and a left-to-right model moves to a higher state.")
+    if np.allclose(A[:-1].sum(axis=1), 1.0) and not np.isclose(A[-1, -1], 1.0):
+        return no("the last state S_N has nowhere to go: what must a_NN be?")
     if not np.allclose(A.sum(axis=1), 1.0):
         return no("each row is a distribution over the next state and sums to 1; "
                   f"your rows sum to {vec(A.sum(1), 3)}")
     if np.any(A[(j != i) & (j != i + 1)] > 0):
         bad = [(int(a), int(b)) for a, b in zip(*np.nonzero((A > 0) & (j != i) & (j != i + 1)), strict=False)]
         return no(f"a left-to-right HMM only stays (a_ii) or moves on by one (a_i,i+1); these are not: {bad[:4]}")
-    if A[-1, -1] != 1.0:
-        return no("the last state S_N has nowhere to go: what must a_NN be?")
     return ok(f"{A.shape[0]} states, each staying or moving one state on, as in the paper's Fig. 1.")
 
 

@@ -57,15 +57,16 @@ def check_pareto(fn) -> Feedback:
         return ok(f"the front is orders {want}: lower cost only at the price of more error.")
     missing = sorted(set(want) - set(got))
     extra = sorted(set(got) - set(want))
-    tied = [i for i in extra if any(cost[i] == cost[k] and error[i] == error[k] and k < i for k in got)]
+    tied = [i for i in extra if any(cost[i] == cost[k] and error[i] == error[k] and k < i for k in range(len(cost)))]
+    beaten = [i for i in extra if i not in tied]
+    if beaten:
+        i = beaten[0]
+        return no(f"order {i} (cost {num(cost[i])}, error {num(error[i])}) is beaten: another order is at least as "
+                  "good in both and better in one. Compare it with every other order.")
     if tied:
         i = tied[0]
         return no(f"order {i} ties with an earlier order at cost {num(cost[i])}, error {num(error[i])}: "
                   "the front keeps one order per point, the first in the list.")
-    if extra:
-        i = extra[0]
-        return no(f"order {i} (cost {num(cost[i])}, error {num(error[i])}) is beaten: another order is at least as "
-                  "good in both and better in one. Compare it with every other order.")
     i = missing[0]
     return no(f"order {i} (cost {num(cost[i])}, error {num(error[i])}) is missing: no other order is as cheap "
               "and as accurate.")

@@ -18,8 +18,7 @@ def check_knee_angle(fn) -> Feedback:
     without a clip returns nan there.
     """
     h = np.sqrt(0.5)
-    tilt = np.array([np.sin(1e-8), 0.0, -np.cos(1e-8)])
-    tilt /= np.linalg.norm(tilt)
+    tilt = np.array([0.1, 0.0, -1.0]) / np.linalg.norm([0.1, 0.0, -1.0])  # tilt · tilt = 1.0000000000000002
     cases = [((0.0, 0.0, -1.0), (0.0, 0.0, -1.0), 0.0),
              ((0.0, 0.0, -1.0), (-h, 0.0, -h), 45.0),
              ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), 90.0),
