@@ -83,6 +83,8 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
     retargeted : dict of str to Retargeted
         Trial → the whole retargeted trial.
     """
+    if data is None and shared_dir() is None:  # a clone without ../shared: the excerpt imitlab ships
+        return _load_excerpt(trials, exercises, cache=cache)
     d = mocap_dir(data)
     for f in [asf] + [f"{t}.amc" for t in trials] + [f"{t}_labels10fps.txt" for t in trials]:
         if not (d / f).is_file():
@@ -110,6 +112,43 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
                 continue
             info.update({"segment": (seg["t0"], t1), "trial": tr, "exercise": seg["name"]})
             motions[name], infos[name] = m, info
+    out = (motions, infos, skipped, rets)
+    if cache:
+        _CACHE[key] = out
+    return out
+
+
+def _load_excerpt(trials, exercises, *, cache: bool = True):
+    """:func:`load_exercises` from the shipped excerpt (:mod:`imitlab.io.cmu_excerpt`): each segment is
+    its own clip, so ``retargeted`` is keyed by segment name, and each info's ``t0``/``t1`` are
+    times in that clip (``clip_file`` names it; ``segment`` stays in trial time)."""
+    from .io.cmu_excerpt import SKELETON, excerpt_dir, read_segment, segment_files
+
+    d = excerpt_dir()
+    files = segment_files(d)
+    if not files:
+        raise HumanDataError("no motion-capture data: ../shared is absent and the excerpt is missing", source=d)
+    key = ("excerpt", str(d.resolve()), tuple(trials), tuple(exercises),
+           tuple((f.stat().st_size, f.stat().st_mtime_ns) for f in files))
+    if cache and key in _CACHE:
+        return _CACHE[key]
+    sk = read_asf(d / SKELETON)
+    motions, infos, skipped, rets = {}, {}, {}, {}
+    for f in files:
+        clip, meta = read_segment(f, sk)
+        if meta["trial"] not in trials or meta["exercise"] not in exercises:
+            continue
+        name = f"{meta['exercise']}_{meta['trial']}"
+        ret = retarget(clip)
+        rets[name] = ret
+        try:
+            m, info = rhythmic_motion(ret, 0.0, clip.duration, name=name)
+        except RetargetError as exc:
+            skipped[name] = str(exc)
+            continue
+        info.update({"segment": (meta["t0"], meta["t0"] + clip.duration), "trial": meta["trial"],
+                     "exercise": meta["exercise"], "clip_file": str(f)})
+        motions[name], infos[name] = m, info
     out = (motions, infos, skipped, rets)
     if cache:
         _CACHE[key] = out

@@ -86,12 +86,16 @@ def full_trials():
     return d if d is not None and d.is_dir() else None
 
 
-def _trial_clip(trial: str):
+def _clip(info: dict):
+    """The capture an exercise was cut from: the shipped excerpt's segment, or the full trial."""
+    if "clip_file" in info:
+        from ..io.cmu_excerpt import read_segment
+        return read_segment(info["clip_file"])[0]
     from ..human import mocap_dir
     from ..io.mocap import read_amc, read_asf
 
     d = mocap_dir()
-    return read_amc(d / f"{trial}.amc", read_asf(d / "02_template.asf"))
+    return read_amc(d / f"{info['trial']}.amc", read_asf(d / "02_template.asf"))
 
 
 def person_segments(motions: dict, infos: dict, offset, *, fast: bool | None = None) -> dict:
@@ -110,9 +114,9 @@ def person_segments(motions: dict, infos: dict, offset, *, fast: bool | None = N
     frames, rates, out = {}, {}, {}
     for name in names:
         info, m = infos[name], motions[name]
-        tr = info["trial"]
+        tr = info.get("clip_file", info["trial"])
         if tr not in frames:
-            clip = _trial_clip(tr)
+            clip = _clip(info)
             frames[tr], rates[tr] = skeleton_frames(clip, offset=offset), clip.rate_hz
         s, e = frames[tr]
         n = len(m)
