@@ -118,6 +118,12 @@ def _print_table2(t):
 
 
 def cmd_experiment(a):
+    """``experiment``: the paper's experiment (§IV-A) in one run: Table II, Fig. 7 and the physics check.
+
+    Imitates the motions in ``--order`` with the configuration given by the model options
+    (``--states`` …); with ``--verify``, verified reuse and its extra cost.  Prints the tables, or
+    with ``--json`` one object (keys in docs/developer.md).
+    """
     from . import experiments
 
     order = _order(a.order)
@@ -153,6 +159,8 @@ def cmd_experiment(a):
 
 
 def cmd_orders(a):
+    """``orders``: every learning order of ``--motions`` (Table III for ABDG, all 5040 for A–G), the
+    cost–error Pareto front, the least-cost orders and the precedence rules they all obey."""
     from . import experiments
 
     motions = MOTIONS if a.motions.lower() == "all" else _order(a.motions, what="--motions")
@@ -176,6 +184,8 @@ def cmd_orders(a):
 
 
 def cmd_sweep(a):
+    """``sweep``: Table II's cost and errors for each value of one numeric parameter (``--param``,
+    ``--values``), optionally in ``--jobs`` processes."""
     from . import experiments
 
     if a.param not in experiments.PARAM_NAMES:
@@ -203,6 +213,8 @@ def cmd_sweep(a):
 
 
 def cmd_imitate(a):
+    """``imitate``: imitate one motion CSV, optionally against a knowledge directory (read, imitate,
+    merge and save under the directory's lock); writes the imitative motion with ``--out``."""
     from .imitator import Imitator
     from .knowledge import KnowledgeError, MotionKnowledge, knowledge_lock
     from .motion import MotionFormatError, load_motion
@@ -243,6 +255,8 @@ def cmd_imitate(a):
 
 
 def cmd_make_motions(a):
+    """``make-motions``: perform the Radio Gymnastics choreography in physics and record A–G as CSV,
+    bit for bit as shipped (seeded)."""
     from .gymnastics import make_all
 
     if a.out and Path(a.out).exists() and not Path(a.out).is_dir():
@@ -254,6 +268,8 @@ def cmd_make_motions(a):
 
 
 def cmd_import_rcb(a):
+    """``import-rcb``: play a Kondo RCB-3 file with the player model and write its joint angles as a
+    motion CSV at ``--rate``."""
     from .io.rcb import MAX_RATE_HZ, RCBFormatError, read_rcb
 
     rate = _number(a.rate, "--rate")
@@ -273,6 +289,8 @@ def cmd_import_rcb(a):
 
 
 def cmd_import_mocap(a):
+    """``import-mocap``: retarget human motion capture (AMC with ``--asf``, or BVH) onto the robot and
+    write a motion CSV; with ``--labels`` and ``--segment``, the labelled exercise as a rhythmic motion."""
     from .io.mocap import LABEL_NAMES, MocapFormatError, label_segments, load_mocap, read_labels
     from .retarget import RetargetError, retarget, rhythmic_motion
 
@@ -316,6 +334,8 @@ def cmd_import_mocap(a):
 
 
 def cmd_human(a):
+    """``human``: a person as the instructor: learn subject 13's exercises, imitate subject 14's, and
+    report reuse across people (docs/mocap.md)."""
     from . import human
     from .imitator import Decision
 
@@ -348,6 +368,8 @@ def cmd_human(a):
 
 
 def cmd_export_rcb(a):
+    """``export-rcb``: keyframe a motion CSV into an RCB-3 file and report how closely the file plays
+    it back, against the bounds no RCB file can beat."""
     from .io.rcb import export_rcb
     from .motion import MotionFormatError, load_motion
 
