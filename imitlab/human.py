@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from .config import HUMAN_READINGS
+from .errors import DataError
 from .imitator import Imitator
-from .io.mocap import MocapFormatError, label_segments, read_amc, read_asf, read_labels
+from .io.mocap import label_segments, read_amc, read_asf, read_labels
 from .joints import JOINT_NAMES
 from .motion import Motion
 from .paths import shared_dir
@@ -46,7 +47,7 @@ STUDENT = ("JumpJack_14_14", "KneeRaise_14_14", "Squat_14_14", "Jog_14_14")
 KNOWN_PERIOD_S = {"JumpJack": (1.1, 1.1), "Jog": (0.7, 0.7), "KneeRaise": (2.0, 3.0), "Squat": (2.0, 3.0)}
 
 
-class HumanDataError(MocapFormatError):
+class HumanDataError(DataError):
     """The motion-capture folder is missing or lacks a file."""
 
 
@@ -87,6 +88,8 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
     """
     from .balance import person_from_clip, rhythmic_clip_times
 
+    if data is None and shared_dir() is None:  # a clone without ../shared: the excerpt imitlab ships
+        return _load_excerpt(trials, exercises, cache=cache)
     d = mocap_dir(data)
     for f in [asf] + [f"{t}.amc" for t in trials] + [f"{t}_labels10fps.txt" for t in trials]:
         if not (d / f).is_file():
@@ -116,6 +119,46 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
             info["t_clip"] = rhythmic_clip_times(info, len(m))
             info["person"] = person_from_clip(clip, info["t_clip"])
             motions[name], infos[name] = m, info
+    out = (motions, infos, skipped, rets)
+    if cache:
+        _CACHE[key] = out
+    return out
+
+
+def _load_excerpt(trials, exercises, *, cache: bool = True):
+    """:func:`load_exercises` from the shipped excerpt (:mod:`imitlab.io.cmu_excerpt`): each segment is
+    its own clip, so ``retargeted`` is keyed by segment name, and each info's ``t0``/``t1`` are
+    times in that clip (``clip_file`` names it; ``segment`` stays in trial time)."""
+    from .balance import person_from_clip, rhythmic_clip_times
+    from .io.cmu_excerpt import SKELETON, excerpt_dir, read_segment, segment_files
+
+    d = excerpt_dir()
+    files = segment_files(d)
+    if not files:
+        raise HumanDataError("no motion-capture data: ../shared is absent and the excerpt is missing", source=d)
+    key = ("excerpt", str(d.resolve()), tuple(trials), tuple(exercises),
+           tuple((f.stat().st_size, f.stat().st_mtime_ns) for f in files))
+    if cache and key in _CACHE:
+        return _CACHE[key]
+    sk = read_asf(d / SKELETON)
+    motions, infos, skipped, rets = {}, {}, {}, {}
+    for f in files:
+        clip, meta = read_segment(f, sk)
+        if meta["trial"] not in trials or meta["exercise"] not in exercises:
+            continue
+        name = f"{meta['exercise']}_{meta['trial']}"
+        ret = retarget(clip)
+        rets[name] = ret
+        try:
+            m, info = rhythmic_motion(ret, 0.0, clip.duration, name=name)
+        except RetargetError as exc:
+            skipped[name] = str(exc)
+            continue
+        info.update({"segment": (meta["t0"], meta["t0"] + clip.duration), "trial": meta["trial"],
+                     "exercise": meta["exercise"], "clip_file": str(f)})
+        info["t_clip"] = rhythmic_clip_times(info, len(m))
+        info["person"] = person_from_clip(clip, info["t_clip"])
+        motions[name], infos[name] = m, info
     out = (motions, infos, skipped, rets)
     if cache:
         _CACHE[key] = out
@@ -183,7 +226,7 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
     if balance and infos is None:
         try:
             infos = load_exercises(data)[1]
-        except MocapFormatError:
+        except DataError:
             infos = {}
     person = {n: (infos or {}).get(n, {}).get("person") for n in order}
     shown = dict(motions)

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .joints import JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner, mirror_sign
+from .errors import FormatError
+from .joints import JOINT_NAMES, limit_arrays, mirror_partner, mirror_sign
 from .paths import write_atomic
 
 __all__ = ["Motion", "MotionFormatError", "load_motion", "MAX_DURATION_S", "MAX_FRAMES", "MAX_CSV_BYTES"]
@@ -65,19 +66,8 @@ def _check_size(n_frames, duration, source=None):
                                 source=source)
 
 
-class MotionFormatError(ValueError):
+class MotionFormatError(FormatError):
     """Bad motion data; the message names the source, and where known the line and the column."""
-
-    def __init__(self, message, *, source=None, line=None, column=None):
-        where = []
-        if source is not None:
-            where.append(str(source))
-        if line is not None:
-            where.append(f"line {line}")
-        if column is not None:
-            where.append(f"column {column}")
-        super().__init__((": ".join([", ".join(where), message])) if where else message)
-        self.source, self.line, self.column = source, line, column
 
 
 def _check_names(names, source=None):
@@ -119,8 +109,7 @@ def _check_times(t, source=None, first_line=2):
 
 
 def _check_range(q, names, clip, source=None, first_line=2):
-    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in names])
-    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in names])
+    lo, hi = limit_arrays(names)
     if clip:
         return np.clip(q, lo, hi)
     out = (q < lo) | (q > hi)
