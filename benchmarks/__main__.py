@@ -1,12 +1,12 @@
-"""``python -m benchmarks [imitation] [experiments]``: print every figure (all by default)."""
+"""``python -m benchmarks [imitation] [experiments] [balance]``: print every figure (all by default)."""
 
 import os
 import platform
 import sys
 
-from . import bench_experiments, bench_imitation
+from . import bench_balance, bench_experiments, bench_imitation
 
-SUITES = {"imitation": bench_imitation.main, "experiments": bench_experiments.main}
+SUITES = {"imitation": bench_imitation.main, "experiments": bench_experiments.main, "balance": bench_balance.main}
 
 
 def main(argv):
