@@ -66,7 +66,7 @@ def test_plan_of_supports_keeps_the_robot_on_the_floor():
     assert not want["r"][10:40].any() and want["r"][:10].all() and want["r"][40:60].all()
     assert want["r"][60:63].all()  # too short to be a step
     assert want["l"][75:80].all() and want["r"][75:90].all()  # no flight, no lift next to it
-    assert all((want["l"] | want["r"]))
+    assert all(want["l"] | want["r"])
 
 
 def test_hand_tips_and_limbs_come_from_the_model(robot):
