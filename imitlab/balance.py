@@ -38,8 +38,9 @@ import numpy as np
 from .joints import JOINT_LIMITS_DEG, JOINT_NAMES
 from .robot import from_mujoco, hinge_qpos_adr, load_model, to_mujoco
 
-__all__ = ["Person", "person_from_clip", "Balanced", "balance", "metrics", "support_polygon", "polygon_margin",
-           "SupportPolygonLimit", "Robot", "LIMB_SITES"]
+__all__ = ["Person", "person_from_clip", "rhythmic_clip_times", "Balanced", "balance", "balance_and_perform",
+           "metrics", "support_track", "support_polygon", "polygon_margin", "SupportPolygonLimit", "HeightLimit",
+           "Robot", "LIMB_SITES", "RUNGS"]
 
 _SIDES = ("l", "r")
 #: The robot's points that stand for the person's: (site or body, kind).
@@ -748,3 +749,28 @@ def balance_and_perform(items, *, robot: Robot | None = None, rungs=RUNGS, **kw)
         if not todo:
             break
     return out
+
+
+def support_track(q_deg, base, *, robot: Robot | None = None, contact_height: float = 0.004):
+    """The centre of mass on the floor and the support polygon, frame by frame, of a performance.
+
+    Returns
+    -------
+    com : ndarray (T, 3)
+        The CoM (world); its projection on the floor is its x, y.
+    polygons : list of ndarray (n, 2)
+        The convex hull of the soles on the floor (empty (0, 2) with both feet up).
+    """
+    rob = robot or Robot()
+    m, d = rob.model, rob.data
+    q = np.atleast_2d(np.asarray(q_deg, float))
+    com = np.empty((len(q), 3))
+    polys = []
+    for k in range(len(q)):
+        d.qpos[:] = rob.qpos(q[k], base[k])
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        com[k] = d.subtree_com[1]
+        pts = [c for s in _SIDES for c in [rob.sole_corners(d, s)] if c[:, 2].min() < contact_height]
+        polys.append(support_polygon(np.vstack(pts)) if pts else np.zeros((0, 2)))
+    return com, polys

@@ -104,6 +104,7 @@ def _feedback_check(name):
         "pareto": ex.check_pareto,
         "knee_angle": ex.check_knee_angle,
         "period": lambda a: ex.check_period(a, JOG, JOG_RATE),
+        "squat_pose": ex.check_squat_pose,
     }[name]
 
 
@@ -166,6 +167,10 @@ CASES = {
                            (lambda a, b: float(np.degrees(np.arccos(np.dot(a, b)))), "Clip")]),
     "period": (JOG_PERIOD, [(JOG_PERIOD * JOG_RATE, "frames"), (JOG_PERIOD / 2, "half a cycle"),
                             (2 * JOG_PERIOD, "two cycles")]),
+    # notebook 10: a robot without a waist squats with its hips and ankles (the torso upright, the CoM over the feet)
+    "squat_pose": (lambda k: (k / 2, k / 2), [(lambda k: (0.0, 0.0), "leans back"), (lambda k: (k, 0.0), "behind"),
+                                              (lambda k: (0.0, k), "in front of"),
+                                              (lambda k: (np.radians(k / 2), np.radians(k / 2)), "radians")]),
 }
 
 #: The exercises the course notebooks call, each listed above.

@@ -1,4 +1,5 @@
-"""Notebook 10 (a human instructor): the knee angle, the period, and the person beside the robot."""
+"""Notebook 10 (a human instructor): the knee angle, the period, the person beside the robot, and the
+balance step (the squat of a robot without a waist; the robot balanced and not)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,8 @@ import numpy as np
 from .feedback import Feedback, call, no, num, number, ok, vec
 from .mode import fast_mode
 
-__all__ = ["check_knee_angle", "check_period", "full_trials", "person_segments", "cross_person_grid"]
+__all__ = ["check_knee_angle", "check_period", "check_squat_pose", "squat_geometry", "full_trials", "person_segments",
+           "cross_person_grid", "balance_segments"]
 
 
 def check_knee_angle(fn) -> Feedback:
@@ -138,3 +140,103 @@ def cross_person_grid(motions: dict, *, fast: bool | None = None):
     decisions = {r.name: [r.decisions[j] for j in JOINT_NAMES] for r in res["results"]}
     errors = {m: [res["errors_deg"][m][j] for j in JOINT_NAMES] for m in res["order"]}
     return res, grid_html(decisions, errors=errors)
+
+
+# -- the balance step ------------------------------------------------------------------------------
+def _squat_pose(knee, hip, ankle):
+    """The 17 angles of a symmetric squat: flexions in degrees (the person's sense) → joint values."""
+    from ..joints import JOINT_NAMES
+
+    q = np.zeros(len(JOINT_NAMES))
+    for side, sign in (("l", -1.0), ("r", 1.0)):
+        q[JOINT_NAMES.index(f"{side}_hip_pitch")] = -sign * hip
+        q[JOINT_NAMES.index(f"{side}_knee")] = sign * knee
+        q[JOINT_NAMES.index(f"{side}_ankle_pitch")] = sign * ankle
+    return q
+
+
+def squat_geometry(knee, hip, ankle) -> dict:
+    """Standing flat on both feet in a squat: the torso's tilt from upright (deg), and how far the
+    centre of mass and the hips are in front of the middle of the feet (mm; negative: behind)."""
+    import mujoco
+
+    from ..balance import Robot
+
+    rob = Robot()
+    d = rob.data
+    d.qpos[:] = rob.qpos(_squat_pose(knee, hip, ankle))
+    mujoco.mj_kinematics(rob.model, d)
+    mujoco.mj_comPos(rob.model, d)
+    R = d.site_xmat[rob.site["r"]["sole"]].reshape(3, 3)  # the floor's frame, as the soles lie flat on it
+    torso_up = d.xmat[rob.torso].reshape(3, 3)[:, 2]
+    tilt = float(np.degrees(np.arccos(np.clip(R[:, 2] @ torso_up, -1.0, 1.0))))
+    mid = 0.5 * (d.site_xpos[rob.site["l"]["sole"]] + d.site_xpos[rob.site["r"]["sole"]])
+    com = 1000 * float((R.T @ (d.subtree_com[1] - mid))[0])
+    hips = 1000 * float((R.T @ (d.xpos[rob.body["r"]["hip"]] - d.xpos[rob.body["r"]["ankle"]]))[0])
+    return {"tilt_deg": tilt, "com_ahead_mm": com, "hip_ahead_mm": hips}
+
+
+def check_squat_pose(fn) -> Feedback:
+    """``fn(knee)`` → ``(hip, ankle)``: for a knee bent by ``knee`` degrees, how far the hip and the
+    ankle must fold (degrees, the person's sense: the thigh forward, the shin forward over the foot)
+    so that the robot, standing flat on both feet, keeps its torso upright and its centre of mass over
+    the middle of its feet.  Checked on the KHR-2HV model (thigh 59 mm, shank 58.3 mm)."""
+    for knee in (40.0, 70.0, 100.0):
+        got, bad = call(fn, knee)
+        if bad is not None:
+            return bad
+        if got is None:
+            return no("your function returns None: end it with return hip, ankle")
+        try:
+            hip, ankle = (float(x) for x in got)
+        except (TypeError, ValueError):
+            return no(f"return two numbers, the hip's and the ankle's fold in degrees; got {got!r}")
+        if not (np.isfinite(hip) and np.isfinite(ankle)):
+            return no(f"for a knee of {num(knee)}° your angles are not finite numbers")
+        if abs(hip - np.radians(knee / 2)) < 0.05 or abs(ankle - np.radians(knee / 2)) < 0.05:
+            return no("those look like radians; imitlab's angles are degrees.")
+        geo = squat_geometry(knee, hip, ankle)
+        if geo["tilt_deg"] > 2.0:
+            lean = "back" if hip + ankle < knee else "forward"
+            return no(f"knee {num(knee)}°, hip {num(hip)}°, ankle {num(ankle)}°: the torso leans {lean} by "
+                      f"{num(geo['tilt_deg'], 3)}°. The robot has no waist: with its feet flat, the torso's pitch is "
+                      "what the hip, knee and ankle leave over. Which sum must be zero?")
+        if abs(geo["com_ahead_mm"]) > 10.0:
+            where = "behind" if geo["com_ahead_mm"] < 0 else "in front of"
+            return no(f"knee {num(knee)}°, hip {num(hip)}°, ankle {num(ankle)}°: the torso is upright, but the hips "
+                      f"are {num(abs(geo['hip_ahead_mm']), 3)} mm {where} the ankles and the centre of mass "
+                      f"{num(abs(geo['com_ahead_mm']), 3)} mm {where} the middle of the feet (the soles reach 50 mm): "
+                      "the robot tips over. A person pushes the hips back and leans the trunk forward at the waist; "
+                      "the robot cannot. How must the thigh and the shin share the knee's bend?")
+    return ok("the hip and the ankle each fold half the knee: thigh and shin lean alike, so the hips stay above "
+              "the ankles and the torso upright. A person squats by leaning the trunk forward at the waist over "
+              "hips pushed back; without a waist the robot must do it with its hips and ankles.")
+
+
+def balance_segments(motions: dict, infos: dict, offset, *, names=None, fast: bool | None = None) -> dict:
+    """For :class:`imitlab.viz.balance_view.BalancePlayer`: each exercise performed in physics twice,
+    as retargeted and after the balance step, with its CoM and support polygon per frame, and the
+    person's skeleton at the same instants.  In fast mode (``IMITLAB_FAST``) one squat and one knee
+    raise; otherwise every exercise in ``names`` (default all of ``motions``)."""
+    from ..balance import balance_and_perform, support_track
+    from ..sim import perform_many
+    from ..viz.balance_view import MODES
+
+    fast = fast_mode() if fast is None else fast
+    names = list(names or motions)
+    if fast:
+        names = [n for n in names if n.startswith(("Squat", "KneeRaise"))][:2] or names[:1]
+    people = person_segments({n: motions[n] for n in names}, infos, offset, fast=False)
+    balanced = balance_and_perform([(motions[n].t, motions[n].q, infos[n].get("person")) for n in names])
+    plain = perform_many([(motions[n].t, motions[n].q) for n in names])
+    out = {}
+    for n, (b, sb), sp in zip(names, balanced, plain, strict=True):
+        _, starts, ends = people[n]
+        seg = {"starts": starts, "ends": ends}
+        for mode, sim, q_cmd in ((MODES[0], sp, motions[n].q), (MODES[1], sb, b.q)):
+            com, polys = support_track(sim.q, sim.base)
+            seg[mode] = {"t": sim.t, "q": sim.q, "command": q_cmd, "base": sim.base, "com": com, "polygons": polys,
+                         "upright": bool(sim.upright)}
+        seg["report"] = b.report
+        out[n] = seg
+    return out

@@ -260,7 +260,7 @@ class RobotViewer:
             raise RuntimeError("this RobotViewer is closed: run the cell that creates it again")
 
     # -- public API ------------------------------------------------------------------------------
-    def set_pose(self, pose, robot: str | None = None) -> None:
+    def set_pose(self, pose, robot: str | None = None, base=None) -> None:
         """Pose a robot.
 
         Parameters
@@ -269,13 +269,16 @@ class RobotViewer:
             ``{joint: degrees}`` (unnamed joints are 0) or a 17-vector in JOINT_NAMES order.
         robot : str, optional
             Which robot; default the first.
+        base : array_like (7,), optional
+            The floating base (x, y, z, qw, qx, qy, qz), relative to the robot's place in the scene;
+            default standing straight.
         """
         self._check_open()
         robot = self._robot(robot)
         q = pose_vector(pose) if isinstance(pose, dict) else np.asarray(pose, dtype=float)
         if q.shape != (len(JOINT_NAMES),) or not np.all(np.isfinite(q)):
             raise ValueError(f"a pose needs {len(JOINT_NAMES)} finite angles, got shape {q.shape}")
-        for name, T in zip(self._bodies, self._frames(q, robot), strict=False):
+        for name, T in zip(self._bodies, self._frames(q, robot, base), strict=False):
             self.vis[f"/imitlab/{robot}/{name}"].set_transform(T)
 
     def animate(self, motion, robot: str | None = None, *, fps: float = 25.0, play: bool = False,
