@@ -271,37 +271,69 @@ def cmd_import_rcb(a):
     print(f"{a.file} -> {out}: {len(m)} frames, {m.duration:.2f} s")
 
 
+def _check_writable(path, option):
+    """:func:`_check_out`, and a file can be made in the folder it goes into (or in the nearest one
+    that exists, where the missing ones will be made): tried with a temporary file."""
+    import tempfile
+
+    _check_out(path, option)
+    p = Path(path).absolute()
+    folder = next((q for q in p.parents if q.exists()), None)
+    if folder is None:
+        return
+    try:
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError as exc:
+        raise CLIError(f"{option} {path}: cannot write into {folder}: {exc.strerror or exc}") from None
+
+
 def cmd_import_mocap(a):
     from .io.mocap import LABEL_NAMES, MocapFormatError, label_segments, load_mocap, read_labels
     from .retarget import RetargetError, retarget, rhythmic_motion
 
-    if Path(a.file).suffix.lower() == ".amc" and not a.asf:
+    suffix = Path(a.file).suffix.lower()
+    if suffix == ".amc" and not a.asf:
         raise CLIError(f"{a.file}: an AMC file needs its skeleton: pass --asf FILE.asf")
+    if suffix != ".amc" and a.asf:
+        raise CLIError(f"--asf {a.asf}: only an AMC file takes a skeleton; {a.file} is not one")
     if bool(a.labels) != bool(a.segment):
         raise CLIError("--labels and --segment go together")
     if a.segment and a.segment not in LABEL_NAMES.values():
         raise CLIError(f"--segment must be one of {', '.join(LABEL_NAMES.values())}, got {a.segment!r}")
+    cutoff = _number(a.cutoff, "--cutoff")
+    if not 0 < cutoff < 25:
+        raise CLIError(f"--cutoff must be in (0, 25) Hz (below half the 50 Hz output), got {a.cutoff!r}")
+    name = Path(a.file).stem + (f"_{a.segment}" if a.segment else "")
+    out = Path(a.out) if a.out else Path(f"{name}.csv")
+    _check_writable(out, "--out")
     try:
         clip = load_mocap(a.file, a.asf)
-        ret = retarget(clip)
         period, cycles = None, None
+        seg = None
         if a.segment:
             segs = [s for s in label_segments(read_labels(a.labels)) if s["name"] == a.segment]
-            if not segs:
-                raise CLIError(f"{a.labels}: no {a.segment} segment")
-            seg = max(segs, key=lambda s: s["duration"])
-            name = f"{clip.name}_{a.segment}"
-            m, info = rhythmic_motion(ret, seg["t0"], min(seg["t1"], clip.duration), name=name)
+            inside = [{**s, "t1": min(s["t1"], clip.duration)} for s in segs if s["t0"] < clip.duration]
+            if not inside:
+                where = (f"; its {len(segs)} run{'s' if len(segs) > 1 else ''} start after the motion ends "
+                         f"({clip.duration:.1f} s)") if segs else ""
+                raise CLIError(f"{a.labels}: no {a.segment} segment inside the motion{where}")
+            seg = max(inside, key=lambda s: s["t1"] - s["t0"])  # the longest inside the motion
+        ret = retarget(clip, cutoff_hz=cutoff)
+        if seg is not None:
+            m, info = rhythmic_motion(ret, seg["t0"], seg["t1"], name=f"{clip.name}_{a.segment}")
             rep, period, cycles = info["report"], info["period_s"], info["cycles"]
         else:
             m, rep = ret.motion, ret.report
     except (MocapFormatError, RetargetError) as exc:
         raise CLIError(str(exc)) from None
-    out = Path(a.out) if a.out else Path(f"{m.name}.csv")
-    m.save_csv(out)
+    try:
+        m.save_csv(out)
+    except OSError as exc:
+        raise CLIError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    against = ret.report["bent_against"]
     report = {"frames": len(m), "rate_hz": float(m.rate_hz), "period_s": period, "cycles": cycles,
               "clipped": rep["clipped"], "max_speed_deg_s": rep["max_speed_deg_s"], "max_jump_deg": rep["max_jump_deg"],
-              "out": str(out)}
+              "bent_against": against, "out": str(out)}
     if a.json:
         print(json.dumps(report, sort_keys=True))
         return
@@ -312,6 +344,9 @@ def cmd_import_mocap(a):
     fast = [j for j, v in rep["max_speed_deg_s"].items() if v > rep["servo_max_speed_deg_s"]]
     print(f"faster than the servo ({rep['servo_max_speed_deg_s']:.0f} deg/s): " + (", ".join(fast) or "none"))
     print(f"largest frame-to-frame jump {rep['max_jump_deg']:.2f} deg ({rep['max_jump_joint']})")
+    bent = {j: v for j, v in against.items() if v > 0}
+    print("bent against the person's side (the robot has no upper-arm rotation): "
+          + (", ".join(f"{j} {100 * v:.1f}%" for j, v in bent.items()) or "none"))
 
 
 def cmd_human(a):
@@ -321,7 +356,7 @@ def cmd_human(a):
 
     try:
         res = human.cross_person(data=a.data, physics=not a.no_physics)
-    except MocapFormatError as exc:
+    except MocapFormatError as exc:  # HumanDataError too: a missing file or segment, named
         raise CLIError(str(exc)) from None
     res.pop("results")
     if a.json:
@@ -413,6 +448,7 @@ def build_parser():
     mc.add_argument("--labels", help="exercise labels at 10 fps (CMU mocap6dataset format)")
     mc.add_argument("--segment", help="exercise to cut: JumpJack, Jog, Squat, KneeRaise, ArmCircle, Twist, ...")
     mc.add_argument("--out", help="motion CSV (default ./<name>.csv)")
+    mc.add_argument("--cutoff", default="8", help="low-pass cut-off, Hz (8); below half the capture rate")
     mc.add_argument("--json", action="store_true")
     mc.set_defaults(fn=cmd_import_mocap)
     hu = sub.add_parser("human", help="reuse across people: learn subject 13's exercises, imitate subject 14's")

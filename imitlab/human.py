@@ -159,12 +159,19 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
         ``results`` (the ImitationResults, not JSON).
     """
     t0 = time.perf_counter()
+    skipped, source = {}, None
     if motions is None:
-        motions = load_exercises(data)[0]
+        motions, _, skipped, _ = load_exercises(data)
+        source = mocap_dir(data)
     order = [n for n in list(teacher) + list(student)]
     missing = [n for n in order if n not in motions]
     if missing:
-        raise KeyError(f"no motions {missing}; have {sorted(motions)}")
+        if source is None:
+            raise KeyError(f"no motions {missing}; have {sorted(motions)}")
+        why = [skipped[n].split(": ", 1)[-1] if n in skipped else
+               f"no {_exercise(n)} segment in {n.split('_', 1)[1]}_labels10fps.txt" for n in missing]
+        raise HumanDataError(f"cannot run the experiment without {', '.join(missing)}: {'; '.join(why)}",
+                             source=source)
     im = Imitator(**{**HUMAN_READINGS, **params})
     results = [im.imitate(motions[n], n) for n in order]
     out = {"order": order, "joints": list(JOINT_NAMES), "params": im.get_params()}

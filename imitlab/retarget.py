@@ -39,8 +39,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import solveh_banded
-from scipy.signal import butter, sosfiltfilt
 
 from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner
 from .motion import Motion, MotionFormatError
@@ -105,6 +103,8 @@ def whittaker(y, w, lam: float) -> np.ndarray:
     Where the weights are ~0 the result is interpolated smoothly from the neighbours.  With all
     weights 1 it is a zero-phase low-pass with gain 1 / (1 + λ (2 − 2 cos ω)²).
     """
+    from scipy.linalg import solveh_banded  # here: importing scipy takes seconds, reading a file does not
+
     y = np.asarray(y, float)
     n = len(y)
     if n < 3:
@@ -495,8 +495,14 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
     """
     if not (rate_hz > 0 and cutoff_hz > 0):
         raise ValueError(f"rate_hz and cutoff_hz must be positive, got {rate_hz}, {cutoff_hz}")
-    if cutoff_hz >= clip.rate_hz / 2 or cutoff_hz >= rate_hz / 2:
-        raise ValueError(f"cutoff_hz {cutoff_hz} must be below half the capture and output rates")
+    if cutoff_hz >= rate_hz / 2:
+        raise ValueError(f"cutoff_hz {cutoff_hz:g} must be below half the output rate {rate_hz:g} Hz")
+    if cutoff_hz >= clip.rate_hz / 2:
+        raise RetargetError(f"{clip.name}: captured at {clip.rate_hz:g} Hz, too slow for the {cutoff_hz:g} Hz "
+                            f"low-pass (it needs more than {2 * cutoff_hz:g} Hz); pass a cut-off below "
+                            f"{clip.rate_hz / 2:g} Hz (import-mocap --cutoff)", source=clip.source)
+    if clip.n_frames < 2:
+        raise RetargetError(f"{clip.name}: {clip.n_frames} frame; a motion needs at least 2", source=clip.source)
     b = _bones(clip)
     P = np.asarray(axes, float)
     T = clip.n_frames
@@ -557,6 +563,8 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
         x = x - 360.0 * np.round((np.median(x) - mid) / 360.0)
         q_src[:, k] = x
     # zero-phase low-pass at the capture rate, then resample
+    from scipy.signal import butter, sosfiltfilt
+
     sos = butter(4, cutoff_hz, btype="low", fs=clip.rate_hz, output="sos")
     padlen = min(3 * (2 * len(sos) + 1) * 4, T - 1)
     q_fine = sosfiltfilt(sos, q_src, axis=0, padlen=padlen) if T > 12 else q_src.copy()

@@ -387,3 +387,185 @@ def test_export_of_a_motion_shorter_than_a_tick(tmp_path, capsys):
     p.write_text(csv_text([[0] + [0] * 17, [0.01] + [1] * 17]), encoding="utf-8")
     one_line_error(capsys, ["export-rcb", str(p), "--out", str(tmp_path / "b.RCB")], "blink.csv", "32 ms")
     assert not (tmp_path / "b.RCB").exists()
+
+
+# -- issue 21: human motion input that cannot go silently wrong ---------------------------------------
+def _synth(tmp_path, name="p.bvh", **kw):
+    from tests.test_mocap import synth_bvh
+
+    return synth_bvh(tmp_path / name, **kw)
+
+
+def _edit_bvh(path, fn):
+    lines = path.read_text().split("\n")
+    path.write_text("\n".join(fn(lines)))
+    return path
+
+
+def _line_of(path, prefix):
+    return next(k + 1 for k, s in enumerate(path.read_text().split("\n")) if s.startswith(prefix))
+
+
+@pytest.mark.parametrize("frames, needle", [("0", "at least one frame"), ("-5", "at least one frame"),
+                                            ("10000000000", "more than the 200000"), ("1200", "frame 1200 starts here"),
+                                            ("400", "(truncated?)")])
+def test_bvh_frames_line_checked_against_the_data(tmp_path, capsys, frames, needle):
+    p = _edit_bvh(_synth(tmp_path), lambda ls: [f"Frames: {frames}" if s.startswith("Frames:") else s for s in ls])
+    if frames == "1200":  # a longer file: 1,200 frames declared, 1,440 there
+        p = _edit_bvh(_synth(tmp_path, seconds=12.0), lambda ls: [f"Frames: {frames}" if s.startswith("Frames:")
+                                                                   else s for s in ls])
+    tracemalloc.start()
+    try:
+        with pytest.raises(MotionFormatError, match="line ") as exc:
+            __import__("imitlab.io.mocap").io.mocap.read_bvh(p)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 100e6  # never the 6.98 TiB a declared 10^10 frames asked for
+    msg = str(exc.value)
+    assert needle in msg and "p.bvh" in msg
+    if frames in ("0", "-5", "10000000000"):
+        assert f"line {_line_of(p, 'Frames:')}" in msg
+    if frames == "1200":
+        assert f"line {_line_of(p, 'Frame Time:') + 1201}" in msg  # the first frame past the declared ones
+    one_line_error(capsys, ["import-mocap", str(p), "--out", str(tmp_path / "o.csv")], "p.bvh", needle)
+    assert not (tmp_path / "o.csv").exists()
+
+
+@pytest.mark.parametrize("text, needle", [("1e-300", "outside 0.0001–1 s"), ("0", "outside"), ("nan", "finite"),
+                                          ("5", "outside")])
+def test_bvh_frame_time_range(tmp_path, capsys, text, needle):
+    p = _edit_bvh(_synth(tmp_path), lambda ls: [f"Frame Time: {text}" if s.startswith("Frame Time:") else s for s in ls])
+    one_line_error(capsys, ["import-mocap", str(p)], "p.bvh", f"line {_line_of(p, 'Frame Time:')}", needle)
+
+
+def test_slow_capture_is_reported_and_cutoff_can_change(tmp_path, capsys):
+    """Frame Time: 1 (1 Hz): the 8 Hz low-pass cannot serve it; it says so, and --cutoff serves it."""
+    p = _edit_bvh(_synth(tmp_path, seconds=2.0, rate=120.0),
+                  lambda ls: [("Frame Time: 1" if s.startswith("Frame Time:") else s) for s in ls])
+    one_line_error(capsys, ["import-mocap", str(p), "--out", str(tmp_path / "o.csv")], "p.bvh", "captured at 1 Hz",
+                   "--cutoff")
+    assert main(["import-mocap", str(p), "--cutoff", "0.4", "--out", str(tmp_path / "o.csv"), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["frames"] == 239 * 50 + 1  # 240 frames of 1 s, at 50 Hz
+    one_line_error(capsys, ["import-mocap", str(p), "--cutoff", "30"], "--cutoff")
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf", "1e308", "1e400"])
+def test_amc_values_finite_and_bounded(tmp_path, capsys, value):
+    from tests.test_mocap import AMC, ASF
+
+    (tmp_path / "t.asf").write_text(ASF)
+    (tmp_path / "t.amc").write_text(AMC.replace("ltibia 40", f"ltibia {value}"))
+    with pytest.raises(MotionFormatError, match=r"t\.amc, line 10: bone 'ltibia'"):
+        __import__("imitlab.io.mocap").io.mocap.read_amc(tmp_path / "t.amc", tmp_path / "t.asf")
+    one_line_error(capsys, ["import-mocap", str(tmp_path / "t.amc"), "--asf", str(tmp_path / "t.asf")],
+                   "t.amc", "line 10", "ltibia")
+
+
+@pytest.mark.parametrize("value", ["nan", "1e308", "-1e7"])
+def test_bvh_values_finite_and_bounded(tmp_path, capsys, value):
+    p = _synth(tmp_path)
+    k = _line_of(p, "Frame Time:") + 5  # frame 4
+    p = _edit_bvh(p, lambda ls: ls[:k - 1] + [" ".join(ls[k - 1].split()[:-1] + [value])] + ls[k:])
+    one_line_error(capsys, ["import-mocap", str(p)], "p.bvh", f"line {k}", "frame 4")
+
+
+def test_one_frame_amc_names_the_file(tmp_path, capsys):
+    from tests.test_mocap import AMC, ASF
+
+    (tmp_path / "t.asf").write_text(ASF)
+    (tmp_path / "one.amc").write_text(AMC.split("2\n")[0])
+    one_line_error(capsys, ["import-mocap", str(tmp_path / "one.amc"), "--asf", str(tmp_path / "t.asf")],
+                   "one.amc", "at least 2")
+    p = _edit_bvh(_synth(tmp_path), lambda ls: [("Frames: 1" if s.startswith("Frames:") else s) for s in ls])
+    p.write_text("\n".join(p.read_text().split("\n")[: _line_of(p, "Frame Time:") + 1]))
+    one_line_error(capsys, ["import-mocap", str(p)], "p.bvh", "1 frame; a motion needs at least 2")
+
+
+@pytest.mark.parametrize("kind", ["bvh", "amc"])
+def test_a_gigabyte_file_is_refused_before_it_is_read(tmp_path, capsys, kind):
+    """Sparse: no disk time.  Refused on its size, before a byte is read (the time is in the report)."""
+    p = tmp_path / f"huge.{kind}"
+    p.write_text("HIERARCHY\n" if kind == "bvh" else ":FULLY-SPECIFIED\n")
+    with open(p, "r+b") as f:
+        f.truncate(1 << 30)
+    from tests.test_mocap import ASF
+
+    (tmp_path / "t.asf").write_text(ASF)
+    tracemalloc.start()
+    try:
+        with pytest.raises(MotionFormatError, match="larger than the"):
+            __import__("imitlab.io.mocap").io.mocap.load_mocap(p, tmp_path / "t.asf")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 5e6
+    args = ["import-mocap", str(p)] + (["--asf", str(tmp_path / "t.asf")] if kind == "amc" else [])
+    one_line_error(capsys, args, f"huge.{kind}", "1073741824 bytes")
+
+
+@pytest.mark.parametrize("where", ["folder", "below a file", "unwritable"])
+def test_import_mocap_out_checked_before_computing(tmp_path, capsys, never, where):
+    import imitlab.retarget
+    import imitlab.io.mocap
+
+    p = _synth(tmp_path)
+    (tmp_path / "afile").write_text("x")
+    out = {"folder": tmp_path, "below a file": tmp_path / "afile" / "o.csv",
+           "unwritable": "/proc/imitlab-nowhere/o.csv"}[where]
+    never(imitlab.retarget, "retarget")
+    never(imitlab.io.mocap, "load_mocap")
+    one_line_error(capsys, ["import-mocap", str(p), "--out", str(out)], "--out", str(out))
+
+
+def test_asf_with_a_bvh_is_an_error(tmp_path, capsys, never):
+    import imitlab.io.mocap
+
+    never(imitlab.io.mocap, "load_mocap")
+    one_line_error(capsys, ["import-mocap", str(_synth(tmp_path)), "--asf", str(tmp_path / "missing.asf")],
+                   "--asf", "missing.asf", "only an AMC file")
+
+
+def test_label_segment_after_the_motion_ends(tmp_path, capsys):
+    """A JumpJack run after the motion ends (the 3 s BVH): the real one, inside the motion, is cut."""
+    p = _synth(tmp_path, seconds=6.0)
+    labels = tmp_path / "l.txt"
+    labels.write_text(" ".join(["1"] * 50 + ["2"] * 20 + ["1"] * 10) + "\n")  # JumpJack 0-5 s, Jog, JumpJack 7-8 s
+    assert main(["import-mocap", str(p), "--labels", str(labels), "--segment", "JumpJack", "--out",
+                 str(tmp_path / "o.csv"), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["cycles"] == 3 and rep["period_s"] == pytest.approx(1.5, rel=0.01)
+    labels.write_text(" ".join(["2"] * 60 + ["1"] * 30) + "\n")  # JumpJack only at 6-9 s, after the end
+    one_line_error(capsys, ["import-mocap", str(p), "--labels", str(labels), "--segment", "JumpJack"],
+                   "l.txt", "no JumpJack segment inside the motion", "after the motion ends")
+
+
+def test_bvh_line_endings(tmp_path):
+    """LF, CRLF and CR read alike; \\v, \\x85 and \\u2028 are not line breaks (the line numbers are an editor's)."""
+    from imitlab.io.mocap import read_bvh
+
+    ref = read_bvh(_synth(tmp_path, "lf.bvh"))
+    for nl in ("\r\n", "\r"):
+        c = read_bvh(_synth(tmp_path, "x.bvh", newline=nl))
+        assert np.allclose(c.local, ref.local)
+    p = _synth(tmp_path, "u.bvh")
+    k = _line_of(p, "Frame Time:") + 3
+    text = p.read_text().split("\n")
+    text[k - 1] = text[k - 1] + "\u2028" + text[k]
+    del text[k]
+    p.write_text("\n".join(text))
+    with pytest.raises(MotionFormatError, match=f"u.bvh, line {k}: frame 2 has"):
+        read_bvh(p)
+
+
+@pytest.mark.shared
+def test_human_data_lacking_a_segment_is_one_line(shared, tmp_path, capsys):
+    d = shared / "mocap" / "cmu"
+    for f in d.iterdir():
+        (tmp_path / f.name).symlink_to(f)
+    lab = tmp_path / "14_14_labels10fps.txt"
+    lab.unlink()
+    lab.write_text((d / lab.name).read_text().replace("4", "5"))  # KneeRaise (4) becomes ArmCircle (5)
+    one_line_error(capsys, ["human", "--data", str(tmp_path), "--no-physics", "--json"], str(tmp_path),
+                   "KneeRaise_14_14", "no KneeRaise segment in 14_14_labels10fps.txt")

@@ -151,7 +151,7 @@ def test_bad_amc_names_file_and_line(tiny, case, capsys):
 
 BAD_BVH = {
     "no MOTION": (BVH.split("MOTION")[0], "no MOTION section"),
-    "truncated frames": (BVH.rsplit("\n", 2)[0] + "\n", "Frames: says 2 but the file has 1"),
+    "truncated frames": (BVH.rsplit("\n", 2)[0] + "\n", "Frames: says 2 (line 17) but the file has 1"),
     "wrong channel count": (BVH.replace("0 10 0 0 0 0 0 0 40", "0 10 0 0 0 0 0 40"), "has 8 values"),
     "non-numeric": (BVH.replace("0 10 0 0 0 0 0 0 40", "0 10 0 0 0 x 0 0 40"), "'x' is not a number"),
     "unbalanced": (BVH.replace("  }\n}\nMOTION", "  }\nMOTION"), "braces are not closed"),
@@ -261,8 +261,10 @@ def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", r
         order[0] = root_order
     kids = {i: [j for j in range(B) if sk["parents"][j] == i] for i in range(B)}
     lines = ["HIERARCHY"]
+    dfs = []  # the file's joint order: the channels of each frame follow it
 
     def emit(i, depth):
+        dfs.append(i)
         ind = "\t" * depth
         lines.append(f"{ind}{'ROOT' if depth == 0 else 'JOINT'} {rename(sk['names'][i])}")
         lines.append(f"{ind}{{")
@@ -287,7 +289,7 @@ def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", r
     T = len(local)
     lines += ["MOTION", f"Frames: {T}", f"Frame Time: {1.0 / rate_hz:.7f}"]
     cols = []
-    for i in range(B):
+    for i in dfs:
         ang = Rotation.from_matrix(local[:, i]).as_euler(order[i].upper(), degrees=True)  # intrinsic
         if i == 0:
             cols += [ang, root_pos] if position_channels_last else [root_pos, ang]
@@ -297,3 +299,67 @@ def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", r
     lines += [" ".join(f"{v:.6f}" for v in row) for row in data]
     Path(path).write_text(newline.join(lines) + newline, encoding="utf-8", newline="")
     return Path(path)
+
+
+# -- a synthetic person on the CMU BVH skeleton's joint names (y up, facing +z, left = +x) -----------
+_SYNTH = [("Hips", None, (0, 0, 0)),
+          ("Spine", "Hips", (0, 2, 0)), ("Spine1", "Spine", (0, 3, 0)), ("Neck", "Spine1", (0, 3, 0)),
+          ("Head", "Neck", (0, 1.5, 0))]
+for _s, _x in (("Left", 1.0), ("Right", -1.0)):
+    _SYNTH += [(f"{_s}UpLeg", "Hips", (1.5 * _x, -1, 0)), (f"{_s}Leg", f"{_s}UpLeg", (0, -7, 0)),
+               (f"{_s}Foot", f"{_s}Leg", (0, -7, 0)), (f"{_s}ToeBase", f"{_s}Foot", (0, -0.5, 2)),
+               (f"{_s}Shoulder", "Spine1", (1 * _x, 2.5, 0)), (f"{_s}Arm", f"{_s}Shoulder", (2 * _x, 0, 0)),
+               (f"{_s}ForeArm", f"{_s}Arm", (5 * _x, 0, 0)), (f"{_s}Hand", f"{_s}ForeArm", (4.5 * _x, 0, 0))]
+_SYNTH_ENDS = {"Head": (0, 2, 0), "LeftToeBase": (0, 0, 1), "RightToeBase": (0, 0, 1), "LeftHand": (1.5, 0, 0),
+               "RightHand": (-1.5, 0, 0)}
+
+
+def synth_skeleton():
+    """A stick person named like CMU's BVH conversions, for write_bvh (T-pose at rest)."""
+    names = [n for n, _, _ in _SYNTH]
+    return {"names": names, "parents": [-1 if p is None else names.index(p) for _, p, _ in _SYNTH],
+            "offsets": np.array([o for _, _, o in _SYNTH], float),
+            "end_sites": {names.index(n): np.array(e, float) for n, e in _SYNTH_ENDS.items()}}
+
+
+def synth_motion(seconds=3.0, rate=120.0, period=1.5):
+    """Local rotations (T, B, 3, 3) and root positions of a jumping-jack-like exercise: the arms rise
+    sideways from down to up and the elbows bend, the thighs rise forward alternately, the knees bend."""
+    from imitlab.retarget import axis_rotation
+
+    sk = synth_skeleton()
+    names = sk["names"]
+    T = int(round(seconds * rate))
+    t = np.arange(T) / rate
+    w = 2 * np.pi * t / period
+    L = np.tile(np.eye(3), (T, len(names), 1, 1))
+    for s, sg in (("Left", 1.0), ("Right", -1.0)):
+        arm = np.radians(-75 + 80 * (1 - np.cos(w)))  # from down (−75° from the T-pose) to above
+        L[:, names.index(f"{s}Arm")] = axis_rotation("z", sg * arm) @ axis_rotation("x", np.radians(10 * np.sin(w)))
+        L[:, names.index(f"{s}ForeArm")] = axis_rotation("y", -sg * np.radians(20 + 15 * np.sin(w)))
+        ph = 0.0 if s == "Left" else np.pi
+        L[:, names.index(f"{s}UpLeg")] = axis_rotation("x", -np.radians(30 * (1 - np.cos(w + ph))))
+        L[:, names.index(f"{s}Leg")] = axis_rotation("x", np.radians(5 + 35 * (1 - np.cos(w + ph))))
+        L[:, names.index(f"{s}Foot")] = axis_rotation("x", -np.radians(10 * np.sin(w + ph)))
+    L[:, 0] = axis_rotation("y", np.radians(5 * np.sin(w))) @ axis_rotation("x", np.radians(3 * np.sin(w)))
+    root = np.column_stack([np.zeros(T), 15 + 0.3 * np.sin(w), np.zeros(T)])
+    return L, root
+
+
+def synth_bvh(path, seconds=3.0, rate=120.0, **kw):
+    L, root = synth_motion(seconds, rate)
+    return write_bvh(path, synth_skeleton(), L, root, rate, **kw)
+
+
+def test_synthetic_bvh_reads_and_retargets(tmp_path):
+    from imitlab.retarget import retarget
+    from imitlab import JOINT_NAMES
+
+    clip = read_bvh(synth_bvh(tmp_path / "s.bvh"))
+    assert clip.n_frames == 360 and clip.rate_hz == 120.0
+    L, _ = synth_motion()
+    order = [clip.index(n) for n in synth_skeleton()["names"]]
+    assert np.allclose(clip.local[:, order], L, atol=1e-5)  # the writer and the reader agree (6 decimals)
+    r = retarget(clip)
+    roll = r.q[:, JOINT_NAMES.index("l_shoulder_roll")]
+    assert np.ptp(roll) > 120 and r.report["bent_against"]["l_knee"] == 0.0

@@ -2,7 +2,7 @@
 
 Both formats describe a tree of bones and, per frame, each bone's rotation relative to its parent.
 The readers turn them into one :class:`MocapClip`: per frame and bone the world rotation, and the
-bone's start and end points.  Only numpy and :mod:`scipy.spatial.transform` are used.
+bone's start and end points.  Only numpy is used (so that reading, and refusing, a file is quick).
 
 Conventions (checked on CMU trial 13_29, read both ways; ``docs/mocap.md``)
 -------------------------------------------------------------------------
@@ -31,13 +31,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from ..motion import MotionFormatError
+from ..motion import MAX_DURATION_S, MAX_FRAMES, MotionFormatError
 from ..retarget import axis_rotation
 
-__all__ = ["MocapFormatError", "AsfSkeleton", "MocapClip", "read_asf", "read_amc", "read_bvh", "read_labels",
-           "label_segments", "load_mocap", "LABEL_NAMES", "CMU_ROLES", "CMU_BVH_ROLES", "CMU_ASF_TO_BVH"]
+__all__ = ["MAX_MOCAP_BYTES", "MAX_VALUE", "FRAME_TIME_RANGE_S", "MocapFormatError", "AsfSkeleton", "MocapClip",
+           "read_asf", "read_amc", "read_bvh", "read_labels", "label_segments", "load_mocap", "LABEL_NAMES",
+           "CMU_ROLES", "CMU_BVH_ROLES", "CMU_ASF_TO_BVH"]
 
 #: The exercise labels of the CMU calisthenics trials (one integer per 0.1 s).
 LABEL_NAMES = {1: "JumpJack", 2: "Jog", 3: "Squat", 4: "KneeRaise", 5: "ArmCircle", 6: "Twist", 7: "SideReach",
@@ -65,6 +65,17 @@ for _a, _b in (("l", "Left"), ("r", "Right")):
                            f"{_a}thumb": f"{_c}Thumb"})
 
 
+#: The largest motion-capture file read (ASF, AMC, BVH, labels), checked before reading: 600 s of a
+#: 240 Hz capture fit (a CMU AMC takes about 0.1 MB per second at 120 Hz).
+MAX_MOCAP_BYTES = 256 * 1024 * 1024
+#: The largest magnitude of any number in a file (angles in degrees or radians, lengths, positions):
+#: beyond it a rotation's sine has no correct digit left (1e308° read as a knee angle was off by 31°).
+MAX_VALUE = 1e6
+#: BVH ``Frame Time`` range (s), and the AMC ``rate_hz`` range as its inverse: 1 Hz to 10 kHz.
+FRAME_TIME_RANGE_S = (1e-4, 1.0)
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+
+
 class MocapFormatError(MotionFormatError):
     """A malformed ASF, AMC, BVH or labels file; the message names the file and the line."""
 
@@ -82,21 +93,57 @@ def _floats(tokens, source, line, what):
             raise _err(f"{what}: {tok!r} is not a number", source, line) from None
         if not math.isfinite(v):
             raise _err(f"{what}: {tok!r} is not a finite number", source, line)
+        if abs(v) > MAX_VALUE:
+            raise _err(f"{what}: {tok!r} is beyond ±{MAX_VALUE:g}", source, line)
         out.append(v)
     return out
 
 
+def _check_values(vals, tokens, source, line, what):
+    """``vals`` (floats of ``tokens``) finite and within ±MAX_VALUE, else the error naming the token."""
+    for v, tok in zip(vals, tokens, strict=True):
+        if not (-MAX_VALUE <= v <= MAX_VALUE):
+            _floats([tok], source, line, what)
+
+
 def _read_lines(path):
+    """The file's lines, split at LF, CRLF or CR only (``\\v``, ``\\f``, ``\\x85``, ``\\u2028`` … are
+    not line breaks, so a line number is the one a text editor shows); the size is checked first."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8-sig", errors="strict")
+        if path.is_dir():
+            raise _err("is a folder, not a file", path)
+        size = path.stat().st_size
+        if size > MAX_MOCAP_BYTES:
+            raise _err(f"{size} bytes: larger than the {MAX_MOCAP_BYTES} a motion-capture file may have", path)
+        text = path.read_bytes().decode("utf-8-sig", errors="strict")
     except FileNotFoundError:
         raise _err("file not found", path) from None
     except UnicodeDecodeError as exc:
         raise _err(f"not a text file ({exc.reason} at byte {exc.start})", path) from None
     except OSError as exc:
         raise _err(f"cannot read: {exc.strerror}", path) from None
-    return path, text.splitlines()
+    if "\x00" in text:
+        raise _err(f"not a text file (a NUL byte on line {text.count(chr(10), 0, text.index(chr(0))) + 1})", path)
+    lines = _LINE_BREAK.split(text)
+    if lines and lines[-1] == "":
+        lines.pop()
+    return path, lines
+
+
+def _check_rate(rate_hz, source, line=None, what="rate"):
+    lo, hi = FRAME_TIME_RANGE_S
+    if not (1.0 / hi <= rate_hz <= 1.0 / lo):
+        raise _err(f"{what} {rate_hz:g} Hz is outside {1 / hi:g}–{1 / lo:g} Hz", source, line)
+
+
+def _check_frames(n, dt, source, line):
+    """The frame count and duration within a motion's limits (imitlab.motion)."""
+    if n > MAX_FRAMES:
+        raise _err(f"{n} frames: more than the {MAX_FRAMES} a motion may have", source, line)
+    if (n - 1) * dt > MAX_DURATION_S:
+        raise _err(f"{n} frames of {dt:g} s last {(n - 1) * dt:g} s: longer than the {MAX_DURATION_S:g} s a "
+                   f"motion may last", source, line)
 
 
 # -- ASF ---------------------------------------------------------------------------------------
@@ -172,7 +219,7 @@ def _euler(order: str, angles, degrees: bool, source, line) -> np.ndarray:
     order = order.strip()
     if sorted(order.upper()) != ["X", "Y", "Z"]:
         raise _err(f"rotation order {order!r} must be a permutation of XYZ", source, line)
-    return Rotation.from_euler(order.lower(), angles, degrees=degrees).as_matrix()
+    return euler_matrices(order.lower(), angles, intrinsic=False, degrees=degrees)
 
 
 def read_asf(path) -> AsfSkeleton:
@@ -470,6 +517,9 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
         that ends in the middle of a frame.
     """
     sk = skeleton if isinstance(skeleton, AsfSkeleton) else read_asf(skeleton)
+    if not isinstance(rate_hz, (int, float)) or not math.isfinite(rate_hz):
+        raise _err(f"rate_hz must be a finite number, got {rate_hz!r}", path)
+    _check_rate(float(rate_hz), path, what="the AMC's rate_hz")
     path, lines = _read_lines(path)
     degrees = sk.degrees
     idx = {n: i for i, n in enumerate(sk.names)}
@@ -504,6 +554,8 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
                 close(ln)
                 if no != cur_no + 1:
                     raise _err(f"frame number {no} follows frame {cur_no}; expected {cur_no + 1}", path, ln)
+                if len(frames) >= MAX_FRAMES:
+                    raise _err(f"more than the {MAX_FRAMES} frames a motion may have", path, ln)
             cur, cur_seen, cur_line, cur_no = [None] * len(sk.names), set(), ln, no
             continue
         if cur is None:
@@ -516,6 +568,7 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
             vals = list(map(float, tok[1:]))
         except ValueError:
             vals = _floats(tok[1:], path, ln, f"bone {bone!r}")
+        _check_values(vals, tok[1:], path, ln, f"bone {bone!r}")
         if len(vals) != ndof[i]:
             raise _err(f"bone {bone!r} has {ndof[i]} DOF ({' '.join(sk.dofs[i]) or 'none'}) in the skeleton, "
                        f"the line gives {len(vals)} values", path, ln)
@@ -526,6 +579,7 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
     if cur is None:
         raise _err("no frames (empty or not an AMC file)", path, len(lines) or None)
     close(None)
+    _check_frames(len(frames), 1.0 / float(rate_hz), path, None)
     T, B = len(frames), len(sk.names)
     local = np.empty((T, B, 3, 3))
     root_pos = np.zeros((T, 3))
@@ -685,36 +739,42 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
             raise _err(f"expected {label!r}, got {s[:40]!r}", path, ln)
         return s[len(label):].strip(), ln
 
-    txt, ln = field("Frames:")
+    txt, frames_line = field("Frames:")
     try:
         n_frames = int(txt)
     except ValueError:
-        raise _err(f"Frames: {txt!r} is not a whole number", path, ln) from None
+        raise _err(f"Frames: {txt!r} is not a whole number", path, frames_line) from None
+    if n_frames < 1:
+        raise _err(f"Frames: {n_frames}: a motion needs at least one frame", path, frames_line)
+    if n_frames > MAX_FRAMES:
+        raise _err(f"Frames: {n_frames}: more than the {MAX_FRAMES} a motion may have", path, frames_line)
     txt, ln = field("Frame Time:")
     dt = _floats([txt], path, ln, "Frame Time")[0]
-    if dt <= 0:
-        raise _err(f"Frame Time must be positive, got {txt}", path, ln)
+    lo, hi = FRAME_TIME_RANGE_S
+    if not lo <= dt <= hi:
+        raise _err(f"Frame Time {txt} s is outside {lo:g}–{hi:g} s ({1 / hi:g}–{1 / lo:g} Hz)", path, ln)
+    _check_frames(n_frames, dt, path, frames_line)
     n_ch = sum(len(c) for c in channels)
-    data = np.empty((n_frames, n_ch))
-    f = 0
-    while k < len(lines) and f < n_frames:
-        ln = k + 1
-        tok = lines[k].split()
-        k += 1
-        if not tok:
-            continue
+    rows = [(j + 1, lines[j]) for j in range(k, len(lines)) if lines[j].strip()]  # the frames' lines
+    data = np.empty((min(n_frames, len(rows)), n_ch))  # no larger than the file
+    for f, (ln, text) in enumerate(rows[:n_frames]):
+        tok = text.split()
         if len(tok) != n_ch:
             raise _err(f"frame {f} has {len(tok)} values, the HIERARCHY has {n_ch} channels", path, ln)
         try:
             data[f] = list(map(float, tok))
         except ValueError:
             _floats(tok, path, ln, f"frame {f}")
-        f += 1
-    if f < n_frames:
-        raise _err(f"Frames: says {n_frames} but the file has {f} (truncated?)", path, len(lines))
-    bad = np.flatnonzero(~np.all(np.isfinite(data), axis=1))
+    if len(rows) > n_frames:
+        raise _err(f"Frames: says {n_frames} (line {frames_line}) but the file has {len(rows)} frames; "
+                   f"frame {n_frames} starts here", path, rows[n_frames][0])
+    if len(rows) < n_frames:
+        raise _err(f"Frames: says {n_frames} (line {frames_line}) but the file has {len(rows)} (truncated?)",
+                   path, len(lines))
+    bad = np.flatnonzero(~np.all(np.abs(data) <= MAX_VALUE, axis=1))  # also nan
     if bad.size:
-        raise _err(f"frame {bad[0]} has a non-finite value", path, None)
+        ln, text = rows[bad[0]]
+        _check_values(data[bad[0]].tolist(), text.split(), path, ln, f"frame {bad[0]}")
     B = len(names)
     local = np.empty((n_frames, B, 3, 3))
     root_pos = np.zeros((n_frames, 3))
