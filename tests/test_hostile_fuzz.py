@@ -9,6 +9,7 @@ import hashlib
 import importlib.util
 import io
 import json
+import re
 import shutil
 import tempfile
 from pathlib import Path
@@ -242,7 +243,7 @@ def test_knowledge_reader(knowledge_files, data):
         assert isinstance(kb.params, dict) and kb.params
 
 
-# -- mocap (when the reader exists) ----------------------------------------------------------------
+# -- mocap -------------------------------------------------------------------------------------------
 HAVE_MOCAP = importlib.util.find_spec("imitlab.io.mocap") is not None
 BVH_LINES = ["HIERARCHY", "ROOT Hips", "{", "OFFSET 0 0 0", "CHANNELS 6 Xposition Yposition Zposition Zrotation "
              "Yrotation Xrotation", "JOINT Leg", "{", "OFFSET 0 -2 0", "CHANNELS 3 Zrotation Yrotation Xrotation",
@@ -250,40 +251,119 @@ BVH_LINES = ["HIERARCHY", "ROOT Hips", "{", "OFFSET 0 0 0", "CHANNELS 6 Xpositio
              "0 10 0 0 0 0 0 0 30", "0 10 0 0 0 0 0 0 40"]
 BVH_BAD = ["", "{", "}", "CHANNELS 99 X", "CHANNELS 3 Qrotation Yrotation Xrotation", "OFFSET a b c", "Frames: -1",
            "Frames: 10", "Frame Time: 0", "Frame Time: nan", "0 1", "1e400 0 0 0 0 0 0 0 0", "JOINT", "End Site",
-           "ROOT", "MOTION", "nan nan nan nan nan nan nan nan nan", "\x00", "Frames: 99999999999"]
+           "ROOT", "MOTION", "nan nan nan nan nan nan nan nan nan", "\x00", "Frames: 99999999999",
+           # issue 21: wrong and huge frame counts, frame times the filter cannot serve, values out of range
+           "Frames: 0", "Frames: -5", "Frames: 10000000000", "Frames: 1", "Frames: 3", "Frame Time: 1e-300",
+           "Frame Time: 1", "Frame Time: 1e300", "Frame Time: -0.01", "0 10 0 0 0 0 0 0 1e308",
+           "0 10 0 0 0 0 0 0 -1e7", "0 10 0 inf 0 0 0 0 0", "0 10 0 0 0 0 0 0 30 0", "OFFSET 0 0 0",
+           "CHANNELS 3 Xrotation Zrotation Yrotation", "CHANNELS 0", "OFFSET 1e308 0 0", "0 10 0 0 0 0 0 0 30\v1"]
+MOCAP_NEWLINES = ["\n", "\r\n", "\r", "\n\r", "\x85", "\u2028", "\v", "\n\n"]
+
+
+def _mutate(draw, lines, bad):
+    for _ in range(draw(st.integers(1, 4))):
+        k = draw(st.integers(0, len(lines) - 1))
+        op = draw(st.sampled_from(["replace", "insert", "delete", "duplicate"]))
+        tok = draw(st.sampled_from(bad))
+        if op == "replace":
+            lines[k] = tok
+        elif op == "insert":
+            lines.insert(k, tok)
+        elif op == "duplicate":
+            lines.insert(k, lines[k])
+        elif len(lines) > 1:
+            del lines[k]
+    text = draw(st.sampled_from(MOCAP_NEWLINES)).join(lines)
+    if draw(st.integers(0, 3)) == 0:  # truncated anywhere, even inside a number
+        text = text[: draw(st.integers(0, len(text)))]
+    return text
 
 
 @st.composite
 def bvh_texts(draw):
     if draw(st.integers(0, 4)) == 0:
         return draw(st.text(max_size=300))
-    lines = list(BVH_LINES)
-    for _ in range(draw(st.integers(1, 4))):
-        k = draw(st.integers(0, len(lines) - 1))
-        op = draw(st.sampled_from(["replace", "insert", "delete"]))
-        bad = draw(st.sampled_from(BVH_BAD))
-        if op == "replace":
-            lines[k] = bad
-        elif op == "insert":
-            lines.insert(k, bad)
-        elif len(lines) > 1:
-            del lines[k]
-    return "\n".join(lines)
+    return _mutate(draw, list(BVH_LINES), BVH_BAD)
+
+
+def _read_mocap(read, p, data, sparse):
+    """Write, maybe grow sparse past the size limit, and read: the result or the documented error."""
+    from imitlab.io.mocap import MAX_MOCAP_BYTES, MocapFormatError
+
+    p.write_text(data, encoding="utf-8")
+    if sparse:
+        with open(p, "r+b") as f:
+            f.truncate(MAX_MOCAP_BYTES + 1)
+    try:
+        clip = read(p)
+    except MocapFormatError as exc:
+        documented(exc, p.name)
+        if sparse:
+            assert "larger than" in str(exc)
+        return None
+    assert not sparse
+    assert clip.n_frames >= 1 and np.isfinite(clip.rotations).all() and np.isfinite(clip.ends).all()
+    return clip
 
 
 @pytest.mark.skipif(not HAVE_MOCAP, reason="imitlab.io.mocap is not there yet")
 @settings(FUZZ, max_examples=400)
+@given(text=bvh_texts(), sparse=st.sampled_from([False] * 19 + [True]))
+def test_mocap_bvh_reader(text, sparse):
+    from imitlab.io.mocap import read_bvh
+
+    clip = _read_mocap(read_bvh, WORK / "fuzz.bvh", text, sparse)
+    if clip is not None:  # Frames: agrees with the data lines (LF, CR, CRLF only), the rate in range
+        lines = re.split(r"\r\n|\r|\n", text)
+        m = next(k for k, s in enumerate(lines) if s.split() and s.split()[0].upper() == "MOTION")
+        assert clip.n_frames == sum(1 for s in lines[m + 1:] if s.strip()) - 2
+        assert 1.0 <= clip.rate_hz <= 1e4
+
+
+AMC_LINES = [":FULLY-SPECIFIED", ":DEGREES", "1", "root 0 10 0 0 0 0", "lfemur 10 0 0", "ltibia 30", "2",
+             "root 0 10 0 0 0 0", "lfemur 20 0 0", "ltibia 40", "3", "root 0 10 0 0 0 5", "lfemur 25 0 0",
+             "ltibia 45"]
+AMC_BAD = ["", "4", "1", "0", "99", "root 0 10 0 0 0", "root 0 10 0 0 0 0 0", "lfemur nan 0 0", "lfemur inf 0 0",
+           "ltibia 1e308", "ltibia -1e400", "ltibia 1e7", "ltibia 3O", "lknee 3", ":RADIANS", ":DEGREES", "ltibia",
+           "lfemur 1 2", "\x00", "# comment", "ltibia 30 40", "root 1e308 0 0 0 0 0"]
+
+
+@st.composite
+def amc_texts(draw):
+    if draw(st.integers(0, 5)) == 0:
+        return draw(st.text(max_size=200))
+    return _mutate(draw, list(AMC_LINES), AMC_BAD)
+
+
+@pytest.mark.skipif(not HAVE_MOCAP, reason="imitlab.io.mocap is not there yet")
+@settings(FUZZ, max_examples=300)
+@given(text=amc_texts(), sparse=st.sampled_from([False] * 19 + [True]))
+def test_mocap_amc_reader(text, sparse):
+    from imitlab.io.mocap import read_amc, read_asf
+    from tests.test_mocap import ASF
+
+    asf = WORK / "fuzz.asf"
+    if not asf.exists():
+        asf.write_text(ASF)
+    sk = read_asf(asf)
+    _read_mocap(lambda p: read_amc(p, sk), WORK / "fuzz.amc", text, sparse)
+
+
+@pytest.mark.skipif(not HAVE_MOCAP, reason="imitlab.io.mocap is not there yet")
+@settings(FUZZ, max_examples=60)
 @given(text=bvh_texts())
-def test_mocap_bvh_reader(text):
-    from imitlab.io.mocap import MocapFormatError, read_bvh
-    p = WORK / "fuzz.bvh"
+def test_mocap_cli_never_exits_1(text):
+    """What a reader accepts, the command line retargets or refuses in one line (exit 2), never exit 1."""
+    import contextlib
+
+    from imitlab.cli import main
+
+    p = WORK / "cli.bvh"
     p.write_text(text, encoding="utf-8")
-    try:
-        clip = read_bvh(p)
-    except MocapFormatError as exc:
-        documented(exc, "fuzz.bvh")
-    else:
-        assert clip is not None
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main(["import-mocap", str(p), "--out", str(WORK / "cli.csv")])
+    assert code == 2 and err.getvalue().count("\n") == 1 and "cli.bvh" in err.getvalue(), (code, err.getvalue())
 
 
 # -- the RCB exporter ------------------------------------------------------------------------------
