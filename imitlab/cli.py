@@ -288,7 +288,7 @@ def _check_writable(path, option):
 
 
 def cmd_import_mocap(a):
-    from .io.mocap import LABEL_NAMES, MocapFormatError, label_segments, load_mocap, read_labels
+    from .io.mocap import LABEL_NAMES, MocapFormatError, SkeletonMap, label_segments, load_mocap, read_labels
     from .retarget import RetargetError, retarget, rhythmic_motion
 
     suffix = Path(a.file).suffix.lower()
@@ -303,11 +303,14 @@ def cmd_import_mocap(a):
     cutoff = _number(a.cutoff, "--cutoff")
     if not 0 < cutoff < 25:
         raise CLIError(f"--cutoff must be in (0, 25) Hz (below half the 50 Hz output), got {a.cutoff!r}")
+    if a.skeleton_map and not Path(a.skeleton_map).is_file():
+        raise CLIError(f"--skeleton-map {a.skeleton_map}: no such file")
     name = Path(a.file).stem + (f"_{a.segment}" if a.segment else "")
     out = Path(a.out) if a.out else Path(f"{name}.csv")
     _check_writable(out, "--out")
     try:
-        clip = load_mocap(a.file, a.asf)
+        smap = SkeletonMap.load(a.skeleton_map) if a.skeleton_map else None
+        clip = load_mocap(a.file, a.asf, skeleton_map=smap)
         period, cycles = None, None
         seg = None
         if a.segment:
@@ -332,6 +335,7 @@ def cmd_import_mocap(a):
         raise CLIError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
     against = ret.report["bent_against"]
     report = {"frames": len(m), "rate_hz": float(m.rate_hz), "period_s": period, "cycles": cycles,
+              "skeleton_map": clip.skeleton_map,
               "clipped": rep["clipped"], "max_speed_deg_s": rep["max_speed_deg_s"], "max_jump_deg": rep["max_jump_deg"],
               "bent_against": against, "out": str(out)}
     if a.json:
@@ -448,6 +452,8 @@ def build_parser():
     mc.add_argument("--labels", help="exercise labels at 10 fps (CMU mocap6dataset format)")
     mc.add_argument("--segment", help="exercise to cut: JumpJack, Jog, Squat, KneeRaise, ArmCircle, Twist, ...")
     mc.add_argument("--out", help="motion CSV (default ./<name>.csv)")
+    mc.add_argument("--skeleton-map", help="JSON bone name -> role map (default: the built-in CMU, Mixamo and "
+                    "Hips/Chest/LeftShoulder/... maps, chosen automatically; docs/mocap.md)")
     mc.add_argument("--cutoff", default="8", help="low-pass cut-off, Hz (8); below half the capture rate")
     mc.add_argument("--json", action="store_true")
     mc.set_defaults(fn=cmd_import_mocap)

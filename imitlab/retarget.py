@@ -468,9 +468,16 @@ def _bones(clip):
                                            ("upper_arm", "forearm", "thigh", "shank", "foot")]
     missing = [p for p in need if p not in clip.roles]
     if missing:
-        raise RetargetError(f"{clip.name}: the skeleton has no bones for {missing} (roles: {clip.roles})",
-                            source=clip.source)
-    return {p: clip.index(clip.roles[p]) for p in need}
+        why = clip.missing_roles(need) if hasattr(clip, "missing_roles") else None
+        why = why or f"the skeleton has no bones for {missing} (roles: {clip.roles})"
+        raise RetargetError(f"{clip.name}: {why}", source=clip.source)
+    out = {p: clip.index(clip.roles[p]) for p in need}
+    for p in ("upper_arm", "forearm", "thigh", "shank"):  # their directions are copied
+        for s in "lr":
+            if not clip.lengths[out[f"{s}_{p}"]] > 0:
+                raise RetargetError(f"{clip.name}: bone {clip.roles[f'{s}_{p}']!r} ({s}_{p}) has no length: it has no "
+                                    "child and its End Site offset is zero", source=clip.source)
+    return out
 
 
 def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO_ROBOT,

@@ -435,7 +435,8 @@ def test_bvh_frames_line_checked_against_the_data(tmp_path, capsys, frames, need
 @pytest.mark.parametrize("text, needle", [("1e-300", "outside 0.0001–1 s"), ("0", "outside"), ("nan", "finite"),
                                           ("5", "outside")])
 def test_bvh_frame_time_range(tmp_path, capsys, text, needle):
-    p = _edit_bvh(_synth(tmp_path), lambda ls: [f"Frame Time: {text}" if s.startswith("Frame Time:") else s for s in ls])
+    p = _edit_bvh(_synth(tmp_path),
+                  lambda ls: [f"Frame Time: {text}" if s.startswith("Frame Time:") else s for s in ls])
     one_line_error(capsys, ["import-mocap", str(p)], "p.bvh", f"line {_line_of(p, 'Frame Time:')}", needle)
 
 
@@ -507,8 +508,8 @@ def test_a_gigabyte_file_is_refused_before_it_is_read(tmp_path, capsys, kind):
 
 @pytest.mark.parametrize("where", ["folder", "below a file", "unwritable"])
 def test_import_mocap_out_checked_before_computing(tmp_path, capsys, never, where):
-    import imitlab.retarget
     import imitlab.io.mocap
+    import imitlab.retarget
 
     p = _synth(tmp_path)
     (tmp_path / "afile").write_text("x")

@@ -247,12 +247,13 @@ def bvh_skeleton(clip):
 
 
 def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", root_order=None, zero_end_sites=(),
-              position_channels_last=False, newline="\n"):
+              position_channels_last=False, root_positions=True, newline="\n"):
     """Write a BVH: ``local`` (T, B, 3, 3) rotations, ``root_pos`` (T, 3).
 
     ``names`` renames the joints (a dict or a function); ``orders`` gives each joint's rotation
     channel order (one string, or a dict by original name); ``zero_end_sites`` lists joints whose End
-    Site gets a zero offset (the bone then takes no length from it).
+    Site gets a zero offset (the bone then takes no length from it); ``root_positions=False`` gives
+    the root rotation channels only.
     """
     B = len(sk["names"])
     rename = (names if callable(names) else (lambda n: (names or {}).get(n, n)))
@@ -271,7 +272,7 @@ def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", r
         o = sk["offsets"][i]
         lines.append(f"{ind}\tOFFSET {o[0]:.6f} {o[1]:.6f} {o[2]:.6f}")
         rot = [f"{a}rotation" for a in order[i]]
-        if depth == 0:
+        if depth == 0 and root_positions:
             pos = ["Xposition", "Yposition", "Zposition"]
             chs = rot + pos if position_channels_last else pos + rot
         else:
@@ -291,7 +292,7 @@ def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", r
     cols = []
     for i in dfs:
         ang = Rotation.from_matrix(local[:, i]).as_euler(order[i].upper(), degrees=True)  # intrinsic
-        if i == 0:
+        if i == 0 and root_positions:
             cols += [ang, root_pos] if position_channels_last else [root_pos, ang]
         else:
             cols.append(ang)
@@ -352,8 +353,8 @@ def synth_bvh(path, seconds=3.0, rate=120.0, **kw):
 
 
 def test_synthetic_bvh_reads_and_retargets(tmp_path):
-    from imitlab.retarget import retarget
     from imitlab import JOINT_NAMES
+    from imitlab.retarget import retarget
 
     clip = read_bvh(synth_bvh(tmp_path / "s.bvh"))
     assert clip.n_frames == 360 and clip.rate_hz == 120.0
@@ -363,3 +364,111 @@ def test_synthetic_bvh_reads_and_retargets(tmp_path):
     r = retarget(clip)
     roll = r.q[:, JOINT_NAMES.index("l_shoulder_roll")]
     assert np.ptp(roll) > 120 and r.report["bent_against"]["l_knee"] == 0.0
+
+
+# -- issue 18: any BVH skeleton, through skeleton maps ---------------------------------------------
+def _mixamo_name(n):
+    """CMU's BVH joint names as Mixamo's (mixamorig:Spine2 is CMU's Spine1), in odd capitalisation."""
+    n = {"LowerBack": "Spine", "Spine": "Spine1", "Spine1": "Spine2"}.get(n, n)
+    return "MixamoRig:" + (n.lower() if "Left" in n else n)
+
+
+_COMMON = {"Spine1": "Chest", "Spine": "Abdomen", "LowerBack": "Waist"}
+for _s in ("Left", "Right"):
+    _COMMON.update({f"{_s}Shoulder": f"{_s}Collar", f"{_s}Arm": f"{_s}Shoulder", f"{_s}ForeArm": f"{_s}Elbow",
+                    f"{_s}Hand": f"{_s}Wrist", f"{_s}UpLeg": f"{_s}Hip", f"{_s}Leg": f"{_s}Knee",
+                    f"{_s}Foot": f"{_s}Ankle", f"{_s}ToeBase": f"{_s}Toe"})
+
+
+def _variants(tmp_path, sk, L, root, rate):
+    """The same motion as a CMU-named BVH, a Mixamo BVH (ZXY, positions last) and a Hips/Chest/
+    LeftShoulder-style BVH (YXZ, a rotation-only root); End Sites zero in the last two."""
+    leaves = [sk["names"][i] for i in sk["end_sites"]]
+    return {
+        "cmu_bvh": write_bvh(tmp_path / "cmu.bvh", sk, L, root, rate),
+        "mixamo": write_bvh(tmp_path / "mixamo.bvh", sk, L, root, rate, names=_mixamo_name, orders="ZXY",
+                            position_channels_last=True, zero_end_sites=leaves),
+        "common": write_bvh(tmp_path / "common.bvh", sk, L, root, rate, names=_COMMON, orders="YXZ",
+                            root_order="ZXY", root_positions=False, zero_end_sites=leaves),
+    }
+
+
+def _agree_with_cmu(files):
+    from imitlab.retarget import retarget
+
+    out = {}
+    ref = retarget(read_bvh(files["cmu_bvh"]))
+    for kind, f in files.items():
+        clip = read_bvh(f)
+        assert clip.skeleton_map == kind, (kind, clip.skeleton_map)
+        r = retarget(clip)
+        out[kind] = float(np.abs(r.q - ref.q).max())
+    return out
+
+
+def test_mixamo_and_common_skeletons_import_like_cmu(tmp_path, capsys):
+    L, root = synth_motion(seconds=3.0)
+    files = _variants(tmp_path, synth_skeleton(), L, root, 120.0)
+    assert "CHANNELS 3 Zrotation Xrotation Yrotation" in files["mixamo"].read_text()
+    assert "ROOT Hips\n{\n\tOFFSET 0.000000 0.000000 0.000000\n\tCHANNELS 3 Zrotation Xrotation Yrotation" in \
+        files["common"].read_text()
+    dev = _agree_with_cmu(files)
+    assert max(dev.values()) < 3.0, dev  # measured: 1e-4 deg (6 decimals in the files)
+    out = tmp_path / "o.csv"
+    assert main(["import-mocap", str(files["mixamo"]), "--out", str(out), "--json"]) == 0
+    assert '"skeleton_map": "mixamo"' in capsys.readouterr().out
+
+
+@pytest.mark.shared
+def test_cmu_motion_re_exported_as_mixamo_and_common_agrees_within_3_degrees(shared, tmp_path):
+    cmu = read_bvh(shared / "mocap" / "cmu" / "13_29.bvh")
+    sk = bvh_skeleton(cmu)
+    for t0, t1 in ((0.5, 3.5), (25.0, 28.0)):  # jumping jacks (arms), knee raises (legs)
+        sl = slice(int(t0 * 120), int(t1 * 120))
+        files = _variants(tmp_path, sk, cmu.local[sl], cmu.starts[sl, 0], 120.0)
+        dev = _agree_with_cmu(files)
+        assert max(dev.values()) < 3.0, (t0, dev)
+
+
+def test_missing_roles_are_named_with_the_closest_bones(tmp_path, capsys):
+    L, root = synth_motion(seconds=2.0)
+    names = {"LeftForeArm": "LeftLowArm", "RightForeArm": "RightLowArm", "Spine1": "Torso"}
+    p = write_bvh(tmp_path / "odd.bvh", synth_skeleton(), L, root, 120.0, names=names)
+    assert main(["import-mocap", str(p), "--out", str(tmp_path / "o.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "odd.bvh" in err, err
+    assert "no bones for the roles chest, l_forearm, r_forearm" in err
+    assert "l_forearm ~ LeftLowArm" in err and "--skeleton-map" in err, err
+    # a map of one's own names them
+    import json
+
+    mp = tmp_path / "odd.json"
+    bones = dict(json.loads((Path(__import__("imitlab.io.mocap").io.mocap.__file__).parent / "skeleton_maps" /
+                             "cmu_bvh.json").read_text())["bones"])
+    bones.update({"LeftLowArm": "l_forearm", "RightLowArm": "r_forearm", "Torso": "chest"})
+    mp.write_text(json.dumps({"name": "odd", "bones": bones}))
+    assert main(["import-mocap", str(p), "--skeleton-map", str(mp), "--out", str(tmp_path / "o.csv"),
+                 "--json"]) == 0
+    assert '"skeleton_map": "odd"' in capsys.readouterr().out
+    mp.write_text(json.dumps({"bones": {"Hips": "waist"}}))
+    assert main(["import-mocap", str(p), "--skeleton-map", str(mp)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "odd.json" in err and "unknown role 'waist'" in err
+
+
+def test_a_needed_bone_without_length_is_named(tmp_path, capsys):
+    """A forearm that ends in a zero End Site (no hand) has no direction to copy: said so, exit 2."""
+    sk = synth_skeleton()
+    L, root = synth_motion(seconds=2.0)
+    keep = [i for i, n in enumerate(sk["names"]) if not n.endswith("Hand")]
+    new = {old: k for k, old in enumerate(keep)}
+    sk2 = {"names": [sk["names"][i] for i in keep],
+           "parents": [-1 if sk["parents"][i] < 0 else new[sk["parents"][i]] for i in keep],
+           "offsets": sk["offsets"][keep],
+           "end_sites": {new[i]: e for i, e in sk["end_sites"].items() if i in new}}
+    for s in ("Left", "Right"):
+        sk2["end_sites"][sk2["names"].index(f"{s}ForeArm")] = np.zeros(3)
+    p = write_bvh(tmp_path / "nohands.bvh", sk2, L[:, keep], root, 120.0)
+    assert main(["import-mocap", str(p), "--out", str(tmp_path / "o.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nohands.bvh" in err and "'LeftForeArm' (l_forearm) has no length" in err

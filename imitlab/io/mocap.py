@@ -37,7 +37,8 @@ from ..retarget import axis_rotation
 
 __all__ = ["MAX_MOCAP_BYTES", "MAX_VALUE", "FRAME_TIME_RANGE_S", "MocapFormatError", "AsfSkeleton", "MocapClip",
            "read_asf", "read_amc", "read_bvh", "read_labels", "label_segments", "load_mocap", "LABEL_NAMES",
-           "CMU_ROLES", "CMU_BVH_ROLES", "CMU_ASF_TO_BVH"]
+           "CMU_ROLES", "CMU_BVH_ROLES", "CMU_ASF_TO_BVH", "ROLES", "BUILTIN_MAPS", "SkeletonMap", "builtin_map",
+           "choose_roles", "bone_key"]
 
 #: The exercise labels of the CMU calisthenics trials (one integer per 0.1 s).
 LABEL_NAMES = {1: "JumpJack", 2: "Jog", 3: "Squat", 4: "KneeRaise", 5: "ArmCircle", 6: "Twist", 7: "SideReach",
@@ -144,6 +145,126 @@ def _check_frames(n, dt, source, line):
     if (n - 1) * dt > MAX_DURATION_S:
         raise _err(f"{n} frames of {dt:g} s last {(n - 1) * dt:g} s: longer than the {MAX_DURATION_S:g} s a "
                    f"motion may last", source, line)
+
+
+# -- skeleton maps: bone names -> the retargeter's roles --------------------------------------------
+#: The body parts the retargeter needs (imitlab.retarget), each played by one bone.
+ROLES = ("pelvis", "chest", "head") + tuple(f"{s}_{p}" for s in "lr"
+                                            for p in ("upper_arm", "forearm", "thigh", "shank", "foot"))
+#: The built-in skeleton maps (``imitlab/io/skeleton_maps/<name>.json``), in the order tried.
+BUILTIN_MAPS = ("cmu_bvh", "mixamo", "common", "cmu_asf")
+_MAP_DIR = Path(__file__).with_name("skeleton_maps")
+_MAX_MAP_BYTES = 1 << 20
+
+
+def bone_key(name: str) -> str:
+    """How bone names are matched: without a namespace prefix (``mixamorig:``, ``mixamorig1:`` …),
+    case and the separators ``_ - . space`` ignored (``mixamorig:Left_Arm`` → ``leftarm``)."""
+    return re.sub(r"[\s_.\-]", "", name.rsplit(":", 1)[-1]).lower()
+
+
+@dataclass(frozen=True)
+class SkeletonMap:
+    """A skeleton map: which bone plays which of the retargeter's :data:`ROLES`.
+
+    A JSON file ``{"name": ..., "doc": ..., "bones": {"<bone>": "<role>", ...}}``; several bones may
+    play one role, and the first of them (in file order) that the skeleton has is taken.  Bone names
+    match by :func:`bone_key`.  ``imitlab/io/skeleton_maps/`` holds the built-in ones; ``import-mocap
+    --skeleton-map FILE`` takes one of yours (docs/mocap.md).
+    """
+
+    name: str
+    source: str
+    bones: tuple  # ((bone key, role), ...) in priority order
+
+    @classmethod
+    def load(cls, path) -> SkeletonMap:
+        path = Path(path)
+        import json
+
+        try:
+            size = path.stat().st_size
+            if size > _MAX_MAP_BYTES:
+                raise _err(f"{size} bytes: larger than the {_MAX_MAP_BYTES} a skeleton map may have", path)
+            doc = json.loads(path.read_bytes().decode("utf-8-sig"))
+        except FileNotFoundError:
+            raise _err("skeleton map not found", path) from None
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise _err(f"not a JSON skeleton map ({' '.join(str(exc).split())})", path) from None
+        except OSError as exc:
+            raise _err(f"cannot read: {exc.strerror}", path) from None
+        bones = doc.get("bones") if isinstance(doc, dict) else None
+        if not isinstance(bones, dict) or not bones:
+            raise _err('a skeleton map is a JSON object with "bones": {"<bone name>": "<role>", ...}', path)
+        out = []
+        for bone, role in bones.items():
+            if role not in ROLES:
+                raise _err(f"bone {bone!r}: unknown role {role!r}; roles are {', '.join(ROLES)}", path)
+            out.append((bone_key(bone), role))
+        name = doc.get("name") if isinstance(doc.get("name"), str) else path.stem
+        return cls(name, str(path), tuple(out))
+
+    def roles_for(self, bone_names) -> dict:
+        """Role → the skeleton's bone that plays it, for the roles this map finds."""
+        by_key = {}
+        for b in bone_names:
+            by_key.setdefault(bone_key(b), b)
+        out = {}
+        for key, role in self.bones:
+            if role not in out and key in by_key:
+                out[role] = by_key[key]
+        return out
+
+
+_BUILTIN: dict = {}
+
+
+def builtin_map(name: str) -> SkeletonMap:
+    """One of :data:`BUILTIN_MAPS`, read from the package."""
+    if name not in BUILTIN_MAPS:
+        raise ValueError(f"no built-in skeleton map {name!r}; they are {', '.join(BUILTIN_MAPS)}")
+    if name not in _BUILTIN:
+        _BUILTIN[name] = SkeletonMap.load(_MAP_DIR / f"{name}.json")
+    return _BUILTIN[name]
+
+
+def choose_roles(bone_names, skeleton_map: SkeletonMap | str | Path | None = None) -> tuple[dict, str]:
+    """The roles of a skeleton's bones, and the name of the map that gave them.
+
+    With ``skeleton_map`` None the built-in maps are tried (a ``mixamorig`` prefix puts Mixamo's
+    first) and the first that finds every role is taken; if none does, the one that finds most.
+    """
+    if skeleton_map is not None:
+        m = skeleton_map if isinstance(skeleton_map, SkeletonMap) else SkeletonMap.load(skeleton_map)
+        return m.roles_for(bone_names), m.name
+    order = list(BUILTIN_MAPS)
+    if any(b.lower().startswith("mixamorig") for b in bone_names):
+        order.remove("mixamo")
+        order.insert(0, "mixamo")
+    best = None
+    for name in order:
+        roles = builtin_map(name).roles_for(bone_names)
+        if len(roles) == len(ROLES):
+            return roles, name
+        if best is None or len(roles) > len(best[0]):
+            best = (roles, name)
+    return best
+
+
+def missing_roles_message(bone_names, roles, map_name, missing) -> str:
+    """One line: the roles no bone plays, with the bones nearest each in name, and what to do."""
+    import difflib
+
+    keys = {bone_key(b): b for b in bone_names if b not in roles.values()}
+    hints = []
+    for role in missing:
+        cands = {k for n in BUILTIN_MAPS for k, r in builtin_map(n).bones if r == role}
+        scored = sorted(((max(difflib.SequenceMatcher(None, k, c).ratio() for c in cands), b)
+                         for k, b in keys.items()), reverse=True)
+        near = [b for sc, b in scored[:2] if sc >= 0.5]
+        hints.append(f"{role} ~ {' or '.join(near)}" if near else f"{role} ~ none")
+    return (f"the skeleton has no bones for the roles {', '.join(missing)} (skeleton map {map_name}); "
+            f"closest bones: {'; '.join(hints)}; pass --skeleton-map FILE (docs/mocap.md)")
 
 
 # -- ASF ---------------------------------------------------------------------------------------
@@ -400,7 +521,9 @@ class MocapClip:
     unit_m : float or None
         Metres per file unit.
     roles : dict of str to str
-        Body parts (pelvis, chest, head, l_upper_arm, …) → bone name, for retargeting.
+        Body parts (:data:`ROLES`: pelvis, chest, head, l_upper_arm, …) → bone name, for retargeting.
+    skeleton_map : str
+        The name of the skeleton map that gave ``roles``.
     """
 
     name: str
@@ -416,6 +539,7 @@ class MocapClip:
     ends: np.ndarray
     unit_m: float | None = None
     roles: dict = field(default_factory=dict)
+    skeleton_map: str = ""
 
     @property
     def n_frames(self) -> int:
@@ -461,7 +585,15 @@ class MocapClip:
         sl = slice(start, stop)
         return MocapClip(self.name, self.source, self.rate_hz, self.bones, self.parents, self.directions,
                          self.lengths, self.local[sl], self.rotations[sl], self.starts[sl], self.ends[sl],
-                         self.unit_m, dict(self.roles))
+                         self.unit_m, dict(self.roles), self.skeleton_map)
+
+    def missing_roles(self, need=ROLES) -> str | None:
+        """None if a bone plays every role in ``need``, else the one-line reason (the missing roles,
+        the nearest bone names, ``--skeleton-map``)."""
+        missing = [r for r in need if r not in self.roles]
+        if not missing:
+            return None
+        return missing_roles_message(self.bones, self.roles, self.skeleton_map or "none", missing)
 
     def __repr__(self):
         return (f"MocapClip({self.name!r}, {self.n_frames} frames at {self.rate_hz:g} Hz, "
@@ -492,7 +624,8 @@ def _chain(local, parents, directions, lengths, root_pos, offsets=None, translat
     return R, starts, ends
 
 
-def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0, name: str | None = None) -> MocapClip:
+def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0, name: str | None = None,
+             skeleton_map=None) -> MocapClip:
     """Read an AMC motion through its skeleton and run forward kinematics.
 
     Parameters
@@ -504,6 +637,8 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
         CMU ASF reads any CMU AMC up to bone lengths.
     rate_hz : float
         Frame rate (CMU: 120 Hz; AMC files do not store it).
+    skeleton_map : SkeletonMap or path-like, optional
+        Which bone plays which role (:func:`choose_roles`); default: the built-in maps.
 
     Returns
     -------
@@ -602,16 +737,17 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
             M = np.broadcast_to(np.eye(3), (T, 3, 3))
         local[:, i] = C @ M @ C.T
     R, starts, ends = _chain(local, sk.parents, sk.directions, sk.lengths, root_pos)
+    roles, map_name = choose_roles(sk.names, skeleton_map)
     return MocapClip(name or path.stem, str(path), float(rate_hz), sk.names, sk.parents, sk.directions.copy(),
-                     sk.lengths.copy(), local, R, starts, ends, sk.unit_m,
-                     {k: v for k, v in CMU_ROLES.items() if v in sk.names})
+                     sk.lengths.copy(), local, R, starts, ends, sk.unit_m, roles, map_name)
 
 
 # -- BVH ---------------------------------------------------------------------------------------
 _BVH_CH = {"xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation"}
 
 
-def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, euler: str = "intrinsic") -> MocapClip:
+def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, euler: str = "intrinsic",
+             skeleton_map=None) -> MocapClip:
     """Read a BVH file and run forward kinematics.
 
     Parameters
@@ -620,8 +756,11 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
     unit_m : float, optional
         Metres per file unit, if known.
     euler : {"intrinsic", "extrinsic"}
-        How the rotation channels compose.  BVH is intrinsic in channel order; "extrinsic" is
-        there only to measure what the wrong reading costs (docs/mocap.md).
+        How the rotation channels compose.  BVH is intrinsic in channel order (any order: ZYX,
+        ZXY, YXZ …); "extrinsic" is there only to measure what the wrong reading costs (docs/mocap.md).
+    skeleton_map : SkeletonMap or path-like, optional
+        Which joint plays which role (:func:`choose_roles`); default: the built-in maps (CMU,
+        Mixamo, Hips/Chest/LeftShoulder/LeftElbow/…).
 
     Returns
     -------
@@ -804,12 +943,12 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
             dirs[i] = cand[0] / lens[i]
     # BVH: a joint starts at the parent's start + R_parent · offset (+ its own position channels)
     R, starts, ends = _chain(local, parents, dirs, lens, root_pos, offsets=offs, translations=trans)
-    roles = {k_: v for k_, v in CMU_BVH_ROLES.items() if v in names}
+    roles, map_name = choose_roles(names, skeleton_map)
     rate = 1.0 / dt
     if abs(rate - round(rate)) < 1e-4 * rate:  # "Frame Time: .0083333" is 120 Hz written to 7 digits
         rate = float(round(rate))
     return MocapClip(name or path.stem, str(path), rate, tuple(names), tuple(parents), dirs, lens, local, R,
-                     starts, ends, unit_m, roles)
+                     starts, ends, unit_m, roles, map_name)
 
 
 # -- labels ------------------------------------------------------------------------------------
