@@ -443,7 +443,7 @@ def test_missing_roles_are_named_with_the_closest_bones(tmp_path, capsys):
     import json
 
     mp = tmp_path / "odd.json"
-    bones = dict(json.loads((Path(__import__("imitlab.io.mocap").io.mocap.__file__).parent / "skeleton_maps" /
+    bones = dict(json.loads((Path(__import__("imitlab.io.mocap").io.mocap.__file__).parent / "skeleton-maps" /
                              "cmu_bvh.json").read_text())["bones"])
     bones.update({"LeftLowArm": "l_forearm", "RightLowArm": "r_forearm", "Torso": "chest"})
     mp.write_text(json.dumps({"name": "odd", "bones": bones}))

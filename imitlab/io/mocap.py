@@ -151,9 +151,9 @@ def _check_frames(n, dt, source, line):
 #: The body parts the retargeter needs (imitlab.retarget), each played by one bone.
 ROLES = ("pelvis", "chest", "head") + tuple(f"{s}_{p}" for s in "lr"
                                             for p in ("upper_arm", "forearm", "thigh", "shank", "foot"))
-#: The built-in skeleton maps (``imitlab/io/skeleton_maps/<name>.json``), in the order tried.
+#: The built-in skeleton maps (``imitlab/io/skeleton-maps/<name>.json``), in the order tried.
 BUILTIN_MAPS = ("cmu_bvh", "mixamo", "common", "cmu_asf")
-_MAP_DIR = Path(__file__).with_name("skeleton_maps")
+_MAP_DIR = Path(__file__).with_name("skeleton-maps")
 _MAX_MAP_BYTES = 1 << 20
 
 
@@ -169,7 +169,7 @@ class SkeletonMap:
 
     A JSON file ``{"name": ..., "doc": ..., "bones": {"<bone>": "<role>", ...}}``; several bones may
     play one role, and the first of them (in file order) that the skeleton has is taken.  Bone names
-    match by :func:`bone_key`.  ``imitlab/io/skeleton_maps/`` holds the built-in ones; ``import-mocap
+    match by :func:`bone_key`.  ``imitlab/io/skeleton-maps/`` holds the built-in ones; ``import-mocap
     --skeleton-map FILE`` takes one of yours (docs/mocap.md).
     """
 
