@@ -656,6 +656,44 @@ def find_period(q, rate_hz: float, *, min_s: float = 0.4, max_s: float = 4.0) ->
     return float((lags[i] + np.clip(off, -0.5, 0.5)) / rate_hz), float(y1)
 
 
+#: The largest time stretch ``rhythmic_motion`` applies to whole cycles that fall just short of 2 s.
+MAX_STRETCH = 0.10
+#: A cut's loop "closes" when its end meets its start within this (deg, every joint).
+CLOSURE_DEG = 15.0
+
+
+def _one_cycle(t, q, min_duration: float, rate_hz: float, min_range_deg: float = 20.0, max_cycle_s: float = 8.0):
+    """A slow exercise's single cycle: the window of ``min_duration`` to ``max_cycle_s`` whose end best
+    meets its start (angles and one-output-frame velocities), if its loop closes (angles within
+    :data:`CLOSURE_DEG`, velocities within a quarter of the window's fastest, or 1° per frame) and it
+    moves (some joint ranges over ``min_range_deg``).  Returns (start time, length) or None."""
+    n = len(t)
+    if n < 3:
+        return None
+    fr = (n - 1) / (t[-1] - t[0])
+    k_min = int(math.ceil(min_duration * fr - 1e-9))
+    if k_min > n - 2:
+        return None
+    v = np.diff(q, axis=0) * (fr / rate_hz)  # per output frame
+    best = (np.inf, None, None)
+    for k in range(k_min, min(n - 1, int(max_cycle_s * fr) + 1)):
+        d0 = q[k:n - 1] - q[: n - 1 - k]
+        dv = v[k:] - v[: n - 1 - k]
+        cost = np.sum(d0 ** 2, axis=1) + 4.0 * np.sum(dv ** 2, axis=1)
+        i = int(np.argmin(cost))
+        if cost[i] < best[0]:
+            best = (float(cost[i]), i, k)
+    _, i, k = best
+    closure = float(np.max(np.abs(q[i + k] - q[i])))
+    # the loop closes in angle and in velocity: no kink at the seam (a sine's half-cycle meets in angle)
+    kink = float(np.max(np.abs(v[i + k] - v[i])))
+    if closure > CLOSURE_DEG or kink > max(1.0, 0.25 * float(np.abs(v[i:i + k]).max())):
+        return None
+    if float(np.max(np.ptp(q[i:i + k + 1], axis=0))) < min_range_deg:
+        return None
+    return float(t[i]), k / fr
+
+
 def _reference_joint(q) -> int:
     """The left joint of the mirror pair that moves most (largest summed range); the neck if none."""
     rng = np.ptp(q, axis=0)
@@ -675,8 +713,13 @@ def rhythmic_motion(ret: Retargeted, t0: float, t1: float, *, name: str | None =
 
     1. The period P by autocorrelation (:func:`find_period`) of the filtered angles in [t0, t1].
     2. n = the most whole cycles that fit; n · P must reach ``min_duration`` (2 s: the HMM's
-       N = 20 frames at 10 Hz).  Among the windows of n · P inside [t0, t1], the one whose end
-       best meets its start (angles and velocities).
+       N = 20 frames at 10 Hz), or fall short of it by at most :data:`MAX_STRETCH` (10 %), and then
+       the n cycles are stretched in time to last ``min_duration`` (two cycles of 0.998 s are not
+       refused).  Among the windows of n · P inside [t0, t1], the one whose end best meets its start
+       (angles and velocities); the most cycles whose loop closes within :data:`CLOSURE_DEG`.  If none
+       closes (or no period is found: a slow exercise whose one cycle lasts over 2 s has no second
+       autocorrelation peak), one cycle: the window of at least ``min_duration`` that closes best
+       (:func:`_one_cycle`), if it closes within :data:`CLOSURE_DEG`; else the best-closing cycles.
     3. Sampled at ``rate_hz`` with N_f = round(n · P · rate) frames over exactly n · P (a time
        stretch below half a frame), the end-start mismatch δ is removed by the ramp δ · k / N_f,
        so the motion repeats without a jump; then clipped at the joint limits.
@@ -689,7 +732,8 @@ def rhythmic_motion(ret: Retargeted, t0: float, t1: float, *, name: str | None =
     motion : Motion
         17 joints at ``ret.rate_hz``, times from 0.
     info : dict
-        ``period_s``, ``cycles``, ``t0``, ``t1`` (window in the trial), ``strength``,
+        ``period_s``, ``cycles``, ``stretch`` (output time / capture time, 1 but for the stretch),
+        ``t0``, ``t1`` (window in the trial), ``strength`` (nan for a one-cycle cut),
         ``closure_deg`` (largest |δ|), ``reference_joint`` and the :func:`motion_report` of the cut.
 
     Raises
@@ -707,30 +751,26 @@ def rhythmic_motion(ret: Retargeted, t0: float, t1: float, *, name: str | None =
     tf, qf = ret.t_fine, ret.q_fine
     fine_rate = (len(tf) - 1) / (tf[-1] - tf[0])
     sel = (tf >= t0 - 1e-9) & (tf <= t1 + 1e-9)
+    no_period = None
     if period is None:
-        P, strength = find_period(qf[sel], fine_rate, min_s=period_range[0], max_s=min(period_range[1], dur))
+        try:
+            P, strength = find_period(qf[sel], fine_rate, min_s=period_range[0], max_s=min(period_range[1], dur))
+        except RetargetError as exc:
+            P, strength, no_period = None, float("nan"), str(exc)
     else:
         P, strength = float(period), float("nan")
-    n_max = int(math.floor(dur / P + 1e-9))
-    n_min = max(1, int(math.ceil(min_duration / P - 1e-9)))
-    if n_max < n_min:
-        raise RetargetError(f"{name}: only {n_max} whole cycle{'s' if n_max != 1 else ''} of {P:.2f} s fit in "
-                            f"{dur:.1f} s; a rhythmic motion needs at least {min_duration:.1f} s",
-                            source=ret.info.get("source"))
 
-    def window(n):
-        """The n-cycle window whose end meets its start best (angle and one-frame velocity)."""
-        L = n * P
-        nf = int(round(L * rate))
+    def sample(s0, L, nf):
+        tt = s0 + np.arange(nf + 1) * (L / nf)
+        return np.column_stack([np.interp(tt, tf, qf[:, k]) for k in range(qf.shape[1])])
 
-        def sample(s0):
-            tt = s0 + np.arange(nf + 1) * (L / nf)
-            return np.column_stack([np.interp(tt, tf, qf[:, k]) for k in range(qf.shape[1])])
-
+    def window(n, L, nf):
+        """The window of L s (n cycles, nf frames) whose end meets its start best (angle and one-frame
+        velocity)."""
         starts = t0 + np.arange(int(math.floor((dur - L) * rate + 1e-9)) + 1) / rate
         best = (np.inf, None, None)
         for s0 in starts:
-            x = sample(s0)
+            x = sample(s0, L, nf)
             d0 = x[-1] - x[0]
             dv = (x[-1] - x[-2]) - (x[1] - x[0])
             cost = float(np.sum(d0 ** 2) + np.sum(dv ** 2) * 4.0)
@@ -738,10 +778,38 @@ def rhythmic_motion(ret: Retargeted, t0: float, t1: float, *, name: str | None =
                 best = (cost, s0, x)
         return n, L, nf, best[1], best[2], float(np.max(np.abs(best[2][-1] - best[2][0])))
 
-    # the most cycles whose loop closes within 15°, else the best-closing number of cycles
-    wins = [window(n) for n in range(n_max, n_min - 1, -1)]
-    good = [w for w in wins if w[5] <= 15.0]
-    n, L, nf, best, best_q, _ = good[0] if good else min(wins, key=lambda w: w[5])
+    # the most whole cycles reaching min_duration; if they fall just short of it, n_max cycles stretched
+    # in time by at most MAX_STRETCH (two cycles of 0.998 s last 2 s); the most cycles whose loop closes
+    # within CLOSURE_DEG, else a slow exercise's one cycle that closes, else the best-closing cycles
+    wins, refusal = [], no_period
+    if P is not None:
+        n_max = int(math.floor(dur / P + 1e-9))
+        n_min = max(1, int(math.ceil(min_duration / P - 1e-9)))
+        if n_max >= n_min:
+            wins = [window(n, n * P, int(round(n * P * rate))) for n in range(n_max, n_min - 1, -1)]
+        elif n_max >= 1 and min_duration / (n_max * P) <= 1.0 + MAX_STRETCH:
+            wins = [window(n_max, n_max * P, int(math.ceil(min_duration * rate - 1e-9)))]
+        else:
+            refusal = (f"only {n_max} whole cycle{'s' if n_max != 1 else ''} of {P:.2f} s fit in {dur:.1f} s; "
+                       f"a rhythmic motion needs at least {min_duration:.1f} s (a time stretch of at most "
+                       f"{100 * MAX_STRETCH:g}% is allowed)")
+    good = [w for w in wins if w[5] <= CLOSURE_DEG]
+    if good:
+        chosen = good[0]
+    else:
+        one = _one_cycle(tf[sel], qf[sel], min_duration, rate)
+        if one is not None:
+            s0, L = one
+            nf = int(round(L * rate))
+            x = sample(s0, L, nf)
+            chosen = (1, L, nf, s0, x, float(np.max(np.abs(x[-1] - x[0]))))
+            P, strength = L, float("nan")
+        elif wins:
+            chosen = min(wins, key=lambda w: w[5])
+        else:
+            raise RetargetError(f"{name}: {refusal}; nor does one cycle of at least {min_duration:.1f} s close its "
+                                f"loop within {CLOSURE_DEG:g}°", source=ret.info.get("source"))
+    n, L, nf, best, best_q, _ = chosen
     delta = best_q[-1] - best_q[0]
     q = best_q[:-1] - np.outer(np.arange(nf) / nf, delta)
     lo = np.array([JOINT_LIMITS_DEG[n_][0] for n_ in JOINT_NAMES])
@@ -761,7 +829,8 @@ def rhythmic_motion(ret: Retargeted, t0: float, t1: float, *, name: str | None =
     motion = Motion(name, t, q, JOINT_NAMES)
     rep = motion_report(np.append(t, nf / rate), np.vstack([q, q[:1]]), np.vstack([q_raw, q_raw[:1]]))
     rep["frames"], rep["rate_hz"], rep["duration_s"] = nf, float(rate), nf / rate
-    info = {"period_s": nf / rate / n, "period_autocorr_s": P, "cycles": n, "t0": float(best), "t1": float(best + L),
+    info = {"period_s": nf / rate / n, "period_autocorr_s": P, "cycles": n, "stretch": nf / rate / L,
+            "t0": float(best), "t1": float(best + L),
             "strength": strength, "closure_deg": float(np.max(np.abs(delta))), "reference_joint": JOINT_NAMES[ref],
             "phase_shift_frames": shift, "report": rep}
     return motion, info

@@ -321,3 +321,42 @@ def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path):
         assert r.report["bent_against"][j] == 0.0
     assert r.report["over_speed"] == [], r.report["max_speed_deg_s"]
     assert max(r.report["max_speed_deg_s"].values()) < SERVO_MAX_SPEED_DEG_S
+
+
+# -- issue 18: segments that hold enough motion import -----------------------------------------------
+def _arm_clip(period, seconds, shape=None):
+    def arm(t):
+        a = np.radians(60 + 40 * np.sin(2 * np.pi * t / period)) if shape is None else np.radians(shape(t))
+        u = (0.0, np.sin(a), -np.cos(a))
+        return pose(lhumerus=u, lradius=u, rhumerus=(0.0, -np.sin(a), -np.cos(a)),
+                    rradius=(0.0, -np.sin(a), -np.cos(a)))
+
+    return retarget(stick_clip(arm, T=int(round(seconds * 120))))
+
+
+def test_whole_cycles_just_short_of_two_seconds_are_stretched_not_refused():
+    """Two cycles of 0.998 s (1.996 s) in a 2.3 s segment: the old cut refused them ("only 2 whole
+    cycles of 1.00 s fit"); a 0.2% time stretch serves the HMM as well."""
+    r = _arm_clip(0.998, 2.3)
+    m, info = rhythmic_motion(r, 0.0, r.t[-1])
+    assert info["cycles"] == 2 and info["period_autocorr_s"] == pytest.approx(0.998, abs=0.01)
+    assert 1.0 < info["stretch"] <= 1.01 and m.duration + 1 / m.rate_hz >= 2.0
+    assert info["closure_deg"] < 5
+    # beyond a 10% stretch, and with no one cycle of 2 s that closes, it is still refused, saying why
+    r = _arm_clip(1.5, 2.4)
+    with pytest.raises(RetargetError, match=r"only 1 whole cycle of 1.5\d s fit in 2.4 s.*10% is allowed.*nor does "
+                                            r"one cycle of at least 2.0 s close its loop"):
+        rhythmic_motion(r, 0.0, r.t[-1])
+
+
+def test_a_slow_exercise_with_one_cycle_over_two_seconds_imports_as_one_cycle():
+    """A squat-like arm raise and lower over 2.6 s in a 3.0 s segment: one autocorrelation peak at most,
+    the loop closes: one cycle."""
+    def shape(t):
+        return 5 + 80 * np.sin(np.pi * min(t, 2.6) / 2.6) ** 2
+
+    r = _arm_clip(None, 3.0, shape=shape)
+    m, info = rhythmic_motion(r, 0.0, r.t[-1])
+    assert info["cycles"] == 1 and 2.5 <= info["period_s"] <= 3.0 and info["closure_deg"] < 3
+    q = m.column("l_shoulder_roll")
+    assert np.ptp(q) > 70
