@@ -59,7 +59,7 @@ class Person:
         Wrist − shoulder and ankle − hip, in the heading frame (x forward, y left, z up), divided by
         the person's arm and leg length (unit-free: multiply by the robot's).
     foot_height : dict side → ndarray (T,)
-        The foot's lowest point (ankle or toe) above its lowest level in the motion, m.
+        The foot's lowest point (ankle or toe) above its lowest level in the motion, in leg lengths.
     contact : dict side → ndarray (T,) of bool
         The person's foot on the ground (lower than ``contact_height`` above that level).
     t_clip : ndarray (T,)
@@ -95,7 +95,7 @@ def _heading(R_pelvis_robot):
     return H
 
 
-def person_from_clip(clip, t_clip, *, axes=None, contact_height: float = 0.03) -> Person:
+def person_from_clip(clip, t_clip, *, axes=None, contact_height: float = 0.035) -> Person:
     """The person's hand and foot vectors and foot contacts at capture times ``t_clip``.
 
     Parameters
@@ -107,7 +107,8 @@ def person_from_clip(clip, t_clip, *, axes=None, contact_height: float = 0.03) -
     axes : ndarray (3, 3)
         Capture axes → robot axes (default :data:`imitlab.retarget.CMU_TO_ROBOT`).
     contact_height : float
-        A foot is on the ground while its lowest point is within this of its lowest level, m.
+        A foot is on the ground while its lowest point is within this share of the leg's length
+        (hip to ankle) of its lowest level: 2.9 cm for CMU's subjects (0.82 m legs), in any unit.
     """
     from .retarget import CMU_TO_ROBOT
 
@@ -133,9 +134,9 @@ def person_from_clip(clip, t_clip, *, axes=None, contact_height: float = 0.03) -
         hand[s] = local(at(f"{s}_forearm", True) - at(f"{s}_upper_arm", False)) / arm
         foot[s] = local(at(f"{s}_shank", True) - at(f"{s}_thigh", False)) / leg
         low = np.minimum(at(f"{s}_shank", True)[:, 2], at(f"{s}_foot", True)[:, 2])
-        height[s] = low - low.min()
+        height[s] = (low - low.min()) / leg
         contact[s] = height[s] < contact_height
-    return Person(hand, foot, height, contact, np.asarray(t_clip, float), {"contact_height_m": contact_height})
+    return Person(hand, foot, height, contact, np.asarray(t_clip, float), {"contact_height": contact_height})
 
 
 def rhythmic_clip_times(info, n_frames: int) -> np.ndarray:

@@ -217,12 +217,19 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
         what the robot could not do, in words); ``seconds``; ``results`` (not JSON).
     """
     t0 = time.perf_counter()
+    skipped, source = {}, None
     if motions is None:
-        motions, infos = load_exercises(data)[:2]
+        motions, infos, skipped, _ = load_exercises(data)
+        source = mocap_dir(data)
     order = [n for n in list(teacher) + list(student)]
     missing = [n for n in order if n not in motions]
     if missing:
-        raise KeyError(f"no motions {missing}; have {sorted(motions)}")
+        if source is None:
+            raise KeyError(f"no motions {missing}; have {sorted(motions)}")
+        why = [skipped[n].split(": ", 1)[-1] if n in skipped else
+               f"no {_exercise(n)} segment in {n.split('_', 1)[1]}_labels10fps.txt" for n in missing]
+        raise HumanDataError(f"cannot run the experiment without {', '.join(missing)}: {'; '.join(why)}",
+                             source=source)
     if balance and infos is None:
         try:
             infos = load_exercises(data)[1]

@@ -2,7 +2,7 @@
 
 Both formats describe a tree of bones and, per frame, each bone's rotation relative to its parent.
 The readers turn them into one :class:`MocapClip`: per frame and bone the world rotation, and the
-bone's start and end points.  Only numpy and :mod:`scipy.spatial.transform` are used.
+bone's start and end points.  Only numpy is used (so that reading, and refusing, a file is quick).
 
 Conventions (checked on CMU trial 13_29, read both ways; ``docs/mocap.md``)
 -------------------------------------------------------------------------
@@ -31,13 +31,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import FormatError
+from ..motion import MAX_DURATION_S, MAX_FRAMES
 from ..retarget import axis_rotation
 
-__all__ = ["MocapFormatError", "AsfSkeleton", "MocapClip", "read_asf", "read_amc", "read_bvh", "read_labels",
-           "label_segments", "load_mocap", "LABEL_NAMES", "CMU_ROLES", "CMU_BVH_ROLES", "CMU_ASF_TO_BVH"]
+__all__ = ["MAX_MOCAP_BYTES", "MAX_VALUE", "FRAME_TIME_RANGE_S", "MocapFormatError", "AsfSkeleton", "MocapClip",
+           "read_asf", "read_amc", "read_bvh", "read_labels", "label_segments", "load_mocap", "LABEL_NAMES",
+           "CMU_ROLES", "CMU_BVH_ROLES", "CMU_ASF_TO_BVH", "ROLES", "BUILTIN_MAPS", "SkeletonMap", "builtin_map",
+           "choose_roles", "bone_key"]
 
 #: The exercise labels of the CMU calisthenics trials (one integer per 0.1 s).
 LABEL_NAMES = {1: "JumpJack", 2: "Jog", 3: "Squat", 4: "KneeRaise", 5: "ArmCircle", 6: "Twist", 7: "SideReach",
@@ -65,6 +67,17 @@ for _a, _b in (("l", "Left"), ("r", "Right")):
                            f"{_a}thumb": f"{_c}Thumb"})
 
 
+#: The largest motion-capture file read (ASF, AMC, BVH, labels), checked before reading: 600 s of a
+#: 240 Hz capture fit (a CMU AMC takes about 0.1 MB per second at 120 Hz).
+MAX_MOCAP_BYTES = 256 * 1024 * 1024
+#: The largest magnitude of any number in a file (angles in degrees or radians, lengths, positions):
+#: beyond it a rotation's sine has no correct digit left (1e308° read as a knee angle was off by 31°).
+MAX_VALUE = 1e6
+#: BVH ``Frame Time`` range (s), and the AMC ``rate_hz`` range as its inverse: 1 Hz to 10 kHz.
+FRAME_TIME_RANGE_S = (1e-4, 1.0)
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+
+
 class MocapFormatError(FormatError):
     """A malformed ASF, AMC, BVH or labels file; the message names the file and the line."""
 
@@ -82,21 +95,177 @@ def _floats(tokens, source, line, what):
             raise _err(f"{what}: {tok!r} is not a number", source, line) from None
         if not math.isfinite(v):
             raise _err(f"{what}: {tok!r} is not a finite number", source, line)
+        if abs(v) > MAX_VALUE:
+            raise _err(f"{what}: {tok!r} is beyond ±{MAX_VALUE:g}", source, line)
         out.append(v)
     return out
 
 
+def _check_values(vals, tokens, source, line, what):
+    """``vals`` (floats of ``tokens``) finite and within ±MAX_VALUE, else the error naming the token."""
+    for v, tok in zip(vals, tokens, strict=True):
+        if not (-MAX_VALUE <= v <= MAX_VALUE):
+            _floats([tok], source, line, what)
+
+
 def _read_lines(path):
+    """The file's lines, split at LF, CRLF or CR only (``\\v``, ``\\f``, ``\\x85``, ``\\u2028`` … are
+    not line breaks, so a line number is the one a text editor shows); the size is checked first."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8-sig", errors="strict")
+        if path.is_dir():
+            raise _err("is a folder, not a file", path)
+        size = path.stat().st_size
+        if size > MAX_MOCAP_BYTES:
+            raise _err(f"{size} bytes: larger than the {MAX_MOCAP_BYTES} a motion-capture file may have", path)
+        text = path.read_bytes().decode("utf-8-sig", errors="strict")
     except FileNotFoundError:
         raise _err("file not found", path) from None
     except UnicodeDecodeError as exc:
         raise _err(f"not a text file ({exc.reason} at byte {exc.start})", path) from None
     except OSError as exc:
         raise _err(f"cannot read: {exc.strerror}", path) from None
-    return path, text.splitlines()
+    if "\x00" in text:
+        raise _err(f"not a text file (a NUL byte on line {text.count(chr(10), 0, text.index(chr(0))) + 1})", path)
+    lines = _LINE_BREAK.split(text)
+    if lines and lines[-1] == "":
+        lines.pop()
+    return path, lines
+
+
+def _check_rate(rate_hz, source, line=None, what="rate"):
+    lo, hi = FRAME_TIME_RANGE_S
+    if not (1.0 / hi <= rate_hz <= 1.0 / lo):
+        raise _err(f"{what} {rate_hz:g} Hz is outside {1 / hi:g}–{1 / lo:g} Hz", source, line)
+
+
+def _check_frames(n, dt, source, line):
+    """The frame count and duration within a motion's limits (imitlab.motion)."""
+    if n > MAX_FRAMES:
+        raise _err(f"{n} frames: more than the {MAX_FRAMES} a motion may have", source, line)
+    if (n - 1) * dt > MAX_DURATION_S:
+        raise _err(f"{n} frames of {dt:g} s last {(n - 1) * dt:g} s: longer than the {MAX_DURATION_S:g} s a "
+                   f"motion may last", source, line)
+
+
+# -- skeleton maps: bone names -> the retargeter's roles --------------------------------------------
+#: The body parts the retargeter needs (imitlab.retarget), each played by one bone.
+ROLES = ("pelvis", "chest", "head") + tuple(f"{s}_{p}" for s in "lr"
+                                            for p in ("upper_arm", "forearm", "thigh", "shank", "foot"))
+#: The built-in skeleton maps (``imitlab/io/skeleton-maps/<name>.json``), in the order tried.
+BUILTIN_MAPS = ("cmu_bvh", "mixamo", "common", "cmu_asf")
+_MAP_DIR = Path(__file__).with_name("skeleton-maps")
+_MAX_MAP_BYTES = 1 << 20
+
+
+def bone_key(name: str) -> str:
+    """How bone names are matched: without a namespace prefix (``mixamorig:``, ``mixamorig1:`` …),
+    case and the separators ``_ - . space`` ignored (``mixamorig:Left_Arm`` → ``leftarm``)."""
+    return re.sub(r"[\s_.\-]", "", name.rsplit(":", 1)[-1]).lower()
+
+
+@dataclass(frozen=True)
+class SkeletonMap:
+    """A skeleton map: which bone plays which of the retargeter's :data:`ROLES`.
+
+    A JSON file ``{"name": ..., "doc": ..., "bones": {"<bone>": "<role>", ...}}``; several bones may
+    play one role, and the first of them (in file order) that the skeleton has is taken.  Bone names
+    match by :func:`bone_key`.  ``imitlab/io/skeleton-maps/`` holds the built-in ones; ``import-mocap
+    --skeleton-map FILE`` takes one of yours (docs/mocap.md).
+    """
+
+    name: str
+    source: str
+    bones: tuple  # ((bone key, role), ...) in priority order
+
+    @classmethod
+    def load(cls, path) -> SkeletonMap:
+        path = Path(path)
+        import json
+
+        try:
+            size = path.stat().st_size
+            if size > _MAX_MAP_BYTES:
+                raise _err(f"{size} bytes: larger than the {_MAX_MAP_BYTES} a skeleton map may have", path)
+            doc = json.loads(path.read_bytes().decode("utf-8-sig"))
+        except FileNotFoundError:
+            raise _err("skeleton map not found", path) from None
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise _err(f"not a JSON skeleton map ({' '.join(str(exc).split())})", path) from None
+        except OSError as exc:
+            raise _err(f"cannot read: {exc.strerror}", path) from None
+        bones = doc.get("bones") if isinstance(doc, dict) else None
+        if not isinstance(bones, dict) or not bones:
+            raise _err('a skeleton map is a JSON object with "bones": {"<bone name>": "<role>", ...}', path)
+        out = []
+        for bone, role in bones.items():
+            if role not in ROLES:
+                raise _err(f"bone {bone!r}: unknown role {role!r}; roles are {', '.join(ROLES)}", path)
+            out.append((bone_key(bone), role))
+        name = doc.get("name") if isinstance(doc.get("name"), str) else path.stem
+        return cls(name, str(path), tuple(out))
+
+    def roles_for(self, bone_names) -> dict:
+        """Role → the skeleton's bone that plays it, for the roles this map finds."""
+        by_key = {}
+        for b in bone_names:
+            by_key.setdefault(bone_key(b), b)
+        out = {}
+        for key, role in self.bones:
+            if role not in out and key in by_key:
+                out[role] = by_key[key]
+        return out
+
+
+_BUILTIN: dict = {}
+
+
+def builtin_map(name: str) -> SkeletonMap:
+    """One of :data:`BUILTIN_MAPS`, read from the package."""
+    if name not in BUILTIN_MAPS:
+        raise ValueError(f"no built-in skeleton map {name!r}; they are {', '.join(BUILTIN_MAPS)}")
+    if name not in _BUILTIN:
+        _BUILTIN[name] = SkeletonMap.load(_MAP_DIR / f"{name}.json")
+    return _BUILTIN[name]
+
+
+def choose_roles(bone_names, skeleton_map: SkeletonMap | str | Path | None = None) -> tuple[dict, str]:
+    """The roles of a skeleton's bones, and the name of the map that gave them.
+
+    With ``skeleton_map`` None the built-in maps are tried (a ``mixamorig`` prefix puts Mixamo's
+    first) and the first that finds every role is taken; if none does, the one that finds most.
+    """
+    if skeleton_map is not None:
+        m = skeleton_map if isinstance(skeleton_map, SkeletonMap) else SkeletonMap.load(skeleton_map)
+        return m.roles_for(bone_names), m.name
+    order = list(BUILTIN_MAPS)
+    if any(b.lower().startswith("mixamorig") for b in bone_names):
+        order.remove("mixamo")
+        order.insert(0, "mixamo")
+    best = None
+    for name in order:
+        roles = builtin_map(name).roles_for(bone_names)
+        if len(roles) == len(ROLES):
+            return roles, name
+        if best is None or len(roles) > len(best[0]):
+            best = (roles, name)
+    return best
+
+
+def missing_roles_message(bone_names, roles, map_name, missing) -> str:
+    """One line: the roles no bone plays, with the bones nearest each in name, and what to do."""
+    import difflib
+
+    keys = {bone_key(b): b for b in bone_names if b not in roles.values()}
+    hints = []
+    for role in missing:
+        cands = {k for n in BUILTIN_MAPS for k, r in builtin_map(n).bones if r == role}
+        scored = sorted(((max(difflib.SequenceMatcher(None, k, c).ratio() for c in cands), b)
+                         for k, b in keys.items()), reverse=True)
+        near = [b for sc, b in scored[:2] if sc >= 0.5]
+        hints.append(f"{role} ~ {' or '.join(near)}" if near else f"{role} ~ none")
+    return (f"the skeleton has no bones for the roles {', '.join(missing)} (skeleton map {map_name}); "
+            f"closest bones: {'; '.join(hints)}; pass --skeleton-map FILE (docs/mocap.md)")
 
 
 # -- ASF ---------------------------------------------------------------------------------------
@@ -172,7 +341,7 @@ def _euler(order: str, angles, degrees: bool, source, line) -> np.ndarray:
     order = order.strip()
     if sorted(order.upper()) != ["X", "Y", "Z"]:
         raise _err(f"rotation order {order!r} must be a permutation of XYZ", source, line)
-    return Rotation.from_euler(order.lower(), angles, degrees=degrees).as_matrix()
+    return euler_matrices(order.lower(), angles, intrinsic=False, degrees=degrees)
 
 
 def read_asf(path) -> AsfSkeleton:
@@ -353,7 +522,9 @@ class MocapClip:
     unit_m : float or None
         Metres per file unit.
     roles : dict of str to str
-        Body parts (pelvis, chest, head, l_upper_arm, …) → bone name, for retargeting.
+        Body parts (:data:`ROLES`: pelvis, chest, head, l_upper_arm, …) → bone name, for retargeting.
+    skeleton_map : str
+        The name of the skeleton map that gave ``roles``.
     """
 
     name: str
@@ -369,6 +540,7 @@ class MocapClip:
     ends: np.ndarray
     unit_m: float | None = None
     roles: dict = field(default_factory=dict)
+    skeleton_map: str = ""
 
     @property
     def n_frames(self) -> int:
@@ -414,7 +586,15 @@ class MocapClip:
         sl = slice(start, stop)
         return MocapClip(self.name, self.source, self.rate_hz, self.bones, self.parents, self.directions,
                          self.lengths, self.local[sl], self.rotations[sl], self.starts[sl], self.ends[sl],
-                         self.unit_m, dict(self.roles))
+                         self.unit_m, dict(self.roles), self.skeleton_map)
+
+    def missing_roles(self, need=ROLES) -> str | None:
+        """None if a bone plays every role in ``need``, else the one-line reason (the missing roles,
+        the nearest bone names, ``--skeleton-map``)."""
+        missing = [r for r in need if r not in self.roles]
+        if not missing:
+            return None
+        return missing_roles_message(self.bones, self.roles, self.skeleton_map or "none", missing)
 
     def __repr__(self):
         return (f"MocapClip({self.name!r}, {self.n_frames} frames at {self.rate_hz:g} Hz, "
@@ -445,7 +625,8 @@ def _chain(local, parents, directions, lengths, root_pos, offsets=None, translat
     return R, starts, ends
 
 
-def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0, name: str | None = None) -> MocapClip:
+def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0, name: str | None = None,
+             skeleton_map=None) -> MocapClip:
     """Read an AMC motion through its skeleton and run forward kinematics.
 
     Parameters
@@ -457,6 +638,8 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
         CMU ASF reads any CMU AMC up to bone lengths.
     rate_hz : float
         Frame rate (CMU: 120 Hz; AMC files do not store it).
+    skeleton_map : SkeletonMap or path-like, optional
+        Which bone plays which role (:func:`choose_roles`); default: the built-in maps.
 
     Returns
     -------
@@ -470,6 +653,9 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
         that ends in the middle of a frame.
     """
     sk = skeleton if isinstance(skeleton, AsfSkeleton) else read_asf(skeleton)
+    if not isinstance(rate_hz, (int, float)) or not math.isfinite(rate_hz):
+        raise _err(f"rate_hz must be a finite number, got {rate_hz!r}", path)
+    _check_rate(float(rate_hz), path, what="the AMC's rate_hz")
     path, lines = _read_lines(path)
     degrees = sk.degrees
     idx = {n: i for i, n in enumerate(sk.names)}
@@ -504,6 +690,8 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
                 close(ln)
                 if no != cur_no + 1:
                     raise _err(f"frame number {no} follows frame {cur_no}; expected {cur_no + 1}", path, ln)
+                if len(frames) >= MAX_FRAMES:
+                    raise _err(f"more than the {MAX_FRAMES} frames a motion may have", path, ln)
             cur, cur_seen, cur_line, cur_no = [None] * len(sk.names), set(), ln, no
             continue
         if cur is None:
@@ -516,6 +704,7 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
             vals = list(map(float, tok[1:]))
         except ValueError:
             vals = _floats(tok[1:], path, ln, f"bone {bone!r}")
+        _check_values(vals, tok[1:], path, ln, f"bone {bone!r}")
         if len(vals) != ndof[i]:
             raise _err(f"bone {bone!r} has {ndof[i]} DOF ({' '.join(sk.dofs[i]) or 'none'}) in the skeleton, "
                        f"the line gives {len(vals)} values", path, ln)
@@ -526,6 +715,7 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
     if cur is None:
         raise _err("no frames (empty or not an AMC file)", path, len(lines) or None)
     close(None)
+    _check_frames(len(frames), 1.0 / float(rate_hz), path, None)
     T, B = len(frames), len(sk.names)
     local = np.empty((T, B, 3, 3))
     root_pos = np.zeros((T, 3))
@@ -548,16 +738,17 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
             M = np.broadcast_to(np.eye(3), (T, 3, 3))
         local[:, i] = C @ M @ C.T
     R, starts, ends = _chain(local, sk.parents, sk.directions, sk.lengths, root_pos)
+    roles, map_name = choose_roles(sk.names, skeleton_map)
     return MocapClip(name or path.stem, str(path), float(rate_hz), sk.names, sk.parents, sk.directions.copy(),
-                     sk.lengths.copy(), local, R, starts, ends, sk.unit_m,
-                     {k: v for k, v in CMU_ROLES.items() if v in sk.names})
+                     sk.lengths.copy(), local, R, starts, ends, sk.unit_m, roles, map_name)
 
 
 # -- BVH ---------------------------------------------------------------------------------------
 _BVH_CH = {"xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation"}
 
 
-def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, euler: str = "intrinsic") -> MocapClip:
+def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, euler: str = "intrinsic",
+             skeleton_map=None) -> MocapClip:
     """Read a BVH file and run forward kinematics.
 
     Parameters
@@ -566,8 +757,11 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
     unit_m : float, optional
         Metres per file unit, if known.
     euler : {"intrinsic", "extrinsic"}
-        How the rotation channels compose.  BVH is intrinsic in channel order; "extrinsic" is
-        there only to measure what the wrong reading costs (docs/mocap.md).
+        How the rotation channels compose.  BVH is intrinsic in channel order (any order: ZYX,
+        ZXY, YXZ …); "extrinsic" is there only to measure what the wrong reading costs (docs/mocap.md).
+    skeleton_map : SkeletonMap or path-like, optional
+        Which joint plays which role (:func:`choose_roles`); default: the built-in maps (CMU,
+        Mixamo, Hips/Chest/LeftShoulder/LeftElbow/…).
 
     Returns
     -------
@@ -685,36 +879,42 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
             raise _err(f"expected {label!r}, got {s[:40]!r}", path, ln)
         return s[len(label):].strip(), ln
 
-    txt, ln = field("Frames:")
+    txt, frames_line = field("Frames:")
     try:
         n_frames = int(txt)
     except ValueError:
-        raise _err(f"Frames: {txt!r} is not a whole number", path, ln) from None
+        raise _err(f"Frames: {txt!r} is not a whole number", path, frames_line) from None
+    if n_frames < 1:
+        raise _err(f"Frames: {n_frames}: a motion needs at least one frame", path, frames_line)
+    if n_frames > MAX_FRAMES:
+        raise _err(f"Frames: {n_frames}: more than the {MAX_FRAMES} a motion may have", path, frames_line)
     txt, ln = field("Frame Time:")
     dt = _floats([txt], path, ln, "Frame Time")[0]
-    if dt <= 0:
-        raise _err(f"Frame Time must be positive, got {txt}", path, ln)
+    lo, hi = FRAME_TIME_RANGE_S
+    if not lo <= dt <= hi:
+        raise _err(f"Frame Time {txt} s is outside {lo:g}–{hi:g} s ({1 / hi:g}–{1 / lo:g} Hz)", path, ln)
+    _check_frames(n_frames, dt, path, frames_line)
     n_ch = sum(len(c) for c in channels)
-    data = np.empty((n_frames, n_ch))
-    f = 0
-    while k < len(lines) and f < n_frames:
-        ln = k + 1
-        tok = lines[k].split()
-        k += 1
-        if not tok:
-            continue
+    rows = [(j + 1, lines[j]) for j in range(k, len(lines)) if lines[j].strip()]  # the frames' lines
+    data = np.empty((min(n_frames, len(rows)), n_ch))  # no larger than the file
+    for f, (ln, text) in enumerate(rows[:n_frames]):
+        tok = text.split()
         if len(tok) != n_ch:
             raise _err(f"frame {f} has {len(tok)} values, the HIERARCHY has {n_ch} channels", path, ln)
         try:
             data[f] = list(map(float, tok))
         except ValueError:
             _floats(tok, path, ln, f"frame {f}")
-        f += 1
-    if f < n_frames:
-        raise _err(f"Frames: says {n_frames} but the file has {f} (truncated?)", path, len(lines))
-    bad = np.flatnonzero(~np.all(np.isfinite(data), axis=1))
+    if len(rows) > n_frames:
+        raise _err(f"Frames: says {n_frames} (line {frames_line}) but the file has {len(rows)} frames; "
+                   f"frame {n_frames} starts here", path, rows[n_frames][0])
+    if len(rows) < n_frames:
+        raise _err(f"Frames: says {n_frames} (line {frames_line}) but the file has {len(rows)} (truncated?)",
+                   path, len(lines))
+    bad = np.flatnonzero(~np.all(np.abs(data) <= MAX_VALUE, axis=1))  # also nan
     if bad.size:
-        raise _err(f"frame {bad[0]} has a non-finite value", path, None)
+        ln, text = rows[bad[0]]
+        _check_values(data[bad[0]].tolist(), text.split(), path, ln, f"frame {bad[0]}")
     B = len(names)
     local = np.empty((n_frames, B, 3, 3))
     root_pos = np.zeros((n_frames, 3))
@@ -744,12 +944,12 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
             dirs[i] = cand[0] / lens[i]
     # BVH: a joint starts at the parent's start + R_parent · offset (+ its own position channels)
     R, starts, ends = _chain(local, parents, dirs, lens, root_pos, offsets=offs, translations=trans)
-    roles = {k_: v for k_, v in CMU_BVH_ROLES.items() if v in names}
+    roles, map_name = choose_roles(names, skeleton_map)
     rate = 1.0 / dt
     if abs(rate - round(rate)) < 1e-4 * rate:  # "Frame Time: .0083333" is 120 Hz written to 7 digits
         rate = float(round(rate))
     return MocapClip(name or path.stem, str(path), rate, tuple(names), tuple(parents), dirs, lens, local, R,
-                     starts, ends, unit_m, roles)
+                     starts, ends, unit_m, roles, map_name)
 
 
 # -- labels ------------------------------------------------------------------------------------
