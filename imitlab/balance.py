@@ -40,7 +40,7 @@ from .robot import from_mujoco, hinge_qpos_adr, load_model, to_mujoco
 
 __all__ = ["Person", "person_from_clip", "rhythmic_clip_times", "Balanced", "balance", "balance_and_perform",
            "metrics", "support_track", "support_polygon", "polygon_margin", "SupportPolygonLimit", "HeightLimit",
-           "Robot", "LIMB_SITES", "RUNGS"]
+           "Robot", "LIMB_SITES", "RUNGS", "pose_geometry"]
 
 _SIDES = ("l", "r")
 #: The robot's points that stand for the person's: (site or body, kind).
@@ -775,3 +775,20 @@ def support_track(q_deg, base, *, robot: Robot | None = None, contact_height: fl
         pts = [c for s in _SIDES for c in [rob.sole_corners(d, s)] if c[:, 2].min() < contact_height]
         polys.append(support_polygon(np.vstack(pts)) if pts else np.zeros((0, 2)))
     return com, polys
+
+
+def pose_geometry(q_deg, *, robot: Robot | None = None) -> dict:
+    """A pose standing flat on both soles: ``tilt_deg`` (the torso's z axis from the soles' normal),
+    ``com_ahead_mm`` (the CoM ahead of the middle of the soles; negative: behind) and
+    ``hip_ahead_mm`` (the right hip ahead of the right ankle), in the soles' frame."""
+    rob = robot or Robot()
+    d = rob.data
+    d.qpos[:] = rob.qpos(q_deg)
+    mujoco.mj_kinematics(rob.model, d)
+    mujoco.mj_comPos(rob.model, d)
+    R = d.site_xmat[rob.site["r"]["sole"]].reshape(3, 3)
+    up = d.xmat[rob.torso].reshape(3, 3)[:, 2]
+    mid = 0.5 * (d.site_xpos[rob.site["l"]["sole"]] + d.site_xpos[rob.site["r"]["sole"]])
+    return {"tilt_deg": math.degrees(math.acos(float(np.clip(R[:, 2] @ up, -1.0, 1.0)))),
+            "com_ahead_mm": 1000 * float((R.T @ (d.subtree_com[1] - mid))[0]),
+            "hip_ahead_mm": 1000 * float((R.T @ (d.xpos[rob.body["r"]["hip"]] - d.xpos[rob.body["r"]["ankle"]]))[0])}

@@ -158,22 +158,9 @@ def _squat_pose(knee, hip, ankle):
 def squat_geometry(knee, hip, ankle) -> dict:
     """Standing flat on both feet in a squat: the torso's tilt from upright (deg), and how far the
     centre of mass and the hips are in front of the middle of the feet (mm; negative: behind)."""
-    import mujoco
+    from ..balance import pose_geometry
 
-    from ..balance import Robot
-
-    rob = Robot()
-    d = rob.data
-    d.qpos[:] = rob.qpos(_squat_pose(knee, hip, ankle))
-    mujoco.mj_kinematics(rob.model, d)
-    mujoco.mj_comPos(rob.model, d)
-    R = d.site_xmat[rob.site["r"]["sole"]].reshape(3, 3)  # the floor's frame, as the soles lie flat on it
-    torso_up = d.xmat[rob.torso].reshape(3, 3)[:, 2]
-    tilt = float(np.degrees(np.arccos(np.clip(R[:, 2] @ torso_up, -1.0, 1.0))))
-    mid = 0.5 * (d.site_xpos[rob.site["l"]["sole"]] + d.site_xpos[rob.site["r"]["sole"]])
-    com = 1000 * float((R.T @ (d.subtree_com[1] - mid))[0])
-    hips = 1000 * float((R.T @ (d.xpos[rob.body["r"]["hip"]] - d.xpos[rob.body["r"]["ankle"]]))[0])
-    return {"tilt_deg": tilt, "com_ahead_mm": com, "hip_ahead_mm": hips}
+    return pose_geometry(_squat_pose(knee, hip, ankle))
 
 
 def check_squat_pose(fn) -> Feedback:

@@ -30,12 +30,14 @@ class BalanceView:
     ----------
     viewer : RobotViewer or None
         None draws nothing (for tests); :meth:`set` still returns what it would draw.
-    offset : array_like (3,)
-        The robot's place in the scene.
+    offset : array_like (3,), optional
+        The robot's place in the scene; default the viewer's first robot's.
     """
 
-    def __init__(self, viewer, offset=(0.0, 0.0, 0.0), *, path: str = "/imitlab/balance"):
+    def __init__(self, viewer, offset=None, *, path: str = "/imitlab/balance"):
         self.viewer, self.path = viewer, path
+        if offset is None:
+            offset = viewer._offsets[viewer.robots[0]] if viewer is not None else (0.0, 0.0, 0.0)
         self.offset = np.asarray(offset, float)
         if viewer is not None:
             vis = viewer.vis
