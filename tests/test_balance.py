@@ -183,3 +183,34 @@ def test_balance_is_deterministic(robot, knee_raise):
 def test_bad_person_length_is_an_error(robot):
     with pytest.raises(ValueError, match="frames"):
         balance(np.arange(10) / RATE, np.zeros((10, 17)), standing_person(12), robot=robot)
+
+
+def test_balance_player_toggles_between_retargeted_and_balanced():
+    """The notebook's view without a browser: the toggle switches the run, the CoM is drawn where the
+    run's CoM is (relative to its first frame, at the robot's place), inside or outside the polygon."""
+    from imitlab.viz.balance_view import MODES, BalancePlayer, BalanceView
+
+    T = 5
+    square = np.array([[-0.05, -0.05], [0.05, -0.05], [0.05, 0.05], [-0.05, 0.05]])
+
+    def run(com_x, upright):
+        base = np.tile([0.0, 0.0, 0.2, 1.0, 0.0, 0.0, 0.0], (T, 1))
+        com = np.column_stack([com_x, np.zeros(T), np.full(T, 0.15)])
+        return {"t": np.arange(T) / RATE, "q": np.zeros((T, 17)), "base": base, "com": com,
+                "polygons": [square] * T, "upright": upright}
+
+    seg = {"starts": np.zeros((T, 2, 3)), "ends": np.ones((T, 2, 3)),
+           MODES[0]: run(np.linspace(0.0, 0.2, T), False), MODES[1]: run(np.zeros(T), True)}
+    view = BalanceView(None, (0.0, 0.3, 0.0))
+    player = BalancePlayer({"Squat": seg}, None, None, view)
+    assert player.mode == "balanced"
+    out = player.show(4)
+    assert out["inside"] and np.allclose(out["com"], [0.0, 0.3, 0.15])
+    assert np.allclose(out["polygon"][:, 1].mean(), 0.3, atol=0.02) and len(out["polygon"]) == 5  # closed loop
+    assert "stands" in player.status.value and "over the support" in player.status.value
+    player.toggle.value = "retargeted only"
+    out = player.show(4)
+    assert not out["inside"] and out["com"][0] == pytest.approx(0.2)
+    assert "falls" in player.status.value and "outside" in player.status.value
+    player._select("nope")  # a bad choice shows in the status line, no traceback
+    assert "unknown exercise" in player.status.value
