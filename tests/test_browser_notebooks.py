@@ -4,7 +4,8 @@ For each notebook in ``notebooks/`` (00-10 and any added later; this file runs f
 test_browser_notebooks_2.py the rest): Run All, wait for the kernel to
 finish, then
 
-* no cell has an error output, and no cell prints a stray repr (``Text(...)``, ``<matplotlib…>``,
+* no cell has an error output or writes to stderr, no exercise says "Correct" (Run All runs no
+  solution), and no cell prints a stray repr (``Text(...)``, ``<matplotlib…>``,
   a raw ``<span …>`` string, a dump of many screens);
 * every 3D view shows the robot (not meshcat's empty scene) filling at least half its height,
   and no view says it is closed;
@@ -179,7 +180,11 @@ def _check_outputs(nb, name):
     for i, c in enumerate(nb["cells"]):
         for o in c.get("outputs", []):
             assert o["output_type"] != "error", f"{name} cell {i}: {o.get('ename')}: {o.get('evalue')}"
+            assert not (o["output_type"] == "stream" and o.get("name") == "stderr"), \
+                f"{name} cell {i} writes to stderr: {''.join(o.get('text', ''))[:200]!r}"
             data = o.get("data", {})
+            assert "Correct." not in "".join(data.get("text/html", "")), \
+                f"{name} cell {i}: an exercise says Correct before the learner wrote anything"
             if any(k.startswith("image/") or k in ("text/html", "application/vnd.jupyter.widget-view+json")
                    for k in data):
                 continue  # a figure, a table or a widget: its text/plain is only a fallback

@@ -60,3 +60,14 @@ def test_hmmlearn_zero_row_warning_is_filtered_only_in_fit(caplog):
                              "because no transition from the state was ever observed.", None, None)
     assert f.filter(keep) and not f.filter(drop)
     assert not [x for x in logging.getLogger("hmmlearn.base").filters if isinstance(x, _ExpectedZeroRows)]  # removed
+
+
+def test_a_grid_of_long_names_can_wrap_to_the_page():
+    """10's cross-person grid: names like JumpJack_13_29 may break at '_' and '→'; Table II's stay whole."""
+    from imitlab.imitator import Decision
+    from imitlab.viz.panels import grid_html
+    long = grid_html({"JumpJack_13_29": [Decision(True, "JumpJack_13_29", "JumpJack_13_29")] * 17,
+                      "JumpJack_14_14": [Decision(False, "JumpJack_13_29", "JumpJack_14_14")] * 17})
+    assert "JumpJack_<wbr>13_<wbr>29→<wbr>JumpJack_<wbr>14_<wbr>14" in long and "overflow-x:auto" in long
+    short = grid_html({"A": [Decision(True, "A", "A")] * 17, "B": [Decision(False, "A", "B")] * 17})
+    assert "<wbr>" not in short and short.count("A→B") == 17

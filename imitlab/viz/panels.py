@@ -209,7 +209,13 @@ def grid_html(decisions: dict, joints=JOINT_NAMES, errors: dict | None = None, s
     ``decisions``: motion → one :class:`~imitlab.imitator.Decision` per joint (``table2()["decisions"]``
     or ``decisions_at()["decisions"]``); ``errors`` and ``scores``: motion → one number per joint."""
     motions = list(decisions)
-    head = "".join(f"<th>{m}</th>" for m in motions)
+
+    long = any("_" in str(m) for m in motions)
+
+    def brk(name):  # long names (a person's "JumpJack_13_29") may wrap at "_" and "→": the grid fits the page
+        return str(name).replace("_", "_<wbr>").replace("→", "→<wbr>") if long else str(name)
+
+    head = "".join(f"<th>{brk(m)}</th>" for m in motions)
     rows = []
     for k, j in enumerate(joints):
         cells = []
@@ -223,12 +229,12 @@ def grid_html(decisions: dict, joints=JOINT_NAMES, errors: dict | None = None, s
             if scores is not None and scores.get(m) is not None and np.isfinite(scores[m][k]):
                 extra += f"<br><small>{scores[m][k]:.0f}</small>"
             cells.append(f'<td style="background:{colour};text-align:center;padding:1px 5px">'
-                         f"{d.target if d.learned else d.source + '→' + d.target}{extra}</td>")
+                         f"{brk(d.target) if d.learned else brk(d.source) + brk('→') + brk(d.target)}{extra}</td>")
         rows.append(f"<tr><th style='text-align:left'>{k + 1} {j}</th>{''.join(cells)}</tr>")
     cost = {m: sum(d.learned for d in decisions[m]) for m in motions}
     rows.append("<tr><th>learning cost</th>" + "".join(f"<th>{cost[m]}</th>" for m in motions) + "</tr>")
-    return (f"<table style='border-collapse:collapse;font-size:11px'><tr><th></th>{head}</tr>"
-            + "".join(rows) + "</table>")
+    return (f"<div style='max-width:100%;overflow-x:auto'><table style='border-collapse:collapse;font-size:11px'>"
+            f"<tr><th></th>{head}</tr>" + "".join(rows) + "</table></div>")
 
 
 class RecognitionPanel(_Panel):
