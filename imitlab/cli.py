@@ -416,7 +416,7 @@ def build_parser():
     mc.add_argument("--json", action="store_true")
     mc.set_defaults(fn=cmd_import_mocap)
     hu = sub.add_parser("human", help="reuse across people: learn subject 13's exercises, imitate subject 14's")
-    hu.add_argument("--data", help="CMU folder (default ../shared/mocap/cmu)")
+    hu.add_argument("--data", help="CMU folder (default ../shared/mocap/cmu, else the excerpt in data/mocap/cmu)")
     hu.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")
     hu.add_argument("--json", action="store_true")
     hu.set_defaults(fn=cmd_human)

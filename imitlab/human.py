@@ -121,8 +121,8 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
 
 def _load_excerpt(trials, exercises, *, cache: bool = True):
     """:func:`load_exercises` from the shipped excerpt (:mod:`imitlab.io.cmu_excerpt`): each segment is
-    its own clip, so ``retargeted`` is keyed by segment name, and each info's ``t0``/``t1`` are
-    times in that clip (``clip_file`` names it; ``segment`` stays in trial time)."""
+    its own clip (with a margin of the trial), so ``retargeted`` is keyed by segment name, and each
+    info's ``t0``/``t1`` are times in that clip (``clip_file`` names it; ``segment`` stays in trial time)."""
     from .io.cmu_excerpt import SKELETON, excerpt_dir, read_segment, segment_files
 
     d = excerpt_dir()
@@ -142,12 +142,13 @@ def _load_excerpt(trials, exercises, *, cache: bool = True):
         name = f"{meta['exercise']}_{meta['trial']}"
         ret = retarget(clip)
         rets[name] = ret
+        s0, s1 = meta["segment"]
         try:
-            m, info = rhythmic_motion(ret, 0.0, clip.duration, name=name)
+            m, info = rhythmic_motion(ret, s0 - meta["t0"], min(s1 - meta["t0"], clip.duration), name=name)
         except RetargetError as exc:
             skipped[name] = str(exc)
             continue
-        info.update({"segment": (meta["t0"], meta["t0"] + clip.duration), "trial": meta["trial"],
+        info.update({"segment": meta["segment"], "trial": meta["trial"],
                      "exercise": meta["exercise"], "clip_file": str(f)})
         motions[name], infos[name] = m, info
     out = (motions, infos, skipped, rets)

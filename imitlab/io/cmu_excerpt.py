@@ -3,7 +3,8 @@
 A learner's clone has no ``../shared``.  So that notebook 10 and ``python -m imitlab human`` run
 there, imitlab carries the labelled segments the course uses (the rhythmic exercises of trials
 13_29, 13_30 and 14_14) and nothing else: the bones the retargeting reads and their ancestors (no
-hands, fingers or toes), every second frame (60 Hz), angles to 0.1°.  The files are ordinary ASF/AMC,
+hands, fingers or toes), every second frame (60 Hz), angles to 0.1°, with half a second of the trial on
+either side of each segment.  The files are ordinary ASF/AMC,
 read by :func:`imitlab.io.mocap.read_amc`; each AMC's comment lines say where the segment lies in
 its trial and at what rate it is sampled (AMC files do not store a rate).
 
@@ -79,9 +80,11 @@ SEGMENTS = ("JumpJack_13_29", "KneeRaise_13_29", "Squat_13_29", "Jog_13_30", "Ju
 
 
 def write_excerpt(src, out, *, segments=SEGMENTS, asf: str = "02_template.asf", step: int = 2,
-                  capture_hz: float = 120.0) -> list[Path]:
+                  capture_hz: float = 120.0, margin_s: float = 0.5) -> list[Path]:
     """Write the excerpt from the full trials in ``src`` to ``out``: ``skeleton.asf`` and one
-    ``<Exercise>_<trial>.amc`` per labelled segment named in ``segments``, every ``step``-th frame."""
+    ``<Exercise>_<trial>.amc`` per labelled segment named in ``segments``, every ``step``-th frame,
+    with ``margin_s`` of the trial on either side (so that the retargeting's zero-phase filter
+    starts and ends outside the segment, as it does on the whole trial)."""
     trials = sorted({s.rsplit("_", 2)[-2] + "_" + s.rsplit("_", 1)[-1] for s in segments})
     src, out = Path(src), Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -105,11 +108,12 @@ def write_excerpt(src, out, *, segments=SEGMENTS, asf: str = "02_template.asf", 
         for seg in label_segments(read_labels(src / f"{tr}_labels10fps.txt")):
             if f"{seg['name']}_{tr}" not in segments:
                 continue
-            a = int(round(seg["t0"] * capture_hz))
-            b = min(int(round(seg["t1"] * capture_hz)), len(frames))
+            a = max(0, int(round((seg["t0"] - margin_s) * capture_hz)))
+            b = min(int(round((seg["t1"] + margin_s) * capture_hz)), len(frames))
             keep = frames[a:b:step]
             rate = capture_hz / step
-            head = [f"# imitlab-excerpt trial={tr} exercise={seg['name']} t0={a / capture_hz:g} rate_hz={rate:g}",
+            head = [f"# imitlab-excerpt trial={tr} exercise={seg['name']} t0={a / capture_hz:g} rate_hz={rate:g} "
+                    f"segment={seg['t0']:g},{min(seg['t1'], (len(frames) - 1) / capture_hz):g}",
                     f"# CMU trial {tr}, {seg['name']} from {a / capture_hz:.2f} s, every {step}th frame of "
                     f"{capture_hz:g} Hz, bones {len(EXCERPT_BONES)} of the skeleton, 0.1 deg.",
                     "# The data used in this project was obtained from mocap.cs.cmu.edu. The database was "
@@ -129,8 +133,9 @@ def segment_files(folder=None) -> list[Path]:
 
 
 def read_segment(path, skeleton=None) -> tuple[MocapClip, dict]:
-    """One segment of the excerpt: the clip (at its own rate) and ``{trial, exercise, t0, rate_hz}``
-    (``t0``: where the segment starts in its trial, s).
+    """One segment of the excerpt: the clip (at its own rate) and ``{trial, exercise, t0, rate_hz,
+    segment}``: ``t0`` is where the clip starts in its trial, ``segment`` the labelled (t0, t1) in
+    the trial (s); the clip holds a margin of the trial on either side.
 
     Raises
     ------
@@ -147,13 +152,19 @@ def read_segment(path, skeleton=None) -> tuple[MocapClip, dict]:
                 break
             if not line.startswith("#"):
                 break
-    if meta is None or not {"trial", "exercise", "t0", "rate_hz"} <= set(meta):
-        raise MocapFormatError("not an imitlab excerpt: no '# imitlab-excerpt trial=… exercise=… t0=… rate_hz=…' "
-                               "line before the frames", source=path)
+    if meta is None or not {"trial", "exercise", "t0", "rate_hz", "segment"} <= set(meta):
+        raise MocapFormatError("not an imitlab excerpt: no '# imitlab-excerpt trial=… exercise=… t0=… rate_hz=… "
+                               "segment=…' line before the frames", source=path)
     if meta["exercise"] not in LABEL_NAMES.values():
         raise MocapFormatError(f"unknown exercise {meta['exercise']!r}", source=path)
     sk = skeleton if skeleton is not None else read_asf(path.parent / SKELETON)
-    info = {"trial": meta["trial"], "exercise": meta["exercise"], "t0": float(meta["t0"]),
-            "rate_hz": float(meta["rate_hz"])}
+    try:
+        seg = tuple(float(x) for x in meta["segment"].split(","))
+        info = {"trial": meta["trial"], "exercise": meta["exercise"], "t0": float(meta["t0"]),
+                "rate_hz": float(meta["rate_hz"]), "segment": seg}
+    except ValueError:
+        raise MocapFormatError(f"bad numbers in the excerpt line: {meta}", source=path) from None
+    if len(seg) != 2 or not seg[0] < seg[1] or not info["rate_hz"] > 0:
+        raise MocapFormatError(f"bad segment or rate in the excerpt line: {meta}", source=path)
     clip = read_amc(path, sk, rate_hz=info["rate_hz"], name=f"{meta['exercise']}_{meta['trial']}")
     return clip, info
