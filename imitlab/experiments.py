@@ -44,6 +44,7 @@ def run_order(order, motions=None, config=None, **params) -> list:
     (:func:`imitate_verified`); the physics reports are in each result's ``verification``."""
     motions = _motions(motions)
     im = Imitator(config, **params)
+    im.prefit([motions[m] for m in dict.fromkeys(order)])  # every λ one order could learn, in one batch
     if im.config.verify:
         return [imitate_verified(im, motions[m], m) for m in order]
     return [im.imitate(motions[m], m) for m in order]
@@ -166,8 +167,10 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
     learned = np.zeros((J, n))
     modified = np.full((J, n, n), np.nan)
     solo = {}
+    shared = Imitator(cfg)
+    shared.prefit([motions[name] for name in names])  # λ_X of every joint of every motion, one batch
     for a, name in enumerate(names):  # each motion learned alone: λ_X and ξ_X of every joint
-        im = Imitator(cfg)
+        im = Imitator(cfg, fit_cache=shared.fit_cache)
         r = im.imitate(motions[name], name)
         solo[name] = im
         learned[:, a] = [r.errors_deg[j] for j in JOINT_NAMES]

@@ -56,7 +56,7 @@ from .elements import MotionElements
 from .joints import JOINT_LIMITS_DEG
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
-from .symbols import MotionSymbol, decode_many
+from .symbols import MotionSymbol, decode_many, fit_symbols
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
            "observe", "familiarity", "judge", "decide", "modify", "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
@@ -407,6 +407,9 @@ class Imitator:
     knowledge : MotionKnowledge, optional
         Start from existing knowledge (e.g. :meth:`MotionKnowledge.load`); it must have been made
         with the same knowledge parameters (N, N_q, rate, kernels, floors, limits).
+    fit_cache : dict, optional
+        Fitted motion symbols by motion element vector, shared with other Imitators (of any
+        configuration: the key holds the symbol's parameters); :meth:`prefit` fills it in one batch.
     **params
         Fields of the config to override, e.g. ``Imitator(threshold=-80)``.
 
@@ -420,7 +423,7 @@ class Imitator:
     """
 
     def __init__(self, config: ImitatorConfig | dict | None = None, *, knowledge: MotionKnowledge | None = None,
-                 **params):
+                 fit_cache: dict | None = None, **params):
         self.config = c = ImitatorConfig.make(config, **params)
         MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
                      transition_floor=c.transition_floor)  # the HMM's own checks
@@ -437,6 +440,41 @@ class Imitator:
             knowledge.params = params
         self.knowledge = knowledge
         self._d_cache = {}
+        self.fit_cache = {} if fit_cache is None else fit_cache
+
+    # -- the learning part's Baum-Welch, batched ---------------------------------------------------
+    def _new_symbol(self) -> MotionSymbol:
+        c = self.config
+        return MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
+                            transition_floor=c.transition_floor, random_state=c.random_state)
+
+    def _symbol_key(self, o) -> tuple:
+        p = self._new_symbol().get_params()
+        return (o.tobytes(), len(o), tuple(sorted(p.items())))
+
+    def fit_symbols(self, sequences) -> list[MotionSymbol]:
+        """λ of each motion element vector (eq. 9's Baum-Welch), the missing ones fitted in one batch
+        (:func:`imitlab.symbols.fit_symbols`) and kept in :attr:`fit_cache`."""
+        seqs = [np.ascontiguousarray(o, dtype=np.int64) for o in sequences]
+        keys = [self._symbol_key(o) for o in seqs]
+        todo = {k: o for k, o in zip(keys, seqs, strict=True) if k not in self.fit_cache}
+        if todo:
+            fitted = fit_symbols([self._new_symbol() for _ in todo], list(todo.values()))
+            for k, sym in zip(todo, fitted, strict=True):
+                self.fit_cache[k] = sym
+        return [self._copy_symbol(self.fit_cache[k]) for k in keys]
+
+    @staticmethod
+    def _copy_symbol(sym: MotionSymbol) -> MotionSymbol:
+        out = MotionSymbol.from_arrays(sym.get_params(), sym.to_arrays())
+        out.converged_, out.n_iter_, out.history_ = sym.converged_, sym.n_iter_, sym.history_
+        return out
+
+    def prefit(self, motions) -> None:
+        """Fit the motion symbols of every joint of every motion in one batch, so that learning
+        them later (:meth:`imitate`) finds them in :attr:`fit_cache`.  Changes no knowledge."""
+        seqs = [O[:, j] for O in (self.observe(m)[1] for m in motions) for j in range(O.shape[1])]
+        self.fit_symbols(seqs)
 
     def get_params(self) -> dict:
         """The configuration as a JSON-safe dict (:meth:`ImitatorConfig.to_dict`)."""
@@ -528,6 +566,11 @@ class Imitator:
                                  [x[1] for x in candidates])
             for (j, joint, recog, xi_mod, steps), traj in zip(candidates, trajs.T, strict=True):
                 modified[joint] = (recog, xi_mod, steps, traj, motion_error(motion.q[:, j], traj))
+        learn_now = [j for j, joint in enumerate(motion.joint_names)
+                     if decide(judged[joint][2], c, modified[joint][4] if joint in modified else np.nan,
+                               joint in learn)]
+        # Learning part (eq. 9): λ_A of every joint learned here by one batched Baum-Welch
+        symbols = dict(zip(learn_now, self.fit_symbols([O[:, j] for j in learn_now]), strict=True))
         results = {}
         for j, joint in enumerate(motion.joint_names):
             lls, score, familiar = judged[joint]
@@ -535,12 +578,9 @@ class Imitator:
             learned_err = motion_error(motion.q[:, j], own_j)
             steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
             mod = modified.get(joint)
-            if decide(familiar, c, mod[4] if mod else np.nan, joint in learn):
-                # Learning part (eq. 9): λ_A by Baum-Welch, ξ_A by the rhythmic DMP
+            if j in symbols:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP
                 label = _fresh_label(name, self.knowledge.db_k.get(joint, {}))
-                sym = MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
-                                   transition_floor=c.transition_floor, random_state=c.random_state).fit(O[:, j])
-                self.knowledge.learn(joint, label, LearnedMotion(sym, own[j], n_obs, O[:, j].copy()))
+                self.knowledge.learn(joint, label, LearnedMotion(symbols[j], own[j], n_obs, O[:, j].copy()))
                 if mod:
                     steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}
                 results[joint] = JointResult(joint, Decision(True, label, label), lls, score, own[j], own_j,

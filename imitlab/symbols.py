@@ -2,9 +2,21 @@
 
 A motion symbol λ = {A, B} (eq. 2) is an HMM with N states S_1 … S_N over the N_q motion
 elements.  It is *left-to-right* (Fig. 1): it starts in S_1 and moves only to itself or to the
-next state.  It is learned from one motion element vector O by Baum-Welch (hmmlearn's
-:class:`~hmmlearn.hmm.CategoricalHMM`), scored by Viterbi (eq. 8), and its emission means along
-the Viterbi path give the expected motion element vector E (eq. 10).
+next state.  It is learned from one motion element vector O by Baum-Welch, scored by Viterbi
+(eq. 8), and its emission means along the Viterbi path give the expected motion element vector E
+(eq. 10).
+
+Two Baum-Welch implementations
+------------------------------
+``"batched"`` (:func:`imitlab.baum_welch.fit_left_to_right`, the default, :data:`FIT_BACKEND`)
+fits many symbols in one pass of numpy (:func:`fit_symbols`: every joint of a motion, every motion
+of a sweep); ``"hmmlearn"`` fits each with hmmlearn's :class:`~hmmlearn.hmm.CategoricalHMM`, set
+up by :meth:`MotionSymbol.initial_hmm`.  Both start from the same λ and run the same EM with the
+same stopping rule; tests/test_baum_welch.py checks that their log-likelihood histories and
+parameters agree to 1e-9 and that Table II, Table III and every order decide the same.  The batched
+one serves by default because it is several times faster (the benchmarks measure it) and it does
+not import scikit-learn, which hmmlearn needs; hmmlearn stays the reference it is checked against.
+Both hand their λ to :func:`apply_floors`, imitlab's step after Baum-Welch.
 
 Why log P depends on T
 ----------------------
@@ -24,11 +36,18 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-from hmmlearn.hmm import CategoricalHMM
 
+from .baum_welch import fit_left_to_right
 from .config import EMISSION_FLOOR, TRANSITION_FLOOR
 
-__all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch", "decode_many", "expected_elements"]
+__all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch", "decode_many", "expected_elements",
+           "fit_symbols", "apply_floors", "FIT_BACKEND", "FIT_BACKENDS"]
+
+#: The Baum-Welch that :meth:`MotionSymbol.fit` and :func:`fit_symbols` use unless told otherwise:
+#: ``"batched"`` (numpy, many symbols at once; equal to hmmlearn to 1e-9, faster, no scikit-learn
+#: import) or ``"hmmlearn"`` (the reference).  See the module docstring.
+FIT_BACKEND = "batched"
+FIT_BACKENDS = ("batched", "hmmlearn")
 
 _log = logging.getLogger("imitlab.symbols")
 _said_degenerate = False
@@ -52,6 +71,33 @@ class _DropHmmlearnDegenerate(logging.Filter):
 
 
 logging.getLogger("hmmlearn.base").addFilter(_DropHmmlearnDegenerate())
+
+
+def apply_floors(transmat, emissionprob, *, initial_stay: float, transition_floor: float,
+                 emission_floor: float) -> tuple[np.ndarray, np.ndarray]:
+    """imitlab's step after Baum-Welch: (A, B) as a motion symbol keeps them.
+
+    Rows of states the data never left (all zero, or not finite) get back the left-to-right row
+    they started from (a_ii = ``initial_stay``; Baum-Welch cannot create non-zeros); every stay and
+    next-state probability is at least ``transition_floor``; every emission probability at least
+    ``emission_floor``; then every row is renormalised.  Separate from Baum-Welch so that another
+    emission model or floor composes with either implementation.
+
+    Parameters
+    ----------
+    transmat : ndarray (N, N)
+    emissionprob : ndarray (N, N_q)
+        As Baum-Welch left them (zero rows allowed).
+    """
+    A = np.array(transmat, dtype=float)
+    N = A.shape[0]
+    dead = ~np.isfinite(A).all(axis=1) | (A.sum(axis=1) <= 0)
+    A[dead] = left_to_right_transmat(N, initial_stay)[dead]
+    idx = np.arange(N - 1)
+    A[idx, idx] = np.maximum(A[idx, idx], transition_floor)
+    A[idx, idx + 1] = np.maximum(A[idx, idx + 1], transition_floor)
+    B = np.maximum(np.nan_to_num(np.array(emissionprob, dtype=float)), emission_floor)
+    return A / A.sum(axis=1, keepdims=True), B / B.sum(axis=1, keepdims=True)
 
 
 def left_to_right_transmat(n_states: int, stay: float = 0.5) -> np.ndarray:
@@ -169,6 +215,11 @@ class MotionSymbol:
     n_frames_ : int
         Length of the training sequence.
     converged_ : bool
+        hmmlearn's meaning: the tolerance was met or ``n_iter`` was reached.
+    n_iter_ : int
+        Baum-Welch iterations run.
+    history_ : ndarray
+        log P(O | λ) of each iteration, computed before its M-step.
     """
 
     def __init__(self, n_states: int = 20, n_levels: int = 10, *, emission_floor: float = EMISSION_FLOOR,
@@ -195,28 +246,54 @@ class MotionSymbol:
         """Even split of the sequence over the states: state k starts from the histogram of its
         share of the frames (plus the floor)."""
         N, Q = self.n_states, self.n_levels
-        B = np.full((N, Q), self.emission_floor)
         bounds = np.linspace(0, len(o), N + 1).round().astype(int)
-        for k in range(N):
-            seg = o[bounds[k]:bounds[k + 1]]
-            B[k] += np.bincount(seg, minlength=Q)
+        state = np.searchsorted(bounds[1:], np.arange(len(o)), side="right")  # bounds[k] <= t < bounds[k+1]
+        B = self.emission_floor + np.bincount(state * Q + o, minlength=N * Q).reshape(N, Q)
         return B / B.sum(axis=1, keepdims=True)
 
-    def fit(self, obs) -> MotionSymbol:
-        """Learn λ from one motion element vector by Baum-Welch.
+    def fit(self, obs, *, backend: str | None = None) -> MotionSymbol:
+        """Learn λ from one motion element vector by Baum-Welch (:func:`fit_symbols` of one).
 
         Parameters
         ----------
         obs : array_like of int, shape (T,)
             Symbols 0 … N_q − 1, T >= N.
+        backend : {"batched", "hmmlearn"}, optional
+            Default :data:`FIT_BACKEND`.
 
         Raises
         ------
         ValueError
             For symbols out of range, or fewer frames than states.
         """
-        global _said_degenerate
+        fit_symbols([self], [obs], backend=backend)
+        return self
+
+    def initial_params(self, obs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(π, A, B) that Baum-Welch starts from: start in S_1, a_ii = 1 − (N − 1)/(T − 1), and
+        emissions from an even split of ``obs`` over the states (plus the floor)."""
         o = self._check_obs(obs)
+        N = self.n_states
+        return np.eye(N)[0], left_to_right_transmat(N, _initial_stay(N, len(o))), self._initial_emissions(o)
+
+    def initial_hmm(self, obs, implementation: str = "scaling"):
+        """The unfitted hmmlearn model the ``"hmmlearn"`` backend starts Baum-Welch from.
+
+        :meth:`initial_params`, and only ``t`` and ``e`` trained, so the zeros survive.
+        ``"scaling"`` (Rabiner's scaled forward-backward) gives the same λ as hmmlearn's default
+        ``"log"`` to 1e-13 on A–G and is about 3× faster here.  Imports hmmlearn (and scikit-learn).
+        """
+        from hmmlearn.hmm import CategoricalHMM
+
+        pi, A, B = self.initial_params(obs)
+        hmm = CategoricalHMM(n_components=self.n_states, n_features=self.n_levels, n_iter=self.n_iter,
+                             tol=self.tol, params="te", init_params="", random_state=self.random_state,
+                             implementation=implementation)
+        hmm.startprob_, hmm.transmat_, hmm.emissionprob_ = pi, A, B
+        return hmm
+
+    def _check_length(self, o) -> None:
+        global _said_degenerate
         N = self.n_states
         if len(o) < N:
             raise ValueError(f"a left-to-right HMM with N = {N} states needs at least {N} frames, got {len(o)}")
@@ -226,44 +303,17 @@ class MotionSymbol:
             _log.info("a left-to-right HMM with N=%d, N_q=%d has %d free parameters, more than the %d "
                       "frames it learns from; the emission floor (%.0e) keeps unseen elements finite. "
                       "(Said once.)", N, self.n_levels, free, len(o), self.emission_floor)
-        stay = _initial_stay(N, len(o))
-        hmm = self.initial_hmm(o)
-        hmm.fit(o.reshape(-1, 1))
-        A = np.array(hmm.transmat_)
-        # Rows of states the data never left keep their structure: an unvisited state is a
-        # self-loop-or-next state as initialised (Baum-Welch cannot create non-zeros).
-        dead = ~np.isfinite(A).all(axis=1) | (A.sum(axis=1) <= 0)
-        A[dead] = left_to_right_transmat(N, stay)[dead]
-        idx = np.arange(N - 1)
-        A[idx, idx] = np.maximum(A[idx, idx], self.transition_floor)
-        A[idx, idx + 1] = np.maximum(A[idx, idx + 1], self.transition_floor)
-        B = np.maximum(np.nan_to_num(np.array(hmm.emissionprob_)), self.emission_floor)
-        self.startprob_ = np.eye(N)[0]
-        self.transmat_ = A / A.sum(axis=1, keepdims=True)
-        self.emissionprob_ = B / B.sum(axis=1, keepdims=True)
+
+    def _set_fitted(self, o, transmat, emissionprob, *, converged, n_iter, history) -> None:
+        """Keep Baum-Welch's λ after :func:`apply_floors`."""
+        self.startprob_ = np.eye(self.n_states)[0]
+        self.transmat_, self.emissionprob_ = apply_floors(
+            transmat, emissionprob, initial_stay=_initial_stay(self.n_states, len(o)),
+            transition_floor=self.transition_floor, emission_floor=self.emission_floor)
         self.n_frames_ = len(o)
-        self.converged_ = bool(hmm.monitor_.converged)
-        self.n_iter_ = int(hmm.monitor_.iter)
-        return self
-
-    def initial_hmm(self, obs, implementation: str = "scaling") -> CategoricalHMM:
-        """The unfitted hmmlearn model :meth:`fit` starts Baum-Welch from.
-
-        Left-to-right (start in S_1, a_ii = 1 − (N − 1)/(T − 1)), emissions from an even split of
-        ``obs`` over the states, and only ``t`` and ``e`` trained, so the zeros survive.
-        ``"scaling"`` (Rabiner's scaled forward-backward) gives the same λ as hmmlearn's default
-        ``"log"`` to 1e-13 on A–G and is about 3× faster here.
-        """
-        o = self._check_obs(obs)
-        N = self.n_states
-        stay = _initial_stay(N, len(o))
-        hmm = CategoricalHMM(n_components=N, n_features=self.n_levels, n_iter=self.n_iter, tol=self.tol,
-                             params="te", init_params="", random_state=self.random_state,
-                             implementation=implementation)
-        hmm.startprob_ = np.eye(N)[0]
-        hmm.transmat_ = left_to_right_transmat(N, stay)
-        hmm.emissionprob_ = self._initial_emissions(o)
-        return hmm
+        self.converged_ = bool(converged)
+        self.n_iter_ = int(n_iter)
+        self.history_ = np.asarray(history, dtype=float)
 
     def _check_obs(self, obs) -> np.ndarray:
         o = np.asarray(obs)
@@ -347,3 +397,54 @@ def decode_many(symbols, obs, *, complete_pass: bool = False):
     o = np.stack([s._check_obs(row) for s, row in zip(symbols, o, strict=False)])
     return viterbi_batch(o, np.stack([s.startprob_ for s in symbols]), np.stack([s.transmat_ for s in symbols]),
                          np.stack([s.emissionprob_ for s in symbols]), complete_pass=complete_pass)
+
+
+def fit_symbols(symbols, obs, *, backend: str | None = None) -> list:
+    """Baum-Welch for many motion symbols at once: ``symbols[b].fit(obs[b])`` for every b.
+
+    With the ``"batched"`` backend the symbols that share N, N_q, ``n_iter`` and ``tol`` are fitted
+    in one call of :func:`imitlab.baum_welch.fit_left_to_right`; ``"hmmlearn"`` fits them one by one.
+    Either way each symbol then gets :func:`apply_floors`.
+
+    Parameters
+    ----------
+    symbols : sequence of MotionSymbol
+        Unfitted (or to be refitted), fitted in place.
+    obs : sequence of array_like of int
+        One motion element vector per symbol.
+    backend : {"batched", "hmmlearn"}, optional
+        Default :data:`FIT_BACKEND`.
+
+    Returns
+    -------
+    list of MotionSymbol
+        ``symbols``, fitted.
+    """
+    symbols = list(symbols)
+    backend = FIT_BACKEND if backend is None else backend
+    if backend not in FIT_BACKENDS:
+        raise ValueError(f"backend must be one of {FIT_BACKENDS}, got {backend!r}")
+    if len(obs) != len(symbols):
+        raise ValueError(f"fit_symbols needs one sequence per symbol: {len(symbols)} symbols, {len(obs)} sequences")
+    seqs = [s._check_obs(o) for s, o in zip(symbols, obs, strict=True)]
+    for s, o in zip(symbols, seqs, strict=True):
+        s._check_length(o)
+    if backend == "hmmlearn":
+        for s, o in zip(symbols, seqs, strict=True):
+            hmm = s.initial_hmm(o)
+            hmm.fit(o.reshape(-1, 1))
+            s._set_fitted(o, hmm.transmat_, hmm.emissionprob_, converged=hmm.monitor_.converged,
+                          n_iter=hmm.monitor_.iter, history=list(hmm.monitor_.history))
+        return symbols
+    groups: dict = {}
+    for b, s in enumerate(symbols):
+        groups.setdefault((s.n_states, s.n_levels, s.n_iter, s.tol), []).append(b)
+    for (_, _, n_iter, tol), members in groups.items():
+        init = [symbols[b].initial_params(seqs[b]) for b in members]
+        res = fit_left_to_right([seqs[b] for b in members], np.stack([i[0] for i in init]),
+                                np.stack([i[1] for i in init]), np.stack([i[2] for i in init]),
+                                n_iter=n_iter, tol=tol)
+        for k, b in enumerate(members):
+            symbols[b]._set_fitted(seqs[b], res.transmat[k], res.emissionprob[k], converged=res.converged[k],
+                                   n_iter=res.n_iter[k], history=res.history[k])
+    return symbols
