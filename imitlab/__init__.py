@@ -25,8 +25,15 @@ imported on first use.
 from __future__ import annotations
 
 import importlib
+import os
 
-from .joints import JOINT_NAMES
+# imitlab computes with many small arrays (a 300 × 282 by 282 × 17 product is its largest).  On them
+# OpenBLAS's worker threads only cost: on a busy two-core machine such a product takes 16 ms with
+# them and 0.24 ms without (docs/developer.md, "Performance").  So one BLAS thread, unless the
+# environment says otherwise; it takes effect only if numpy is not imported yet.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from .joints import JOINT_NAMES  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -154,27 +154,31 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
             raise ValueError(f"{name} rows must sum to 1")
     if int(n_iter) != n_iter or n_iter < 0:
         raise ValueError(f"n_iter must be a non-negative integer, got {n_iter!r}")
-    history = [[] for _ in range(Bn)]
+    hist = np.zeros((Bn, int(n_iter)))  # log P of each iteration, before its M-step
     iters = np.zeros(Bn, dtype=np.int64)
     converged = np.zeros(Bn, dtype=bool)
     active = np.arange(Bn)
-    lay = None
+    lay, members = None, active
     for it in range(int(n_iter)):
         if active.size == 0:
             break
-        if lay is None or lay.b != active.size:  # the layout of the sequences still running
-            Tb = int(lengths[active].max())
-            lay = _Layout(O[active, :Tb], lengths[active], N, Q)
-        lp, s_new, n_new, e_new = _em_step(lay, pi[active], stay[active], nxt[active], E[active])
-        stay[active], nxt[active], E[active] = s_new, n_new, e_new
-        done = np.zeros(active.size, dtype=bool)
-        for k, b in enumerate(active):
-            h = history[b]
-            if h and lp[k] - h[-1] < -np.sqrt(np.finfo(float).eps):
-                _log.warning("sequence %d is not converging: %r is not greater than %r", b, lp[k], h[-1])
-            h.append(float(lp[k]))
-            iters[b] = it + 1
-            done[k] = iters[b] == n_iter or (len(h) >= 2 and h[-1] - h[-2] < tol)
+        if lay is None or active.size < 0.7 * members.size:  # lay out again the sequences still running
+            members = active
+            lay = _Layout(O[members, :int(lengths[members].max())], lengths[members], N, Q)
+        lp, s_new, n_new, e_new = _em_step(lay, pi[members], stay[members], nxt[members], E[members])
+        run = np.isin(members, active)  # the others stopped: their λ stays as it is
+        stay[members[run]], nxt[members[run]], E[members[run]] = s_new[run], n_new[run], e_new[run]
+        lp = lp[run]
+        hist[active, it] = lp
+        iters[active] = it + 1
+        if it:
+            gain = lp - hist[active, it - 1]
+            for b in active[gain < -np.sqrt(np.finfo(float).eps)]:  # hmmlearn's warning, in words
+                _log.warning("sequence %d is not converging: %r is not greater than %r", b, hist[b, it],
+                             hist[b, it - 1])
+            done = (gain < tol) | (it + 1 == n_iter)
+        else:
+            done = np.full(active.size, it + 1 == n_iter)
         converged[active[done]] = True
         active = active[~done]
     if n_iter == 0:
@@ -183,7 +187,7 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
     idx = np.arange(N)
     A[:, idx, idx] = stay
     A[:, idx[:-1], idx[:-1] + 1] = nxt
-    return BaumWelchResult(pi, A, E, [np.array(h) for h in history], iters, converged)
+    return BaumWelchResult(pi, A, E, [hist[b, :iters[b]].copy() for b in range(Bn)], iters, converged)
 
 
 class _Layout:
@@ -216,11 +220,6 @@ class _Layout:
         self.valid = m < lengths[None, :]  # (T, b)
         self.first = O[:, 0]
         self.ragged = bool(np.any(lengths != T))
-        onehot = np.zeros((b, T, Q))
-        onehot[np.arange(b)[:, None], np.arange(T)[None, :], O] = 1.0
-        if self.ragged:
-            onehot *= self.valid.T[:, :, None]
-        self.onehot = onehot
         # work arrays, reused by every iteration on this batch: fresh multi-megabyte arrays cost a
         # page fault per 4 kB on first touch, which is most of the time on a virtual machine
         self.CS = np.empty((T, N, 2 * b))
@@ -229,9 +228,10 @@ class _Layout:
         self.sums = np.empty((T, 2 * b))
         self.bwd = np.empty((T, N, b))
         self.gamma = np.empty((T, N, b))
-        self.gamma_b = np.empty((b, N, T))
-        self.xs_t = np.empty((T - 1, N, b))
-        self.xn_t = np.empty((T - 1, N - 1, b))
+        self.bz = np.empty((T - 1, N, b))
+        # where γ_t(n) of sequence c counts: bin (c, n, o_t) of a (b, N, Q) array
+        self.count_index = ((np.arange(b)[None, None, :] * N + np.arange(N)[None, :, None]) * Q
+                            + O.T[:, None, :]).ravel()
 
 
 def _em_step(lay: _Layout, pi, stay, nxt, E):
@@ -260,9 +260,8 @@ def _em_step(lay: _Layout, pi, stay, nxt, E):
     lat[0, :, b:] = 1.0
     ones = np.ones(N)
     tmp = np.empty((N - 1, 2 * b))
-    recip = np.empty(2 * b)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for t in range(T):
+        for t in range(T):  # five numpy calls per frame, for every chain of the batch
             a = lat[t]
             if t:
                 prev = lat[t - 1]
@@ -270,8 +269,7 @@ def _em_step(lay: _Layout, pi, stay, nxt, E):
                 np.multiply(prev[:-1], CN[t], out=tmp)
                 a[1:] += tmp
             np.dot(ones, a, out=sums[t])
-            np.divide(1.0, sums[t], out=recip)
-            a *= recip
+            np.divide(a, sums[t], out=a)
     fsum = sums[:, :b]
     if lay.ragged:
         fsum = np.where(lay.valid, fsum, 1.0)
@@ -285,26 +283,19 @@ def _em_step(lay: _Layout, pi, stay, nxt, E):
     if lay.ragged:
         fwd = np.where(lay.valid[:, None, :], fwd, 0.0)  # padded frames may hold NaN
         np.copyto(bwd, 0.0, where=~lay.valid[:, None, :])
-    # γ_t ∝ α̂_t β̃_t, normalised per frame
+    # γ_t = α̂_t β̃_t / g_t with g_t = Σ_i α̂_t(i) β̃_t(i) (an all-zero frame is divided by 1, as
+    # hmmlearn's normalize does)
+    g = np.einsum("tnb,tnb->tb", fwd, bwd)
+    g[g == 0] = 1.0
+    bwd /= g[:, None, :]
     gamma = np.multiply(fwd, bwd, out=lay.gamma)
-    gs = gamma.sum(axis=1, keepdims=True)
-    gs[gs == 0] = 1.0
-    gamma /= gs
-    # ξ_t(i, i) ∝ α̂_t(i) a_ii b_i(o_t+1) β̃_t+1(i); ξ_t(i, i+1) ∝ α̂_t(i) a_i,i+1 b_i+1(o_t+1) β̃_t+1(i+1)
-    xs_t = np.multiply(fwd[:-1], CS[1:, :, :b], out=lay.xs_t)
-    xs_t *= bwd[1:]
-    xn_t = np.multiply(fwd[:-1, :-1], CN[1:, :, :b], out=lay.xn_t)
-    xn_t *= bwd[1:, 1:]
-    z = xs_t.sum(axis=1) + xn_t.sum(axis=1)  # (T − 1, b)
-    z[z == 0] = 1.0
-    np.divide(1.0, z, out=z)
-    xs_t *= z[:, None, :]
-    xn_t *= z[:, None, :]
-    xs = xs_t.sum(axis=0).T
-    xn = xn_t.sum(axis=0).T
-    # emission counts Σ_t γ_t(i) [o_t = k]
-    np.copyto(lay.gamma_b, gamma.transpose(2, 1, 0))
-    counts = lay.gamma_b @ lay.onehot  # (b, N, Q)
+    # emission counts Σ_t γ_t(i) [o_t = k], one weighted bincount for the whole batch
+    counts = np.bincount(lay.count_index, weights=gamma.ravel(), minlength=b * N * lay.Q).reshape(b, N, lay.Q)
+    # ξ_t(i, j) = α̂_t(i) a_ij b_j(o_t+1) β̃_t+1(j) / z_t, where z_t (Σ_ij of the numerator) equals
+    # s_t+1 g_t+1, s_t+1 being the forward sum of frame t + 1 before its scaling
+    bz = np.multiply(bwd[1:], (1.0 / fsum[1:])[:, None, :], out=lay.bz)
+    xs = np.einsum("tnb,tnb,tnb->bn", fwd[:-1], CS[1:, :, :b], bz)
+    xn = np.einsum("tnb,tnb,tnb->bn", fwd[:-1, :-1], CN[1:, :, :b], bz[:, 1:])
     # M-step: A keeps its zeros, rows normalised (zero rows stay zero); B the normalised counts
     s_new = np.where(stay == 0, 0.0, xs)
     n_new = np.where(nxt == 0, 0.0, xn)

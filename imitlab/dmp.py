@@ -32,6 +32,7 @@ joints.  y_m may be a per-frame sequence Y_m = {y_m_i} (eq. 13).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -196,15 +197,12 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
     tau_dy = np.fft.irfft(dyspec, n=T, axis=0)
     z = np.fft.irfft(zspec, n=T, axis=0)
     f_target = tau_dy - z  # (T, J)
-    phi = 2 * np.pi * np.arange(T) / T
-    psi = _kernels(phi, int(n_kernels))  # (T, N)
-    v = np.stack([np.cos(phi), np.sin(phi)], axis=-1)  # r = r0 = 1, (T, 2)
     # Locally weighted regression for every kernel i and joint j (2×2 normal equations):
     #   w_ij = (Σ_t ψ_ti ṽ_t ṽ_tᵀ)^-1 Σ_t ψ_ti ṽ_t f_tj
-    c, s_ = v[:, 0], v[:, 1]
-    Scc, Scs, Sss = (psi.T @ np.stack([c * c, c * s_, s_ * s_], axis=1)).T + np.array([[ridge], [0], [ridge]])
-    bc = (psi * c[:, None]).T @ f_target  # (N, J)
-    bs = (psi * s_[:, None]).T @ f_target
+    Scc, Scs, Sss, PC, PS = _regression_tables(T, int(n_kernels))
+    Scc, Sss = Scc + ridge, Sss + ridge
+    bc = PC @ f_target  # (N, J)
+    bs = PS @ f_target
     det = Scc * Sss - Scs * Scs
     W = np.stack([(Sss[:, None] * bc - Scs[:, None] * bs) / det[:, None],
                   (Scc[:, None] * bs - Scs[:, None] * bc) / det[:, None]], axis=-1)  # (N, J, 2)
@@ -212,6 +210,22 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
     z0 = z[0]
     return [PrimitiveData(W[:, j].copy(), 1.0, float(tau), float(y_m[j]), float(y0[j]), float(z0[j]),
                           alpha_z, beta_z) for j in range(J)]
+
+
+@functools.lru_cache(maxsize=16)
+def _regression_tables(T: int, n_kernels: int):
+    """The parts of :func:`fit_primitives`'s normal equations that depend only on T and N, with
+    r = r0 = 1 and φ_t = 2π t / T: Σ_t ψ_ti (c², cs, s²)_t and ψ_ti c_t, ψ_ti s_t as (N, T)
+    tables (c = cos φ, s = sin φ).  Kept per (T, N): every motion of one length shares them."""
+    phi = 2 * np.pi * np.arange(T) / T
+    psi = _kernels(phi, n_kernels)  # (T, N)
+    c, s_ = np.cos(phi), np.sin(phi)
+    Scc, Scs, Sss = (psi.T @ np.stack([c * c, c * s_, s_ * s_], axis=1)).T
+    PC = np.ascontiguousarray((psi * c[:, None]).T)
+    PS = np.ascontiguousarray((psi * s_[:, None]).T)
+    for a in (Scc, Scs, Sss, PC, PS):
+        a.flags.writeable = False
+    return Scc, Scs, Sss, PC, PS
 
 
 # -- rolling out -----------------------------------------------------------------------------------
@@ -316,13 +330,12 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
         groups.setdefault((float(tau[j]), x.n_kernels), []).append(j)
     for (tau_g, n_k), js in groups.items():
         phi = t / tau_g
-        idx, psi = _kernel_band(phi, n_k)
-        S = np.zeros((len(phi), n_k))  # normalised ψ, zero outside each phase's band
-        S[np.arange(len(phi))[:, None], idx] = psi
-        # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3).
-        v = np.stack([np.cos(phi), np.sin(phi)], axis=-1)  # ṽ / r
-        W = np.stack([xis[j].weights for j in js])  # (G, N, 2)
-        f[:, js] = amp[js] * (v[:, :1] * (S @ W[:, :, 0].T) + v[:, 1:] * (S @ W[:, :, 1].T))
+        idx, psi = _kernel_band(phi, n_k)  # (T, K): the kernels that matter at each phase
+        # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3); eq. 5 with
+        # the normalised ψ of the band: f = r0 Σ_k ψ_k (w_k,1 cos φ + w_k,2 sin φ)
+        pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]  # (T, K, 2)
+        W = np.stack([xis[j].weights for j in js], axis=-1)  # (N, 2, G)
+        f[:, js] = amp[js] * np.einsum("tkc,tkcg->tg", pv, W[idx])
         for j in js:
             x = xis[j]
             if np.ndim(x.y_m) == 0:

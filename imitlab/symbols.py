@@ -159,26 +159,28 @@ def viterbi_batch(obs, startprob, transmat, emissionprob, *, complete_pass: bool
     o = np.asarray(obs, dtype=np.int64)
     B, T = o.shape
     N = startprob.shape[-1]
-    logA_stay = _safe_log(np.diagonal(transmat, axis1=1, axis2=2))  # (B, N)
-    logA_next = _safe_log(np.diagonal(transmat, 1, axis1=1, axis2=2))  # (B, N − 1)
-    logB = np.take_along_axis(_safe_log(emissionprob), o[:, None, :], axis=2).transpose(2, 0, 1)  # (T, B, N)
-    delta = _safe_log(startprob) + logB[0]
-    back = np.zeros((T, B, N), dtype=bool)  # True: came from the previous state
-    move = np.full((B, N), -np.inf)
+    # state-major layout (…, N, B): every slice of the recursion is contiguous
+    log_stay = np.ascontiguousarray(_safe_log(np.diagonal(transmat, axis1=1, axis2=2)).T)  # (N, B)
+    log_next = np.ascontiguousarray(_safe_log(np.diagonal(transmat, 1, axis1=1, axis2=2)).T)  # (N − 1, B)
+    logB = np.ascontiguousarray(np.take_along_axis(_safe_log(emissionprob), o[:, None, :], axis=2).transpose(2, 1, 0))
+    delta = _safe_log(startprob).T + logB[0]  # (N, B)
+    back = np.zeros((T, N, B), dtype=bool)  # True: came from the previous state
+    stay = np.empty((N, B))
+    move = np.full((N, B), -np.inf)
     for t in range(1, T):
-        stay = delta + logA_stay
-        np.add(delta[:, :-1], logA_next, out=move[:, 1:])
-        came = np.greater(move, stay, out=back[t])
-        delta = np.where(came, move, stay)
+        np.add(delta, log_stay, out=stay)
+        np.add(delta[:-1], log_next, out=move[1:])
+        np.greater(move, stay, out=back[t])  # ties stay
+        np.maximum(move, stay, out=delta)
         delta += logB[t]
-    end = np.full(B, N - 1) if complete_pass else np.argmax(delta, axis=1)
-    log_prob = delta[np.arange(B), end]
+    rows = np.arange(B)
+    end = np.full(B, N - 1) if complete_pass else np.argmax(delta, axis=0)
+    log_prob = delta[end, rows]
     states = np.empty((B, T), dtype=np.int64)
     s = end.copy()
-    rows = np.arange(B)
     for t in range(T - 1, -1, -1):
         states[:, t] = s
-        s = s - back[t, rows, s]
+        s = s - back[t, s, rows]
     return log_prob, states
 
 
