@@ -235,16 +235,38 @@ def targets(symbol: str, rate_hz: float = 200.0, tempo_bpm: float = TEMPO_BPM) -
     key_q = np.array([[pose.get(n, 0.0) for n in JOINT_NAMES] for _, pose in ex.keyframes])
     t = np.arange(int(np.floor(key_t[-1] * rate_hz + 1e-9)) + 1) / rate_hz
     if ex.easing == "pchip":
-        from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
-
-        slopes = PchipInterpolator(key_t, key_q, axis=0).derivative()(key_t)
-        slopes[[0, -1]] = 0.0  # start and end at rest
-        return Motion(f"{symbol}_targets", t, CubicHermiteSpline(key_t, key_q, slopes, axis=0)(t))
+        return Motion(f"{symbol}_targets", t, _pchip_at_rest(key_t, key_q, t))
     seg = np.clip(np.searchsorted(key_t, t, side="right") - 1, 0, len(key_t) - 2)
     u = (t - key_t[seg]) / (key_t[seg + 1] - key_t[seg])
     w = (0.5 - 0.5 * np.cos(np.pi * np.clip(u, 0, 1)))[:, None]
     q = key_q[seg] * (1 - w) + key_q[seg + 1] * w
     return Motion(f"{symbol}_targets", t, q)
+
+
+def _pchip_slopes(x, y) -> np.ndarray:
+    """The interior slopes of scipy's PCHIP (Fritsch–Butland: a weighted harmonic mean of the two
+    secants, 0 where they differ in sign or one is 0); both end slopes 0.  ``y`` is (K, J)."""
+    h = np.diff(x)[:, None]
+    m = np.diff(y, axis=0) / h
+    d = np.zeros_like(y, dtype=float)
+    w1, w2 = 2 * h[1:] + h[:-1], h[1:] + 2 * h[:-1]
+    same = (np.sign(m[1:]) == np.sign(m[:-1])) & (m[1:] != 0) & (m[:-1] != 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        harmonic = (w1 + w2) / (w1 / m[:-1] + w2 / m[1:])
+    d[1:-1] = np.where(same, harmonic, 0.0)
+    return d
+
+
+def _pchip_at_rest(x, y, t) -> np.ndarray:
+    """The cubic Hermite through keyframes (x, y) with :func:`_pchip_slopes`, at times ``t``: what
+    scipy's ``CubicHermiteSpline(x, y, PchipInterpolator(x, y).derivative()(x))`` gives with the end
+    slopes set to 0 (tests/test_gymnastics.py compares them), without importing scipy.interpolate."""
+    d = _pchip_slopes(x, y)
+    k = np.clip(np.searchsorted(x, t, side="right") - 1, 0, len(x) - 2)
+    h = (x[k + 1] - x[k])[:, None]
+    u = ((t - x[k]) / (x[k + 1] - x[k]))[:, None]
+    h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
+    return h00 * y[k] + h10 * h * d[k] + h01 * y[k + 1] + h11 * h * d[k + 1]
 
 
 def driving_joints(symbol: str, min_range_deg: float = 10.0) -> list[str]:

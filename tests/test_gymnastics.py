@@ -169,3 +169,28 @@ def test_a_motion_imitated_twice_costs_nothing_the_second_time(M):
     for s in "ABCDEFG":
         im.imitate(M[s], s)
     assert {s: im.imitate(M[s], f"{s}_again").learning_cost for s in "ABCDEFG"} == dict.fromkeys("ABCDEFG", 0)
+
+
+def test_pchip_targets_equal_scipys_pchip():
+    """gymnastics' own PCHIP (so that the CLI need not import scipy.interpolate) is scipy's, with
+    the end slopes at rest, on C's keyframes and on random ones with flat stretches."""
+    import numpy as np
+    from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
+
+    from imitlab import gymnastics as g
+    from imitlab.joints import JOINT_NAMES
+
+    ex = g.EXERCISES["C"]
+    beat = 60.0 / g.TEMPO_BPM
+    kt = np.array([c * beat for c, _ in ex.keyframes])
+    kq = np.array([[pose.get(n, 0.0) for n in JOINT_NAMES] for _, pose in ex.keyframes])
+    rng = np.random.default_rng(0)
+    x = np.cumsum(rng.random(12) + 0.1)
+    y = rng.normal(size=(12, 5))
+    y[4] = y[5]
+    for xs, ys in ((kt, kq), (x, y)):
+        t = np.linspace(xs[0], xs[-1], 777)
+        slopes = PchipInterpolator(xs, ys, axis=0).derivative()(xs)
+        slopes[[0, -1]] = 0.0
+        np.testing.assert_allclose(g._pchip_at_rest(xs, ys, t), CubicHermiteSpline(xs, ys, slopes, axis=0)(t),
+                                   rtol=0, atol=1e-9)
