@@ -336,14 +336,21 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
         pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]  # (T, K, 2)
         W = np.stack([xis[j].weights for j in js], axis=-1)  # (N, 2, G)
         f[:, js] = amp[js] * np.einsum("tkc,tkcg->tg", pv, W[idx])
+        # Y_m spread over one period, linearly interpolated with wrap-around (eq. 13), for all the
+        # group's per-frame offsets of one length at once
+        seqs: dict = {}
         for j in js:
-            x = xis[j]
-            if np.ndim(x.y_m) == 0:
-                ym[:, j] = x.y_m
+            if np.ndim(xis[j].y_m) == 0:
+                ym[:, j] = xis[j].y_m
             else:
-                seq = np.asarray(x.y_m, dtype=float)
-                frac = (phi / (2 * np.pi)) % 1.0 * len(seq)
-                ym[:, j] = np.interp(frac, np.arange(len(seq)), seq, period=len(seq))
+                seqs.setdefault(len(xis[j].y_m), []).append(j)
+        for L, jl in seqs.items():
+            Y = np.stack([np.asarray(xis[j].y_m, dtype=float) for j in jl], axis=1)  # (L, G)
+            frac = (phi / (2 * np.pi)) % 1.0 * L
+            i0 = np.minimum(np.floor(frac).astype(np.int64), L - 1)
+            w = (frac - i0)[:, None]
+            lo, hi = Y[i0], Y[(i0 + 1) % L]
+            ym[:, jl] = lo + (hi - lo) * w
     ym += np.asarray(y_m_shift, float)
     if offset_mode not in ("output", "attractor"):
         raise ValueError(f"offset_mode must be 'output' or 'attractor', got {offset_mode!r}")

@@ -22,7 +22,8 @@ import numpy as np
 from .config import CLI_OPTIONS, LEGACY_READINGS, ImitatorConfig
 from .dmp import rollout
 from .gymnastics import driving_joints, load_gymnastics
-from .imitator import Decision, Imitator, decide, familiarity, judge, modify, motion_error, observe, within_range
+from .imitator import (Decision, Imitator, decide, familiarity, judge, modify, motion_error, observe,
+                       prefill_references, within_range)
 from .joints import JOINT_NAMES
 from .paper import MOTIONS, PAPER, table2_grid
 from .symbols import decode_many
@@ -178,26 +179,28 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
     lowest = cfg.threshold if min_threshold is None else min(min_threshold, cfg.threshold)
     cache = {}
     at_lowest = cfg.replace(threshold=lowest)
+    entries = [[solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]] for j in range(J)] for x in range(n)]
+    pairs = [(x, j) for x in range(n) for j in range(J)]
     for a, name in enumerate(names):
         m = motions[name]
         _, O = observe(m, cfg, elements)
         n_obs, dt = len(O), 1.0 / m.rate_hz
         # every joint of A under every λ_X at once (eq. 8)
-        pairs = [(x, j) for x in range(n) for j in range(J)]
-        lp, paths = decode_many([solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]].symbol for x, j in pairs],
-                                O.T[[j for _, j in pairs]], complete_pass=cfg.complete_pass)
-        for (x, j), lp_xj in zip(pairs, lp, strict=True):
-            scores[j, x, a] = familiarity(float(lp_xj), n_obs, cfg)
-        for x, src in enumerate(names):  # every modified X→A that some threshold >= lowest can ask for
-            kb = solo[src].knowledge
-            todo = [j for j in range(J) if judge([scores[j, x, a]], at_lowest)[2]]
-            xis = [modify(kb.db_k[JOINT_NAMES[j]][src], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements,
-                          cache)[0] for j in todo]
-            if xis:
-                traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
-                                    [JOINT_NAMES[j] for j in todo])
-                for k, j in enumerate(todo):
-                    modified[j, x, a] = motion_error(m.q[:, j], traj[:, k])
+        lp, paths = decode_many([entries[x][j].symbol for x, j in pairs], O.T[[j for _, j in pairs]],
+                                complete_pass=cfg.complete_pass)
+        scores[:, :, a] = familiarity(lp, n_obs, cfg).reshape(n, J).T
+        # every modified X→A that some threshold >= lowest can ask for, rolled out together
+        familiar = judge(scores[:, :, a].T.reshape(-1, 1), at_lowest)[2]  # in the order of pairs
+        todo = [p for p, f in zip(pairs, familiar, strict=True) if f]
+        prefill_references([entries[x][j] for x, j in todo], [JOINT_NAMES[j] for _, j in todo], n_obs, cfg,
+                           elements, cache)
+        xis = [modify(entries[x][j], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements, cache)[0]
+               for x, j in todo]
+        if xis:
+            traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
+                                [JOINT_NAMES[j] for _, j in todo])
+            for k, (x, j) in enumerate(todo):
+                modified[j, x, a] = motion_error(m.q[:, j], traj[:, k])
     return Pieces(names, scores, learned, modified, cfg, lowest)
 
 

@@ -59,7 +59,7 @@ from .motion import Motion
 from .symbols import MotionSymbol, decode_many, fit_symbols
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
-           "observe", "familiarity", "judge", "decide", "modify", "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
+           "observe", "familiarity", "judge", "decide", "modify", "prefill_references", "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
 
 
 def smooth_periodic(x, width: float) -> np.ndarray:
@@ -290,6 +290,23 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
     xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0)  # eq. 12, 14
     steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale})
     return xi_mod, steps
+
+
+def prefill_references(entries, joints, n_obs: int, config: ImitatorConfig, elements: MotionElements,
+                       cache: dict) -> None:
+    """D_recog of :func:`modify` (``reference="expected"``) for many learned motions at once: one
+    batched Viterbi instead of one per entry.  Fills ``cache`` as :func:`modify` would."""
+    if config.reference == "nearest":
+        return
+    todo = [(e, jn) for e, jn in zip(entries, joints, strict=True)
+            if (id(e), n_obs, config.complete_pass) not in cache]
+    if not todo:
+        return
+    obs = np.stack([e.observations[np.minimum((np.arange(n_obs) / (n_obs / e.n_obs)).astype(int),
+                                              len(e.observations) - 1)] for e, _ in todo])
+    _, paths = decode_many([e.symbol for e, _ in todo], obs, complete_pass=config.complete_pass)
+    for (e, jn), path in zip(todo, paths, strict=True):
+        cache[(id(e), n_obs, config.complete_pass)] = (e, e.symbol.expected_elements(path, elements.angles(jn)))
 
 
 @dataclass
