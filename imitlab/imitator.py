@@ -53,7 +53,7 @@ import numpy as np
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
 from .dmp import PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
-from .joints import JOINT_LIMITS_DEG
+from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
 from .symbols import MotionSymbol, decode_many, fit_symbols
@@ -80,9 +80,7 @@ def smooth_periodic(x, width: float) -> np.ndarray:
 
 def within_range(q, joint_names) -> np.ndarray:
     """``q`` (T, J) clipped to the robot's joint ranges: what the robot can perform (and eq. 16 measures)."""
-    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in joint_names])
-    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in joint_names])
-    return np.clip(np.asarray(q, dtype=float), lo, hi)
+    return np.clip(np.asarray(q, dtype=float), *limit_arrays(joint_names))
 
 
 def motion_error(instructed, imitative) -> float:
@@ -442,8 +440,6 @@ class Imitator:
     def __init__(self, config: ImitatorConfig | dict | None = None, *, knowledge: MotionKnowledge | None = None,
                  fit_cache: dict | None = None, **params):
         self.config = c = ImitatorConfig.make(config, **params)
-        MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
-                     transition_floor=c.transition_floor)  # the HMM's own checks
         self.elements = MotionElements(c.n_levels, c.limits_dict)
         params = {**c.to_dict(), "limits": c.knowledge_params(self.elements.limits)["limits"]}
         if knowledge is None:
@@ -461,9 +457,7 @@ class Imitator:
 
     # -- the learning part's Baum-Welch, batched ---------------------------------------------------
     def _new_symbol(self) -> MotionSymbol:
-        c = self.config
-        return MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
-                            transition_floor=c.transition_floor, random_state=c.random_state)
+        return MotionSymbol.from_config(self.config)
 
     def _symbol_key(self, o) -> tuple:
         p = self._new_symbol().get_params()
