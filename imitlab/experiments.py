@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import time
 from dataclasses import dataclass
@@ -28,7 +29,7 @@ from .joints import JOINT_NAMES
 from .paper import MOTIONS, PAPER, table2_grid
 from .symbols import decode_many
 
-__all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders",
+__all__ = ["table2", "table3", "precompute", "Pieces", "recompute", "at_threshold", "evaluate_orders", "decisions_at", "fig6", "all_orders",
            "pareto_front",
            "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER"]
 
@@ -366,6 +367,56 @@ def table3(motions=None, pieces: Pieces | None = None, **params) -> dict:
     by = {o["order"]: o for o in res["orders"]}
     res["rows"] = [{"pattern": k + 1, **by[o]} for k, o in enumerate(paper_order)]
     return res
+
+
+def at_threshold(pieces: Pieces, threshold: float) -> Pieces:
+    """The same pieces judged with another Th (no recomputation; modifications are there down to
+    ``pieces.min_threshold``)."""
+    if threshold < pieces.min_threshold:
+        raise ValueError(f"Th = {threshold:g} is below {pieces.min_threshold:g}, the lowest threshold the "
+                         "precomputed modifications cover")
+    return dataclasses.replace(pieces, config=pieces.config.replace(threshold=threshold))
+
+
+def recompute(motions=None, config=None, *, threshold: float | None = None, min_threshold: float | None = None,
+              cache: dict | None = None, **params) -> dict:
+    """Everything the live N, N_q and Th sliders show, for one configuration.
+
+    The pieces (:func:`precompute`) are the only costly part; they are kept in ``cache`` per
+    (N, N_q, the rest of the configuration, ``min_threshold``), so moving back to a value already
+    seen, or moving Th, recomputes nothing but the decisions.  Then Table II (the paper's order,
+    :func:`decisions_at`), Table III (:func:`table3`) and all 5040 orders with their Pareto front
+    (:func:`all_orders`), at ``threshold`` (default the configuration's).
+
+    Returns ``{"pieces", "table2", "table3", "orders", "cached" (bool), "seconds": {"pieces",
+    "table2", "table3", "orders", "total"}}``.
+    """
+    motions = _motions(motions)
+    cfg = ImitatorConfig.make(config, **params)
+    t0 = time.perf_counter()
+    key = (tuple(sorted(cfg.to_dict().items(), key=lambda kv: kv[0])), min_threshold)
+    key = repr(key)
+    pieces = None if cache is None else cache.get(key)
+    cached = pieces is not None
+    if pieces is None:
+        pieces = precompute(motions, min_threshold=min_threshold, config=cfg)
+        if cache is not None:
+            cache[key] = pieces
+    t1 = time.perf_counter()
+    if threshold is not None:
+        pieces = at_threshold(pieces, threshold)
+    t2 = decisions_at(pieces, MOTIONS)
+    t2["paper_table"] = table2_grid(MOTIONS)
+    t2["paper_agreement"] = sum(a == b for m in MOTIONS for a, b in zip(t2["table"][m], t2["paper_table"][m],
+                                                                       strict=True))
+    t_t2 = time.perf_counter()
+    t3 = table3(motions, pieces=pieces)
+    t_t3 = time.perf_counter()
+    orders = all_orders(motions, MOTIONS, pieces=pieces)
+    t_end = time.perf_counter()
+    return {"pieces": pieces, "table2": t2, "table3": t3, "orders": orders, "cached": cached,
+            "seconds": {"pieces": t1 - t0, "table2": t_t2 - t1, "table3": t_t3 - t_t2, "orders": t_end - t_t3,
+                        "total": t_end - t0}}
 
 
 # -- options and sweeps ------------------------------------------------------------------------

@@ -46,6 +46,7 @@ Reading eq. 13 and 14
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -457,29 +458,25 @@ class Imitator:
 
     # -- the learning part's Baum-Welch, batched ---------------------------------------------------
     def _new_symbol(self) -> MotionSymbol:
-        return MotionSymbol.from_config(self.config)
-
-    def _symbol_key(self, o) -> tuple:
-        p = self._new_symbol().get_params()
-        return (o.tobytes(), len(o), tuple(sorted(p.items())))
+        """An unfitted λ of this configuration (a copy of one made once: making one validates a
+        whole configuration, which would cost more than fitting it)."""
+        if getattr(self, "_template", None) is None:
+            self._template = MotionSymbol.from_config(self.config)
+            self._template_key = tuple(sorted(self._template.get_params().items()))
+        return copy.copy(self._template)
 
     def fit_symbols(self, sequences) -> list[MotionSymbol]:
         """λ of each motion element vector (eq. 9's Baum-Welch), the missing ones fitted in one batch
         (:func:`imitlab.symbols.fit_symbols`) and kept in :attr:`fit_cache`."""
+        self._new_symbol()
         seqs = [np.ascontiguousarray(o, dtype=np.int64) for o in sequences]
-        keys = [self._symbol_key(o) for o in seqs]
+        keys = [(o.tobytes(), len(o), self._template_key) for o in seqs]
         todo = {k: o for k, o in zip(keys, seqs, strict=True) if k not in self.fit_cache}
         if todo:
             fitted = fit_symbols([self._new_symbol() for _ in todo], list(todo.values()))
             for k, sym in zip(todo, fitted, strict=True):
                 self.fit_cache[k] = sym
-        return [self._copy_symbol(self.fit_cache[k]) for k in keys]
-
-    @staticmethod
-    def _copy_symbol(sym: MotionSymbol) -> MotionSymbol:
-        out = MotionSymbol.from_arrays(sym.get_params(), sym.to_arrays())
-        out.converged_, out.n_iter_, out.history_ = sym.converged_, sym.n_iter_, sym.history_
-        return out
+        return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after fitting
 
     def prefit(self, motions) -> None:
         """Fit the motion symbols of every joint of every motion in one batch, so that learning

@@ -112,3 +112,28 @@ def test_grid_html():
                       "B": [Decision(False, "A", "B")] * 9 + [Decision(True, "B", "B")] * 8})
     assert html.count("A→B") == 9 and html.count("#a9cce3") == 9 and html.count("#f6c28b") == 17 + 8
     assert "<th>17</th><th>8</th>" in html  # the learning cost row
+
+
+def test_live_parameters_panel_recomputes_and_caches(M):
+    from imitlab.experiments import decisions_at
+    from imitlab.viz.panels import LiveParametersPanel
+
+    p = LiveParametersPanel(M)
+    first = p.refresh()
+    assert not first["cached"] and first["table2"]["total_cost"] == 59  # the defaults: N = 20, N_q = 10
+    assert "orders" in p.timing.value and "learning cost 59" in p.status.value
+    grid = p.grid.value
+    p.states.value = 10  # other HMMs: other scores, other decisions
+    fewer = p.last
+    assert not fewer["cached"] and p.grid.value != grid
+    assert fewer["table2"]["table"] == decisions_at(fewer["pieces"], "ABCDEFG")["table"]
+    assert len(fewer["orders"]["orders"]) == 5040 and len(fewer["table3"]["rows"]) == 24
+    p.states.value = 20  # back: the pieces come from the cache
+    assert p.last["cached"] and p.grid.value == grid and "cached" in p.timing.value
+    p.threshold.value = -250.0  # Th re-decides from the same pieces
+    assert p.last["cached"] and p.last["table2"]["total_cost"] < 59
+    assert len(p.cache) == 2  # one pieces per (N, N_q) seen
+    with pytest.raises(ValueError, match="finite"):
+        p.update(20, 10, float("nan"))
+    with pytest.raises(ValueError, match="more than the 56 frames"):
+        p.update(60, 10, -100.0)

@@ -282,6 +282,85 @@ class RecognitionPanel(_Panel):
 
 
 
+# -- 09: live N, N_q and Th ---------------------------------------------------------------------
+class LiveParametersPanel(_Panel):
+    """N, N_q and Th sliders over Table II, Table III and all 5040 orders, recomputed live.
+
+    Moving N or N_q recomputes the pieces (:func:`imitlab.experiments.recompute`: every λ_X by one
+    batched Baum-Welch, every score and modification), unless that (N, N_q) was seen before: the
+    pieces are cached per (N, N_q).  Moving Th only re-decides from the pieces.  A timing line says
+    how long each part took, so the learner sees that it is live.
+    """
+
+    #: (min, max, step) of the sliders (benchmarks/bench_experiments.py times every combination).
+    N_RANGE = (10, 30, 5)
+    NQ_RANGE = (6, 14, 2)
+    TH_RANGE = (-300.0, 0.0, 5.0)
+
+    def __init__(self, motions, config=None):
+        from ..config import ImitatorConfig
+        super().__init__()
+        self.motions, self.config = motions, ImitatorConfig.make(config)
+        self.cache: dict = {}
+        self.states = _slider(W.IntSlider, "N (states)", self.config.n_states, *self.N_RANGE)
+        self.levels = _slider(W.IntSlider, "N_q (elements)", self.config.n_levels, *self.NQ_RANGE)
+        self.threshold = _slider(W.FloatSlider, "Th_familiar", self.config.threshold, *self.TH_RANGE)
+        self.states.add_class("imitlab-live-states")
+        self.levels.add_class("imitlab-live-levels")
+        self.timing = W.HTML()
+        self.grid = W.HTML()
+        self.grid.add_class("imitlab-live-grid")
+        self.table3 = W.HTML()
+        self._wire([self.states, self.levels, self.threshold])
+        self.widget = W.VBox([W.HBox([self.states, self.levels, self.threshold]), self.status, self.timing,
+                              W.HBox([self.grid, self.table3]), self.out])
+
+    def values(self):
+        return {"n_states": self.states.value, "n_levels": self.levels.value, "threshold": self.threshold.value}
+
+    def update(self, n_states, n_levels, threshold):
+        from ..experiments import recompute
+        from ..imitator import n_observed
+        from ..paper import TABLE2_COST
+        if not np.isfinite(threshold):
+            raise ValueError("Th must be a finite number")
+        cfg = self.config.replace(n_states=int(n_states), n_levels=int(n_levels))
+        shortest = min(n_observed(m, cfg) for m in self.motions.values())
+        if n_states > shortest:
+            raise ValueError(f"N = {n_states} states is more than the {shortest} frames of the shortest motion "
+                             f"at {cfg.obs_rate_hz:g} Hz")
+        r = recompute(self.motions, cfg, threshold=threshold, min_threshold=self.TH_RANGE[0], cache=self.cache)
+        t2, t3, orders, sec = r["table2"], r["table3"], r["orders"], r["seconds"]
+        r["html"] = grid_html(t2["decisions"], errors=t2["errors_deg"])
+        rows = "".join(f"<tr><td>{row['pattern']}</td><td>{row['order']}</td><td>{row['cost']}</td>"
+                       f"<td>{row['error']:.1f}</td></tr>" for row in t3["rows"])
+        r["table3_html"] = ("<table style='font-size:11px'><tr><th>pattern</th><th>order</th><th>cost</th>"
+                            f"<th>error</th></tr>{rows}</table>")
+        pieces = "cached" if r["cached"] else f"{1000 * sec['pieces']:.0f} ms"
+        r["timing"] = (f"N = {n_states}, N_q = {n_levels}, Th = {threshold:g}: pieces {pieces}, Table II "
+                       f"{1000 * sec['table2']:.0f} ms, Table III {1000 * sec['table3']:.0f} ms, "
+                       f"{len(orders['orders'])} orders {1000 * sec['orders']:.0f} ms; total {1000 * sec['total']:.0f} ms")
+        show_ok(self.status, f"Table II's learning cost {t2['total_cost']} (paper {sum(TABLE2_COST.values())}); least cost "
+                             f"over all orders {min(o['cost'] for o in orders['orders'])}, Pareto front of "
+                             f"{len(orders['pareto'])} orders")
+        return r
+
+    def _refresh(self):
+        res = self.update(**self.values())
+        self.last = res
+        self.grid.value, self.table3.value, self.timing.value = res["html"], res["table3_html"], res["timing"]
+        with self.out:
+            clear_output(wait=True)
+            self.draw(res)
+            plt.show()
+        return res
+
+    def draw(self, r):
+        from .plots import plot_orders
+        ax = plot_orders(r["orders"]["orders"], r["orders"]["pareto"])
+        ax.set_title(f"all {len(r['orders']['orders'])} orders of A–G")
+
+
 # -- 06: DMP ------------------------------------------------------------------------------------
 class DMPPanel(_Panel):
     """Kernel count, r0, τ and y_m sliders: the rollout, its phase portrait, and meshcat."""
