@@ -23,8 +23,18 @@ import numpy as np
 from .config import CLI_OPTIONS, LEGACY_READINGS, ImitatorConfig
 from .dmp import rollout
 from .gymnastics import driving_joints, load_gymnastics
-from .imitator import (Decision, Imitator, decide, familiarity, judge, modify, motion_error, observe,
-                       prefill_references, within_range)
+from .imitator import (
+    Decision,
+    Imitator,
+    decide,
+    familiarity,
+    judge,
+    modify,
+    motion_error,
+    observe,
+    prefill_references,
+    within_range,
+)
 from .joints import JOINT_NAMES
 from .paper import MOTIONS, PAPER, table2_grid
 from .symbols import decode_many

@@ -60,7 +60,8 @@ from .motion import Motion
 from .symbols import MotionSymbol, decode_many, fit_symbols
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
-           "observe", "familiarity", "judge", "decide", "modify", "prefill_references", "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
+           "observe", "familiarity", "judge", "decide", "modify", "prefill_references", "within_range",
+           "OBS_RATE_HZ", "REFERENCE_FRAMES"]
 
 
 def smooth_periodic(x, width: float) -> np.ndarray:

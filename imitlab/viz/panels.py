@@ -308,6 +308,7 @@ class LiveParametersPanel(_Panel):
         self.states.add_class("imitlab-live-states")
         self.levels.add_class("imitlab-live-levels")
         self.timing = W.HTML()
+        self.timing.add_class("imitlab-live-timing")
         self.grid = W.HTML()
         self.grid.add_class("imitlab-live-grid")
         self.table3 = W.HTML()
@@ -339,9 +340,10 @@ class LiveParametersPanel(_Panel):
         pieces = "cached" if r["cached"] else f"{1000 * sec['pieces']:.0f} ms"
         r["timing"] = (f"N = {n_states}, N_q = {n_levels}, Th = {threshold:g}: pieces {pieces}, Table II "
                        f"{1000 * sec['table2']:.0f} ms, Table III {1000 * sec['table3']:.0f} ms, "
-                       f"{len(orders['orders'])} orders {1000 * sec['orders']:.0f} ms; total {1000 * sec['total']:.0f} ms")
-        show_ok(self.status, f"Table II's learning cost {t2['total_cost']} (paper {sum(TABLE2_COST.values())}); least cost "
-                             f"over all orders {min(o['cost'] for o in orders['orders'])}, Pareto front of "
+                       f"{len(orders['orders'])} orders {1000 * sec['orders']:.0f} ms; "
+                       f"total {1000 * sec['total']:.0f} ms")
+        show_ok(self.status, f"Table II's learning cost {t2['total_cost']} (paper {sum(TABLE2_COST.values())}); "
+                             f"least cost over all orders {min(o['cost'] for o in orders['orders'])}, Pareto front of "
                              f"{len(orders['pareto'])} orders")
         return r
 
