@@ -39,8 +39,8 @@ from .joints import JOINT_NAMES
 from .paper import MOTIONS, PAPER, table2_grid
 from .symbols import decode_many
 
-__all__ = ["table2", "table3", "precompute", "Pieces", "recompute", "at_threshold", "evaluate_orders", "decisions_at", "fig6", "all_orders",
-           "pareto_front",
+__all__ = ["table2", "table3", "precompute", "Pieces", "recompute", "at_threshold", "evaluate_orders",
+           "decisions_at", "fig6", "all_orders", "pareto_front",
            "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER"]
 
 
