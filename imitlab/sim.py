@@ -74,17 +74,23 @@ def _scene():
 
 
 def _servo_commands(goals: np.ndarray, start: np.ndarray, max_step: float) -> np.ndarray:
-    """The commanded angle at every physics step: the goal, approached at most ``max_step`` a step."""
+    """The commanded angle at every physics step: the goal, approached at most ``max_step`` a step.
+
+    ``goals`` is (steps, …) and ``start`` (…): several performances may be stacked on the last
+    axes, each computed exactly as alone (the steps are elementwise)."""
     cmd = np.empty_like(goals)
-    c = start.copy()
+    c = np.array(start, dtype=float)
     for k in range(len(goals)):
         c += np.clip(goals[k] - c, -max_step, max_step)  # the servo's speed cap
         cmd[k] = c
     return cmd
 
 
-def _prepare(model, t, q_deg, joint_names, record_hz, settle_s):
-    """Initial state, per-step controls and the recording plan of one performance."""
+def _prepare(model, t, q_deg, joint_names, record_hz, settle_s, *, commands: bool = True):
+    """Initial state, per-step controls and the recording plan of one performance.
+
+    With ``commands=False`` the control is ``(n_settle, target_0, goals)`` instead, for
+    :func:`perform_many` to run the servo commands of every performance together."""
     t = np.asarray(t, float)
     q = np.asarray(q_deg, float)
     if t.ndim != 1 or q.shape != (len(t), len(joint_names)) or len(t) < 2:
@@ -110,8 +116,11 @@ def _prepare(model, t, q_deg, joint_names, record_hz, settle_s):
     step_t = t[0] + np.arange((len(rec_t) - 1) * steps_per_rec + 1) * h
     goals = np.column_stack([np.interp(step_t, t, target_rad[:, j]) for j in range(target_rad.shape[1])])
     # standing at the first target while settling, then the speed-capped servo commands
-    control = np.vstack([np.broadcast_to(target_rad[0], (n_settle, len(JOINT_NAMES))),
-                         _servo_commands(goals[1:], target_rad[0], vmax * h)])
+    if not commands:
+        control = (n_settle, target_rad[0], goals[1:], vmax * h)
+    else:
+        control = np.vstack([np.broadcast_to(target_rad[0], (n_settle, len(JOINT_NAMES))),
+                             _servo_commands(goals[1:], target_rad[0], vmax * h)])
     # the state after step i is output i: record after settling, then every steps_per_rec steps
     rec_idx = n_settle - 1 + np.arange(len(rec_t)) * steps_per_rec
     return state0, control, rec_t, rec_idx, from_mujoco(goals[::steps_per_rec])
@@ -127,9 +136,16 @@ def perform_many(performances, *, joint_names=JOINT_NAMES, record_hz: float = 50
     model = model or _scene()
     if settle_s <= 0:
         raise ValueError(f"settle_s must be positive, got {settle_s}")
-    plans = [_prepare(model, t, q, joint_names, record_hz, settle_s) for t, q in performances]
+    plans = [_prepare(model, t, q, joint_names, record_hz, settle_s, commands=False) for t, q in performances]
     if not plans:
         return []
+    # every performance's servo commands in one pass over the steps (padded with its last goal)
+    n_goal = max(len(p[1][2]) for p in plans)
+    goals = np.stack([np.vstack([p[1][2], np.broadcast_to(p[1][2][-1:], (n_goal - len(p[1][2]), p[1][2].shape[1]))])
+                      for p in plans], axis=1)  # (steps, P, 17)
+    cmds = _servo_commands(goals, np.stack([p[1][1] for p in plans]), plans[0][1][3])
+    plans = [(p[0], np.vstack([np.broadcast_to(p[1][1], (p[1][0], len(JOINT_NAMES))), cmds[:len(p[1][2]), b]]),
+              *p[2:]) for b, p in enumerate(plans)]
     n_step = max(len(p[1]) for p in plans)
     control = np.stack([np.vstack([p[1], np.broadcast_to(p[1][-1], (n_step - len(p[1]), p[1].shape[1]))])
                         for p in plans])
