@@ -3,3 +3,5 @@
 They measure; they do not assert.  The machine is shared and noisy, so each figure is the median
 of several repeats, and comparisons are printed as ratios.
 """
+
+import imitlab  # noqa: E402,F401  first, so that its one-BLAS-thread default applies before numpy loads

@@ -1,7 +1,13 @@
 """Median-of-repeats timing, shared by the benchmarks."""
 
+import os
 import statistics
 import time
+
+
+def load() -> str:
+    """The machine's load averages (1, 5, 15 min), as printed beside every figure."""
+    return "load " + "/".join(f"{x:.1f}" for x in os.getloadavg())
 
 
 def median_time(fn, repeats: int = 7, warmup: int = 1) -> float:
@@ -22,4 +28,12 @@ def report(label: str, seconds: float, budget: float | None = None) -> None:
     if budget is not None:
         verdict = "within" if seconds <= budget else "OVER"
         line += f"   (budget {1000 * budget:.0f} ms: {verdict}, {seconds / budget:.2f}×)"
-    print(line, flush=True)
+    print(f"{line}   [{load()}]", flush=True)
+
+
+def report_ratio(label: str, ratio: float, budget: float | None = None) -> None:
+    """One line: a paired ratio, and against its budget when there is one."""
+    line = f"{label:<58s} {ratio:9.2f} ×"
+    if budget is not None:
+        line += f"   (budget {budget:.2f}×: {'within' if ratio <= budget else 'OVER'})"
+    print(f"{line}   [{load()}]", flush=True)

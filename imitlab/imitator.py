@@ -558,17 +558,22 @@ class Imitator:
         if unknown:
             raise ValueError(f"learn= names joints the motion does not have: {sorted(unknown)}")
         # Recognising part: judge every joint; modify the familiar ones (eq. 10–14) in one rollout.
-        judged, candidates = {}, []
+        judged, familiar_to = {}, []
         for j, joint in enumerate(motion.joint_names):
             lls = {x: d[0] for x, d in decoded[joint].items()}
             names = list(lls)
             best, best_score, familiar = judge(familiarity([lls[x] for x in names], n_obs, c), c)
             judged[joint] = (lls, float(best_score) if names else None, bool(familiar))
             if familiar:
-                recog = names[int(best)]
-                xi_mod, steps = modify(self.knowledge.db_k[joint][recog], decoded[joint][recog][1], n_obs, joint,
-                                       c, self.elements, self._d_cache)
-                candidates.append((j, joint, recog, xi_mod, steps))
+                familiar_to.append((j, joint, names[int(best)]))
+        # D_recog of every familiar joint's λ_recog in one batched Viterbi, then eq. 10–14 per joint
+        prefill_references([self.knowledge.db_k[joint][recog] for _, joint, recog in familiar_to],
+                           [joint for _, joint, _ in familiar_to], n_obs, c, self.elements, self._d_cache)
+        candidates = []
+        for j, joint, recog in familiar_to:
+            xi_mod, steps = modify(self.knowledge.db_k[joint][recog], decoded[joint][recog][1], n_obs, joint,
+                                   c, self.elements, self._d_cache)
+            candidates.append((j, joint, recog, xi_mod, steps))
         modified = {}
         if candidates:
             trajs = within_range(rollout([x[3] for x in candidates], T, dt, offset_mode=c.offset_mode),
