@@ -98,9 +98,13 @@ class MotionElements:
             self.limits[name] = (float(lo), float(hi))
 
     def angles(self, joint: str) -> np.ndarray:
-        """The element angles of one joint (eq. 1)."""
-        lo, hi = self.limits[joint]
-        return element_angles(lo, hi, self.n_levels)
+        """The element angles of one joint (eq. 1); made once per joint (read-only)."""
+        cache = self.__dict__.setdefault("_angles", {})
+        if joint not in cache:
+            lo, hi = self.limits[joint]
+            cache[joint] = element_angles(lo, hi, self.n_levels)
+            cache[joint].flags.writeable = False
+        return cache[joint]
 
     def _bounds(self, joints):
         lo = np.array([self.limits[j][0] for j in joints])
