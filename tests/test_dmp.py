@@ -136,3 +136,51 @@ def test_substeps_converge():
     assert e[2] < e[1] < e[0]
     with pytest.raises(ValueError, match="substeps"):
         rollout(xis, len(y), dt, substeps=0)
+
+
+def _reference_rollout(xis, n_frames, dt, offset_mode="output", substeps=2):
+    """Eq. 3–5 frame by frame: dense kernels, np.interp for Y_m, one step of the exact first-order
+    hold at a time (the slow way the vectorised rollout must equal)."""
+    from imitlab.dmp import _discretise, _kernels
+
+    n_fine = (n_frames - 1) * substeps + 1
+    h = dt / substeps
+    out = np.empty((n_fine, len(xis)))
+    for j, x in enumerate(xis):
+        t = np.arange(n_fine) * h
+        phi = t / x.tau
+        psi = _kernels(phi, x.n_kernels)
+        psi /= psi.sum(axis=1, keepdims=True)
+        f = x.r0 * (psi @ x.weights[:, 0] * np.cos(phi) + psi @ x.weights[:, 1] * np.sin(phi))
+        if np.ndim(x.y_m) == 0:
+            ym = np.full(n_fine, float(x.y_m))
+        else:
+            seq = np.asarray(x.y_m, float)
+            ym = np.interp((phi / (2 * np.pi)) % 1.0 * len(seq), np.arange(len(seq)), seq, period=len(seq))
+        direct = ym - ym[0] if offset_mode == "output" else np.zeros(n_fine)
+        if offset_mode == "output":
+            ym = np.full(n_fine, ym[0])
+        Phi, G1, G2 = (a[0] for a in _discretise(np.array([x.tau]), x.alpha_z, x.beta_z, h))
+        state = np.array([ym[0] + (x.y0 - (x.y_m if np.ndim(x.y_m) == 0 else x.y_m[0])), x.z0])
+        out[0, j] = state[0]
+        for k in range(1, n_fine):
+            u0, u1 = np.array([f[k - 1], ym[k - 1]]), np.array([f[k], ym[k]])
+            state = Phi @ state + G1 @ u0 + G2 @ (u1 - u0)
+            out[k, j] = state[0]
+        out[:, j] += direct
+    return out[::substeps]
+
+
+def test_vectorised_rollout_equals_the_frame_by_frame_system():
+    """The rollout (closed-form phase, kernel band, joints in groups, prefix scan over time) equals
+    the system integrated one step at a time to 1e-9 degrees: per-frame and constant offsets,
+    several τ and kernel counts in one call, both offset modes."""
+    y, dt = demo()
+    xis = fit_primitives(y, dt) + fit_primitives(y[:, :2], dt, 12)
+    rng = np.random.default_rng(1)
+    xis = [xis[0], xis[1].replace(tau=xis[1].tau * 1.37, r0=0.6),
+           xis[2].replace(y_m=xis[2].y_m + 8 * np.sin(np.arange(56) / 7.0)),
+           xis[3].replace(y_m=rng.normal(0, 5, 31), tau=xis[3].tau * 0.8), xis[4]]
+    for mode in ("output", "attractor"):
+        np.testing.assert_allclose(rollout(xis, 301, dt, offset_mode=mode),
+                                   _reference_rollout(xis, 301, dt, offset_mode=mode), rtol=0, atol=1e-9)
