@@ -184,3 +184,21 @@ def test_table2_run_by_the_imitator_matches_the_pieces(both_pieces):
     from imitlab.experiments import decisions_at, table2
 
     assert table2()["table"] == decisions_at(both_pieces["hmmlearn"], "ABCDEFG")["table"]
+
+
+def test_the_default_fit_imports_neither_hmmlearn_nor_scikit_learn():
+    """`python -m imitlab experiment --no-physics` learns 59 joints and imports no scikit-learn
+    (hmmlearn needs it; the batched fit does not)."""
+    import subprocess
+    import sys
+
+    from imitlab.paths import REPO_ROOT
+
+    run = subprocess.run([sys.executable, "-X", "importtime", "-m", "imitlab", "experiment", "--no-physics",
+                          "--json"], capture_output=True, text=True, cwd=REPO_ROOT, timeout=300, check=True)
+    import json
+
+    assert json.loads(run.stdout)["total_cost"] == 59
+    imported = {line.split("|")[-1].strip() for line in run.stderr.splitlines() if line.startswith("import time:")}
+    assert "imitlab.experiments" in imported
+    assert not any(m.split(".")[0] in ("sklearn", "hmmlearn") for m in imported)
