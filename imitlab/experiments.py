@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import time
 from dataclasses import dataclass
@@ -22,13 +23,24 @@ import numpy as np
 from .config import CLI_OPTIONS, LEGACY_READINGS, ImitatorConfig
 from .dmp import rollout
 from .gymnastics import driving_joints, load_gymnastics
-from .imitator import Decision, Imitator, decide, familiarity, judge, modify, motion_error, observe, within_range
+from .imitator import (
+    Decision,
+    Imitator,
+    decide,
+    familiarity,
+    judge,
+    modify,
+    motion_error,
+    observe,
+    prefill_references,
+    within_range,
+)
 from .joints import JOINT_NAMES
 from .paper import MOTIONS, PAPER, table2_grid
 from .symbols import decode_many
 
-__all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders",
-           "pareto_front",
+__all__ = ["table2", "table3", "precompute", "Pieces", "recompute", "at_threshold", "evaluate_orders",
+           "decisions_at", "fig6", "all_orders", "pareto_front",
            "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER"]
 
 
@@ -44,6 +56,7 @@ def run_order(order, motions=None, config=None, **params) -> list:
     (:func:`imitate_verified`); the physics reports are in each result's ``verification``."""
     motions = _motions(motions)
     im = Imitator(config, **params)
+    im.prefit([motions[m] for m in dict.fromkeys(order)])  # every λ one order could learn, in one batch
     if im.config.verify:
         return [imitate_verified(im, motions[m], m) for m in order]
     return [im.imitate(motions[m], m) for m in order]
@@ -166,8 +179,10 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
     learned = np.zeros((J, n))
     modified = np.full((J, n, n), np.nan)
     solo = {}
+    shared = Imitator(cfg)
+    shared.prefit([motions[name] for name in names])  # λ_X of every joint of every motion, one batch
     for a, name in enumerate(names):  # each motion learned alone: λ_X and ξ_X of every joint
-        im = Imitator(cfg)
+        im = Imitator(cfg, fit_cache=shared.fit_cache)
         r = im.imitate(motions[name], name)
         solo[name] = im
         learned[:, a] = [r.errors_deg[j] for j in JOINT_NAMES]
@@ -175,26 +190,28 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
     lowest = cfg.threshold if min_threshold is None else min(min_threshold, cfg.threshold)
     cache = {}
     at_lowest = cfg.replace(threshold=lowest)
+    entries = [[solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]] for j in range(J)] for x in range(n)]
+    pairs = [(x, j) for x in range(n) for j in range(J)]
     for a, name in enumerate(names):
         m = motions[name]
         _, O = observe(m, cfg, elements)
         n_obs, dt = len(O), 1.0 / m.rate_hz
         # every joint of A under every λ_X at once (eq. 8)
-        pairs = [(x, j) for x in range(n) for j in range(J)]
-        lp, paths = decode_many([solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]].symbol for x, j in pairs],
-                                O.T[[j for _, j in pairs]], complete_pass=cfg.complete_pass)
-        for (x, j), lp_xj in zip(pairs, lp, strict=True):
-            scores[j, x, a] = familiarity(float(lp_xj), n_obs, cfg)
-        for x, src in enumerate(names):  # every modified X→A that some threshold >= lowest can ask for
-            kb = solo[src].knowledge
-            todo = [j for j in range(J) if judge([scores[j, x, a]], at_lowest)[2]]
-            xis = [modify(kb.db_k[JOINT_NAMES[j]][src], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements,
-                          cache)[0] for j in todo]
-            if xis:
-                traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
-                                    [JOINT_NAMES[j] for j in todo])
-                for k, j in enumerate(todo):
-                    modified[j, x, a] = motion_error(m.q[:, j], traj[:, k])
+        lp, paths = decode_many([entries[x][j].symbol for x, j in pairs], O.T[[j for _, j in pairs]],
+                                complete_pass=cfg.complete_pass)
+        scores[:, :, a] = familiarity(lp, n_obs, cfg).reshape(n, J).T
+        # every modified X→A that some threshold >= lowest can ask for, rolled out together
+        familiar = judge(scores[:, :, a].T.reshape(-1, 1), at_lowest)[2]  # in the order of pairs
+        todo = [p for p, f in zip(pairs, familiar, strict=True) if f]
+        prefill_references([entries[x][j] for x, j in todo], [JOINT_NAMES[j] for _, j in todo], n_obs, cfg,
+                           elements, cache)
+        xis = [modify(entries[x][j], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements, cache)[0]
+               for x, j in todo]
+        if xis:
+            traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
+                                [JOINT_NAMES[j] for _, j in todo])
+            for k, (x, j) in enumerate(todo):
+                modified[j, x, a] = motion_error(m.q[:, j], traj[:, k])
     return Pieces(names, scores, learned, modified, cfg, lowest)
 
 
@@ -360,6 +377,56 @@ def table3(motions=None, pieces: Pieces | None = None, **params) -> dict:
     by = {o["order"]: o for o in res["orders"]}
     res["rows"] = [{"pattern": k + 1, **by[o]} for k, o in enumerate(paper_order)]
     return res
+
+
+def at_threshold(pieces: Pieces, threshold: float) -> Pieces:
+    """The same pieces judged with another Th (no recomputation; modifications are there down to
+    ``pieces.min_threshold``)."""
+    if threshold < pieces.min_threshold:
+        raise ValueError(f"Th = {threshold:g} is below {pieces.min_threshold:g}, the lowest threshold the "
+                         "precomputed modifications cover")
+    return dataclasses.replace(pieces, config=pieces.config.replace(threshold=threshold))
+
+
+def recompute(motions=None, config=None, *, threshold: float | None = None, min_threshold: float | None = None,
+              cache: dict | None = None, **params) -> dict:
+    """Everything the live N, N_q and Th sliders show, for one configuration.
+
+    The pieces (:func:`precompute`) are the only costly part; they are kept in ``cache`` per
+    (N, N_q, the rest of the configuration, ``min_threshold``), so moving back to a value already
+    seen, or moving Th, recomputes nothing but the decisions.  Then Table II (the paper's order,
+    :func:`decisions_at`), Table III (:func:`table3`) and all 5040 orders with their Pareto front
+    (:func:`all_orders`), at ``threshold`` (default the configuration's).
+
+    Returns ``{"pieces", "table2", "table3", "orders", "cached" (bool), "seconds": {"pieces",
+    "table2", "table3", "orders", "total"}}``.
+    """
+    motions = _motions(motions)
+    cfg = ImitatorConfig.make(config, **params)
+    t0 = time.perf_counter()
+    key = (tuple(sorted(cfg.to_dict().items(), key=lambda kv: kv[0])), min_threshold)
+    key = repr(key)
+    pieces = None if cache is None else cache.get(key)
+    cached = pieces is not None
+    if pieces is None:
+        pieces = precompute(motions, min_threshold=min_threshold, config=cfg)
+        if cache is not None:
+            cache[key] = pieces
+    t1 = time.perf_counter()
+    if threshold is not None:
+        pieces = at_threshold(pieces, threshold)
+    t2 = decisions_at(pieces, MOTIONS)
+    t2["paper_table"] = table2_grid(MOTIONS)
+    t2["paper_agreement"] = sum(a == b for m in MOTIONS for a, b in zip(t2["table"][m], t2["paper_table"][m],
+                                                                       strict=True))
+    t_t2 = time.perf_counter()
+    t3 = table3(motions, pieces=pieces)
+    t_t3 = time.perf_counter()
+    orders = all_orders(motions, MOTIONS, pieces=pieces)
+    t_end = time.perf_counter()
+    return {"pieces": pieces, "table2": t2, "table3": t3, "orders": orders, "cached": cached,
+            "seconds": {"pieces": t1 - t0, "table2": t_t2 - t1, "table3": t_t3 - t_t2, "orders": t_end - t_t3,
+                        "total": t_end - t0}}
 
 
 # -- options and sweeps ------------------------------------------------------------------------
