@@ -318,8 +318,10 @@ def pareto_front(cost, error) -> np.ndarray:
     decreasing error).  This is the one definition: ``all_orders`` and notebook 09's exercise
     (:func:`imitlab.course.nb09.check_pareto`) use it.
     """
-    cost, error = np.asarray(cost), np.asarray(error)
-    idx = np.lexsort((error, cost))
+    cost, error = np.asarray(cost), np.asarray(error, dtype=float)
+    # sort by cost, then by error rounded to the tie tolerance: lexsort is stable, so among tied orders
+    # the first in the input comes first (a last-digit difference of a float sum does not reorder them)
+    idx = np.lexsort((np.round(error / 1e-12) * 1e-12, cost))
     front, best = [], np.inf
     for i in idx:
         if error[i] < best - 1e-12:
