@@ -46,6 +46,7 @@ Reading eq. 13 and 14
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,10 +57,11 @@ from .elements import MotionElements
 from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
-from .symbols import MotionSymbol, decode_many
+from .symbols import MotionSymbol, decode_many, fit_symbols
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
-           "observe", "familiarity", "judge", "decide", "modify", "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
+           "observe", "familiarity", "judge", "decide", "modify", "prefill_references", "within_range",
+           "OBS_RATE_HZ", "REFERENCE_FRAMES"]
 
 
 def smooth_periodic(x, width: float) -> np.ndarray:
@@ -290,6 +292,23 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
     return xi_mod, steps
 
 
+def prefill_references(entries, joints, n_obs: int, config: ImitatorConfig, elements: MotionElements,
+                       cache: dict) -> None:
+    """D_recog of :func:`modify` (``reference="expected"``) for many learned motions at once: one
+    batched Viterbi instead of one per entry.  Fills ``cache`` as :func:`modify` would."""
+    if config.reference == "nearest":
+        return
+    todo = [(e, jn) for e, jn in zip(entries, joints, strict=True)
+            if (id(e), n_obs, config.complete_pass) not in cache]
+    if not todo:
+        return
+    obs = np.stack([e.observations[np.minimum((np.arange(n_obs) / (n_obs / e.n_obs)).astype(int),
+                                              len(e.observations) - 1)] for e, _ in todo])
+    _, paths = decode_many([e.symbol for e, _ in todo], obs, complete_pass=config.complete_pass)
+    for (e, jn), path in zip(todo, paths, strict=True):
+        cache[(id(e), n_obs, config.complete_pass)] = (e, e.symbol.expected_elements(path, elements.angles(jn)))
+
+
 @dataclass
 class JointResult:
     """What happened to one joint.
@@ -405,6 +424,9 @@ class Imitator:
     knowledge : MotionKnowledge, optional
         Start from existing knowledge (e.g. :meth:`MotionKnowledge.load`); it must have been made
         with the same knowledge parameters (N, N_q, rate, kernels, floors, limits).
+    fit_cache : dict, optional
+        Fitted motion symbols by motion element vector, shared with other Imitators (of any
+        configuration: the key holds the symbol's parameters); :meth:`prefit` fills it in one batch.
     **params
         Fields of the config to override, e.g. ``Imitator(threshold=-80)``.
 
@@ -418,7 +440,7 @@ class Imitator:
     """
 
     def __init__(self, config: ImitatorConfig | dict | None = None, *, knowledge: MotionKnowledge | None = None,
-                 **params):
+                 fit_cache: dict | None = None, **params):
         self.config = c = ImitatorConfig.make(config, **params)
         self.elements = MotionElements(c.n_levels, c.limits_dict)
         params = {**c.to_dict(), "limits": c.knowledge_params(self.elements.limits)["limits"]}
@@ -433,6 +455,35 @@ class Imitator:
             knowledge.params = params
         self.knowledge = knowledge
         self._d_cache = {}
+        self.fit_cache = {} if fit_cache is None else fit_cache
+
+    # -- the learning part's Baum-Welch, batched ---------------------------------------------------
+    def _new_symbol(self) -> MotionSymbol:
+        """An unfitted λ of this configuration (a copy of one made once: making one validates a
+        whole configuration, which would cost more than fitting it)."""
+        if getattr(self, "_template", None) is None:
+            self._template = MotionSymbol.from_config(self.config)
+            self._template_key = tuple(sorted(self._template.get_params().items()))
+        return copy.copy(self._template)
+
+    def fit_symbols(self, sequences) -> list[MotionSymbol]:
+        """λ of each motion element vector (eq. 9's Baum-Welch), the missing ones fitted in one batch
+        (:func:`imitlab.symbols.fit_symbols`) and kept in :attr:`fit_cache`."""
+        self._new_symbol()
+        seqs = [np.ascontiguousarray(o, dtype=np.int64) for o in sequences]
+        keys = [(o.tobytes(), len(o), self._template_key) for o in seqs]
+        todo = {k: o for k, o in zip(keys, seqs, strict=True) if k not in self.fit_cache}
+        if todo:
+            fitted = fit_symbols([self._new_symbol() for _ in todo], list(todo.values()))
+            for k, sym in zip(todo, fitted, strict=True):
+                self.fit_cache[k] = sym
+        return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after fitting
+
+    def prefit(self, motions) -> None:
+        """Fit the motion symbols of every joint of every motion in one batch, so that learning
+        them later (:meth:`imitate`) finds them in :attr:`fit_cache`.  Changes no knowledge."""
+        seqs = [O[:, j] for O in (self.observe(m)[1] for m in motions) for j in range(O.shape[1])]
+        self.fit_symbols(seqs)
 
     def get_params(self) -> dict:
         """The configuration as a JSON-safe dict (:meth:`ImitatorConfig.to_dict`)."""
@@ -507,23 +558,33 @@ class Imitator:
         if unknown:
             raise ValueError(f"learn= names joints the motion does not have: {sorted(unknown)}")
         # Recognising part: judge every joint; modify the familiar ones (eq. 10–14) in one rollout.
-        judged, candidates = {}, []
+        judged, familiar_to = {}, []
         for j, joint in enumerate(motion.joint_names):
             lls = {x: d[0] for x, d in decoded[joint].items()}
             names = list(lls)
             best, best_score, familiar = judge(familiarity([lls[x] for x in names], n_obs, c), c)
             judged[joint] = (lls, float(best_score) if names else None, bool(familiar))
             if familiar:
-                recog = names[int(best)]
-                xi_mod, steps = modify(self.knowledge.db_k[joint][recog], decoded[joint][recog][1], n_obs, joint,
-                                       c, self.elements, self._d_cache)
-                candidates.append((j, joint, recog, xi_mod, steps))
+                familiar_to.append((j, joint, names[int(best)]))
+        # D_recog of every familiar joint's λ_recog in one batched Viterbi, then eq. 10–14 per joint
+        prefill_references([self.knowledge.db_k[joint][recog] for _, joint, recog in familiar_to],
+                           [joint for _, joint, _ in familiar_to], n_obs, c, self.elements, self._d_cache)
+        candidates = []
+        for j, joint, recog in familiar_to:
+            xi_mod, steps = modify(self.knowledge.db_k[joint][recog], decoded[joint][recog][1], n_obs, joint,
+                                   c, self.elements, self._d_cache)
+            candidates.append((j, joint, recog, xi_mod, steps))
         modified = {}
         if candidates:
             trajs = within_range(rollout([x[3] for x in candidates], T, dt, offset_mode=c.offset_mode),
                                  [x[1] for x in candidates])
             for (j, joint, recog, xi_mod, steps), traj in zip(candidates, trajs.T, strict=True):
                 modified[joint] = (recog, xi_mod, steps, traj, motion_error(motion.q[:, j], traj))
+        learn_now = [j for j, joint in enumerate(motion.joint_names)
+                     if decide(judged[joint][2], c, modified[joint][4] if joint in modified else np.nan,
+                               joint in learn)]
+        # Learning part (eq. 9): λ_A of every joint learned here by one batched Baum-Welch
+        symbols = dict(zip(learn_now, self.fit_symbols([O[:, j] for j in learn_now]), strict=True))
         results = {}
         for j, joint in enumerate(motion.joint_names):
             lls, score, familiar = judged[joint]
@@ -531,11 +592,9 @@ class Imitator:
             learned_err = motion_error(motion.q[:, j], own_j)
             steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
             mod = modified.get(joint)
-            if decide(familiar, c, mod[4] if mod else np.nan, joint in learn):
-                # Learning part (eq. 9): λ_A by Baum-Welch, ξ_A by the rhythmic DMP
+            if j in symbols:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP
                 label = _fresh_label(name, self.knowledge.db_k.get(joint, {}))
-                sym = MotionSymbol.from_config(c).fit(O[:, j])
-                self.knowledge.learn(joint, label, LearnedMotion(sym, own[j], n_obs, O[:, j].copy()))
+                self.knowledge.learn(joint, label, LearnedMotion(symbols[j], own[j], n_obs, O[:, j].copy()))
                 if mod:
                     steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}
                 results[joint] = JointResult(joint, Decision(True, label, label), lls, score, own[j], own_j,
