@@ -19,6 +19,8 @@ from .widgets import guarded, show_ok
 
 __all__ = ["BalanceView", "BalancePlayer", "MODES"]
 
+_LIFT = 0.009
+
 #: The toggle's two positions.
 MODES = ("retargeted only", "balanced")
 
@@ -41,7 +43,7 @@ class BalanceView:
         self.offset = np.asarray(offset, float)
         if viewer is not None:
             vis = viewer.vis
-            vis[f"{path}/com"].set_object(g.Cylinder(0.002, 0.008), g.MeshLambertMaterial(color=0xD62728))
+            vis[f"{path}/com"].set_object(g.Cylinder(0.002, 0.011), g.MeshLambertMaterial(color=0xD62728))
             vis[f"{path}/com_line"].set_object(
                 g.LineSegments(g.PointsGeometry(np.array([[0, 0, 0], [0, 0, 1]], dtype=np.float32).T),
                                g.LineBasicMaterial(color=0xD62728)))
@@ -53,7 +55,8 @@ class BalanceView:
         """
         com = np.asarray(com_xyz, float)
         poly = np.asarray(polygon, float).reshape(-1, 2)
-        loop = np.column_stack([poly, np.full(len(poly), 0.001)]) if len(poly) else np.zeros((0, 3))
+        # drawn just above the soles (7.8 mm thick), so that the feet do not hide it
+        loop = np.column_stack([poly, np.full(len(poly), _LIFT)]) if len(poly) else np.zeros((0, 3))
         if len(loop):
             loop = np.vstack([loop, loop[:1]])
         inside = bool(len(poly) >= 3 and _inside(com[:2], poly))
@@ -61,7 +64,7 @@ class BalanceView:
             vis = self.viewer.vis
             T = np.eye(4)
             T[:3, :3] = [[1, 0, 0], [0, 0, -1], [0, 1, 0]]  # meshcat's cylinder is along y: stand it up
-            T[:3, 3] = [com[0], com[1], 0.001]
+            T[:3, 3] = [com[0], com[1], _LIFT + 0.001]
             vis[f"{self.path}/com"].set_transform(T)
             L = np.eye(4)
             L[2, 2] = max(com[2], 1e-6)
