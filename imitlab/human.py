@@ -338,6 +338,10 @@ def balance_summary(retargeted, instructed, imitative, person) -> dict:
         mt["step"] = {k: v for k, v in b.report.items()}
         out[key] = _rounded(mt)
     out["retargeted_knee_range_deg"] = round(_side_range(retargeted.q, "knee"), 3)
+    if person is not None:  # the retargeted angles' own hands and feet (kinematics, torso upright: it falls in physics)
+        upright = np.tile([0.0, 0.0, 0.2089, 1.0, 0.0, 0.0, 0.0], (len(retargeted.q), 1))
+        ee = metrics(retargeted.q, upright, person)["end_effector_error_mm"]
+        out["retargeted_end_effector_error_mm"] = {k: round(v, 3) for k, v in ee.items()}
     out["limits"] = balance_limits(instructed[0].report, out, person)
     return out
 
