@@ -59,7 +59,7 @@ class Person:
         Wrist − shoulder and ankle − hip, in the heading frame (x forward, y left, z up), divided by
         the person's arm and leg length (unit-free: multiply by the robot's).
     foot_height : dict side → ndarray (T,)
-        The foot's lowest point (ankle or toe) above its lowest level in the motion, in leg lengths.
+        The foot's lowest point (ankle or toe) above its floor level in the motion, in leg lengths.
     contact : dict side → ndarray (T,) of bool
         The person's foot on the ground (lower than ``contact_height`` above that level).
     t_clip : ndarray (T,)
@@ -108,7 +108,8 @@ def person_from_clip(clip, t_clip, *, axes=None, contact_height: float = 0.035) 
         Capture axes → robot axes (default :data:`imitlab.retarget.CMU_TO_ROBOT`).
     contact_height : float
         A foot is on the ground while its lowest point is within this share of the leg's length
-        (hip to ankle) of its lowest level: 2.9 cm for CMU's subjects (0.82 m legs), in any unit.
+        (hip to ankle) of its floor level (the 2nd percentile of that point over the frames): 2.9 cm
+        for CMU's subjects (0.82 m legs), in any unit.
     """
     from .retarget import CMU_TO_ROBOT
 
@@ -134,7 +135,9 @@ def person_from_clip(clip, t_clip, *, axes=None, contact_height: float = 0.035) 
         hand[s] = local(at(f"{s}_forearm", True) - at(f"{s}_upper_arm", False)) / arm
         foot[s] = local(at(f"{s}_shank", True) - at(f"{s}_thigh", False)) / leg
         low = np.minimum(at(f"{s}_shank", True)[:, 2], at(f"{s}_foot", True)[:, 2])
-        height[s] = (low - low.min()) / leg
+        # the floor: the 2nd percentile of the foot's lowest point (a lone frame, such as a BVH's T-pose
+        # frame 0 with the feet lower than in the capture, does not lift every other frame into the air)
+        height[s] = (low - np.percentile(low, 2.0)) / leg
         contact[s] = height[s] < contact_height
     return Person(hand, foot, height, contact, np.asarray(t_clip, float), {"contact_height": contact_height})
 
