@@ -40,7 +40,7 @@ from .robot import from_mujoco, hinge_qpos_adr, load_model, to_mujoco
 
 __all__ = ["Person", "person_from_clip", "rhythmic_clip_times", "Balanced", "balance", "balance_and_perform",
            "metrics", "support_track", "support_polygon", "polygon_margin", "SupportPolygonLimit", "HeightLimit",
-           "Robot", "LIMB_SITES", "RUNGS"]
+           "Robot", "LIMB_SITES", "RUNGS", "squat_pose", "squat_geometry"]
 
 _SIDES = ("l", "r")
 #: The robot's points that stand for the person's: (site or body, kind).
@@ -775,3 +775,31 @@ def support_track(q_deg, base, *, robot: Robot | None = None, contact_height: fl
         pts = [c for s in _SIDES for c in [rob.sole_corners(d, s)] if c[:, 2].min() < contact_height]
         polys.append(support_polygon(np.vstack(pts)) if pts else np.zeros((0, 2)))
     return com, polys
+
+
+# -- notebook 10's squat exercise (imitlab.course.nb10.check_squat_pose) -----------------------------
+def squat_pose(knee, hip, ankle):
+    """The 17 angles of a symmetric squat: flexions in degrees (the person's sense) → joint values."""
+    q = np.zeros(len(JOINT_NAMES))
+    for side, sign in (("l", -1.0), ("r", 1.0)):
+        q[JOINT_NAMES.index(f"{side}_hip_pitch")] = -sign * hip
+        q[JOINT_NAMES.index(f"{side}_knee")] = sign * knee
+        q[JOINT_NAMES.index(f"{side}_ankle_pitch")] = sign * ankle
+    return q
+
+
+def squat_geometry(knee, hip, ankle) -> dict:
+    """Standing flat on both feet in a squat: the torso's tilt from upright (deg), and how far the
+    centre of mass and the hips are in front of the middle of the feet (mm; negative: behind)."""
+    rob = Robot()
+    d = rob.data
+    d.qpos[:] = rob.qpos(squat_pose(knee, hip, ankle))
+    mujoco.mj_kinematics(rob.model, d)
+    mujoco.mj_comPos(rob.model, d)
+    R = d.site_xmat[rob.site["r"]["sole"]].reshape(3, 3)  # the floor's frame, as the soles lie flat on it
+    torso_up = d.xmat[rob.torso].reshape(3, 3)[:, 2]
+    tilt = float(np.degrees(np.arccos(np.clip(R[:, 2] @ torso_up, -1.0, 1.0))))
+    mid = 0.5 * (d.site_xpos[rob.site["l"]["sole"]] + d.site_xpos[rob.site["r"]["sole"]])
+    com = 1000 * float((R.T @ (d.subtree_com[1] - mid))[0])
+    hips = 1000 * float((R.T @ (d.xpos[rob.body["r"]["hip"]] - d.xpos[rob.body["r"]["ankle"]]))[0])
+    return {"tilt_deg": tilt, "com_ahead_mm": com, "hip_ahead_mm": hips}

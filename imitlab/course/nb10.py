@@ -8,7 +8,7 @@ import numpy as np
 from .feedback import Feedback, call, no, num, number, ok, vec
 from .mode import fast_mode
 
-__all__ = ["check_knee_angle", "check_period", "check_squat_pose", "squat_geometry", "full_trials", "person_segments",
+__all__ = ["check_knee_angle", "check_period", "check_squat_pose", "full_trials", "person_segments",
            "cross_person_grid", "balance_segments"]
 
 
@@ -143,44 +143,13 @@ def cross_person_grid(motions: dict, *, fast: bool | None = None):
 
 
 # -- the balance step ------------------------------------------------------------------------------
-def _squat_pose(knee, hip, ankle):
-    """The 17 angles of a symmetric squat: flexions in degrees (the person's sense) → joint values."""
-    from ..joints import JOINT_NAMES
-
-    q = np.zeros(len(JOINT_NAMES))
-    for side, sign in (("l", -1.0), ("r", 1.0)):
-        q[JOINT_NAMES.index(f"{side}_hip_pitch")] = -sign * hip
-        q[JOINT_NAMES.index(f"{side}_knee")] = sign * knee
-        q[JOINT_NAMES.index(f"{side}_ankle_pitch")] = sign * ankle
-    return q
-
-
-def squat_geometry(knee, hip, ankle) -> dict:
-    """Standing flat on both feet in a squat: the torso's tilt from upright (deg), and how far the
-    centre of mass and the hips are in front of the middle of the feet (mm; negative: behind)."""
-    import mujoco
-
-    from ..balance import Robot
-
-    rob = Robot()
-    d = rob.data
-    d.qpos[:] = rob.qpos(_squat_pose(knee, hip, ankle))
-    mujoco.mj_kinematics(rob.model, d)
-    mujoco.mj_comPos(rob.model, d)
-    R = d.site_xmat[rob.site["r"]["sole"]].reshape(3, 3)  # the floor's frame, as the soles lie flat on it
-    torso_up = d.xmat[rob.torso].reshape(3, 3)[:, 2]
-    tilt = float(np.degrees(np.arccos(np.clip(R[:, 2] @ torso_up, -1.0, 1.0))))
-    mid = 0.5 * (d.site_xpos[rob.site["l"]["sole"]] + d.site_xpos[rob.site["r"]["sole"]])
-    com = 1000 * float((R.T @ (d.subtree_com[1] - mid))[0])
-    hips = 1000 * float((R.T @ (d.xpos[rob.body["r"]["hip"]] - d.xpos[rob.body["r"]["ankle"]]))[0])
-    return {"tilt_deg": tilt, "com_ahead_mm": com, "hip_ahead_mm": hips}
-
-
 def check_squat_pose(fn) -> Feedback:
     """``fn(knee)`` → ``(hip, ankle)``: for a knee bent by ``knee`` degrees, how far the hip and the
     ankle must fold (degrees, the person's sense: the thigh forward, the shin forward over the foot)
     so that the robot, standing flat on both feet, keeps its torso upright and its centre of mass over
     the middle of its feet.  Checked on the KHR-2HV model (thigh 59 mm, shank 58.3 mm)."""
+    from ..balance import squat_geometry
+
     for knee in (40.0, 70.0, 100.0):
         got, bad = call(fn, knee)
         if bad is not None:
@@ -195,7 +164,7 @@ def check_squat_pose(fn) -> Feedback:
             return no(f"for a knee of {num(knee)}° your angles are not finite numbers")
         if abs(hip - np.radians(knee / 2)) < 0.05 or abs(ankle - np.radians(knee / 2)) < 0.05:
             return no("those look like radians; imitlab's angles are degrees.")
-        geo = squat_geometry(knee, hip, ankle)
+        geo = squat_geometry(knee, hip, ankle)  # imitlab.balance: the model's kinematics (robot layer)
         if geo["tilt_deg"] > 2.0:
             lean = "back" if hip + ankle < knee else "forward"
             return no(f"knee {num(knee)}°, hip {num(hip)}°, ankle {num(ankle)}°: the torso leans {lean} by "
