@@ -317,8 +317,8 @@ def cmd_import_mocap(a):
             segs = [s for s in label_segments(read_labels(a.labels)) if s["name"] == a.segment]
             inside = [{**s, "t1": min(s["t1"], clip.duration)} for s in segs if s["t0"] < clip.duration]
             if not inside:
-                where = (f"; its {len(segs)} run{'s' if len(segs) > 1 else ''} start after the motion ends "
-                         f"({clip.duration:.1f} s)") if segs else ""
+                runs = "its run starts" if len(segs) == 1 else f"its {len(segs)} runs start"
+                where = f"; {runs} after the motion ends ({clip.duration:.1f} s)" if segs else ""
                 raise CLIError(f"{a.labels}: no {a.segment} segment inside the motion{where}")
             seg = max(inside, key=lambda s: s["t1"] - s["t0"])  # the longest inside the motion
         ret = retarget(clip, cutoff_hz=cutoff)

@@ -95,7 +95,7 @@ def _floats(tokens, source, line, what):
         if not math.isfinite(v):
             raise _err(f"{what}: {tok!r} is not a finite number", source, line)
         if abs(v) > MAX_VALUE:
-            raise _err(f"{what}: {tok!r} is beyond ±{MAX_VALUE:g}", source, line)
+            raise _err(f"{what}: {tok!r} is beyond ±{MAX_VALUE:,.0f}", source, line)
         out.append(v)
     return out
 
@@ -261,7 +261,7 @@ def missing_roles_message(bone_names, roles, map_name, missing) -> str:
         cands = {k for n in BUILTIN_MAPS for k, r in builtin_map(n).bones if r == role}
         scored = sorted(((max(difflib.SequenceMatcher(None, k, c).ratio() for c in cands), b)
                          for k, b in keys.items()), reverse=True)
-        near = [b for sc, b in scored[:2] if sc >= 0.5]
+        near = [b for k, (sc, b) in enumerate(scored[:2]) if sc >= (0.5 if k == 0 else 0.7)]
         hints.append(f"{role} ~ {' or '.join(near)}" if near else f"{role} ~ none")
     return (f"the skeleton has no bones for the roles {', '.join(missing)} (skeleton map {map_name}); "
             f"closest bones: {'; '.join(hints)}; pass --skeleton-map FILE (docs/mocap.md)")
