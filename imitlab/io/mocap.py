@@ -32,7 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..motion import MAX_DURATION_S, MAX_FRAMES, MotionFormatError
+from ..errors import FormatError
+from ..motion import MAX_DURATION_S, MAX_FRAMES
 from ..retarget import axis_rotation
 
 __all__ = ["MAX_MOCAP_BYTES", "MAX_VALUE", "FRAME_TIME_RANGE_S", "MocapFormatError", "AsfSkeleton", "MocapClip",
@@ -77,7 +78,7 @@ FRAME_TIME_RANGE_S = (1e-4, 1.0)
 _LINE_BREAK = re.compile(r"\r\n|\r|\n")
 
 
-class MocapFormatError(MotionFormatError):
+class MocapFormatError(FormatError):
     """A malformed ASF, AMC, BVH or labels file; the message names the file and the line."""
 
 
