@@ -12,6 +12,7 @@ import pytest
 
 from imitlab import cli
 from imitlab.cli import main
+from imitlab.io.mocap import MocapFormatError
 from imitlab.io.rcb import RCBFormatError, parse_rcb, read_rcb
 from imitlab.knowledge import KnowledgeError, MotionKnowledge
 from imitlab.motion import MAX_DURATION_S, MAX_FRAMES, Motion, MotionFormatError, load_motion
@@ -416,7 +417,7 @@ def test_bvh_frames_line_checked_against_the_data(tmp_path, capsys, frames, need
                                                                    else s for s in ls])
     tracemalloc.start()
     try:
-        with pytest.raises(MotionFormatError, match="line ") as exc:
+        with pytest.raises(MocapFormatError, match="line ") as exc:
             __import__("imitlab.io.mocap").io.mocap.read_bvh(p)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
@@ -458,7 +459,7 @@ def test_amc_values_finite_and_bounded(tmp_path, capsys, value):
 
     (tmp_path / "t.asf").write_text(ASF)
     (tmp_path / "t.amc").write_text(AMC.replace("ltibia 40", f"ltibia {value}"))
-    with pytest.raises(MotionFormatError, match=r"t\.amc, line 10: bone 'ltibia'"):
+    with pytest.raises(MocapFormatError, match=r"t\.amc, line 10: bone 'ltibia'"):
         __import__("imitlab.io.mocap").io.mocap.read_amc(tmp_path / "t.amc", tmp_path / "t.asf")
     one_line_error(capsys, ["import-mocap", str(tmp_path / "t.amc"), "--asf", str(tmp_path / "t.asf")],
                    "t.amc", "line 10", "ltibia")
@@ -496,7 +497,7 @@ def test_a_gigabyte_file_is_refused_before_it_is_read(tmp_path, capsys, kind):
     (tmp_path / "t.asf").write_text(ASF)
     tracemalloc.start()
     try:
-        with pytest.raises(MotionFormatError, match="larger than the"):
+        with pytest.raises(MocapFormatError, match="larger than the"):
             __import__("imitlab.io.mocap").io.mocap.load_mocap(p, tmp_path / "t.asf")
         peak = tracemalloc.get_traced_memory()[1]
     finally:
@@ -556,7 +557,7 @@ def test_bvh_line_endings(tmp_path):
     text[k - 1] = text[k - 1] + "\u2028" + text[k]
     del text[k]
     p.write_text("\n".join(text))
-    with pytest.raises(MotionFormatError, match=f"u.bvh, line {k}: frame 2 has"):
+    with pytest.raises(MocapFormatError, match=f"u.bvh, line {k}: frame 2 has"):
         read_bvh(p)
 
 
