@@ -571,3 +571,35 @@ def test_human_data_lacking_a_segment_is_one_line(shared, tmp_path, capsys):
     lab.write_text((d / lab.name).read_text().replace("4", "5"))  # KneeRaise (4) becomes ArmCircle (5)
     one_line_error(capsys, ["human", "--data", str(tmp_path), "--no-physics", "--json"], str(tmp_path),
                    "KneeRaise_14_14", "no KneeRaise segment in 14_14_labels10fps.txt")
+
+
+def _flat_bvh(n_joints, frames, data_lines=0):
+    lines = ["HIERARCHY", "ROOT Hips", "{", "OFFSET 0 0 0", "CHANNELS 3 Zrotation Yrotation Xrotation"]
+    for k in range(n_joints - 1):
+        lines += [f"JOINT J{k}", "{", "OFFSET 0 1 0", "CHANNELS 3 Zrotation Yrotation Xrotation", "End Site", "{",
+                  "OFFSET 0 1 0", "}", "}"]
+    lines += ["}", "MOTION", f"Frames: {frames}", "Frame Time: 0.01"]
+    lines += [" ".join(["0"] * (3 * n_joints))] * data_lines
+    return "\n".join(lines) + "\n"
+
+
+def test_bvh_joints_and_frame_bones_are_bounded(tmp_path):
+    """A skeleton of 1,001 joints, and 5,000 frames of 1,000 joints (22 GB of arrays had they been made),
+    are refused at the line that says so, before anything is allocated."""
+    from imitlab.io.mocap import MAX_BONES, read_bvh
+
+    p = tmp_path / "wide.bvh"
+    p.write_text(_flat_bvh(MAX_BONES + 1, 2))
+    with pytest.raises(MocapFormatError, match=f"wide.bvh, line \\d+: more than the {MAX_BONES} joints"):
+        read_bvh(p)
+    p.write_text(_flat_bvh(MAX_BONES, 5000))
+    tracemalloc.start()
+    try:
+        with pytest.raises(MocapFormatError, match="wide.bvh, line \\d+: 5000 frames of 1000 bones: more than"):
+            read_bvh(p)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 50e6
+    p.write_text(_flat_bvh(MAX_BONES, 3, data_lines=3))  # within the bounds it reads
+    assert read_bvh(p).n_frames == 3

@@ -36,10 +36,10 @@ from ..errors import FormatError
 from ..motion import MAX_DURATION_S, MAX_FRAMES
 from ..retarget import axis_rotation
 
-__all__ = ["MAX_MOCAP_BYTES", "MAX_VALUE", "FRAME_TIME_RANGE_S", "MocapFormatError", "AsfSkeleton", "MocapClip",
-           "read_asf", "read_amc", "read_bvh", "read_labels", "label_segments", "load_mocap", "LABEL_NAMES",
-           "CMU_ROLES", "CMU_BVH_ROLES", "CMU_ASF_TO_BVH", "ROLES", "BUILTIN_MAPS", "SkeletonMap", "builtin_map",
-           "choose_roles", "bone_key"]
+__all__ = ["MAX_MOCAP_BYTES", "MAX_VALUE", "MAX_BONES", "MAX_FRAME_BONES", "FRAME_TIME_RANGE_S", "MocapFormatError",
+           "AsfSkeleton", "MocapClip", "read_asf", "read_amc", "read_bvh", "read_labels", "label_segments",
+           "load_mocap", "LABEL_NAMES", "CMU_ROLES", "CMU_BVH_ROLES", "CMU_ASF_TO_BVH", "ROLES", "BUILTIN_MAPS",
+           "SkeletonMap", "builtin_map", "choose_roles", "bone_key"]
 
 #: The exercise labels of the CMU calisthenics trials (one integer per 0.1 s).
 LABEL_NAMES = {1: "JumpJack", 2: "Jog", 3: "Squat", 4: "KneeRaise", 5: "ArmCircle", 6: "Twist", 7: "SideReach",
@@ -75,6 +75,11 @@ MAX_MOCAP_BYTES = 256 * 1024 * 1024
 MAX_VALUE = 1e6
 #: BVH ``Frame Time`` range (s), and the AMC ``rate_hz`` range as its inverse: 1 Hz to 10 kHz.
 FRAME_TIME_RANGE_S = (1e-4, 1.0)
+#: The most bones (ASF) or joints (BVH) a skeleton may have (CMU's have 31, Mixamo's 65 with fingers).
+MAX_BONES = 1000
+#: The most frames × bones read at once: each costs about 220 bytes of arrays (rotations, positions),
+#: so this is about 0.9 GB; 600 s of a 31-bone CMU skeleton at 120 Hz is 2.2 million.
+MAX_FRAME_BONES = 4_000_000
 _LINE_BREAK = re.compile(r"\r\n|\r|\n")
 
 
@@ -139,10 +144,14 @@ def _check_rate(rate_hz, source, line=None, what="rate"):
         raise _err(f"{what} {rate_hz:g} Hz is outside {1 / hi:g}–{1 / lo:g} Hz", source, line)
 
 
-def _check_frames(n, dt, source, line):
-    """The frame count and duration within a motion's limits (imitlab.motion)."""
+def _check_frames(n, dt, source, line, bones=1):
+    """The frame count and duration within a motion's limits (imitlab.motion), and frames × bones
+    within :data:`MAX_FRAME_BONES`."""
     if n > MAX_FRAMES:
         raise _err(f"{n} frames: more than the {MAX_FRAMES} a motion may have", source, line)
+    if n * bones > MAX_FRAME_BONES:
+        raise _err(f"{n} frames of {bones} bones: more than the {MAX_FRAME_BONES:,} frame-bones read at once "
+                   f"(about 0.9 GB)", source, line)
     if (n - 1) * dt > MAX_DURATION_S:
         raise _err(f"{n} frames of {dt:g} s last {(n - 1) * dt:g} s: longer than the {MAX_DURATION_S:g} s a "
                    f"motion may last", source, line)
@@ -410,6 +419,8 @@ def read_asf(path) -> AsfSkeleton:
                 if cur["name"] in bones or cur["name"] == "root":
                     raise _err(f"bone {cur['name']!r} is defined twice", path, ln)
                 bones[cur["name"]] = cur
+                if len(bones) >= MAX_BONES:
+                    raise _err(f"more than the {MAX_BONES} bones a skeleton may have", path, ln)
                 cur = None
             elif cur is None:
                 raise _err(f"{tok[0]!r} outside a begin … end bone block", path, ln)
@@ -464,17 +475,20 @@ def read_asf(path) -> AsfSkeleton:
         raise _err(f"bones {missing} are not in the :hierarchy (truncated?)", path, len(lines))
     # parents before children
     names, parents = ["root"], [-1]
+    where = {"root": 0}
     pending = list(children_order)
-    while pending:
-        progressed = False
-        for c in list(pending):
-            if hier[c] in names:
+    while pending:  # passes in file order, as many as the tree is deep (at most MAX_BONES)
+        left = []
+        for c in pending:
+            if hier[c] in where:
+                where[c] = len(names)
                 names.append(c)
-                parents.append(names.index(hier[c]))
-                pending.remove(c)
-                progressed = True
-        if not progressed:
-            raise _err(f"the hierarchy has a cycle through {pending}", path, None)
+                parents.append(where[hier[c]])
+            else:
+                left.append(c)
+        if len(left) == len(pending):
+            raise _err(f"the hierarchy has a cycle through {left}", path, None)
+        pending = left
     B = len(names)
     dirs, lens, axes = np.zeros((B, 3)), np.zeros(B), np.zeros((B, 3, 3))
     dofs, limits = [], {}
@@ -690,8 +704,8 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
                 close(ln)
                 if no != cur_no + 1:
                     raise _err(f"frame number {no} follows frame {cur_no}; expected {cur_no + 1}", path, ln)
-                if len(frames) >= MAX_FRAMES:
-                    raise _err(f"more than the {MAX_FRAMES} frames a motion may have", path, ln)
+                if len(frames) >= MAX_FRAMES or len(frames) * len(sk.names) >= MAX_FRAME_BONES:
+                    _check_frames(len(frames) + 1, 1.0 / float(rate_hz), path, ln, bones=len(sk.names))
             cur, cur_seen, cur_line, cur_no = [None] * len(sk.names), set(), ln, no
             continue
         if cur is None:
@@ -715,7 +729,7 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
     if cur is None:
         raise _err("no frames (empty or not an AMC file)", path, len(lines) or None)
     close(None)
-    _check_frames(len(frames), 1.0 / float(rate_hz), path, None)
+    _check_frames(len(frames), 1.0 / float(rate_hz), path, None, bones=len(sk.names))
     T, B = len(frames), len(sk.names)
     local = np.empty((T, B, 3, 3))
     root_pos = np.zeros((T, 3))
@@ -818,6 +832,8 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
             if stack and isinstance(stack[-1], tuple):
                 raise _err("'{' inside an End Site", path, ln)
             if pending[0] == "joint":
+                if len(names) >= MAX_BONES:
+                    raise _err(f"more than the {MAX_BONES} joints a skeleton may have", path, ln)
                 names.append(pending[1])
                 parents.append(stack[-1] if stack else -1)
                 offsets.append(None)
@@ -893,7 +909,7 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
     lo, hi = FRAME_TIME_RANGE_S
     if not lo <= dt <= hi:
         raise _err(f"Frame Time {txt} s is outside {lo:g}–{hi:g} s ({1 / hi:g}–{1 / lo:g} Hz)", path, ln)
-    _check_frames(n_frames, dt, path, frames_line)
+    _check_frames(n_frames, dt, path, frames_line, bones=len(names))
     n_ch = sum(len(c) for c in channels)
     rows = [(j + 1, lines[j]) for j in range(k, len(lines)) if lines[j].strip()]  # the frames' lines
     data = np.empty((min(n_frames, len(rows)), n_ch))  # no larger than the file
@@ -935,7 +951,10 @@ def read_bvh(path, *, name: str | None = None, unit_m: float | None = None, eule
     offs = np.array(offsets)
     root_pos = offs[0] + trans[:, 0]
     dirs, lens = np.zeros((B, 3)), np.zeros(B)
-    children = {i: [j for j in range(B) if parents[j] == i] for i in range(B)}
+    children = {i: [] for i in range(B)}
+    for j, p in enumerate(parents):
+        if p >= 0:
+            children[p].append(j)
     for i in range(B):
         cand = [offs[j] for j in children[i]] + ([end_sites[i]] if i in end_sites else [])
         cand = [c for c in cand if np.linalg.norm(c) > 1e-9]
