@@ -305,10 +305,11 @@ def sit_down_bvh(shared, path, rate=120.0):
 
 
 @pytest.mark.shared
-def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path):
+def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path, capsys):
     from imitlab.io.mocap import read_bvh
 
-    r = retarget(read_bvh(sit_down_bvh(shared, tmp_path / "sit.bvh")))
+    bvh = sit_down_bvh(shared, tmp_path / "sit.bvh")
+    r = retarget(read_bvh(bvh))
     for side in "lr":
         j = f"{side}_knee"
         k = JOINT_NAMES.index(j)
@@ -321,6 +322,14 @@ def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path):
         assert r.report["bent_against"][j] == 0.0
     assert r.report["over_speed"] == [], r.report["max_speed_deg_s"]
     assert max(r.report["max_speed_deg_s"].values()) < SERVO_MAX_SPEED_DEG_S
+    # and through the command line: exit 0, the check in the JSON
+    import json
+
+    from imitlab.cli import main
+
+    assert main(["import-mocap", str(bvh), "--out", str(tmp_path / "sit.csv"), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["bent_against"]["l_knee"] == rep["bent_against"]["r_knee"] == 0.0 and rep["skeleton_map"] == "cmu_bvh"
 
 
 # -- issue 18: segments that hold enough motion import -----------------------------------------------
