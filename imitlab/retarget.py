@@ -45,7 +45,8 @@ from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner
 from .motion import Motion
 
 __all__ = ["RetargetError", "Retargeted", "retarget", "rhythmic_motion", "find_period", "motion_report",
-           "SERVO_MAX_SPEED_DEG_S", "CMU_TO_ROBOT", "MIN_DURATION_S"]
+           "bent_against", "SERVO_MAX_SPEED_DEG_S", "CMU_TO_ROBOT", "MIN_DURATION_S", "BEND_CHECK_DEG",
+           "MAX_STRETCH", "CLOSURE_DEG"]
 
 #: The KRS-788HV's speed cap, 7.48 rad/s (FACTS §2), in deg/s.
 SERVO_MAX_SPEED_DEG_S = math.degrees(7.48)
