@@ -260,9 +260,9 @@ BVH_BAD = ["", "{", "}", "CHANNELS 99 X", "CHANNELS 3 Qrotation Yrotation Xrotat
 MOCAP_NEWLINES = ["\n", "\r\n", "\r", "\n\r", "\x85", "\u2028", "\v", "\n\n"]
 
 
-def _mutate(draw, lines, bad):
-    for _ in range(draw(st.integers(1, 4))):
-        k = draw(st.integers(0, len(lines) - 1))
+def _mutate(draw, lines, bad, ops=(1, 4), newlines=MOCAP_NEWLINES, truncate=4):
+    for _ in range(draw(st.integers(*ops))):
+        k = draw(st.sampled_from(range(len(lines))))  # any line alike (integers() favours the first)
         op = draw(st.sampled_from(["replace", "insert", "delete", "duplicate"]))
         tok = draw(st.sampled_from(bad))
         if op == "replace":
@@ -273,9 +273,9 @@ def _mutate(draw, lines, bad):
             lines.insert(k, lines[k])
         elif len(lines) > 1:
             del lines[k]
-    text = draw(st.sampled_from(MOCAP_NEWLINES)).join(lines)
-    if draw(st.integers(0, 3)) == 0:  # truncated anywhere, even inside a number
-        text = text[: draw(st.integers(0, len(text)))]
+    text = draw(st.sampled_from(newlines)).join(lines)
+    if draw(st.integers(0, truncate - 1)) == 0:  # truncated anywhere, even inside a number
+        text = text[: len(text) * draw(st.sampled_from(range(1000))) // 1000]  # sampled: integers favour 0
     return text
 
 
@@ -349,21 +349,39 @@ def test_mocap_amc_reader(text, sparse):
     _read_mocap(lambda p: read_amc(p, sk), WORK / "fuzz.amc", text, sparse)
 
 
+def _person_lines():
+    """A whole person (tests.test_mocap's synthetic CMU-named skeleton), 0.2 s at 30 Hz: it retargets."""
+    from tests.test_mocap import synth_bvh
+
+    return synth_bvh(WORK / "person.bvh", seconds=0.2, rate=30.0).read_text().split("\n")[:-1]
+
+
+@st.composite
+def person_texts(draw, base):
+    bad = BVH_BAD + ["JOINT LeftArm", "End Site", "Frames: 7", "0 " * 66, "CHANNELS 3 Zrotation Zrotation Xrotation"]
+    return _mutate(draw, list(base), bad, ops=(0, 2), newlines=["\n", "\r\n", "\r"], truncate=8)
+
+
 @pytest.mark.skipif(not HAVE_MOCAP, reason="imitlab.io.mocap is not there yet")
 @settings(FUZZ, max_examples=60)
-@given(text=bvh_texts())
-def test_mocap_cli_never_exits_1(text):
-    """What a reader accepts, the command line retargets or refuses in one line (exit 2), never exit 1."""
+@given(data=st.data())
+def test_mocap_cli_never_exits_1(data):
+    """A person's BVH, mutated: the command line retargets it (exit 0) or refuses it in one line naming the
+    file (exit 2); never a traceback or exit 1."""
     import contextlib
 
     from imitlab.cli import main
 
+    text = data.draw(person_texts(_person_lines()))
     p = WORK / "cli.bvh"
     p.write_text(text, encoding="utf-8")
     err = io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
         code = main(["import-mocap", str(p), "--out", str(WORK / "cli.csv")])
-    assert code == 2 and err.getvalue().count("\n") == 1 and "cli.bvh" in err.getvalue(), (code, err.getvalue())
+    if code == 0:
+        assert err.getvalue() == "" and np.isfinite(Motion.from_csv_text((WORK / "cli.csv").read_text()).q).all()
+    else:
+        assert code == 2 and err.getvalue().count("\n") == 1 and "cli.bvh" in err.getvalue(), (code, err.getvalue())
 
 
 # -- the RCB exporter ------------------------------------------------------------------------------
