@@ -472,3 +472,25 @@ def test_a_needed_bone_without_length_is_named(tmp_path, capsys):
     assert main(["import-mocap", str(p), "--out", str(tmp_path / "o.csv")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "nohands.bvh" in err and "'LeftForeArm' (l_forearm) has no length" in err
+
+
+def test_amc_takes_a_skeleton_map_too(tiny):
+    import json
+
+    from imitlab.io.mocap import SkeletonMap, bone_key, choose_roles
+
+    clip = read_amc(tiny / "t.amc", tiny / "t.asf")
+    assert clip.skeleton_map == "cmu_asf" and clip.roles == {"pelvis": "root", "l_thigh": "lfemur", "l_shank": "ltibia"}
+    (tiny / "m.json").write_text(json.dumps({"name": "mine", "bones": {"ROOT": "pelvis", "L-Femur": "l_shank"}}))
+    clip = read_amc(tiny / "t.amc", tiny / "t.asf", skeleton_map=tiny / "m.json")
+    assert clip.skeleton_map == "mine" and clip.roles == {"pelvis": "root", "l_shank": "lfemur"}
+    assert bone_key("mixamorig1:Left_Fore.Arm") == "leftforearm"
+    # Mixamo's prefix puts its map first even where CMU's would also find every role
+    names = [f"mixamorig:{n}" for n in synth_skeleton()["names"]] + ["mixamorig:Spine2"]
+    assert choose_roles(names)[1] == "mixamo" and choose_roles(names)[0]["chest"] == "mixamorig:Spine2"
+    assert choose_roles(synth_skeleton()["names"])[1] == "cmu_bvh"
+    with pytest.raises(MocapFormatError, match="nomap.json: skeleton map not found"):
+        SkeletonMap.load(tiny / "nomap.json")
+    (tiny / "bad.json").write_text("{not json")
+    with pytest.raises(MocapFormatError, match="bad.json: not a JSON skeleton map"):
+        SkeletonMap.load(tiny / "bad.json")
