@@ -17,7 +17,7 @@ paper's Fig. 2:
 ``imitlab.human``       a human as the instructor: reuse across people (beyond the paper)
 ======================  =================================================================
 
-plus ``robot``, ``sim`` and ``refine`` (MuJoCo), ``motion`` and ``io`` (CSV, Kondo RCB-3, CMU
+plus ``robot``, ``sim`` and ``balance`` (MuJoCo; mink), ``motion`` and ``io`` (CSV, Kondo RCB-3, CMU
 ASF/AMC/BVH), and ``viz`` (meshcat, widgets, plots).  ``import imitlab`` opens no file; modules are
 imported on first use.
 """
@@ -25,8 +25,15 @@ imported on first use.
 from __future__ import annotations
 
 import importlib
+import os
 
-from .joints import JOINT_NAMES
+# imitlab computes with many small arrays (a 300 × 282 by 282 × 17 product is its largest).  On them
+# OpenBLAS's worker threads only cost: on a busy two-core machine such a product takes 16 ms with
+# them and 0.24 ms without (docs/developer.md, "Performance").  So one BLAS thread, unless the
+# environment says otherwise; it takes effect only if numpy is not imported yet.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from .joints import JOINT_NAMES  # noqa: E402
 
 __version__ = "0.1.0"
 

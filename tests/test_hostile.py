@@ -447,7 +447,8 @@ def test_slow_capture_is_reported_and_cutoff_can_change(tmp_path, capsys):
                   lambda ls: [("Frame Time: 1" if s.startswith("Frame Time:") else s) for s in ls])
     one_line_error(capsys, ["import-mocap", str(p), "--out", str(tmp_path / "o.csv")], "p.bvh", "captured at 1 Hz",
                    "--cutoff")
-    assert main(["import-mocap", str(p), "--cutoff", "0.4", "--out", str(tmp_path / "o.csv"), "--json"]) == 0
+    assert main(["import-mocap", str(p), "--cutoff", "0.4", "--out", str(tmp_path / "o.csv"), "--json",
+                 "--no-balance"]) == 0
     rep = json.loads(capsys.readouterr().out)
     assert rep["frames"] == 239 * 50 + 1  # 240 frames of 1 s, at 50 Hz
     one_line_error(capsys, ["import-mocap", str(p), "--cutoff", "30"], "--cutoff")
@@ -535,7 +536,7 @@ def test_label_segment_after_the_motion_ends(tmp_path, capsys):
     labels = tmp_path / "l.txt"
     labels.write_text(" ".join(["1"] * 50 + ["2"] * 20 + ["1"] * 10) + "\n")  # JumpJack 0-5 s, Jog, JumpJack 7-8 s
     assert main(["import-mocap", str(p), "--labels", str(labels), "--segment", "JumpJack", "--out",
-                 str(tmp_path / "o.csv"), "--json"]) == 0
+                 str(tmp_path / "o.csv"), "--json", "--no-balance"]) == 0
     rep = json.loads(capsys.readouterr().out)
     assert rep["cycles"] == 3 and rep["period_s"] == pytest.approx(1.5, rel=0.01)
     labels.write_text(" ".join(["2"] * 60 + ["1"] * 30) + "\n")  # JumpJack only at 6-9 s, after the end

@@ -377,7 +377,7 @@ def test_mocap_cli_never_exits_1(data):
     p.write_text(text, encoding="utf-8")
     err = io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-        code = main(["import-mocap", str(p), "--out", str(WORK / "cli.csv")])
+        code = main(["import-mocap", str(p), "--out", str(WORK / "cli.csv"), "--no-balance"])
     if code == 0:
         assert err.getvalue() == "" and np.isfinite(Motion.from_csv_text((WORK / "cli.csv").read_text()).q).all()
     else:

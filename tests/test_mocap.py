@@ -415,7 +415,7 @@ def test_mixamo_and_common_skeletons_import_like_cmu(tmp_path, capsys):
     dev = _agree_with_cmu(files)
     assert max(dev.values()) < 3.0, dev  # measured: 1e-4 deg (6 decimals in the files)
     out = tmp_path / "o.csv"
-    assert main(["import-mocap", str(files["mixamo"]), "--out", str(out), "--json"]) == 0
+    assert main(["import-mocap", str(files["mixamo"]), "--out", str(out), "--json", "--no-balance"]) == 0
     assert '"skeleton_map": "mixamo"' in capsys.readouterr().out
 
 
@@ -448,7 +448,7 @@ def test_missing_roles_are_named_with_the_closest_bones(tmp_path, capsys):
     bones.update({"LeftLowArm": "l_forearm", "RightLowArm": "r_forearm", "Torso": "chest"})
     mp.write_text(json.dumps({"name": "odd", "bones": bones}))
     assert main(["import-mocap", str(p), "--skeleton-map", str(mp), "--out", str(tmp_path / "o.csv"),
-                 "--json"]) == 0
+                 "--json", "--no-balance"]) == 0
     assert '"skeleton_map": "odd"' in capsys.readouterr().out
     mp.write_text(json.dumps({"bones": {"Hips": "waist"}}))
     assert main(["import-mocap", str(p), "--skeleton-map", str(mp)]) == 2
