@@ -667,9 +667,13 @@ def read_amc(path, skeleton: AsfSkeleton | str | Path, *, rate_hz: float = 120.0
         that ends in the middle of a frame.
     """
     sk = skeleton if isinstance(skeleton, AsfSkeleton) else read_asf(skeleton)
-    if not isinstance(rate_hz, (int, float)) or not math.isfinite(rate_hz):
+    try:
+        rate_hz = float(rate_hz)
+    except (TypeError, ValueError):
+        raise _err(f"rate_hz must be a number, got {rate_hz!r}", path) from None
+    if not math.isfinite(rate_hz):
         raise _err(f"rate_hz must be a finite number, got {rate_hz!r}", path)
-    _check_rate(float(rate_hz), path, what="the AMC's rate_hz")
+    _check_rate(rate_hz, path, what="the AMC's rate_hz")
     path, lines = _read_lines(path)
     degrees = sk.degrees
     idx = {n: i for i, n in enumerate(sk.names)}
