@@ -158,6 +158,7 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
     iters = np.zeros(Bn, dtype=np.int64)
     converged = np.zeros(Bn, dtype=bool)
     active = np.arange(Bn)
+    running = np.ones(Bn, dtype=bool)
     lay, members = None, active
     for it in range(int(n_iter)):
         if active.size == 0:
@@ -166,7 +167,7 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
             members = active
             lay = _Layout(O[members, :int(lengths[members].max())], lengths[members], N, Q)
         lp, s_new, n_new, e_new = _em_step(lay, pi[members], stay[members], nxt[members], E[members])
-        run = np.isin(members, active)  # the others stopped: their λ stays as it is
+        run = running[members]  # the others stopped: their λ stays as it is
         stay[members[run]], nxt[members[run]], E[members[run]] = s_new[run], n_new[run], e_new[run]
         lp = lp[run]
         hist[active, it] = lp
@@ -180,6 +181,7 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
         else:
             done = np.full(active.size, it + 1 == n_iter)
         converged[active[done]] = True
+        running[active[done]] = False
         active = active[~done]
     if n_iter == 0:
         converged[:] = True
@@ -279,7 +281,10 @@ def _em_step(lay: _Layout, pi, stay, nxt, E):
                          f"{c_bad} of the batch")
     log_prob = np.log(fsum).sum(axis=0)
     fwd = lat[:, :, :b]
-    bwd = np.take(lat.ravel(), lay.bwd_index, out=lay.bwd, mode="clip")  # (T, N, b)
+    if lay.ragged:
+        bwd = np.take(lat.ravel(), lay.bwd_index, out=lay.bwd, mode="clip")  # (T, N, b)
+    else:  # every sequence as long as the batch: the reversed lattice, read backwards
+        bwd = lat[::-1, ::-1, b:]
     if lay.ragged:
         fwd = np.where(lay.valid[:, None, :], fwd, 0.0)  # padded frames may hold NaN
         np.copyto(bwd, 0.0, where=~lay.valid[:, None, :])

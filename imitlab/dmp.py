@@ -311,6 +311,20 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
     return _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode)
 
 
+@functools.lru_cache(maxsize=64)
+def _phase_band(n_frames: int, dt: float, tau: float, n_kernels: int):
+    """The kernel band of the phases φ_k = k dt / τ (:func:`_kernel_band`) with ṽ / r = (cos φ, sin φ)
+    folded in: ``(idx (T, K), ψ ṽ / r (T, K, 2))``.  Kept per (T, dt, τ, N): a rollout's phases
+    depend on nothing else, and every motion of one length, learned or modified with τ unchanged,
+    shares them."""
+    phi = np.arange(n_frames) * dt / tau
+    idx, psi = _kernel_band(phi, n_kernels)  # the kernels that matter at each phase
+    pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]
+    idx.flags.writeable = False
+    pv.flags.writeable = False
+    return idx, pv
+
+
 def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
     """:func:`rollout` at one step per frame."""
     xis = list(xis)
@@ -330,11 +344,10 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
         groups.setdefault((float(tau[j]), x.n_kernels), []).append(j)
     for (tau_g, n_k), js in groups.items():
         phi = t / tau_g
-        idx, psi = _kernel_band(phi, n_k)  # (T, K): the kernels that matter at each phase
+        idx, pv = _phase_band(n_frames, float(dt), tau_g, n_k)
+        W = np.stack([xis[j].weights for j in js], axis=-1)  # (N, 2, G)
         # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3); eq. 5 with
         # the normalised ψ of the band: f = r0 Σ_k ψ_k (w_k,1 cos φ + w_k,2 sin φ)
-        pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]  # (T, K, 2)
-        W = np.stack([xis[j].weights for j in js], axis=-1)  # (N, 2, G)
         f[:, js] = amp[js] * np.einsum("tkc,tkcg->tg", pv, W[idx])
         # Y_m spread over one period, linearly interpolated with wrap-around (eq. 13), for all the
         # group's per-frame offsets of one length at once

@@ -86,7 +86,7 @@ class _DropHmmlearnDegenerate(logging.Filter):
 logging.getLogger("hmmlearn.base").addFilter(_DropHmmlearnDegenerate())
 
 
-def apply_floors(transmat, emissionprob, *, initial_stay: float, transition_floor: float,
+def apply_floors(transmat, emissionprob, *, initial_stay, transition_floor: float,
                  emission_floor: float) -> tuple[np.ndarray, np.ndarray]:
     """imitlab's step after Baum-Welch: (A, B) as a motion symbol keeps them.
 
@@ -98,19 +98,28 @@ def apply_floors(transmat, emissionprob, *, initial_stay: float, transition_floo
 
     Parameters
     ----------
-    transmat : ndarray (N, N)
-    emissionprob : ndarray (N, N_q)
-        As Baum-Welch left them (zero rows allowed).
+    transmat : ndarray (…, N, N)
+    emissionprob : ndarray (…, N, N_q)
+        As Baum-Welch left them (zero rows allowed); leading axes stack several symbols.
+    initial_stay : float or ndarray (…)
+        The a_ii each symbol started from.
     """
     A = np.array(transmat, dtype=float)
-    N = A.shape[0]
-    dead = ~np.isfinite(A).all(axis=1) | (A.sum(axis=1) <= 0)
-    A[dead] = left_to_right_transmat(N, initial_stay)[dead]
+    N = A.shape[-1]
+    stay = np.asarray(initial_stay, dtype=float)[..., None]  # (…, 1)
+    dead = ~np.isfinite(A).all(axis=-1) | (A.sum(axis=-1) <= 0)  # (…, N)
+    if dead.any():
+        idx = np.arange(N)
+        fresh = np.zeros(A.shape)
+        fresh[..., idx[:-1], idx[:-1]] = stay
+        fresh[..., idx[:-1], idx[:-1] + 1] = 1.0 - stay
+        fresh[..., N - 1, N - 1] = 1.0
+        A = np.where(dead[..., None], fresh, A)
     idx = np.arange(N - 1)
-    A[idx, idx] = np.maximum(A[idx, idx], transition_floor)
-    A[idx, idx + 1] = np.maximum(A[idx, idx + 1], transition_floor)
+    A[..., idx, idx] = np.maximum(A[..., idx, idx], transition_floor)
+    A[..., idx, idx + 1] = np.maximum(A[..., idx, idx + 1], transition_floor)
     B = np.maximum(np.nan_to_num(np.array(emissionprob, dtype=float)), emission_floor)
-    return A / A.sum(axis=1, keepdims=True), B / B.sum(axis=1, keepdims=True)
+    return A / A.sum(axis=-1, keepdims=True), B / B.sum(axis=-1, keepdims=True)
 
 
 def left_to_right_transmat(n_states: int, stay: float = 0.5) -> np.ndarray:
@@ -328,12 +337,14 @@ class MotionSymbol:
                       "frames it learns from; the emission floor (%.0e) keeps unseen elements finite. "
                       "(Said once.)", N, self.n_levels, free, len(o), self.emission_floor)
 
-    def _set_fitted(self, o, transmat, emissionprob, *, converged, n_iter, history) -> None:
-        """Keep Baum-Welch's λ after :func:`apply_floors`."""
+    def _set_fitted(self, o, transmat, emissionprob, *, converged, n_iter, history, floored=False) -> None:
+        """Keep Baum-Welch's λ after :func:`apply_floors` (``floored``: already applied)."""
         self.startprob_ = np.eye(self.n_states)[0]
-        self.transmat_, self.emissionprob_ = apply_floors(
-            transmat, emissionprob, initial_stay=_initial_stay(self.n_states, len(o)),
-            transition_floor=self.transition_floor, emission_floor=self.emission_floor)
+        if not floored:
+            transmat, emissionprob = apply_floors(
+                transmat, emissionprob, initial_stay=_initial_stay(self.n_states, len(o)),
+                transition_floor=self.transition_floor, emission_floor=self.emission_floor)
+        self.transmat_, self.emissionprob_ = transmat, emissionprob
         self.n_frames_ = len(o)
         self.converged_ = bool(converged)
         self.n_iter_ = int(n_iter)
@@ -473,7 +484,17 @@ def fit_symbols(symbols, obs, *, backend: str | None = None) -> list:
         res = fit_left_to_right([seqs[b] for b in members], np.stack([i[0] for i in init]),
                                 np.stack([i[1] for i in init]), np.stack([i[2] for i in init]),
                                 n_iter=n_iter, tol=tol)
+        # imitlab's floors for the whole group at once (the same floors: the group shares a symbol's
+        # parameters only if they are equal, so split by them)
+        floors: dict = {}
         for k, b in enumerate(members):
-            symbols[b]._set_fitted(seqs[b], res.transmat[k], res.emissionprob[k], converged=res.converged[k],
-                                   n_iter=res.n_iter[k], history=res.history[k])
+            floors.setdefault((symbols[b].transition_floor, symbols[b].emission_floor), []).append(k)
+        for (tf, ef), ks in floors.items():
+            A, B = apply_floors(res.transmat[ks], res.emissionprob[ks], transition_floor=tf, emission_floor=ef,
+                                initial_stay=[_initial_stay(symbols[members[k]].n_states, len(seqs[members[k]]))
+                                              for k in ks])
+            for i, k in enumerate(ks):
+                b = members[k]
+                symbols[b]._set_fitted(seqs[b], A[i], B[i], converged=res.converged[k], n_iter=res.n_iter[k],
+                                       history=res.history[k], floored=True)
     return symbols
