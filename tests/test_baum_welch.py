@@ -87,6 +87,10 @@ def test_rows_with_zero_counts_stay_zero_as_in_hmmlearn():
     sym = MotionSymbol(6, 4, n_iter=20)
     res = _compare(sym, [o])
     assert (res.transmat[0].sum(axis=1) == 0).any()
+    # fewer frames than states (MotionSymbol refuses them; Baum-Welch itself does not): the states
+    # never reached have no posterior mass, so their emission rows stay all zero too, as in hmmlearn
+    short = _compare(sym, [np.array([0, 1, 2, 3])])
+    assert (short.emissionprob[0].sum(axis=1) == 0).sum() == 2
     A, B = apply_floors(res.transmat[0], res.emissionprob[0], initial_stay=0.5, transition_floor=0.1,
                         emission_floor=1e-10)
     np.testing.assert_allclose(A.sum(axis=1), 1)
