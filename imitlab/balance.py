@@ -40,7 +40,7 @@ from .robot import from_mujoco, hinge_qpos_adr, load_model, to_mujoco
 
 __all__ = ["Person", "person_from_clip", "rhythmic_clip_times", "Balanced", "balance", "balance_and_perform",
            "metrics", "support_track", "support_polygon", "polygon_margin", "SupportPolygonLimit", "HeightLimit",
-           "Robot", "LIMB_SITES", "RUNGS", "squat_pose", "squat_geometry"]
+           "Robot", "LIMB_SITES", "RUNGS", "pose_geometry"]
 
 _SIDES = ("l", "r")
 #: The robot's points that stand for the person's: (site or body, kind).
@@ -777,29 +777,18 @@ def support_track(q_deg, base, *, robot: Robot | None = None, contact_height: fl
     return com, polys
 
 
-# -- notebook 10's squat exercise (imitlab.course.nb10.check_squat_pose) -----------------------------
-def squat_pose(knee, hip, ankle):
-    """The 17 angles of a symmetric squat: flexions in degrees (the person's sense) → joint values."""
-    q = np.zeros(len(JOINT_NAMES))
-    for side, sign in (("l", -1.0), ("r", 1.0)):
-        q[JOINT_NAMES.index(f"{side}_hip_pitch")] = -sign * hip
-        q[JOINT_NAMES.index(f"{side}_knee")] = sign * knee
-        q[JOINT_NAMES.index(f"{side}_ankle_pitch")] = sign * ankle
-    return q
-
-
-def squat_geometry(knee, hip, ankle) -> dict:
-    """Standing flat on both feet in a squat: the torso's tilt from upright (deg), and how far the
-    centre of mass and the hips are in front of the middle of the feet (mm; negative: behind)."""
-    rob = Robot()
+def pose_geometry(q_deg, *, robot: Robot | None = None) -> dict:
+    """A pose standing flat on both soles: ``tilt_deg`` (the torso's z axis from the soles' normal),
+    ``com_ahead_mm`` (the CoM ahead of the middle of the soles; negative: behind) and
+    ``hip_ahead_mm`` (the right hip ahead of the right ankle), in the soles' frame."""
+    rob = robot or Robot()
     d = rob.data
-    d.qpos[:] = rob.qpos(squat_pose(knee, hip, ankle))
+    d.qpos[:] = rob.qpos(q_deg)
     mujoco.mj_kinematics(rob.model, d)
     mujoco.mj_comPos(rob.model, d)
-    R = d.site_xmat[rob.site["r"]["sole"]].reshape(3, 3)  # the floor's frame, as the soles lie flat on it
-    torso_up = d.xmat[rob.torso].reshape(3, 3)[:, 2]
-    tilt = float(np.degrees(np.arccos(np.clip(R[:, 2] @ torso_up, -1.0, 1.0))))
+    R = d.site_xmat[rob.site["r"]["sole"]].reshape(3, 3)
+    up = d.xmat[rob.torso].reshape(3, 3)[:, 2]
     mid = 0.5 * (d.site_xpos[rob.site["l"]["sole"]] + d.site_xpos[rob.site["r"]["sole"]])
-    com = 1000 * float((R.T @ (d.subtree_com[1] - mid))[0])
-    hips = 1000 * float((R.T @ (d.xpos[rob.body["r"]["hip"]] - d.xpos[rob.body["r"]["ankle"]]))[0])
-    return {"tilt_deg": tilt, "com_ahead_mm": com, "hip_ahead_mm": hips}
+    return {"tilt_deg": math.degrees(math.acos(float(np.clip(R[:, 2] @ up, -1.0, 1.0)))),
+            "com_ahead_mm": 1000 * float((R.T @ (d.subtree_com[1] - mid))[0]),
+            "hip_ahead_mm": 1000 * float((R.T @ (d.xpos[rob.body["r"]["hip"]] - d.xpos[rob.body["r"]["ankle"]]))[0])}

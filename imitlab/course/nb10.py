@@ -143,12 +143,31 @@ def cross_person_grid(motions: dict, *, fast: bool | None = None):
 
 
 # -- the balance step ------------------------------------------------------------------------------
+def _squat_pose(knee, hip, ankle):
+    """The 17 angles of a symmetric squat: flexions in degrees (the person's sense) → joint values."""
+    from ..joints import JOINT_NAMES
+
+    q = np.zeros(len(JOINT_NAMES))
+    for side, sign in (("l", -1.0), ("r", 1.0)):
+        q[JOINT_NAMES.index(f"{side}_hip_pitch")] = -sign * hip
+        q[JOINT_NAMES.index(f"{side}_knee")] = sign * knee
+        q[JOINT_NAMES.index(f"{side}_ankle_pitch")] = sign * ankle
+    return q
+
+
+def squat_geometry(knee, hip, ankle) -> dict:
+    """Standing flat on both feet in a squat: the torso's tilt from upright (deg), and how far the
+    centre of mass and the hips are in front of the middle of the feet (mm; negative: behind)."""
+    from ..balance import pose_geometry
+
+    return pose_geometry(_squat_pose(knee, hip, ankle))
+
+
 def check_squat_pose(fn) -> Feedback:
     """``fn(knee)`` → ``(hip, ankle)``: for a knee bent by ``knee`` degrees, how far the hip and the
     ankle must fold (degrees, the person's sense: the thigh forward, the shin forward over the foot)
     so that the robot, standing flat on both feet, keeps its torso upright and its centre of mass over
     the middle of its feet.  Checked on the KHR-2HV model (thigh 59 mm, shank 58.3 mm)."""
-    from ..balance import squat_geometry
 
     for knee in (40.0, 70.0, 100.0):
         got, bad = call(fn, knee)
