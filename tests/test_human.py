@@ -75,7 +75,12 @@ def test_cross_person_grid(cmu):
             assert d == m or (d.endswith(f"->{m}") and d.split("->")[0] in res["order"][:k])
     jj = res["familiar"]["JumpJack_14_14"]
     assert jj["l_shoulder_roll"] == jj["r_shoulder_roll"] == "JumpJack_13_29"
-    assert set(res["aligned_distance_deg"]) == set(STUDENT) - {"Jog_14_14"} | {"Jog_14_14"}
+    # the two people's own distance, for every student exercise and joint: finite, and small where it is reused
+    assert set(res["aligned_distance_deg"]) == set(STUDENT)
+    for m, dist in res["aligned_distance_deg"].items():
+        teacher = dist.pop("teacher")
+        assert teacher in TEACHER and teacher.split("_")[0] == m.split("_")[0], m  # the same exercise
+        assert set(dist) == set(res["joints"]) and all(0 <= v < 180 for v in dist.values()), m
     json.dumps({k: v for k, v in res.items() if k != "results"})
 
 
@@ -86,8 +91,11 @@ def test_physics_check_runs_the_robot(cmu):
     res = cross_person(cmu[0], teacher=("Squat_13_29",), student=("Squat_14_14",), physics=True, balance=False)
     assert set(res["upright"]) == set(res["upright_instructed"]) == set(res["upright_arms_only"]) == \
         {"Squat_13_29", "Squat_14_14"}
-    assert all(isinstance(v, bool) for v in res["upright"].values())
+    # "upright" is the physics check's verdict on the tilt it reports (sim.UPRIGHT_MAX_TILT_DEG)
+    from imitlab.sim import UPRIGHT_MAX_TILT_DEG
     assert all(0 <= v < 180 for v in res["max_tilt_deg"].values())
+    for m, tilt in res["max_tilt_deg"].items():  # the instructed motion's tilt and its verdict agree
+        assert not res["upright_instructed"][m] or tilt < UPRIGHT_MAX_TILT_DEG, m
     assert res["upright_retargeted"] == res["upright_instructed"]  # without the balance step: the same motion
     assert "balance" not in res
 
