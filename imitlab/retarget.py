@@ -45,7 +45,8 @@ from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner
 from .motion import Motion
 
 __all__ = ["RetargetError", "Retargeted", "retarget", "rhythmic_motion", "find_period", "motion_report",
-           "SERVO_MAX_SPEED_DEG_S", "CMU_TO_ROBOT", "MIN_DURATION_S"]
+           "bent_against", "SERVO_MAX_SPEED_DEG_S", "CMU_TO_ROBOT", "MIN_DURATION_S", "BEND_CHECK_DEG",
+           "MAX_STRETCH", "CLOSURE_DEG"]
 
 #: The KRS-788HV's speed cap, 7.48 rad/s (FACTS §2), in deg/s.
 SERVO_MAX_SPEED_DEG_S = math.degrees(7.48)
@@ -162,7 +163,7 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
     # the arm raised over the front (pitch past 90°) costs a little, so that an arm up and slightly
     # forward stays on the frontal branch instead of swinging the pitch over the top
     err = err + over_cost * np.maximum(np.abs(np.degrees(grid)) - 90.0, 0.0)[None, :] ** 2
-    K = max(1, int(math.ceil(SERVO_MAX_SPEED_DEG_S / rate_hz / step_deg)))
+    K = min(G, max(1, int(math.ceil(SERVO_MAX_SPEED_DEG_S / rate_hz / step_deg))))  # no wider than the grid
     cost = err[0] + np.degrees(grid) ** 2  # start near the zero pose unless the arm says otherwise
     back = np.zeros((T, G), dtype=np.int32)
     near = np.clip(u[:, 1] ** 2, 0.0, 1.0)  # sin² of the arm's angle to the frontal plane ... 1 at ±y

@@ -8,7 +8,7 @@ import numpy as np
 from .feedback import Feedback, call, no, num, number, ok, vec
 from .mode import fast_mode
 
-__all__ = ["check_knee_angle", "check_period", "check_squat_pose", "squat_geometry", "full_trials", "person_segments",
+__all__ = ["check_knee_angle", "check_period", "check_squat_pose", "full_trials", "person_segments",
            "cross_person_grid", "balance_segments"]
 
 
@@ -168,6 +168,7 @@ def check_squat_pose(fn) -> Feedback:
     ankle must fold (degrees, the person's sense: the thigh forward, the shin forward over the foot)
     so that the robot, standing flat on both feet, keeps its torso upright and its centre of mass over
     the middle of its feet.  Checked on the KHR-2HV model (thigh 59 mm, shank 58.3 mm)."""
+
     for knee in (40.0, 70.0, 100.0):
         got, bad = call(fn, knee)
         if bad is not None:
@@ -182,7 +183,7 @@ def check_squat_pose(fn) -> Feedback:
             return no(f"for a knee of {num(knee)}° your angles are not finite numbers")
         if abs(hip - np.radians(knee / 2)) < 0.05 or abs(ankle - np.radians(knee / 2)) < 0.05:
             return no("those look like radians; imitlab's angles are degrees.")
-        geo = squat_geometry(knee, hip, ankle)
+        geo = squat_geometry(knee, hip, ankle)  # imitlab.balance: the model's kinematics (robot layer)
         if geo["tilt_deg"] > 2.0:
             lean = "back" if hip + ankle < knee else "forward"
             return no(f"knee {num(knee)}°, hip {num(hip)}°, ankle {num(ankle)}°: the torso leans {lean} by "
