@@ -195,6 +195,15 @@ def test_import_mocap_cli_json(shared, tmp_path, capsys):
 
     m = load_motion(out)
     assert len(m) == rep["frames"]
+    plain = tmp_path / "plain.csv"  # without the balance step: the retargeted angles, no physics
+    assert main(["import-mocap", str(d / "13_30.amc"), "--asf", str(d / "02_template.asf"), "--labels",
+                 str(d / "13_30_labels10fps.txt"), "--segment", "Jog", "--out", str(plain), "--no-balance",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["balance"] is None
+    r = load_motion(plain)
+    assert len(r) == len(m) and not np.allclose(r.q, m.q)  # the balanced CSV differs from the retargeted one
+    knees = [JOINT_NAMES.index(j) for j in ("l_knee", "r_knee")]
+    assert np.ptp(m.q[:, knees], axis=0).max() < np.ptp(r.q[:, knees], axis=0).max()  # both feet down: less knee
     assert main(["import-mocap", str(d / "13_30.amc"), "--asf", str(d / "02_template.asf"), "--labels",
                  str(d / "13_30_labels10fps.txt"), "--segment", "JumpJack", "--out", str(tmp_path / "x.csv")]) == 2
     err = capsys.readouterr().err
