@@ -35,7 +35,7 @@ import mink
 import mujoco
 import numpy as np
 
-from .joints import JOINT_LIMITS_DEG, JOINT_NAMES
+from .joints import JOINT_NAMES, limit_arrays
 from .robot import from_mujoco, hinge_qpos_adr, load_model, to_mujoco
 
 __all__ = ["Person", "person_from_clip", "rhythmic_clip_times", "Balanced", "balance", "balance_and_perform",
@@ -161,8 +161,7 @@ class Robot:
         self.sole_geom = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{s}_sole_col") for s in _SIDES}
         self.torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
         self.data = mujoco.MjData(m)
-        self.lo = np.array([JOINT_LIMITS_DEG[n][0] for n in JOINT_NAMES])
-        self.hi = np.array([JOINT_LIMITS_DEG[n][1] for n in JOINT_NAMES])
+        self.lo, self.hi = limit_arrays(JOINT_NAMES)
         self.vmax = float(m.numeric("servo_max_velocity").data[0])
         # the limb lengths at the zero pose, from the model (hand tip site, body origins)
         d = self.data

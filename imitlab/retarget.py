@@ -41,15 +41,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import RetargetError
-from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, mirror_partner
+from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, limit_arrays, mirror_partner, servo_max_speed_deg_s
 from .motion import Motion
 
 __all__ = ["RetargetError", "Retargeted", "retarget", "rhythmic_motion", "find_period", "motion_report",
-           "bent_against", "SERVO_MAX_SPEED_DEG_S", "CMU_TO_ROBOT", "MIN_DURATION_S", "BEND_CHECK_DEG",
+           "bent_against", "CMU_TO_ROBOT", "MIN_DURATION_S", "BEND_CHECK_DEG",
            "MAX_STRETCH", "CLOSURE_DEG"]
 
-#: The KRS-788HV's speed cap, 7.48 rad/s (FACTS §2), in deg/s.
-SERVO_MAX_SPEED_DEG_S = math.degrees(7.48)
 #: CMU world axes (x = subject's left, y up, z forward) → robot axes (x forward, y left, z up).
 CMU_TO_ROBOT = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 #: An observation needs N = 20 frames at 10 Hz (imitlab.imitator), so a rhythmic motion lasts ≥ 2 s.
@@ -163,7 +161,7 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
     # the arm raised over the front (pitch past 90°) costs a little, so that an arm up and slightly
     # forward stays on the frontal branch instead of swinging the pitch over the top
     err = err + over_cost * np.maximum(np.abs(np.degrees(grid)) - 90.0, 0.0)[None, :] ** 2
-    K = min(G, max(1, int(math.ceil(SERVO_MAX_SPEED_DEG_S / rate_hz / step_deg))))  # no wider than the grid
+    K = min(G, max(1, int(math.ceil(servo_max_speed_deg_s() / rate_hz / step_deg))))  # no wider than the grid
     cost = err[0] + np.degrees(grid) ** 2  # start near the zero pose unless the arm says otherwise
     back = np.zeros((T, G), dtype=np.int32)
     near = np.clip(u[:, 1] ** 2, 0.0, 1.0)  # sin² of the arm's angle to the frontal plane ... 1 at ±y
@@ -382,8 +380,8 @@ def motion_report(t, q, q_raw=None) -> dict:
     t = np.asarray(t, float)
     q = np.asarray(q, float)
     q_raw = q if q_raw is None else np.asarray(q_raw, float)
-    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in JOINT_NAMES])
-    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in JOINT_NAMES])
+    lo, hi = limit_arrays(JOINT_NAMES)
+    vmax = servo_max_speed_deg_s()
     out = (q_raw < lo - 1e-9) | (q_raw > hi + 1e-9)
     dt = np.diff(t)
     dq = np.abs(np.diff(q, axis=0))
@@ -397,9 +395,9 @@ def motion_report(t, q, q_raw=None) -> dict:
         "duration_s": float(t[-1] - t[0] + (1.0 / rate if len(t) > 1 else 0.0)),
         "clipped": {n: float(out[:, k].mean()) for k, n in enumerate(JOINT_NAMES)},
         "max_speed_deg_s": {n: float(speed[:, k].max()) if len(speed) else 0.0 for k, n in enumerate(JOINT_NAMES)},
-        "servo_max_speed_deg_s": SERVO_MAX_SPEED_DEG_S,
+        "servo_max_speed_deg_s": vmax,
         "over_speed": [n for k, n in enumerate(JOINT_NAMES)
-                       if len(speed) and speed[:, k].max() > SERVO_MAX_SPEED_DEG_S],
+                       if len(speed) and speed[:, k].max() > vmax],
         "max_jump_deg": float(jump[jmax]),
         "max_jump_joint": JOINT_NAMES[jmax],
     }
@@ -578,8 +576,7 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
     n_out = int(math.floor(clip.duration * rate_hz + 1e-9)) + 1
     t = np.arange(n_out) / rate_hz
     q_raw = np.column_stack([np.interp(t, t_src, q_fine[:, k]) for k in range(q_fine.shape[1])])
-    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in JOINT_NAMES])
-    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in JOINT_NAMES])
+    lo, hi = limit_arrays(JOINT_NAMES)
     q = np.clip(q_raw, lo, hi)
 
     def at_out(x):
@@ -811,8 +808,7 @@ def rhythmic_motion(ret: Retargeted, t0: float, t1: float, *, name: str | None =
     n, L, nf, best, best_q, _ = chosen
     delta = best_q[-1] - best_q[0]
     q = best_q[:-1] - np.outer(np.arange(nf) / nf, delta)
-    lo = np.array([JOINT_LIMITS_DEG[n_][0] for n_ in JOINT_NAMES])
-    hi = np.array([JOINT_LIMITS_DEG[n_][1] for n_ in JOINT_NAMES])
+    lo, hi = limit_arrays(JOINT_NAMES)
     q_raw = q
     q = np.clip(q_raw, lo, hi)
     # canonical phase: the reference joint's fundamental (n cycles per window) at its rest-most extreme

@@ -5,7 +5,8 @@ import pytest
 
 from imitlab import JOINT_LIMITS_DEG, JOINT_NAMES
 from imitlab.io.mocap import MocapClip
-from imitlab.retarget import SERVO_MAX_SPEED_DEG_S, RetargetError, find_period, retarget, rhythmic_motion, whittaker
+from imitlab.joints import SERVO_MAX_SPEED_DEG_S
+from imitlab.retarget import RetargetError, find_period, retarget, rhythmic_motion, whittaker
 
 # A stick person in CMU axes (x = their left, y up, z forward), T-pose at rest like CMU's ASF.
 BONES = ("root", "thorax", "head", "lhumerus", "lradius", "rhumerus", "rradius",
