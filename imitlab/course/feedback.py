@@ -62,14 +62,44 @@ def no(msg: str) -> Feedback:
     return Feedback(False, msg)
 
 
-def call(fn, *args):
-    """Run the learner's function; an exception becomes feedback, not a traceback."""
+def call(fn, *args, returns: str | None = None):
+    """Run the learner's function; an exception becomes feedback, not a traceback.
+
+    With ``returns`` (the name its ``return`` should give back), a ``None`` result is feedback too.
+    """
     if not callable(fn):
         return None, no(f"pass your function itself (its name, without brackets), got {type(fn).__name__}")
     try:
-        return fn(*args), None
+        got = fn(*args)
     except Exception as exc:  # noqa: BLE001 - the learner's code may raise anything
         return None, no(f"your function raised {type(exc).__name__}: {exc}")
+    if returns is not None and got is None:
+        return None, no(f"your function returns None: end it with return {returns}")
+    return got, None
+
+
+def call_float(fn, *args, what: str, returns: str):
+    """Run the learner's function and read its result as one float (inf and nan included: the check
+    says what they mean), or the feedback that says why not."""
+    got, bad = call(fn, *args, returns=returns)
+    if bad is not None:
+        return None, bad
+    try:
+        return float(got), None
+    except (TypeError, ValueError):
+        return None, no(f"{what} is one number, got {type(got).__name__}")
+
+
+def call_number(fn, *args, what: str):
+    """Run the learner's function and read its result with :func:`number` (a finite float)."""
+    got, bad = call(fn, *args)
+    return (None, bad) if bad is not None else number(got, what)
+
+
+def call_array(fn, *args, what: str, shape: tuple | None = None):
+    """Run the learner's function and read its result with :func:`array`."""
+    got, bad = call(fn, *args)
+    return (None, bad) if bad is not None else array(got, what, shape)
 
 
 def number(x, what: str):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..elements import element_angles, quantise
-from .feedback import Feedback, array, call, no, num, ok, vec
+from .feedback import Feedback, call_array, no, num, ok, vec
 
 __all__ = ["check_element_angles", "check_quantise"]
 
@@ -13,13 +13,10 @@ __all__ = ["check_element_angles", "check_quantise"]
 def check_element_angles(fn) -> Feedback:
     """``fn(lo, hi, n_levels)`` -> the N_q element angles of eq. 1 (degrees)."""
     for lo, hi, n in [(-5.0, 190.6, 10), (-90.0, 90.0, 3), (0.0, 1.0, 2)]:
-        got, bad = call(fn, lo, hi, n)
+        got, bad = call_array(fn, lo, hi, n, what="the angles")
         if bad is not None:
             return bad
         want = element_angles(lo, hi, n)
-        got, bad = array(got, "the angles")
-        if bad is not None:
-            return bad
         if got.shape != want.shape:
             return no(f"for N_q = {n} there should be {n} angles, got shape {got.shape}")
         if not np.allclose(got, want, atol=1e-9):
@@ -39,13 +36,10 @@ def check_quantise(fn) -> Feedback:
     rng = np.random.default_rng(0)
     lo, hi, n = -30.0, 150.0, 10
     q = np.concatenate([rng.uniform(lo, hi, 200), [lo, hi, lo + 10.0, lo + 9.999]])
-    got, bad = call(fn, q, lo, hi, n)
+    got, bad = call_array(fn, q, lo, hi, n, what="the symbols")
     if bad is not None:
         return bad
     want = quantise(q, lo, hi, n)
-    got, bad = array(got, "the symbols")
-    if bad is not None:
-        return bad
     if got.shape != want.shape:
         return no(f"one symbol per frame: expected shape {want.shape}, got {got.shape}")
     if np.allclose(got, element_angles(lo, hi, n)[want]):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .feedback import Feedback, array, call, no, num, ok, vec
+from .feedback import Feedback, array, call_float, no, num, ok, vec
 
 __all__ = ["check_left_to_right", "check_log_likelihood"]
 
@@ -70,15 +70,9 @@ def check_log_likelihood(fn) -> Feedback:
     for T in (60, 800):
         start, A, B, O = _model(T)
         with np.errstate(all="ignore"):
-            got, bad = call(fn, start, A, B, O)
+            v, bad = call_float(fn, start, A, B, O, what="log P", returns="log_p")
         if bad is not None:
             return bad
-        if got is None:
-            return no("your function returns None: end it with return log_p")
-        try:
-            v = float(got)
-        except (TypeError, ValueError):
-            return no(f"log P is one number, got {type(got).__name__}")
         want = _forward_log_p(start, A, B, O)
         if abs(v - want) < 1e-6 * max(1.0, abs(want)):
             continue

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .feedback import Feedback, array, call, no, ok
+from .feedback import Feedback, call_array, no, ok
 
 __all__ = ["check_phase", "check_amplitude"]
 
@@ -17,10 +17,7 @@ def check_phase(fn) -> Feedback:
     """``fn(t, tau)`` -> the phase φ(t) of eq. 3 (τ φ' = 1, φ(0) = 0), radians."""
     t = np.linspace(0, 3, 31)
     tau = 2.0
-    got, bad = call(fn, t, tau)
-    if bad is not None:
-        return bad
-    got, bad = array(got, "φ", t.shape)
+    got, bad = call_array(fn, t, tau, what="φ", shape=t.shape)
     if bad is not None:
         return bad
     if np.allclose(got, t / tau):
@@ -40,10 +37,7 @@ def check_amplitude(fn) -> Feedback:
     """``fn(t, r_init, r0, mu, tau)`` -> r(t) solving eq. 3: τ r' = −μ (r − r0)."""
     t = np.linspace(0, 2, 41)
     r_init, r0, mu, tau = 0.2, 1.0, 3.0, 0.5
-    got, bad = call(fn, t, r_init, r0, mu, tau)
-    if bad is not None:
-        return bad
-    got, bad = array(got, "r", t.shape)
+    got, bad = call_array(fn, t, r_init, r0, mu, tau, what="r", shape=t.shape)
     if bad is not None:
         return bad
     want = r0 + (r_init - r0) * np.exp(-mu * t / tau)

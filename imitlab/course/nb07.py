@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..elements import element_angles
-from .feedback import Feedback, array, call, no, num, ok
+from .feedback import Feedback, call_array, call_float, no, num, ok
 
 __all__ = ["check_expected_elements", "check_offset", "check_tau_scale"]
 
@@ -16,13 +16,10 @@ def check_expected_elements(fn) -> Feedback:
     B = rng.dirichlet(np.ones(6), 4)
     states = np.repeat(np.array([0, 1, 2, 3, 2]), 5)
     theta = element_angles(-30.0, 120.0, 6)
-    got, bad = call(fn, B, states, theta)
+    got, bad = call_array(fn, B, states, theta, what="E_A")
     if bad is not None:
         return bad
     want = B[states] @ theta
-    got, bad = array(got, "E_A")
-    if bad is not None:
-        return bad
     if got.shape != want.shape:
         return no(f"one expected angle per frame: expected shape {want.shape}, got {got.shape}")
     if np.allclose(got, want):
@@ -40,10 +37,7 @@ def check_offset(fn) -> Feedback:
     """``fn(E, D)`` -> the literal eq. 13 offsets y_m,i = e_i − d_i (degrees)."""
     E = np.array([10.0, 12.0, 30.0, 31.0])
     D = np.array([0.0, 15.0, 20.0, 40.0])
-    got, bad = call(fn, E, D)
-    if bad is not None:
-        return bad
-    got, bad = array(got, "Y_m")
+    got, bad = call_array(fn, E, D, what="Y_m")
     if bad is not None:
         return bad
     if got.shape == E.shape and np.allclose(got, E - D):
@@ -65,15 +59,9 @@ def check_tau_scale(fn) -> Feedback:
     """
     cases = [(5.62, 4.0), (3.0, 6.0), (2.5, 2.5)]
     for T_A, T_recog in cases:
-        got, bad = call(fn, T_A, T_recog)
+        v, bad = call_float(fn, T_A, T_recog, what="τ", returns="tau")
         if bad is not None:
             return bad
-        if got is None:
-            return no("your function returns None: end it with return tau")
-        try:
-            v = float(got)
-        except (TypeError, ValueError):
-            return no(f"τ is one number, got {type(got).__name__}")
         want = T_A / T_recog
         if abs(v - want) < 1e-9:
             continue

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..paper import FIG7_MAX_MODIFIED_DEG
-from .feedback import Feedback, call, no, num, number, ok
+from .feedback import Feedback, call_number, no, num, ok
 from .mode import fast_mode
 from .nb00 import check_learning_cost
 
@@ -16,10 +16,7 @@ def check_motion_error(fn) -> Feedback:
     """``fn(instructed, imitative)`` -> err of eq. 16, the mean absolute difference (degrees)."""
     a = np.array([0.0, 10.0, 20.0, 10.0, 0.0])
     b = np.array([1.0, 8.0, 23.0, 10.0, -2.0])
-    got, bad = call(fn, a, b)
-    if bad is not None:
-        return bad
-    v, bad = number(got, "err")
+    v, bad = call_number(fn, a, b, what="err")
     if bad is not None:
         return bad
     want = float(np.mean(np.abs(a - b)))

@@ -43,11 +43,9 @@ def check_pareto(fn) -> Feedback:
     from ..experiments import pareto_front
 
     cost, error = PARETO_COST.copy(), PARETO_ERROR.copy()
-    got, bad = call(fn, cost, error)
+    got, bad = call(fn, cost, error, returns="the list of indices")
     if bad is not None:
         return bad
-    if got is None:
-        return no("your function returns None: return the list of indices")
     try:
         got = sorted(int(i) for i in np.asarray(got).ravel())
     except (TypeError, ValueError):

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .feedback import Feedback, call, no, num, number, ok, vec
+from .feedback import Feedback, call, call_float, no, num, number, ok, vec
 from .mode import fast_mode
 
 __all__ = ["check_knee_angle", "check_period", "check_squat_pose", "full_trials", "person_segments",
@@ -30,15 +30,9 @@ def check_knee_angle(fn) -> Feedback:
     for thigh, shank, want in cases:
         thigh, shank = np.array(thigh), np.array(shank)
         with np.errstate(invalid="ignore"):
-            got, bad = call(fn, thigh.copy(), shank.copy())
+            v, bad = call_float(fn, thigh.copy(), shank.copy(), what="the angle", returns="angle")
         if bad is not None:
             return bad
-        if got is None:
-            return no("your function returns None: end it with return angle")
-        try:
-            v = float(got)
-        except (TypeError, ValueError):
-            return no(f"the angle is one number, got {type(got).__name__}")
         if np.isnan(v):
             d = float(np.dot(thigh, shank))
             return no(f"nan for thigh {vec(thigh)}, shank {vec(shank)}: their dot product is {d!r} after rounding, "
@@ -170,11 +164,9 @@ def check_squat_pose(fn) -> Feedback:
     the middle of its feet.  Checked on the KHR-2HV model (thigh 59 mm, shank 58.3 mm)."""
 
     for knee in (40.0, 70.0, 100.0):
-        got, bad = call(fn, knee)
+        got, bad = call(fn, knee, returns="hip, ankle")
         if bad is not None:
             return bad
-        if got is None:
-            return no("your function returns None: end it with return hip, ankle")
         try:
             hip, ankle = (float(x) for x in got)
         except (TypeError, ValueError):
