@@ -256,7 +256,7 @@ def _em_step(lay: _Layout, pi, stay, nxt, E):
     CS, CN, lat, sums = lay.CS, lay.CN, lay.lat, lay.sums
     np.take(ES.ravel(), lay.stay_index, out=CS, mode="clip")  # (no buffering with "clip")
     np.take(EN.ravel(), lay.next_index, out=CN, mode="clip")
-    fp0 = np.take_along_axis(E, lay.first[:, None, None], axis=2)[:, :, 0].T  # b_n(o_0), (N, b)
+    fp0 = E[np.arange(b), :, lay.first].T  # b_n(o_0), (N, b)
     # α̂ in lat[:, :, :b], the reversed β̃ in lat[:, :, b:]
     np.multiply(pi.T, fp0, out=lat[0, :, :b])
     lat[0, :, b:] = 1.0
@@ -290,15 +290,15 @@ def _em_step(lay: _Layout, pi, stay, nxt, E):
         np.copyto(bwd, 0.0, where=~lay.valid[:, None, :])
     # γ_t = α̂_t β̃_t / g_t with g_t = Σ_i α̂_t(i) β̃_t(i) (an all-zero frame is divided by 1, as
     # hmmlearn's normalize does)
-    g = np.einsum("tnb,tnb->tb", fwd, bwd)
-    g[g == 0] = 1.0
-    bwd /= g[:, None, :]
     gamma = np.multiply(fwd, bwd, out=lay.gamma)
+    g = gamma.sum(axis=1)  # (T, b)
+    g[g == 0] = 1.0
+    gamma /= g[:, None, :]
     # emission counts Σ_t γ_t(i) [o_t = k], one weighted bincount for the whole batch
     counts = np.bincount(lay.count_index, weights=gamma.ravel(), minlength=b * N * lay.Q).reshape(b, N, lay.Q)
     # ξ_t(i, j) = α̂_t(i) a_ij b_j(o_t+1) β̃_t+1(j) / z_t, where z_t (Σ_ij of the numerator) equals
     # s_t+1 g_t+1, s_t+1 being the forward sum of frame t + 1 before its scaling
-    bz = np.multiply(bwd[1:], (1.0 / fsum[1:])[:, None, :], out=lay.bz)
+    bz = np.multiply(bwd[1:], (1.0 / (fsum[1:] * g[1:]))[:, None, :], out=lay.bz)
     xs = np.einsum("tnb,tnb,tnb->bn", fwd[:-1], CS[1:, :, :b], bz)
     xn = np.einsum("tnb,tnb,tnb->bn", fwd[:-1, :-1], CN[1:, :, :b], bz[:, 1:])
     # M-step: A keeps its zeros, rows normalised (zero rows stay zero); B the normalised counts
