@@ -5,7 +5,8 @@ import pytest
 
 from imitlab import JOINT_LIMITS_DEG, JOINT_NAMES
 from imitlab.io.mocap import MocapClip
-from imitlab.retarget import SERVO_MAX_SPEED_DEG_S, RetargetError, find_period, retarget, rhythmic_motion, whittaker
+from imitlab.joints import SERVO_MAX_SPEED_DEG_S
+from imitlab.retarget import RetargetError, find_period, retarget, rhythmic_motion, whittaker
 
 # A stick person in CMU axes (x = their left, y up, z forward), T-pose at rest like CMU's ASF.
 BONES = ("root", "thorax", "head", "lhumerus", "lradius", "rhumerus", "rradius",
@@ -283,10 +284,11 @@ def sit_down_bvh(shared, path, rate=120.0):
 
 
 @pytest.mark.shared
-def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path):
+def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path, capsys):
     from imitlab.io.mocap import read_bvh
 
-    r = retarget(read_bvh(sit_down_bvh(shared, tmp_path / "sit.bvh")))
+    bvh = sit_down_bvh(shared, tmp_path / "sit.bvh")
+    r = retarget(read_bvh(bvh))
     for side in "lr":
         j = f"{side}_knee"
         k = JOINT_NAMES.index(j)
@@ -299,6 +301,14 @@ def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path):
         assert r.report["bent_against"][j] == 0.0
     assert r.report["over_speed"] == [], r.report["max_speed_deg_s"]
     assert max(r.report["max_speed_deg_s"].values()) < SERVO_MAX_SPEED_DEG_S
+    # and through the command line: exit 0, the check in the JSON
+    import json
+
+    from imitlab.cli import main
+
+    assert main(["import-mocap", str(bvh), "--out", str(tmp_path / "sit.csv"), "--json", "--no-balance"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["bent_against"]["l_knee"] == rep["bent_against"]["r_knee"] == 0.0 and rep["skeleton_map"] == "cmu_bvh"
 
 
 # -- issue 18: segments that hold enough motion import -----------------------------------------------
