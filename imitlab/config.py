@@ -17,6 +17,7 @@ Every reading that the paper leaves open is a field here; ``docs/readings.md`` l
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field, fields
 
@@ -245,6 +246,24 @@ HUMAN_READINGS = {"emission_floor": HUMAN_EMISSION_FLOOR}
 CLI_OPTIONS = {f.metadata["cli"]: f.name for f in fields(ImitatorConfig) if f.metadata["cli"]}
 #: The fields learned knowledge depends on.
 KNOWLEDGE_FIELDS = tuple(f.name for f in fields(ImitatorConfig) if f.metadata["knowledge"])
+
+
+@functools.lru_cache(maxsize=1024)
+def _validated(items: tuple) -> ImitatorConfig:
+    return ImitatorConfig(**{k: v for k, _, v in items})
+
+
+def validated(**fields) -> ImitatorConfig:
+    """``ImitatorConfig(**fields)``, remembered for values seen before: the check other modules (the
+    motion symbols, the motion elements) run on their arguments, cheap on their hot paths.  A value
+    that cannot be remembered (unhashable) is checked afresh; a refused one raises every time."""
+    try:
+        # the type is part of the key: True == 1 == 1.0 as keys, but only 1 is a valid N
+        return _validated(tuple((k, type(v), v) for k, v in sorted(fields.items())))
+    except TypeError as exc:
+        if "unhashable" not in str(exc):
+            raise
+        return ImitatorConfig(**fields)
 
 
 def _check_names(d):

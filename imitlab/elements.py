@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .config import ImitatorConfig
+from .config import validated
 from .joints import JOINT_LIMITS_DEG
 
 __all__ = ["element_angles", "quantise", "quantised_angles", "MotionElements"]
@@ -35,7 +35,7 @@ def element_angles(theta_min: float, theta_max: float, n_levels: int) -> np.ndar
     ndarray, shape (n_levels,)
         ``theta_min`` first and ``theta_max`` last, evenly spaced.
     """
-    n_levels = ImitatorConfig(n_levels=n_levels).n_levels  # the config's rule and message
+    n_levels = validated(n_levels=n_levels).n_levels  # the config's rule and message
     if not (np.isfinite(theta_min) and np.isfinite(theta_max)) or not theta_min < theta_max:
         raise ValueError(f"need a finite range theta_min < theta_max, got [{theta_min}, {theta_max}]")
     i = np.arange(int(n_levels))

@@ -39,7 +39,7 @@ import math
 import numpy as np
 
 from .baum_welch import fit_left_to_right
-from .config import EMISSION_FLOOR, TRANSITION_FLOOR, ImitatorConfig
+from .config import EMISSION_FLOOR, TRANSITION_FLOOR, ImitatorConfig, validated
 
 __all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch", "decode_many", "expected_elements",
            "fit_symbols", "apply_floors", "FIT_BACKEND", "FIT_BACKENDS"]
@@ -250,8 +250,8 @@ class MotionSymbol:
                  transition_floor: float = TRANSITION_FLOOR, n_iter: int = 50, tol: float = 1e-3,
                  random_state: int = 0):
         # the configuration is the one validator of these values (same rule, same message everywhere)
-        c = ImitatorConfig(n_states=n_states, n_levels=n_levels, emission_floor=emission_floor,
-                           transition_floor=transition_floor, random_state=random_state)
+        c = validated(n_states=n_states, n_levels=n_levels, emission_floor=emission_floor,
+                      transition_floor=transition_floor, random_state=random_state)
         if isinstance(n_iter, bool) or not isinstance(n_iter, int) or n_iter < 1:
             raise ValueError(f"n_iter (Baum-Welch iterations) must be an integer >= 1, got {n_iter!r}")
         if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol >= 0):
