@@ -86,7 +86,6 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
     retargeted : dict of str to Retargeted
         Trial → the whole retargeted trial.
     """
-    from .balance import person_from_clip, rhythmic_clip_times
 
     if data is None and shared_dir() is None:  # a clone without ../shared: the excerpt imitlab ships
         return _load_excerpt(trials, exercises, cache=cache)
@@ -108,28 +107,46 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
         for seg in label_segments(read_labels(d / f"{tr}_labels10fps.txt")):
             if seg["name"] not in exercises:
                 continue
-            name = f"{seg['name']}_{tr}"
             t1 = min(seg["t1"], clip.duration)
-            try:
-                m, info = rhythmic_motion(ret, seg["t0"], t1, name=name)
-            except RetargetError as exc:
-                skipped[name] = str(exc)
-                continue
-            info.update({"segment": (seg["t0"], t1), "trial": tr, "exercise": seg["name"]})
-            info["t_clip"] = rhythmic_clip_times(info, len(m))
-            info["person"] = person_from_clip(clip, info["t_clip"])
-            motions[name], infos[name] = m, info
+            _cut(clip, ret, f"{seg['name']}_{tr}", seg["t0"], t1, {"segment": (seg["t0"], t1), "trial": tr,
+                                                                   "exercise": seg["name"]}, motions, infos, skipped)
     out = (motions, infos, skipped, rets)
     if cache:
         _CACHE[key] = out
     return out
 
 
+def _cut(clip, ret, name, t0, t1, meta, motions, infos, skipped):
+    """One labelled segment (clip time t0 … t1) cut to whole cycles into ``motions``/``infos``, with the
+    person's hands, feet and contacts for the balance step; a segment that cannot be cut goes to
+    ``skipped`` with the reason."""
+    from .balance import person_from_clip, rhythmic_clip_times
+
+    try:
+        m, info = rhythmic_motion(ret, t0, t1, name=name)
+    except RetargetError as exc:
+        skipped[name] = str(exc)
+        return
+    info.update(meta)
+    info["t_clip"] = rhythmic_clip_times(info, len(m))
+    info["person"] = person_from_clip(clip, info["t_clip"])
+    motions[name], infos[name] = m, info
+
+
+def data_source(data=None) -> Path:
+    """The folder the exercises come from: ``data``, else ``../shared/mocap/cmu``, else (a clone
+    without ../shared) the excerpt imitlab ships (:mod:`imitlab.io.cmu_excerpt`)."""
+    if data is None and shared_dir() is None:
+        from .io.cmu_excerpt import excerpt_dir
+
+        return excerpt_dir()
+    return mocap_dir(data)
+
+
 def _load_excerpt(trials, exercises, *, cache: bool = True):
     """:func:`load_exercises` from the shipped excerpt (:mod:`imitlab.io.cmu_excerpt`): each segment is
     its own clip (with a margin of the trial), so ``retargeted`` is keyed by segment name, and each
     info's ``t0``/``t1`` are times in that clip (``clip_file`` names it; ``segment`` stays in trial time)."""
-    from .balance import person_from_clip, rhythmic_clip_times
     from .io.cmu_excerpt import SKELETON, excerpt_dir, read_segment, segment_files
 
     d = excerpt_dir()
@@ -150,16 +167,9 @@ def _load_excerpt(trials, exercises, *, cache: bool = True):
         ret = retarget(clip)
         rets[name] = ret
         s0, s1 = meta["segment"]
-        try:
-            m, info = rhythmic_motion(ret, s0 - meta["t0"], min(s1 - meta["t0"], clip.duration), name=name)
-        except RetargetError as exc:
-            skipped[name] = str(exc)
-            continue
-        info.update({"segment": meta["segment"], "trial": meta["trial"],
-                     "exercise": meta["exercise"], "clip_file": str(f)})
-        info["t_clip"] = rhythmic_clip_times(info, len(m))
-        info["person"] = person_from_clip(clip, info["t_clip"])
-        motions[name], infos[name] = m, info
+        _cut(clip, ret, name, s0 - meta["t0"], min(s1 - meta["t0"], clip.duration),
+             {"segment": meta["segment"], "trial": meta["trial"], "exercise": meta["exercise"], "clip_file": str(f)},
+             motions, infos, skipped)
     out = (motions, infos, skipped, rets)
     if cache:
         _CACHE[key] = out
@@ -221,7 +231,7 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
     skipped, source = {}, None
     if motions is None:
         motions, infos, skipped, _ = load_exercises(data)
-        source = mocap_dir(data)
+        source = data_source(data)
     order = [n for n in list(teacher) + list(student)]
     missing = [n for n in order if n not in motions]
     if missing:

@@ -71,3 +71,17 @@ def test_a_grid_of_long_names_can_wrap_to_the_page():
     assert "JumpJack_<wbr>13_<wbr>29→<wbr>JumpJack_<wbr>14_<wbr>14" in long and "overflow-x:auto" in long
     short = grid_html({"A": [Decision(True, "A", "A")] * 17, "B": [Decision(False, "A", "B")] * 17})
     assert "<wbr>" not in short and short.count("A→B") == 17
+
+
+def test_the_human_command_runs_on_a_clone_without_shared(monkeypatch, capsys):
+    """``python -m imitlab human`` on a learner's clone: the excerpt serves, and reuse across people works."""
+    monkeypatch.setenv("IMITLAB_SHARED_DIR", "/nonexistent")
+    import json
+
+    from imitlab.cli import main
+    from imitlab.human import data_source
+    assert data_source() == excerpt_dir()
+    assert main(["human", "--no-physics", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["total_cost"] < res["scratch"]["total_cost"]
+    assert res["familiar"]["JumpJack_14_14"]["l_shoulder_roll"] == "JumpJack_13_29"
