@@ -15,7 +15,7 @@ import meshcat.geometry as g
 import numpy as np
 
 from ..joints import JOINT_NAMES
-from .widgets import guarded, show_ok
+from .widgets import FramePlayer, show_ok
 
 __all__ = ["BalanceView", "BalancePlayer", "MODES"]
 
@@ -85,7 +85,7 @@ def _inside(p, poly) -> bool:
     return bool(np.all(cross >= 0) or np.all(cross <= 0))
 
 
-class BalancePlayer:
+class BalancePlayer(FramePlayer):
     """One player for the robot (in physics), the person's skeleton and the balance view.
 
     Parameters
@@ -100,41 +100,19 @@ class BalancePlayer:
     """
 
     def __init__(self, segments: dict, viewer=None, skeleton=None, view=None, *, fps: float = 25.0):
-        if not segments:
-            raise ValueError("no exercises to play")
-        self.segments, self.viewer, self.skeleton, self.view = segments, viewer, skeleton, view
-        self.status = W.HTML()
-        first = next(iter(segments))
-        self.dropdown = W.Dropdown(options=list(segments), value=first, description="exercise")
+        self.viewer, self.skeleton, self.view = viewer, skeleton, view
         self.toggle = W.ToggleButtons(options=list(MODES), value=MODES[1], description="robot")
-        self.slider = W.IntSlider(value=0, min=0, max=1, description="frame", continuous_update=True)
-        self.play = W.Play(value=0, min=0, max=1, interval=int(1000 / fps), step=max(1, int(round(50 / fps))))
-        W.jslink((self.play, "value"), (self.slider, "value"))
-        self._select = guarded(self.status)(self.select)
-        self._show = guarded(self.status)(self.show)
-        self.dropdown.observe(lambda ch: self._select(ch["new"]), names="value")
+        super().__init__(segments, kind="exercise", extra=(self.toggle,), fps=fps)
         self.toggle.observe(lambda ch: self._show(self.slider.value), names="value")
-        self.slider.observe(lambda ch: self._show(ch["new"]), names="value")
-        self.widget = W.VBox([W.HBox([self.dropdown, self.toggle]), W.HBox([self.play, self.slider]), self.status])
-        self.select(first)
 
     @property
     def mode(self) -> str:
         return self.toggle.value
 
-    def select(self, name: str) -> str:
-        """Switch to an exercise; returns its name."""
-        if name not in self.segments:
-            raise KeyError(f"unknown exercise {name!r}; exercises are {list(self.segments)}")
-        self.name = name
-        seg = self.segments[name]
+    def load(self, segment) -> int:
         if self.skeleton is not None:
-            self.skeleton.set_data(seg["starts"], seg["ends"])
-        n = len(seg[MODES[1]]["q"])
-        self.slider.max = self.play.max = n - 1
-        self.slider.value = 0
-        self.show(0)
-        return name
+            self.skeleton.set_data(segment["starts"], segment["ends"])
+        return len(segment[MODES[1]]["q"])
 
     def show(self, k: int) -> dict:
         """Pose everything at frame ``k`` in the current mode; returns what the view drew."""

@@ -9,13 +9,12 @@ and the robot together; :func:`plot_report` draws a retargeting report.
 
 from __future__ import annotations
 
-import ipywidgets as W
 import matplotlib.pyplot as plt
 import meshcat.geometry as g
 import numpy as np
 
 from ..joints import JOINT_NAMES
-from .widgets import guarded, show_ok
+from .widgets import FramePlayer, show_ok
 
 #: CMU axes (x = subject's left, y up, z forward) to robot axes (x forward, y left, z up).
 _CMU_TO_ROBOT = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -125,7 +124,7 @@ class SkeletonView:
         return tr
 
 
-class HumanPlayer:
+class HumanPlayer(FramePlayer):
     """One player for the human skeleton and the robot: segment dropdown, play button, frame slider.
 
     Parameters
@@ -137,35 +136,14 @@ class HumanPlayer:
     """
 
     def __init__(self, segments: dict, viewer=None, skeleton=None, *, fps: float = 25.0):
-        if not segments:
-            raise ValueError("no segments to play")
-        self.segments, self.viewer, self.skeleton = segments, viewer, skeleton
-        self.status = W.HTML()
-        first = next(iter(segments))
-        self.dropdown = W.Dropdown(options=list(segments), value=first, description="segment")
-        self.slider = W.IntSlider(value=0, min=0, max=1, description="frame", continuous_update=True)
-        self.play = W.Play(value=0, min=0, max=1, interval=int(1000 / fps), step=max(1, int(round(50 / fps))))
-        W.jslink((self.play, "value"), (self.slider, "value"))
-        self._select = guarded(self.status)(self.select)
-        self._show = guarded(self.status)(self.show)
-        self.dropdown.observe(lambda ch: self._select(ch["new"]), names="value")
-        self.slider.observe(lambda ch: self._show(ch["new"]), names="value")
-        self.widget = W.VBox([self.dropdown, W.HBox([self.play, self.slider]), self.status])
-        self.select(first)
+        self.viewer, self.skeleton = viewer, skeleton
+        super().__init__(segments, kind="segment", fps=fps)
 
-    def select(self, name: str) -> str:
-        """Switch to a segment; returns its name."""
-        if name not in self.segments:
-            raise KeyError(f"unknown segment {name!r}; segments are {list(self.segments)}")
-        self.name = name
-        motion, starts, ends = self.segments[name]
+    def load(self, segment) -> int:
+        motion, starts, ends = segment
         if self.skeleton is not None:
             self.skeleton.set_data(starts, ends)
-        n = len(motion)
-        self.slider.max = self.play.max = n - 1
-        self.slider.value = 0
-        self.show(0)
-        return name
+        return len(motion)
 
     def show(self, k: int) -> dict:
         """Pose the robot and the skeleton at frame ``k``; returns the robot's pose (deg)."""

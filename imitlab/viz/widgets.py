@@ -185,3 +185,57 @@ class LivePlot:
             self.draw(*args, **kwargs)
             plt.show()
         self.status.value = ""
+
+
+class FramePlayer:
+    """A player over named segments: a dropdown, a play button linked to a frame slider, and a
+    status line.  A subclass says how many frames a segment has (:meth:`load`) and what frame ``k``
+    shows (:meth:`show`); every callback reports its errors in the status line.
+
+    Parameters
+    ----------
+    segments : dict
+        Name → whatever :meth:`load` and :meth:`show` read.
+    kind : str
+        What a segment is called in the dropdown and the messages ("segment", "exercise").
+    extra : sequence of widgets
+        Shown beside the dropdown (a mode toggle, say).
+    fps : float
+        Frames the play button shows a second (it steps through 50 Hz frames).
+    """
+
+    def __init__(self, segments: dict, *, kind: str = "segment", extra=(), fps: float = 25.0):
+        if not segments:
+            raise ValueError(f"no {kind}s to play")
+        self.segments, self.kind = segments, kind
+        self.status = W.HTML()
+        first = next(iter(segments))
+        self.dropdown = W.Dropdown(options=list(segments), value=first, description=kind)
+        self.slider = W.IntSlider(value=0, min=0, max=1, description="frame", continuous_update=True)
+        self.play = W.Play(value=0, min=0, max=1, interval=int(1000 / fps), step=max(1, int(round(50 / fps))))
+        W.jslink((self.play, "value"), (self.slider, "value"))
+        self._select = guarded(self.status)(self.select)
+        self._show = guarded(self.status)(self.show)
+        self.dropdown.observe(lambda ch: self._select(ch["new"]), names="value")
+        self.slider.observe(lambda ch: self._show(ch["new"]), names="value")
+        self.widget = W.VBox([W.HBox([self.dropdown, *extra]), W.HBox([self.play, self.slider]), self.status])
+        self.select(first)
+
+    def load(self, segment) -> int:
+        """Prepare the views for ``segment``; returns its number of frames."""
+        raise NotImplementedError
+
+    def show(self, k: int):
+        """Show frame ``k`` of the current segment."""
+        raise NotImplementedError
+
+    def select(self, name: str) -> str:
+        """Switch to a segment; returns its name."""
+        if name not in self.segments:
+            raise KeyError(f"unknown {self.kind} {name!r}; {self.kind}s are {list(self.segments)}")
+        self.name = name
+        n = self.load(self.segments[name])
+        self.slider.max = self.play.max = n - 1
+        self.slider.value = 0
+        self.show(0)
+        return name
