@@ -82,13 +82,21 @@ class ImitatorConfig:
         E_A − D_recog is averaged over this many HMM states' length (0: used raw).
     offset_mode : {"output", "attractor"}
         A per-frame Y_m shifts the output directly, or is fed through eq. 4's attractor.
-    reference : {"expected", "nearest"}
-        How D_recog is read: recog's own observation decoded by λ_recog (eq. 10), or eq. 11 as
-        printed (nearest elements of Pos_recog^imit).
-    amplitude : {"keep", "spread"}
-        Eq. 12 keeps r0 of recog ("keep"); "spread" scales r0 by the spread of E_A against D_recog
-        (std E_A / std D_recog, within [1/4, 4]), so a smaller or larger copy is modified in amplitude
-        too (beyond the paper, which says amplitude can be modified through r0 but does not).
+    reference : {"expected", "nearest", "recorded"}
+        How D_recog is read.  ``"expected"``: Pos_recog^imit as modified by τ, r0 and the mean (eq. 11's
+        trajectory), observed where A was, quantised (eq. 7) and decoded by λ_recog, its expected
+        elements (eq. 10) — recog read exactly as A is read, so E_A − D_recog carries only what τ and
+        r0 do not.  ``"nearest"``: eq. 11 as printed, the nearest elements of that trajectory.
+        ``"recorded"``: the element vector λ_recog was trained on, stretched to T_A frames (the
+        reading before issue 17).
+    amplitude : {"observed", "keep", "spread"}
+        ``"observed"`` (beyond eq. 12, which keeps r0): r0 scaled by A's spread against recog's (std of
+        Pos_A / std of Pos_recog^imit at the observation rate, within [1/4, 4]) and the constant part
+        of Y_m moved to A's mean — the paper names r0 the amplitude and Y_m the offset (§II-D).
+        ``"keep"``: eq. 12 as printed.  ``"spread"``: r0 from std E_A / std D_recog (quantised).
+    tau_from : {"seconds", "frames"}
+        Eq. 14's T_A / T_recog from the two motions' durations in seconds (default), or from their
+        frame counts at the observation rate (rounded: 56/45 = 1.244 for a true 1.249).
     verify : bool
         Verified reuse (beyond the paper): a modified joint whose imitative trajectory is more than
         ``tolerance_deg`` from the observation (eq. 16) is learned instead.
@@ -116,8 +124,10 @@ class ImitatorConfig:
     offset_window: float = field(default=1.5, metadata=_doc("offset average, in states"))
     offset_mode: str = field(default="output", metadata=_doc("how a per-frame Y_m acts",
                                                              choices=("output", "attractor")))
-    reference: str = field(default="expected", metadata=_doc("how D_recog is read", choices=("expected", "nearest")))
-    amplitude: str = field(default="keep", metadata=_doc("r0 of eq. 12", choices=("keep", "spread")))
+    reference: str = field(default="expected", metadata=_doc("how D_recog is read",
+                                                             choices=("expected", "nearest", "recorded")))
+    amplitude: str = field(default="observed", metadata=_doc("r0 of eq. 12", choices=("observed", "keep", "spread")))
+    tau_from: str = field(default="seconds", metadata=_doc("T_A / T_recog of eq. 14", choices=("seconds", "frames")))
     verify: bool = field(default=False, metadata=_doc("verified reuse: learn a modified joint beyond the tolerance",
                                                       cli="verify"))
     tolerance_deg: float = field(default=FIG7_MAX_MODIFIED_DEG,

@@ -232,7 +232,7 @@ class Decision:
 
 # -- the modifying part (§III-C): eq. 10–14 --------------------------------------------------------
 def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: ImitatorConfig,
-           elements: MotionElements, cache: dict | None = None):
+           elements: MotionElements, cache: dict | None = None, *, pos=None, duration_s: float | None = None):
     """ξ_recog → ξ_recog→A for one joint (eq. 10–14).
 
     Parameters
@@ -248,47 +248,77 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
     elements : MotionElements
         The quantisation (eq. 1) of this joint.
     cache : dict, optional
-        Reused D_recog per (entry, T_A) (D_recog depends on nothing else).
+        Reused D_recog per (entry, T_A) for ``reference="recorded"`` (D_recog then depends on nothing else).
+    pos : array_like (T_A,), optional
+        Pos_A at the observation rate (what :func:`observe` returns for this joint).  Needed by
+        ``amplitude="observed"``; without it r0 and the mean are kept.
+    duration_s : float, optional
+        A's duration in seconds (``len(motion) / rate_hz``).  With ``tau_from="seconds"`` (default)
+        eq. 14 is T_A / T_recog in seconds: τ_recog · duration_s / (2π τ_recog); without it, or with
+        ``tau_from="frames"``, the ratio of observation frames n_obs / T_recog.
 
     Returns
     -------
     xi : PrimitiveData
-        ξ_recog→A: W and r0 of recog (eq. 12), τ scaled by T_A / T_recog (eq. 14), Y_m from
-        E_A − D_recog (eq. 13).
+        ξ_recog→A: W of recog (eq. 12), τ scaled by T_A / T_recog (eq. 14), r0 and the constant part of
+        Y_m from A's observed spread and mean (``amplitude="observed"``, beyond eq. 12), and the per-frame
+        Y_m from E_A − D_recog (eq. 13).
     steps : dict
-        ``states``, ``E`` (eq. 10), ``D`` (eq. 11), ``offset_raw``, ``offset``, ``tau_scale``.
+        ``states``, ``E`` (eq. 10), ``D`` (eq. 11), ``offset_raw``, ``offset``, ``tau_scale``,
+        ``amplitude_gain``, ``mean_shift`` and, for the readings that generate recog, ``pos_recog``
+        (Pos_recog^imit as modified by τ, r0 and the mean, at the observation rate).
     """
     xi = entry.primitive
     levels = elements.angles(joint)
     E = entry.symbol.expected_elements(states, levels)  # eq. 10
-    scale = n_obs / entry.n_obs  # eq. 14: T_A / T_recog
+    if config.tau_from == "seconds" and duration_s is not None:
+        scale = float(duration_s) / xi.period  # eq. 14: T_A / T_recog, both in seconds
+    else:
+        scale = n_obs / entry.n_obs  # eq. 14 in observation frames (rounded durations)
     steps = {}
-    if config.reference == "nearest":
-        pos_recog = rollout([xi], n_obs, 1.0 / config.obs_rate_hz, tau_scale=scale)[:, 0]  # eq. 11
-        D = elements.quantised_angles(pos_recog[:, None], [joint])[:, 0]
+    r0, gain, shift = xi.r0, 1.0, 0.0
+    if config.reference != "recorded" or config.amplitude == "observed":
+        # Pos_recog^imit (eq. 11) with the modified τ, sampled where A was observed
+        raw_recog = rollout([xi], n_obs, 1.0 / config.obs_rate_hz, tau_scale=scale)[:, 0]
+        if config.amplitude == "observed" and pos is not None:
+            # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
+            # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
+            p = np.asarray(pos, dtype=float)
+            sd_a, sd_r = float(np.std(p)), float(np.std(raw_recog))
+            gain = float(np.clip(sd_a / sd_r, 0.25, 4.0)) if sd_a > 1e-9 and sd_r > 1e-9 else 1.0
+            scaled = xi.y_m + gain * (raw_recog - xi.y_m)
+            shift = float(np.mean(p) - np.mean(scaled))
+            raw_recog = scaled + shift
+            r0 = xi.r0 * gain
+        pos_recog = within_range(raw_recog[:, None], [joint])[:, 0]
         steps["pos_recog"] = pos_recog
-    else:  # recog as λ_recog learned it, read exactly as A is read (expected elements, eq. 10)
+    if config.reference == "nearest":  # eq. 11 as printed: the nearest elements of Pos_recog^imit
+        D = elements.quantised_angles(pos_recog[:, None], [joint])[:, 0]
+    elif config.reference == "expected":  # Pos_recog^imit observed and decoded as A is (eq. 7, 8, 10)
+        O_r = elements.quantise(pos_recog[:, None], [joint])[:, 0]
+        _, path_recog = entry.symbol.decode(O_r, complete_pass=config.complete_pass)
+        D = entry.symbol.expected_elements(path_recog, levels)
+    else:  # "recorded": the element vector λ_recog was trained on, stretched to T_A frames, decoded
         key = (id(entry), n_obs, config.complete_pass)
         hit = cache.get(key) if cache is not None else None
         if hit is None or hit[0] is not entry:
-            idx = np.minimum((np.arange(n_obs) / scale).astype(int), len(entry.observations) - 1)
+            idx = np.minimum((np.arange(n_obs) / (n_obs / entry.n_obs)).astype(int), len(entry.observations) - 1)
             _, path_recog = entry.symbol.decode(entry.observations[idx], complete_pass=config.complete_pass)
             hit = (entry, entry.symbol.expected_elements(path_recog, levels))
             if cache is not None:
                 cache[key] = hit
         D = hit[1]
-    r0 = xi.r0
-    if config.amplitude == "spread":  # beyond eq. 12: the amplitude follows E_A's spread against D_recog's
+    if config.amplitude == "spread":  # the amplitude follows E_A's spread against D_recog's
         sd, se = float(np.std(D)), float(np.std(E))
         gain = float(np.clip(se / sd, 0.25, 4.0)) if sd > 1e-9 and se > 1e-9 else 1.0
         D = D.mean() + gain * (D - D.mean())  # recog as it will be generated with the new r0
         r0 = xi.r0 * gain
-        steps["amplitude_gain"] = gain
     raw = E - D
     delta = smooth_periodic(raw, config.offset_window * n_obs / config.n_states)
-    y_m = xi.y_m + delta if config.offset == "additive" else delta  # eq. 13
+    y_m = xi.y_m + shift + delta if config.offset == "additive" else delta  # eq. 13
     xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0)  # eq. 12, 14
-    steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale})
+    steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale,
+                  "amplitude_gain": gain, "mean_shift": shift})
     return xi_mod, steps
 
 
@@ -465,10 +495,11 @@ class Imitator:
         Whatever Th says; for showing the steps of any pair (the paper's Fig. 6).  Returns
         ``(log P, ξ_source→A, steps, trajectory)``; the knowledge is not changed."""
         entry = self.knowledge.db_k[joint][source]
-        _, O = self.observe(motion)
+        pos, O = self.observe(motion)
         j = motion.joint_names.index(joint)
         lp, states = entry.symbol.decode(O[:, j], complete_pass=self.config.complete_pass)
-        xi_mod, steps = modify(entry, states, len(O), joint, self.config, self.elements, self._d_cache)
+        xi_mod, steps = modify(entry, states, len(O), joint, self.config, self.elements, self._d_cache,
+                               pos=pos[:, j], duration_s=len(motion) / motion.rate_hz)
         traj = within_range(rollout([xi_mod], len(motion), 1.0 / motion.rate_hz, offset_mode=self.config.offset_mode),
                             [joint])[:, 0]
         return lp, xi_mod, steps, traj
@@ -520,7 +551,7 @@ class Imitator:
             if familiar:
                 recog = names[int(best)]
                 xi_mod, steps = modify(self.knowledge.db_k[joint][recog], decoded[joint][recog][1], n_obs, joint,
-                                       c, self.elements, self._d_cache)
+                                       c, self.elements, self._d_cache, pos=pos_obs[:, j], duration_s=T * dt)
                 candidates.append((j, joint, recog, xi_mod, steps))
         modified = {}
         if candidates:
