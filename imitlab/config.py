@@ -24,7 +24,7 @@ from dataclasses import dataclass, field, fields
 from .paper import FIG7_MAX_MODIFIED_DEG, N_LEVELS, N_STATES, PAPER_DEFAULTS, THRESHOLD
 
 __all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
-           "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "fast_mode", "LEGACY_READINGS",
+           "EMISSION_FLOOR", "EMISSION_BLUR_DEG", "EMISSION_SWEEP", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "fast_mode", "LEGACY_READINGS",
            "HUMAN_EMISSION_FLOOR", "HUMAN_READINGS"]
 
 #: Default observation rate of the HMMs, frames per second (docs/results.md: why 10 Hz).
@@ -35,6 +35,12 @@ REFERENCE_FRAMES = 56
 #: numerical guard: an element a state never emitted costs log(1e-10) ≈ −23 per frame, so it is
 #: unfamiliar (docs/readings.md; the former 1e-3 made such frames cost only −6.9).
 EMISSION_FLOOR = 1e-10
+#: Default emission blur: the standard deviation, in degrees, of how far two performances of one
+#: motion differ at the same phase (imitlab.elements.element_weights; docs/readings.md measures it).
+EMISSION_BLUR_DEG = 0.5
+#: Default emission sweep: the share of the angles a frame sweeps through (pos ± |v| Δt / 2) that a
+#: state's emissions cover (imitlab.elements.element_weights; docs/readings.md measures it).
+EMISSION_SWEEP = 0.5
 #: The emission floor of imitlab before it read the paper's model faithfully (``legacy`` readings).
 LEGACY_EMISSION_FLOOR = 1e-3
 #: Default transition floor: the least probability of staying in a state and of moving on.
@@ -69,6 +75,14 @@ class ImitatorConfig:
         (an element a state never emitted then scores −∞).
     transition_floor : float
         Least probability of staying in a state and of moving on (keeps the model elastic in time).
+    emission_blur_deg : float
+        One emission model for every instructor: after Baum-Welch each state emits the elements of
+        the angles its frames stand for, blurred by a Gaussian of this many degrees
+        (:func:`imitlab.elements.element_weights`); an element beyond the blur still costs the floor.
+    emission_sweep : bool
+        Those angles include all the joint sweeps through within the frame (pos ± |v| Δt / 2): a
+        performance sampled at another phase of the frame reads one of them.  Off, with a blur of 0,
+        the emissions are the plain HMM's.
     complete_pass : bool
         The Viterbi path must end in the last state S_N: a left-to-right HMM (Fig. 1) is traversed
         from S_1 to S_N (default True; False lets a path stop in any state, the former default).
@@ -80,6 +94,10 @@ class ImitatorConfig:
         Reading of eq. 13: Y_m^recog plus E_A − D_recog ("additive"), or E_A − D_recog alone.
     offset_window : float
         E_A − D_recog is averaged over this many HMM states' length (0: used raw).
+    offset_median : bool
+        Before the average, a running median over the same window: a difference of E_A and
+        D_recog shorter than half the window — one Viterbi path changing state a frame before the
+        other — is dropped, a lasting one is kept.
     offset_mode : {"output", "attractor"}
         A per-frame Y_m shifts the output directly, or is fed through eq. 4's attractor.
     reference : {"expected", "nearest", "recorded"}
@@ -117,11 +135,17 @@ class ImitatorConfig:
                                                                          knowledge=True))
     transition_floor: float = field(default=TRANSITION_FLOOR, metadata=_doc("least transition probability",
                                                                              knowledge=True))
+    emission_blur_deg: float = field(default=EMISSION_BLUR_DEG, metadata=_doc("emission blur, deg", knowledge=True))
+    emission_blur_rel: float = field(default=0.0, metadata=_doc("emission blur per degree from the mean",
+                                                                 knowledge=True))
+    emission_sweep: float = field(default=EMISSION_SWEEP, metadata=_doc("share of a frame's sweep the emissions cover",
+                                                              knowledge=True))
     complete_pass: bool = field(default=True, metadata=_doc("Viterbi path ends in S_N"))
     normalized_threshold: bool = field(default=False, metadata=_doc("length-normalised Th"))
     reference_frames: int = field(default=REFERENCE_FRAMES, metadata=_doc("frames the normalised Th refers to"))
     offset: str = field(default="additive", metadata=_doc("reading of eq. 13", choices=("additive", "literal")))
     offset_window: float = field(default=1.5, metadata=_doc("offset average, in states"))
+    offset_median: bool = field(default=True, metadata=_doc("running median of E_A − D_recog before the average"))
     offset_mode: str = field(default="output", metadata=_doc("how a per-frame Y_m acts",
                                                              choices=("output", "attractor")))
     reference: str = field(default="expected", metadata=_doc("how D_recog is read",
@@ -161,13 +185,16 @@ class ImitatorConfig:
         integer("n_kernels", 1)
         number("emission_floor", lambda v: 0 <= v < 1 / self.n_levels, f"in [0, 1/N_q = {1 / self.n_levels:g})")
         number("transition_floor", lambda v: 0 <= v <= 0.5, "in [0, 0.5]")
+        number("emission_blur_deg", lambda v: v >= 0, "a number of degrees >= 0")
+        number("emission_blur_rel", lambda v: 0 <= v <= 1, "a fraction in [0, 1]")
+        number("emission_sweep", lambda v: 0 <= v <= 1, "a fraction of a frame in [0, 1]")
         integer("reference_frames", 1)
         number("offset_window", lambda v: v >= 0, "a number >= 0 (states)")
         number("tolerance_deg", lambda v: v > 0, "a positive number of degrees")
         for f in fields(self):
             if f.metadata.get("choices") and getattr(self, f.name) not in f.metadata["choices"]:
                 bad(f.name, " or ".join(repr(c) for c in f.metadata["choices"]))
-        for name in ("complete_pass", "normalized_threshold", "verify"):
+        for name in ("complete_pass", "normalized_threshold", "verify", "offset_median"):
             if not isinstance(getattr(self, name), (bool, int)) or getattr(self, name) not in (0, 1):
                 bad(name, "True or False")
             object.__setattr__(self, name, bool(getattr(self, name)))

@@ -16,7 +16,7 @@ import numpy as np
 
 from .joints import JOINT_LIMITS_DEG
 
-__all__ = ["element_angles", "quantise", "quantised_angles", "MotionElements"]
+__all__ = ["element_angles", "quantise", "quantised_angles", "element_weights", "MotionElements"]
 
 
 def element_angles(theta_min: float, theta_max: float, n_levels: int) -> np.ndarray:
@@ -75,6 +75,60 @@ def quantised_angles(angles, theta_min, theta_max, n_levels: int) -> np.ndarray:
     return lo + (hi - lo) * k / (n_levels - 1)
 
 
+def element_weights(pos, theta_min: float, theta_max: float, n_levels: int, *, dt: float, blur_deg: float,
+                    sweep: float = 1.0, blur_rel: float = 0.0, n_points: int = 9) -> np.ndarray:
+    """How much each frame of a trajectory stands for each motion element: soft eq. 7.
+
+    A frame observed at angle pos_t stands for every angle the joint could have shown there: the
+    angles it sweeps through within the frame, pos_t ± |v_t| dt / 2 (``sweep``; another performance
+    sampled at another phase of the frame reads one of them), each blurred by a Gaussian of
+    ``blur_deg`` (how much two performances differ at the same phase).  The weight of element u is
+    the probability that such an angle falls in u's cell of eq. 7 (the angles nearest θ_u; the end
+    cells reach past the range).  With ``blur_deg = 0`` and no sweep it is the one-hot of eq. 7.
+
+    Parameters
+    ----------
+    pos : array_like (T,)
+        One period of the joint at the observation rate, degrees (it wraps around).
+    theta_min, theta_max, n_levels
+        Eq. 1.
+    dt : float
+        The observation step, seconds.
+    blur_deg : float
+        Standard deviation of the Gaussian, degrees (>= 0).
+
+    Returns
+    -------
+    ndarray (T, n_levels), rows summing to 1.
+    """
+    from scipy.special import ndtr
+
+    p = np.asarray(pos, dtype=float)
+    if p.ndim != 1 or len(p) == 0:
+        raise ValueError(f"pos must be a non-empty 1-D trajectory, got shape {p.shape}")
+    if not blur_deg >= 0:
+        raise ValueError(f"blur_deg must be >= 0, got {blur_deg!r}")
+    ang = element_angles(theta_min, theta_max, n_levels)
+    edges = (ang[:-1] + ang[1:]) / 2  # cell boundaries of eq. 7
+    if not 0 <= sweep <= 1:
+        raise ValueError(f"sweep must be a fraction of a frame in [0, 1], got {sweep!r}")
+    if sweep > 0 and len(p) > 2:
+        half = sweep * np.abs(np.roll(p, -1) - np.roll(p, 1)) / 4  # sweep·|v| dt / 2, periodic central difference
+    else:
+        half = np.zeros_like(p)
+    u = np.linspace(-1, 1, int(n_points)) if np.any(half > 0) else np.zeros(1)
+    pts = p[:, None] + half[:, None] * u[None, :]  # (T, K) angles the frame stands for
+    sigma = blur_deg + blur_rel * np.abs(p - p.mean())  # (T,): amplitudes vary about the mean
+    if np.any(sigma > 0):
+        sigma = np.maximum(sigma, 1e-9)[:, None, None]
+        cdf = ndtr((edges[None, None, :] - pts[..., None]) / sigma)  # P(angle < edge), (T, K, N_q − 1)
+    else:
+        cdf = (pts[..., None] < edges[None, None, :]).astype(float)
+    cdf = np.concatenate([np.zeros(cdf.shape[:2] + (1,)), cdf, np.ones(cdf.shape[:2] + (1,))], axis=-1)
+    w = np.diff(cdf, axis=-1).mean(axis=1)
+    return w / w.sum(axis=1, keepdims=True)
+
+
 class MotionElements:
     """Motion elements of every joint: N_q levels over each joint's range of motion.
 
@@ -111,6 +165,12 @@ class MotionElements:
         """Eq. 7 for a (T, J) array whose columns are ``joints``; returns int symbols (T, J)."""
         lo, hi = self._bounds(joints)
         return quantise(q, lo, hi, self.n_levels)
+
+    def weights(self, pos, joint: str, *, dt: float, blur_deg: float, sweep: float = 1.0,
+                blur_rel: float = 0.0) -> np.ndarray:
+        """:func:`element_weights` of one joint's trajectory."""
+        lo, hi = self.limits[joint]
+        return element_weights(pos, lo, hi, self.n_levels, dt=dt, blur_deg=blur_deg, sweep=sweep, blur_rel=blur_rel)
 
     def quantised_angles(self, q, joints) -> np.ndarray:
         """Eq. 11 for a (T, J) array: nearest element angles."""

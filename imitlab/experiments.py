@@ -7,6 +7,8 @@
   pieces computed once (:func:`precompute`), the Pareto front of cost against error, and what the
   best orders have in common.
 * :func:`variants` — Table II under each option of the imitation system.
+* :func:`reuse_variants` — after Table II, a faster, slower, larger or smaller performance of every
+  motion (:func:`variant_motion`): familiar joints, their sources and the modified errors.
 * :func:`sweep` — cost and error as functions of N, N_q or Th, in parallel over cores.
 * :func:`physics_column` — each imitative motion performed by the simulated KHR-2HV.
 """
@@ -29,7 +31,8 @@ from .symbols import decode_many
 
 __all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders",
            "pareto_front",
-           "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER"]
+           "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER", "variant_motion",
+           "reuse_variants", "DEFAULT_VARIANTS"]
 
 
 
@@ -441,3 +444,108 @@ def physics_column(results) -> dict:
     return {r.name: {"upright": res.upright, "tracking_error_deg": res.tracking_error_deg,
                      "min_height_m": float(res.torso_height.min()), "max_tilt_deg": float(res.tilt_deg.max())}
             for r, res in zip(results, sims, strict=False)}
+
+
+# -- variants of the learned motions: reuse of a faster, slower, larger or smaller motion ----------
+#: The variants of issue 17: tempo ×0.8 and ×1.25 (durations ×1.25 and ×0.8), amplitude ×0.9 and ×1.1.
+DEFAULT_VARIANTS = ((0.8, 1.0), (1.25, 1.0), (1.0, 0.9), (1.0, 1.1))
+#: A driving joint moves at least this much in the instructed motion (Fig. 7's joints).
+DRIVING_MIN_DEG = 10.0
+
+
+def variant_motion(motion, tempo: float = 1.0, amplitude: float = 1.0, name: str | None = None):
+    """A faster or slower, larger or smaller performance of ``motion``.
+
+    Parameters
+    ----------
+    motion : Motion
+        One period.
+    tempo : float
+        > 1 is faster: the variant lasts 1 / tempo as long (``round(T / tempo)`` frames at the same
+        rate, linearly interpolated).
+    amplitude : float
+        Every joint scaled about its own mean by this factor, then clipped to the joint's range.
+    name : str, optional
+        Default ``motion.name + "v"``.
+
+    Raises
+    ------
+    ValueError
+        For a factor that is not a positive finite number, naming it.
+    """
+    from .motion import Motion
+
+    for what, v in (("tempo", tempo), ("amplitude", amplitude)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
+            raise ValueError(f"the {what} factor must be a positive number, got {v!r}")
+    k = 1.0 / float(tempo)  # duration factor
+    t2 = np.arange(int(round(len(motion.t) * k))) / motion.rate_hz
+    if len(t2) < 4:
+        raise ValueError(f"tempo ×{tempo:g} leaves {len(t2)} frames of {motion.name!r}; too few")
+    q2 = np.column_stack([np.interp(t2 / k, motion.t - motion.t[0], motion.q[:, j]) for j in range(motion.q.shape[1])])
+    mean = q2.mean(axis=0)
+    return Motion(name or motion.name + "v", t2, mean + float(amplitude) * (q2 - mean), motion.joint_names, clip=True)
+
+
+def reuse_variants(motions=None, variants=DEFAULT_VARIANTS, order=MOTIONS, config=None, **params) -> dict:
+    """Learn ``order`` (Table II), then imitate a tempo or amplitude variant of every motion on a copy
+    of that knowledge: is each driving joint still familiar, from which motion, and how close?
+
+    Parameters
+    ----------
+    variants : sequence of (tempo, amplitude)
+        Factors of :func:`variant_motion`.
+
+    Returns
+    -------
+    dict
+        ``order``, ``params``, ``variants``: one row per variant with ``tempo``, ``amplitude``,
+        ``label``, ``driving`` (count), ``familiar`` (driving joints not learned), ``familiar_fraction``,
+        ``modified_errors_deg`` (eq. 16 of each modified driving joint, on the trajectory the robot
+        performs), ``max_error_deg``, ``median_error_deg``, ``over_4`` (modified driving joints beyond
+        Fig. 7's 4°), ``sources`` ("motion joint" → the motion it was modified from, or "learned") and
+        ``duration_s`` (motion → seconds); ``seconds``.
+    """
+    t0 = time.perf_counter()
+    motions = _motions(motions)
+    im = Imitator(config, **params)
+    for m in order:
+        im.imitate(motions[m], m)
+    base = im.knowledge.copy()
+    bound = PAPER["fig7_max_modified_deg"]
+    rows = []
+    for tempo, amp in variants:
+        errs, sources, dur = {}, {}, {}
+        driving = familiar = 0
+        for s in order:
+            m = motions[s]
+            v = variant_motion(m, tempo, amp)
+            dur[s] = round(len(v) / v.rate_hz, 6)
+            im.knowledge = base.copy()
+            r = im.imitate(v, s + "v")
+            for j in m.joint_names:
+                if np.ptp(m.column(j)) < DRIVING_MIN_DEG:
+                    continue
+                driving += 1
+                jr = r.joints[j]
+                key = f"{s} {j}"
+                if jr.learned:
+                    sources[key] = "learned"
+                else:
+                    familiar += 1
+                    sources[key] = jr.source
+                    errs[key] = round(float(jr.error_deg), 6)
+        e = np.array(list(errs.values()))
+        rows.append({"tempo": float(tempo), "amplitude": float(amp), "label": _variant_label(tempo, amp),
+                     "driving": driving, "familiar": familiar,
+                     "familiar_fraction": familiar / driving if driving else float("nan"),
+                     "modified_errors_deg": errs, "max_error_deg": float(e.max()) if len(e) else 0.0,
+                     "median_error_deg": float(np.median(e)) if len(e) else 0.0,
+                     "over_4": int((e > bound).sum()), "sources": sources, "duration_s": dur})
+    im.knowledge = base
+    return {"order": order, "params": im.get_params(), "variants": rows, "seconds": time.perf_counter() - t0}
+
+
+def _variant_label(tempo, amp) -> str:
+    parts = ([f"tempo ×{tempo:g}"] if tempo != 1 else []) + ([f"amplitude ×{amp:g}"] if amp != 1 else [])
+    return ", ".join(parts) or "the motion itself"

@@ -77,8 +77,10 @@ def spread(alpha):
     return {"l_hip_roll": -alpha, "r_hip_roll": alpha, "l_ankle_roll": alpha, "r_ankle_roll": -alpha}
 
 
-#: How far D and G open the legs, degrees of hip roll.
-SPREAD_DEG = 7.0
+#: How far D opens the legs, degrees of hip roll (at least 10: the hip and ankle rolls are driving joints).
+SPREAD_DEG = 12.0
+#: How far G opens them: like D's, a little narrower (Table II reuses G's hip and ankle rolls from D).
+SPREAD_G_DEG = 10.5
 
 
 def combine(*parts):
@@ -156,12 +158,13 @@ _C = [(0.0, REST)] + _repeat([
 
 # D 胸をそらす運動: the feet open, the arms cross in front and swing out to the sides, cross again
 # and swing up and back while the chest arches (by the hips: the robot has no waist); 4 counts,
-# twice; the feet close at the end.  The arms cross in front as in B and on B's counts (Table II
-# reuses D's shoulder pitch and elbow from B); knees and ankle pitch stay still (reused from A).
+# twice; the feet close at the end.  The arms cross in front on B's counts, a little lower and
+# less bent than in B (Table II reuses D's shoulder pitch and elbow from B: a similar motion, not
+# a copy); knees and ankle pitch stay still (reused from A).
 _D = [(0.0, REST)] + _repeat([
-    (1.0, combine(arms(pitch=50, roll=0, elbow=-20), spread(SPREAD_DEG))),
+    (1.0, combine(arms(pitch=45, roll=0, elbow=-17), spread(SPREAD_DEG))),
     (2.0, combine(arms(pitch=0, roll=80), spread(SPREAD_DEG))),
-    (3.0, combine(arms(pitch=50, roll=0, elbow=-20), spread(SPREAD_DEG))),
+    (3.0, combine(arms(pitch=40, roll=0, elbow=-22), spread(SPREAD_DEG))),
     (4.0, combine(arms(pitch=0, roll=140), arch(13), spread(SPREAD_DEG))),
 ], 2, 4.0, start=0.0) + [(9.0, REST)]
 
@@ -170,11 +173,11 @@ _D = [(0.0, REST)] + _repeat([
 # stand still (Table II reuses E's legs from A): the lean is the arms'.
 _HIP = right_arm(pitch=40, roll=35, elbow=-70)
 _E = [(0.0, REST)] + _repeat([
-    (1.0, combine(left_arm(pitch=12, roll=150), _HIP)),
-    (1.5, combine(left_arm(pitch=15, roll=182, elbow=-45), _HIP)),
-    (2.0, combine(left_arm(pitch=12, roll=158), _HIP)),
-    (2.5, combine(left_arm(pitch=15, roll=182, elbow=-45), _HIP)),
-    (3.0, combine(left_arm(pitch=12, roll=150), _HIP)),
+    (1.0, combine(left_arm(pitch=3, roll=150), _HIP)),
+    (1.5, combine(left_arm(pitch=4, roll=182, elbow=-45), _HIP)),
+    (2.0, combine(left_arm(pitch=3, roll=158), _HIP)),
+    (2.5, combine(left_arm(pitch=4, roll=182, elbow=-45), _HIP)),
+    (3.0, combine(left_arm(pitch=3, roll=150), _HIP)),
     (4.0, REST),
 ], 2, 4.0, start=0.0) + [(9.0, REST)]
 
@@ -190,12 +193,13 @@ _F = [(c, _mirror_pose(p)) for c, p in _E]
 # 4 counts, twice, starting on the phrase's second beat so that the shoulder roll swings 0-95° on
 # B's counts (Table II reuses G's shoulder roll from B); "up" is by shoulder pitch, to 172° (A's
 # stretch goes to 186°, and G's pitch is learned in Table II).  The feet open and close as in D.
-_SHOULDERS = arms(pitch=30, roll=95, elbow=90)
-_G = [(0.0, REST), (1.0, spread(SPREAD_DEG))] + _repeat([
-    (1.0, combine(_SHOULDERS, spread(SPREAD_DEG))),
-    (2.0, combine(arms(pitch=172), spread(SPREAD_DEG))),
-    (3.0, combine(_SHOULDERS, spread(SPREAD_DEG))),
-    (4.0, spread(SPREAD_DEG)),
+_SHOULDERS = arms(pitch=30, roll=88, elbow=90)
+_SHOULDERS_2 = arms(pitch=30, roll=93, elbow=90)
+_G = [(0.0, REST), (1.0, spread(SPREAD_G_DEG))] + _repeat([
+    (1.0, combine(_SHOULDERS, spread(SPREAD_G_DEG))),
+    (2.0, combine(arms(pitch=165), spread(SPREAD_G_DEG))),
+    (3.0, combine(_SHOULDERS_2, spread(SPREAD_G_DEG))),
+    (4.0, spread(SPREAD_G_DEG)),
 ], 2, 4.0, start=1.0)[:-1] + [(9.0, REST)]
 
 EXERCISES = {
@@ -253,25 +257,30 @@ def driving_joints(symbol: str, min_range_deg: float = 10.0) -> list[str]:
     return [n for i, n in enumerate(m.joint_names) if np.ptp(m.q[:, i]) >= min_range_deg]
 
 
-def make_motion(symbol: str, *, rate_hz: float = RATE_HZ, noise_deg: float = NOISE_DEG):
-    """Perform one exercise in physics and record it.  Returns ``(Motion, SimResult)``."""
+def make_motion(symbol: str, *, rate_hz: float = RATE_HZ, noise_deg: float = NOISE_DEG, seed_offset: int = 0):
+    """Perform one exercise in physics and record it.  Returns ``(Motion, SimResult)``.
+
+    ``seed_offset`` shifts the sensor-noise seed (:data:`SEEDS`): another recording of the same
+    performance, for checking that a result does not hang on one draw of the noise."""
     from .sim import perform
 
     tgt = targets(symbol)
-    res = perform(tgt.t, tgt.q, record_hz=rate_hz, noise_deg=noise_deg, seed=SEEDS[symbol])
+    res = perform(tgt.t, tgt.q, record_hz=rate_hz, noise_deg=noise_deg, seed=SEEDS[symbol] + int(seed_offset))
     q = np.round(res.q, 3) + 0.0  # potentiometer readings, to a thousandth of a degree (no -0.0)
     t = np.round(res.t, 6)
     return Motion(symbol, t, q, clip=True), res
 
 
-def make_all(out_dir=None, symbols=MOTIONS) -> dict:
-    """Regenerate ``data/motions/radio_gymnastics/{A..G}.csv`` (seeded: byte-identical)."""
+def make_all(out_dir=None, symbols=MOTIONS, *, seed_offset: int = 0) -> dict:
+    """Regenerate ``data/motions/radio_gymnastics/{A..G}.csv`` (seeded: byte-identical).
+
+    ``seed_offset`` shifts every noise seed (:func:`make_motion`)."""
     from pathlib import Path
 
     out = Path(out_dir) if out_dir is not None else data_dir() / "radio_gymnastics"
     report = {}
     for s in symbols:
-        m, res = make_motion(s)
+        m, res = make_motion(s, seed_offset=seed_offset)
         m.save_csv(out / f"{s}.csv")
         report[s] = {"duration_s": m.duration, "frames": len(m), "upright": res.upright,
                      "min_height_m": float(res.torso_height.min()), "max_tilt_deg": float(res.tilt_deg.max()),

@@ -59,7 +59,7 @@ from .motion import Motion
 from .symbols import MotionSymbol, decode_many
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
-           "observe", "familiarity", "judge", "decide", "modify", "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
+           "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
 
 
 def smooth_periodic(x, width: float) -> np.ndarray:
@@ -76,6 +76,18 @@ def smooth_periodic(x, width: float) -> np.ndarray:
     if n <= len(k):
         return np.full(n, x.mean())
     return (x[(np.arange(n)[:, None] + k) % n] * w).sum(axis=1)
+
+
+def median_periodic(x, width: float) -> np.ndarray:
+    """Centred running median over the odd number of frames nearest ``width`` (at least 3), wrapping
+    around the period: a difference that lasts less than half the window is dropped."""
+    x = np.asarray(x, dtype=float)
+    k = max(3, int(round(width)) // 2 * 2 + 1)
+    n = len(x)
+    if n < k or width <= 1:
+        return x.copy()
+    half = k // 2
+    return np.median(x[(np.arange(n)[:, None] + np.arange(-half, half + 1)) % n], axis=1)
 
 
 def within_range(q, joint_names) -> np.ndarray:
@@ -120,6 +132,20 @@ def observe(motion: Motion, config: ImitatorConfig, elements: MotionElements) ->
 def n_observed(motion: Motion, config: ImitatorConfig) -> int:
     """T_obs: the number of frames :func:`observe` gives for ``motion``."""
     return int(round(len(motion) / motion.rate_hz * config.obs_rate_hz))
+
+
+def fit_symbol(O, pos, joint: str, config: ImitatorConfig, elements: MotionElements) -> MotionSymbol:
+    """λ_A of one joint by Baum-Welch (§III-B), with the emission model of ``config``: the soft
+    elements of Pos_A (:func:`imitlab.elements.element_weights`, blur ``emission_blur_deg`` and the
+    frame's sweep) unless both are off."""
+    c = config
+    sym = MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
+                       transition_floor=c.transition_floor, random_state=c.random_state)
+    w = None
+    if c.emission_blur_deg > 0 or c.emission_sweep > 0 or c.emission_blur_rel > 0:
+        w = elements.weights(pos, joint, dt=1.0 / c.obs_rate_hz, blur_deg=c.emission_blur_deg,
+                             sweep=c.emission_sweep, blur_rel=c.emission_blur_rel)
+    return sym.fit(O, weights=w)
 
 
 # -- the decision rule (§III-A): written once ------------------------------------------------------
@@ -314,7 +340,8 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
         D = D.mean() + gain * (D - D.mean())  # recog as it will be generated with the new r0
         r0 = xi.r0 * gain
     raw = E - D
-    delta = smooth_periodic(raw, config.offset_window * n_obs / config.n_states)
+    width = config.offset_window * n_obs / config.n_states
+    delta = smooth_periodic(median_periodic(raw, width) if config.offset_median else raw, width)
     y_m = xi.y_m + shift + delta if config.offset == "additive" else delta  # eq. 13
     xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0)  # eq. 12, 14
     steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale,
@@ -569,8 +596,7 @@ class Imitator:
             if decide(familiar, c, mod[4] if mod else np.nan, joint in learn):
                 # Learning part (eq. 9): λ_A by Baum-Welch, ξ_A by the rhythmic DMP
                 label = _fresh_label(name, self.knowledge.db_k.get(joint, {}))
-                sym = MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
-                                   transition_floor=c.transition_floor, random_state=c.random_state).fit(O[:, j])
+                sym = fit_symbol(O[:, j], pos_obs[:, j], joint, c, self.elements)
                 self.knowledge.learn(joint, label, LearnedMotion(sym, own[j], n_obs, O[:, j].copy()))
                 if mod:
                     steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}

@@ -202,13 +202,19 @@ class MotionSymbol:
             B[k] += np.bincount(seg, minlength=Q)
         return B / B.sum(axis=1, keepdims=True)
 
-    def fit(self, obs) -> MotionSymbol:
+    def fit(self, obs, weights=None) -> MotionSymbol:
         """Learn λ from one motion element vector by Baum-Welch.
 
         Parameters
         ----------
         obs : array_like of int, shape (T,)
             Symbols 0 … N_q − 1, T >= N.
+        weights : array_like (T, N_q), optional
+            Soft elements (:func:`imitlab.elements.element_weights`): after Baum-Welch on ``obs``,
+            each state's emissions are the weights of the frames it holds, weighted by the state
+            posteriors γ_t(k) (one soft M-step): b_k(u) = Σ_t γ_t(k) w_t(u) / Σ_t γ_t(k).  The
+            elements are ordered angles, so a state that saw an angle near its element's edge also
+            emits the neighbour.  None: the plain HMM.
 
         Raises
         ------
@@ -237,7 +243,21 @@ class MotionSymbol:
         idx = np.arange(N - 1)
         A[idx, idx] = np.maximum(A[idx, idx], self.transition_floor)
         A[idx, idx + 1] = np.maximum(A[idx, idx + 1], self.transition_floor)
-        B = np.maximum(np.nan_to_num(np.array(hmm.emissionprob_)), self.emission_floor)
+        A = A / A.sum(axis=1, keepdims=True)
+        B = np.nan_to_num(np.array(hmm.emissionprob_))
+        if weights is not None:
+            w = np.asarray(weights, dtype=float)
+            if w.shape != (len(o), self.n_levels) or not np.all(np.isfinite(w)) or np.any(w < 0):
+                raise ValueError(f"weights must be finite, >= 0 and of shape ({len(o)}, {self.n_levels}), "
+                                 f"got shape {w.shape}")
+            # γ_t(k) under the trained model (its floored transitions and emissions)
+            Bh = np.maximum(B, self.emission_floor)
+            hmm.transmat_, hmm.emissionprob_ = A, Bh / Bh.sum(axis=1, keepdims=True)
+            gamma = hmm.predict_proba(o.reshape(-1, 1))  # (T, N)
+            occ = gamma.sum(axis=0)
+            held = occ > 1e-12
+            B[held] = (gamma.T @ w)[held] / occ[held, None]
+        B = np.maximum(B, self.emission_floor)
         self.startprob_ = np.eye(N)[0]
         self.transmat_ = A / A.sum(axis=1, keepdims=True)
         self.emissionprob_ = B / B.sum(axis=1, keepdims=True)
