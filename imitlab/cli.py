@@ -1,7 +1,7 @@
 """Command line: ``python -m imitlab COMMAND``.
 
 Commands: ``make-motions``, ``import-rcb``, ``export-rcb``, ``import-mocap``, ``human``, ``imitate``,
-``experiment``, ``orders``, ``sweep``.  Tables by default, one JSON object with ``--json``.  A bad option prints
+``experiment``, ``orders``, ``sweep``, ``variants``.  Tables by default, one JSON object with ``--json``.  A bad option prints
 one line to stderr and exits with code 2.
 """
 
@@ -347,6 +347,48 @@ def cmd_human(a):
               + ", ".join(f"{m} {'upright' if u else 'FELL'}" for m, u in res["upright"].items()))
 
 
+def _factors(text, what):
+    """A comma-separated list of positive factors (``--tempo 0.8,1.25``)."""
+    parts = [p.strip() for p in str(text).split(",")]
+    if not parts or not all(parts):
+        raise CLIError(f"{what} takes comma-separated factors such as 0.8,1.25, got {text!r}")
+    out = []
+    for p in parts:
+        v = _number(p, what)
+        if not 0.25 <= v <= 4:
+            raise CLIError(f"{what} factors must be between 0.25 and 4, got {p!r}")
+        out.append(v)
+    return out
+
+
+def cmd_variants(a):
+    """Learn A–G in order, then imitate faster, slower, larger or smaller performances of each.
+
+    Without ``--tempo`` and ``--amplitude``: the four variants of issue 17 (tempo ×0.8 and ×1.25,
+    amplitude ×0.9 and ×1.1).  With one of them: those factors, the other at 1.  With both: every
+    combination.  Per variant the driving joints still familiar, the modified errors (eq. 16) and
+    the motion each joint was modified from."""
+    from . import experiments
+
+    params = _params(a)
+    tempos = _factors(a.tempo, "--tempo") if a.tempo is not None else None
+    amps = _factors(a.amplitude, "--amplitude") if a.amplitude is not None else None
+    if tempos is None and amps is None:
+        variants = list(experiments.DEFAULT_VARIANTS)
+    else:
+        variants = [(t, m) for t in (tempos or [1.0]) for m in (amps or [1.0])]
+    res = experiments.reuse_variants(variants=variants, **params)
+    if a.json:
+        print(json.dumps(res, sort_keys=True))
+        return
+    print(f"Variants of the motions after learning {res['order']}: driving joints familiar, modified error (eq. 16)")
+    for v in res["variants"]:
+        worst = sorted(v["modified_errors_deg"].items(), key=lambda kv: -kv[1])[:3]
+        print(f"  {v['label']:<34} familiar {v['familiar']:>2}/{v['driving']:<2} "
+              f"max {v['max_error_deg']:5.2f} deg  median {v['median_error_deg']:5.2f}  over 4: {v['over_4']}"
+              + ("   worst: " + ", ".join(f"{k} {e:.2f} (from {v['sources'][k]})" for k, e in worst) if worst else ""))
+
+
 def cmd_export_rcb(a):
     from .io.rcb import export_rcb
     from .motion import MotionFormatError, load_motion
@@ -420,6 +462,12 @@ def build_parser():
     hu.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")
     hu.add_argument("--json", action="store_true")
     hu.set_defaults(fn=cmd_human)
+    va = sub.add_parser("variants", help="faster, slower, larger, smaller A-G: still familiar, and how close?")
+    va.add_argument("--tempo", help="comma-separated tempo factors (>1 faster), e.g. 0.8,1.25")
+    va.add_argument("--amplitude", help="comma-separated amplitude factors about each joint's mean, e.g. 0.9,1.1")
+    _model_args(va)
+    va.add_argument("--json", action="store_true")
+    va.set_defaults(fn=cmd_variants)
     x = sub.add_parser("export-rcb", help="write a motion CSV as a keyframed RCB-3 file")
     x.add_argument("motion")
     x.add_argument("--out")

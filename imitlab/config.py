@@ -254,15 +254,10 @@ class ImitatorConfig:
 #: ``ImitatorConfig(**LEGACY_READINGS)``.
 LEGACY_READINGS = {"complete_pass": False, "emission_floor": LEGACY_EMISSION_FLOOR}
 
-#: Emission floor for a human instructor (imitlab.human; docs/results.md measures it).  A robot
-#: replays its motions exactly, so an element its λ never emitted should cost log(1e-10) ≈ −23.  A
-#: person never repeats a motion exactly: two people's jumping jacks, 5–6° apart on average, differ
-#: in a handful of the 22 elements, and at −23 each that alone passes Th = −100.  At 1e-4 such an
-#: element costs −9.2, so about ten of them fit under Th; a different exercise (knee raises under
-#: jumping-jack knowledge) still scores −206 or less.
+#: The human instructor's emission floor before issue 17 (one emission model for every instructor
+#: since): kept only as an option that nothing uses by default, ``ImitatorConfig(**HUMAN_READINGS)``.
 HUMAN_EMISSION_FLOOR = 1e-4
-#: The readings of the human-instructor experiment: the defaults with :data:`HUMAN_EMISSION_FLOOR`,
-#: ``ImitatorConfig(**HUMAN_READINGS)``.
+#: The former human-instructor readings, an option (docs/results.md compares them).
 HUMAN_READINGS = {"emission_floor": HUMAN_EMISSION_FLOOR}
 
 #: Command-line option name → field (``--states`` is N, …); the CLI and the sweeps read this.

@@ -180,7 +180,7 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
     at_lowest = cfg.replace(threshold=lowest)
     for a, name in enumerate(names):
         m = motions[name]
-        _, O = observe(m, cfg, elements)
+        pos_obs, O = observe(m, cfg, elements)
         n_obs, dt = len(O), 1.0 / m.rate_hz
         # every joint of A under every λ_X at once (eq. 8)
         pairs = [(x, j) for x in range(n) for j in range(J)]
@@ -192,7 +192,7 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
             kb = solo[src].knowledge
             todo = [j for j in range(J) if judge([scores[j, x, a]], at_lowest)[2]]
             xis = [modify(kb.db_k[JOINT_NAMES[j]][src], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements,
-                          cache)[0] for j in todo]
+                          cache, pos=pos_obs[:, j], duration_s=len(m) / m.rate_hz)[0] for j in todo]
             if xis:
                 traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
                                     [JOINT_NAMES[j] for j in todo])

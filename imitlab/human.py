@@ -3,8 +3,8 @@
 The paper's instructor is a robot.  Here it is a person: the CMU calisthenics trials (``../shared
 /mocap/cmu``, read by :mod:`imitlab.io.mocap`) are retargeted onto the KHR-2HV
 (:func:`imitlab.retarget.retarget`), cut to whole cycles (:func:`imitlab.retarget.rhythmic_motion`)
-and given to the :class:`imitlab.imitator.Imitator` with its default parameters, except a human's
-emission floor (:data:`imitlab.config.HUMAN_READINGS`: a person never repeats a motion exactly).
+and given to the :class:`imitlab.imitator.Imitator` with its default parameters: the same recognition
+model as for the robot instructor (one emission model for every instructor, docs/readings.md).
 
 The experiment the paper could not run (:func:`cross_person`): learn subject 13's rhythmic exercises
 (trial 13_29's jumping jacks, knee raises and squats, 13_30's jog), then imitate subject 14's
@@ -23,7 +23,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import HUMAN_READINGS
 from .imitator import Imitator
 from .io.mocap import MocapFormatError, label_segments, read_amc, read_asf, read_labels
 from .joints import JOINT_NAMES
@@ -141,9 +140,8 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
     physics : bool
         Perform every retargeted and imitative motion in MuJoCo (:func:`imitlab.sim.perform_many`).
     **params
-        Imitator parameters.  Default: the paper's N = 20, N_q = 10, Th = −100, with the human
-        instructor's emission floor (:data:`imitlab.config.HUMAN_READINGS`, 1e-4; pass
-        ``emission_floor=1e-10`` for the robot instructor's).
+        Imitator parameters.  Default: the Imitator's, the same as for the robot instructor (the
+        paper's N = 20, N_q = 10, Th = −100 and imitlab's one emission model).
 
     Returns
     -------
@@ -165,7 +163,7 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
     missing = [n for n in order if n not in motions]
     if missing:
         raise KeyError(f"no motions {missing}; have {sorted(motions)}")
-    im = Imitator(**{**HUMAN_READINGS, **params})
+    im = Imitator(**params)
     results = [im.imitate(motions[n], n) for n in order]
     out = {"order": order, "joints": list(JOINT_NAMES), "params": im.get_params()}
     out["table"] = {r.name: [str(r.decisions[j]) for j in JOINT_NAMES] for r in results}

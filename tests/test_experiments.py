@@ -22,7 +22,7 @@ from imitlab.experiments import (
     variants,
 )
 from imitlab.gymnastics import load_gymnastics
-from imitlab.imitator import motion_error
+from imitlab.imitator import Imitator, motion_error
 from imitlab.joints import JOINT_LIMITS_DEG
 from imitlab.paper import TABLE3
 
@@ -155,6 +155,9 @@ def test_fig7_bound_physics_and_paper_agreement_with_the_defaults(T2):
     from imitlab.paper import FIG7_MAX_MODIFIED_DEG, TABLE2
     mods = [f for f in T2["fig7"] if f["modified"]]
     assert mods and max(f["error_deg"] for f in mods) <= FIG7_MAX_MODIFIED_DEG
+    # issue 17: the reuses are similar motions that need real modification, not copies
+    assert len(mods) >= 8, [f["decision"] for f in mods]
+    assert np.median([f["error_deg"] for f in mods]) >= 0.5, [(f["motion"], f["joint"], f["error_deg"]) for f in mods]
     assert T2["learning_cost"]["A"] == 17 and 50 <= T2["total_cost"] <= 64
     assert T2["paper_table"] == TABLE2
     agree = sum(a == b for m in TABLE2 for a, b in zip(T2["table"][m], TABLE2[m], strict=True))
@@ -219,3 +222,93 @@ def test_verified_reuse_relearns_by_error_until_the_motion_stands(M, monkeypatch
     assert r.verification["relearned"] == by_error[:2]
     assert all(r.joints[j].learned for j in by_error[:2]) and not r.joints[by_error[2]].learned
     assert im.knowledge.size == size + r.learning_cost  # the failed rounds left nothing behind
+
+
+def hook_variant(m, k=1.0, amp=1.0):
+    """The variant exactly as issue 17 measures it (k: duration factor, amp about each joint's mean)."""
+    from imitlab.motion import Motion
+    t2 = np.arange(int(round(len(m.t) * k))) / m.rate_hz
+    q2 = np.column_stack([np.interp(t2 / k, m.t - m.t[0], m.q[:, j]) for j in range(m.q.shape[1])])
+    mean = q2.mean(0)
+    return Motion(m.name + "v", t2, mean + amp * (q2 - mean), m.joint_names, clip=True)
+
+
+def test_variant_motion_is_the_issues_variant(M):
+    from imitlab.experiments import variant_motion
+    for tempo, amp in ((0.8, 1.0), (1.25, 1.0), (1.0, 0.9), (1.1, 1.05)):
+        v, h = variant_motion(M["C"], tempo, amp), hook_variant(M["C"], 1 / tempo, amp)
+        np.testing.assert_array_equal(v.t, h.t)
+        np.testing.assert_allclose(v.q, h.q, atol=1e-9)
+    assert len(variant_motion(M["C"], 0.8)) == 352  # 7.0 s: tempo ×0.8 lasts 1.25 times as long
+    for bad in (0, -1.0, float("nan"), float("inf"), True, "1"):
+        with pytest.raises(ValueError, match="factor"):
+            variant_motion(M["C"], bad)
+
+
+def _check_variants(res, motions):
+    """Issue 17's must-show on each variant: >= 90 % of the driving joints familiar, every modified
+    driving joint within 4 deg (eq. 16 of the trajectory the robot performs)."""
+    for row in res["variants"]:
+        assert row["driving"] >= 48, row["label"]
+        assert row["familiar"] >= 0.9 * row["driving"], (row["label"], row["familiar"], row["sources"])
+        assert row["max_error_deg"] <= 4.0, (row["label"], sorted(row["modified_errors_deg"].items(),
+                                                                   key=lambda kv: -kv[1])[:4])
+        # the figures are the ones an independent run of the issue's definition gives
+    im = Imitator()
+    for s in motions:
+        im.imitate(motions[s], s)
+    base = im.knowledge.copy()
+    row = res["variants"][0]
+    k = 1 / row["tempo"]
+    for s in ("B", "G"):
+        im.knowledge = base.copy()
+        r = im.imitate(hook_variant(motions[s], k, row["amplitude"]), s + "v")
+        for j in motions[s].joint_names:
+            key = f"{s} {j}"
+            if key in row["sources"]:
+                assert row["sources"][key] == ("learned" if r.joints[j].learned else r.joints[j].source)
+                if not r.joints[j].learned:
+                    assert row["modified_errors_deg"][key] == pytest.approx(r.errors_deg[j], abs=1e-5)
+
+
+def test_variants_of_the_learned_motions_are_familiar_and_close(M):
+    """Issue 17: tempo ×0.8 and ×1.25, amplitude ×0.9 and ×1.1 of A–G after learning A–G."""
+    from imitlab.experiments import DEFAULT_VARIANTS, reuse_variants
+    res = reuse_variants(M)
+    assert [(r["tempo"], r["amplitude"]) for r in res["variants"]] == list(DEFAULT_VARIANTS)
+    _check_variants(res, M)
+    # a modified joint is modified from the motion it varies (B's shoulder roll from B)
+    assert res["variants"][1]["sources"]["B l_shoulder_roll"] == "B"
+
+
+@pytest.mark.slow
+def test_variants_hold_on_another_draw_of_the_sensor_noise(tmp_path):
+    """The same must-show with every noise seed shifted by +100: the motions are recorded again in
+    physics (make_all(seed_offset=100)), so nothing hangs on one draw of the noise.  About 25 s."""
+    from imitlab.experiments import reuse_variants
+    from imitlab.gymnastics import make_all
+    report = make_all(tmp_path, seed_offset=100)
+    assert all(r["upright"] for r in report.values())
+    M2 = load_gymnastics(tmp_path)
+    assert not np.array_equal(M2["B"].q, load_gymnastics()["B"].q)  # another draw of the noise
+    _check_variants(reuse_variants(M2), M2)
+
+
+def test_variants_the_issue_does_not_name(M):
+    """Tempo ×0.9 and ×1.1, amplitude ×0.95, and tempo with amplitude: the same bounds."""
+    from imitlab.experiments import reuse_variants
+    res = reuse_variants(M, variants=((0.9, 1.0), (1.1, 1.0), (1.0, 0.95), (0.8, 1.1), (1.25, 0.9)))
+    for row in res["variants"]:
+        assert row["max_error_deg"] <= 4.0, row["label"]
+        assert row["familiar"] >= 0.85 * row["driving"], (row["label"], row["familiar"])
+
+
+def test_table3_costs_depend_on_the_order(pieces):
+    """Issue 17: the order of learning matters (the paper: 39–45); the paper's rules, B before A
+    and G and D before G, hold in every least-cost order."""
+    t = table3(pieces=pieces)
+    costs = [r["cost"] for r in t["rows"]]
+    assert len(set(costs)) >= 3, costs
+    best = t["best_cost"]
+    assert all(o.index("B") < o.index("A") and o.index("B") < o.index("G") and o.index("D") < o.index("G")
+               for o in best), best

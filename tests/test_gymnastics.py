@@ -169,3 +169,30 @@ def test_a_motion_imitated_twice_costs_nothing_the_second_time(M):
     for s in "ABCDEFG":
         im.imitate(M[s], s)
     assert {s: im.imitate(M[s], f"{s}_again").learning_cost for s in "ABCDEFG"} == dict.fromkeys("ABCDEFG", 0)
+
+
+def time_aligned_rms(src, dst, joint):
+    """RMS of dst − src after resampling src's period onto dst's frames (both are one period)."""
+    x, y = src.column(joint), dst.column(joint)
+    xs = np.interp(np.arange(len(y)) / len(y), np.arange(len(x)) / len(x), x, period=1.0)
+    return float(np.sqrt(np.mean((xs - y) ** 2)))
+
+
+@pytest.mark.slow
+def test_reused_moving_joints_are_similar_motions_not_copies(M, faithful_table2):
+    """Issue 17: wherever Table II reuses a joint that moves (choreographed range >= 1 deg), the
+    instructed trajectory differs from its source's by at least 1 deg RMS, time-aligned: a similar
+    motion that needs real modification, not a copy of earlier choreography."""
+    from imitlab.imitator import Decision
+    reuses = []
+    for m, cells in faithful_table2["table"].items():
+        tgt = targets(m, rate_hz=50.0)
+        for k, cell in enumerate(cells):
+            d = Decision.parse(cell)
+            j = JOINT_NAMES[k]
+            if d.learned or np.ptp(tgt.column(j)) < 1.0:
+                continue
+            reuses.append((m, j, d.source, time_aligned_rms(M[d.source], M[m], j)))
+    assert len(reuses) >= 8, reuses
+    copies = [r for r in reuses if r[3] < 1.0]
+    assert not copies, copies

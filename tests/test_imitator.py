@@ -6,6 +6,7 @@ import pytest
 from imitlab import JOINT_NAMES
 from imitlab.gymnastics import driving_joints, load_gymnastics
 from imitlab.imitator import Imitator, motion_error
+from imitlab.joints import JOINT_LIMITS_DEG
 from imitlab.knowledge import KnowledgeError, MotionKnowledge
 from imitlab.motion import Motion
 
@@ -89,24 +90,63 @@ def test_stretched_scaled_copy_is_recognised_and_modified(M):
     assert np.mean(errs) <= 4.0
 
 
-def test_amplitude_from_the_spread_follows_the_copy(M):
-    """Beyond eq. 12: with ``amplitude="spread"`` r0 follows the spread of E_A against D_recog.  A 0.8×
-    smaller copy gets r0 < 1 and a 1.2× larger one r0 > 1 on its modified driving joints, and the
-    smaller copy is modified closer to it than with r0 kept (docs/results.md measures by how much)."""
-    gains, errs = {}, {}
+def test_amplitude_through_r0_follows_the_copy(M):
+    """Beyond eq. 12 (``amplitude="observed"``, the default): r0 follows A's spread against recog's.  A
+    0.8× smaller copy of B gets r0 ≈ 0.8 and a 1.2× larger one r0 ≈ 1.2 on the modified driving
+    joints that stay inside their range, and both are modified closer than with r0 kept (eq. 12 as
+    printed) or from the quantised spread (``"spread"``)."""
+    errs = {}
     for amp in (0.8, 1.2):
-        for mode in ("keep", "spread"):
+        for mode in ("keep", "spread", "observed"):
             im = Imitator(amplitude=mode)
             im.imitate(M["B"])
-            r = im.imitate(stretched(M["B"], k=1.0, amp=amp))
+            S = stretched(M["B"], k=1.0, amp=amp)
+            r = im.imitate(S)
             mods = [j for j in driving_joints("B") if not r.joints[j].learned]
             assert len(mods) >= 4, (amp, mode, mods)
             errs[amp, mode] = np.mean([r.errors_deg[j] for j in mods])
-            if mode == "spread":
-                gains[amp] = [r.joints[j].primitive.r0 for j in mods]
-    assert max(gains[0.8]) <= 1.0 and np.mean(gains[0.8]) < 0.95, gains
-    assert min(gains[1.2]) >= 1.0 and np.mean(gains[1.2]) > 1.0, gains
-    assert errs[0.8, "spread"] < errs[0.8, "keep"], errs
+            if mode == "observed":
+                lo = np.array([JOINT_LIMITS_DEG[j][0] for j in mods])
+                hi = np.array([JOINT_LIMITS_DEG[j][1] for j in mods])
+                q = S.q[:, [JOINT_NAMES.index(j) for j in mods]]
+                inside = [j for j, a, b, c in zip(mods, q.min(0), lo, q.max(0) < hi, strict=True) if a > b and c]
+                assert inside
+                for j in inside:
+                    assert r.joints[j].primitive.r0 == pytest.approx(amp, abs=0.03), (amp, j)
+                    assert r.joints[j].steps["amplitude_gain"] == r.joints[j].primitive.r0
+    for amp in (0.8, 1.2):
+        assert errs[amp, "observed"] < errs[amp, "keep"] and errs[amp, "observed"] < errs[amp, "spread"], errs
+        assert errs[amp, "observed"] < 1.5, errs
+
+
+def test_tau_from_seconds_not_frames(M):
+    """Eq. 14 from the two durations in seconds: B at tempo ×1.25 (226 of 282 frames) is modified with
+    τ scaled by exactly 226/282 (the frame counts at 10 Hz round it to 45/56: 1/1.244 for 1/1.249),
+    and closer than with ``tau_from="frames"``."""
+    S = stretched(M["B"], k=0.8, amp=1.0)
+    assert len(S) == 225  # int(): 4.50 s
+    ratio = (len(S) / S.rate_hz) / (len(M["B"]) / M["B"].rate_hz)
+    out = {}
+    for mode in ("seconds", "frames"):
+        im = Imitator(tau_from=mode)
+        im.imitate(M["B"])
+        lp, xi, steps, traj = im.modify("l_shoulder_roll", "B", S)
+        out[mode] = (steps["tau_scale"], motion_error(S.column("l_shoulder_roll"), traj))
+        assert xi.tau == pytest.approx(im.knowledge.db_k["l_shoulder_roll"]["B"].primitive.tau * steps["tau_scale"])
+    assert out["seconds"][0] == pytest.approx(ratio, rel=1e-12)
+    assert out["frames"][0] == pytest.approx(45 / 56) and abs(out["frames"][0] - ratio) > 0.002
+    assert out["seconds"][1] < out["frames"][1], out
+
+
+def test_offset_median_drops_a_short_disagreement():
+    from imitlab.imitator import median_periodic, smooth_periodic
+    x = np.zeros(40)
+    x[10] = 20.0  # one frame: one Viterbi path changed state a frame earlier than the other
+    x[25:33] = 5.0  # eight frames: a lasting difference
+    m = median_periodic(x, 4.2)
+    assert m[10] == 0 and np.all(m[26:32] == 5.0)
+    assert np.abs(smooth_periodic(x, 4.2)[9:12]).max() > 3  # the average alone keeps the spike
+    np.testing.assert_array_equal(median_periodic(x, 1.0), x)
 
 
 def test_normalised_threshold_recognises_more_of_the_stretched_copy(M):
