@@ -144,7 +144,7 @@ class ImitatorConfig:
     normalized_threshold: bool = field(default=False, metadata=_doc("length-normalised Th"))
     reference_frames: int = field(default=REFERENCE_FRAMES, metadata=_doc("frames the normalised Th refers to"))
     offset: str = field(default="additive", metadata=_doc("reading of eq. 13", choices=("additive", "literal")))
-    offset_window: float = field(default=1.5, metadata=_doc("offset average, in states"))
+    offset_window: float = field(default=2.5, metadata=_doc("offset average, in states"))
     offset_median: bool = field(default=True, metadata=_doc("running median of E_A − D_recog before the average"))
     offset_mode: str = field(default="output", metadata=_doc("how a per-frame Y_m acts",
                                                              choices=("output", "attractor")))

@@ -8,9 +8,10 @@ For each joint of an instructed motion A:
 2. If log P(O_A | λ_recog) < Th_familiar, or the joint knows nothing yet, **learn** (§III-B):
    Baum-Welch λ_A, rhythmic-DMP ξ_A, DB_K ∪= {(λ_A, ξ_A)} (eq. 9), generate Pos_A^imit.
 3. Otherwise **modify** (§III-C): E_A from λ_recog's emissions along the Viterbi path (eq. 10);
-   generate Pos_recog^imit stretched to A's length and quantise it into D_recog (eq. 11);
-   ξ_recog→A keeps W and r0 (eq. 12), takes the per-frame offset Y_m from E_A − D_recog (eq. 13)
-   and τ scaled by T_A / T_recog (eq. 14); DB_M ∪= {ξ_recog→A} (eq. 15); generate Pos_A^imit.
+   Pos_recog^imit generated with A's duration (eq. 14: τ scaled by T_A / T_recog in seconds) and,
+   beyond eq. 12, A's amplitude and mean (r0 and the constant part of Y_m from Pos_A against
+   Pos_recog^imit), observed and decoded as A is into D_recog (eq. 11); the per-frame Y_m from
+   E_A − D_recog (eq. 13); DB_M ∪= {ξ_recog→A} (eq. 15); generate Pos_A^imit.
 
 The decision rule
 -----------------
@@ -27,21 +28,27 @@ Reading eq. 13 and 14
 * Eq. 13, *additive* (default): y_m_i = y_m^recog + (e_A_i − d_recog_i).  Read literally, eq. 13
   *replaces* y_m by e_A_i − d_recog_i, a difference near 0°, which moves the oscillation's centre
   to about 0° whatever the joint's learned offset was; ``offset="literal"`` does that, to compare.
-* E_A − D_recog is averaged over ``offset_window`` states' length, 1.5 · T_A / N frames by default
-  (``offset_window=0`` uses it raw).  Within a state E_A is one value (the state's mean element),
-  so the raw difference steps at every state change (docs/results.md measures the window).
+* E_A − D_recog is taken through a running median and averaged over ``offset_window`` states'
+  length, 2.5 · T_A / N frames by default (``offset_window=0`` uses it raw): two Viterbi paths
+  that change state a frame or two apart make a short, large difference (a state's mean element
+  against the next one's) that is not a difference of the motions.  With ``amplitude="observed"``
+  its mean is removed: A's mean is already the observed one.
 * D_recog, ``reference="expected"`` (default): eq. 10 and eq. 11 estimate A and recog in two
   different ways — E_A is a state's *mean* element, D_recog the *nearest* element — so their
   difference is never zero, not even when A is recog itself (docs/results.md measures it).
-  imitlab reads recog the way it reads A: the element vector λ_recog was trained on, stretched
-  to T_A frames, decoded by λ_recog, and its expected elements (eq. 10) are D_recog.  Then
-  imitating a motion twice reproduces it exactly.  ``reference="nearest"`` is eq. 11 as
-  printed: the nearest elements of Pos_recog^imit.
+  imitlab reads recog the way it reads A: Pos_recog^imit, already modified in τ, r0 and mean,
+  observed at A's frames, quantised (eq. 7) and decoded by λ_recog, its expected elements
+  (eq. 10) are D_recog.  Then E_A − D_recog is what τ, r0 and the mean do not already give.
+  ``reference="nearest"`` is eq. 11 as printed (the nearest elements of that trajectory),
+  ``reference="recorded"`` the reading before issue 17 (the element vector λ_recog was trained
+  on, stretched to T_A frames).
 * A per-frame Y_m shifts the output frame by frame (``offset_mode="output"``, default), which is
   what a constant y_m does; ``"attractor"`` feeds it through eq. 4, whose lag smears it.
 * Eq. 14 writes τ^recog→A = T_A / T_recog, with the learned τ taken as the unit; imitlab stores τ
-  in seconds, so the modified τ is τ_recog · T_A / T_recog, with T counted in frames at the
-  observation rate.
+  in seconds, so the modified τ is τ_recog · T_A / T_recog, with T the two durations in seconds
+  (``tau_from="seconds"``; ``"frames"`` counts frames at the observation rate, which rounds).
+* Eq. 12 keeps r0; the paper names r0 the amplitude (§II-D), and imitlab's default
+  ``amplitude="observed"`` scales it by A's spread against recog's (our extension).
 """
 
 from __future__ import annotations
@@ -342,6 +349,8 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
     raw = E - D
     width = config.offset_window * n_obs / config.n_states
     delta = smooth_periodic(median_periodic(raw, width) if config.offset_median else raw, width)
+    if config.amplitude == "observed" and pos is not None:
+        delta = delta - delta.mean()  # the mean is A's observed one (``shift``): E_A − D_recog adds only the shape
     y_m = xi.y_m + shift + delta if config.offset == "additive" else delta  # eq. 13
     xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0)  # eq. 12, 14
     steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale,
