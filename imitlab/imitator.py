@@ -60,7 +60,7 @@ import numpy as np
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
 from .dmp import PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
-from .joints import JOINT_LIMITS_DEG
+from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
 from .symbols import MotionSymbol, decode_many
@@ -99,9 +99,7 @@ def median_periodic(x, width: float) -> np.ndarray:
 
 def within_range(q, joint_names) -> np.ndarray:
     """``q`` (T, J) clipped to the robot's joint ranges: what the robot can perform (and eq. 16 measures)."""
-    lo = np.array([JOINT_LIMITS_DEG[n][0] for n in joint_names])
-    hi = np.array([JOINT_LIMITS_DEG[n][1] for n in joint_names])
-    return np.clip(np.asarray(q, dtype=float), lo, hi)
+    return np.clip(np.asarray(q, dtype=float), *limit_arrays(joint_names))
 
 
 def motion_error(instructed, imitative) -> float:
@@ -146,8 +144,7 @@ def fit_symbol(O, pos, joint: str, config: ImitatorConfig, elements: MotionEleme
     elements of Pos_A (:func:`imitlab.elements.element_weights`, blur ``emission_blur_deg`` and the
     frame's sweep) unless both are off."""
     c = config
-    sym = MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
-                       transition_floor=c.transition_floor, random_state=c.random_state)
+    sym = MotionSymbol.from_config(c)
     w = None
     if c.emission_blur_deg > 0 or c.emission_sweep > 0 or c.emission_blur_rel > 0:
         w = elements.weights(pos, joint, dt=1.0 / c.obs_rate_hz, blur_deg=c.emission_blur_deg,
@@ -488,8 +485,6 @@ class Imitator:
     def __init__(self, config: ImitatorConfig | dict | None = None, *, knowledge: MotionKnowledge | None = None,
                  **params):
         self.config = c = ImitatorConfig.make(config, **params)
-        MotionSymbol(c.n_states, c.n_levels, emission_floor=c.emission_floor,
-                     transition_floor=c.transition_floor)  # the HMM's own checks
         self.elements = MotionElements(c.n_levels, c.limits_dict)
         params = {**c.to_dict(), "limits": c.knowledge_params(self.elements.limits)["limits"]}
         if knowledge is None:

@@ -174,24 +174,22 @@ class SymbolPanel(_Panel):
 
     def update(self, joint, n_states, n_levels):
         from ..elements import MotionElements
-        from ..imitator import observe
-        from ..symbols import MotionSymbol
+        from ..imitator import fit_symbol, observe
         cfg = self.config.replace(n_states=n_states, n_levels=n_levels)
         m = self.motion.select([joint])
         lo, hi = JOINT_LIMITS_DEG[joint]
-        _, O = observe(m, cfg, MotionElements(n_levels, cfg.limits_dict))  # what the Imitator observes
-        O = O[:, 0]
+        elements = MotionElements(n_levels, cfg.limits_dict)
+        pos, O = observe(m, cfg, elements)  # what the Imitator observes
+        O, pos = O[:, 0], pos[:, 0]
         t_obs = m.t[0] + np.arange(len(O)) / cfg.obs_rate_hz
-        sym = MotionSymbol(n_states, n_levels, emission_floor=cfg.emission_floor,
-                           transition_floor=cfg.transition_floor, random_state=cfg.random_state).fit(O)
+        sym = fit_symbol(O, pos, joint, cfg, elements)  # the Imitator's emission model
         lp, states = sym.decode(O, complete_pass=cfg.complete_pass)
         E = sym.expected_elements(states, element_angles(lo, hi, n_levels))
         # log P against length: the motion repeated 1, 2, 3 times scored under a model of each
         lengths, scores = [], []
         for k in (1, 2, 3):
             Ok = np.tile(O, k)
-            sk = MotionSymbol(n_states, n_levels, emission_floor=cfg.emission_floor,
-                              transition_floor=cfg.transition_floor, random_state=cfg.random_state).fit(Ok)
+            sk = fit_symbol(Ok, np.tile(pos, k), joint, cfg, elements)
             lengths.append(len(Ok))
             scores.append(sk.score(Ok, complete_pass=cfg.complete_pass))
         show_ok(self.status, f"log P(O | λ) = {lp:.1f} over T = {len(O)} frames ({lp / len(O):.2f} per frame); "
@@ -234,17 +232,21 @@ def grid_html(decisions: dict, joints=JOINT_NAMES, errors: dict | None = None, s
 
 
 class RecognitionPanel(_Panel):
-    """A Th slider over precomputed log-likelihoods: familiar and unfamiliar, decisions live."""
+    """A Th slider over precomputed log-likelihoods: familiar and unfamiliar, decisions live.
 
-    def __init__(self, pieces, order=MOTIONS):
+    With ``strip=True`` the panel also draws every joint's best log P against Th
+    (:func:`~imitlab.viz.plots.plot_logp_strip`) from the same decisions: one ``decisions_at`` per move.
+    """
+
+    def __init__(self, pieces, order=MOTIONS, *, strip: bool = False):
         super().__init__()
-        self.pieces, self.order = pieces, order
+        self.pieces, self.order, self.strip = pieces, order, strip
         lowest = max(-400.0, float(np.ceil(pieces.min_threshold / 5.0) * 5.0))  # on the 5-step grid: -100 reads -100
         self.threshold = W.FloatSlider(value=pieces.threshold, min=lowest, max=0.0, step=5.0, description="Th_familiar",
                                        continuous_update=True, layout=W.Layout(width="500px"))
         self.html = W.HTML()
         self._wire([self.threshold])
-        self.widget = W.VBox([self.threshold, self.status, self.html])
+        self.widget = W.VBox([self.threshold, self.status, self.html] + ([self.out] if strip else []))
 
     def values(self):
         return {"threshold": self.threshold.value}
@@ -253,6 +255,12 @@ class RecognitionPanel(_Panel):
         res = self.update(**self.values())
         self.last = res
         self.html.value = res["html"]
+        if self.strip:
+            from .plots import plot_logp_strip
+            with self.out:
+                clear_output(wait=True)
+                plot_logp_strip(res["scores"], res["decisions"], res["threshold"])
+                plt.show()
         return res
 
     def update(self, threshold):
