@@ -32,7 +32,7 @@ from .symbols import decode_many
 __all__ = ["table2", "table3", "precompute", "Pieces", "evaluate_orders", "decisions_at", "fig6", "all_orders",
            "pareto_front",
            "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER", "variant_motion",
-           "reuse_variants", "DEFAULT_VARIANTS"]
+           "reuse_variants", "DEFAULT_VARIANTS", "DRIVING_MIN_DEG"]
 
 
 

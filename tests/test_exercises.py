@@ -79,6 +79,17 @@ JOG = np.column_stack([np.sin(2 * np.pi * _t / 0.7), np.sin(2 * np.pi * _t / 0.7
 JOG_PERIOD = 0.7
 
 
+def _variant(k_of, about_mean=True, clock=True):
+    """Exercise 4 of notebook 07 (make B faster), right or with one typical mistake."""
+    def fn(t, q, rate_hz, tempo, amplitude):
+        k = k_of(tempo)
+        t2 = np.arange(int(round(len(t) * k))) / rate_hz
+        q2 = np.interp(t2 / k if clock else t2, t - t[0], q)
+        m = q2.mean() if about_mean else 0.0
+        return t2, m + amplitude * (q2 - m)
+    return fn
+
+
 def _feedback_check(name):
     """The call that turns an answer into Feedback, for each exercise."""
     return {
@@ -99,6 +110,7 @@ def _feedback_check(name):
         "expected_elements": ex.check_expected_elements,
         "offset": ex.check_offset,
         "tau_scale": ex.check_tau_scale,
+        "variant": ex.check_variant,
         "motion_error": ex.check_motion_error,
         "n_orders": lambda a: ex.check_n_orders(a, "ABDG"),
         "pareto": ex.check_pareto,
@@ -154,6 +166,9 @@ CASES = {
     "offset": (lambda E, D: E - D, [(lambda E, D: D - E, "reversed"), (lambda E, D: np.abs(E - D), "keep the sign")]),
     "tau_scale": (lambda a, r: a / r, [(lambda a, r: r / a, "upside down"), (lambda a, r: a - r, "ratio"),
                                        (lambda a, r: 1.0, "your τ is 1")]),
+    "variant": (_variant(lambda s: 1 / s),
+                [(_variant(lambda s: s), "1/tempo"), (_variant(lambda s: 1 / s, about_mean=False), "about 0"),
+                 (_variant(lambda s: 1 / s, clock=False), "clock"), (lambda t, q, r, s, a: (t, q), "frames")]),
     "motion_error": (lambda a, b: np.mean(np.abs(a - b)),
                      [(lambda a, b: np.sum(np.abs(a - b)), "sum"), (lambda a, b: np.mean(a - b), "absolute"),
                       (lambda a, b: np.sqrt(np.mean((a - b) ** 2)), "RMS"),
@@ -243,3 +258,4 @@ def test_pareto_check_matches_the_library_front():
     front = list(pareto_front(PARETO_COST, PARETO_ERROR))
     assert sorted(front) == [0, 1, 2, 3, 6]  # 7 ties with 1, 4 is beaten by 2 at equal cost, 5 by 0
     assert sorted(_pareto_all_ties(PARETO_COST, PARETO_ERROR)) == [0, 1, 2, 3, 6, 7]
+

@@ -112,3 +112,21 @@ def test_grid_html():
                       "B": [Decision(False, "A", "B")] * 9 + [Decision(True, "B", "B")] * 8})
     assert html.count("A→B") == 9 and html.count("#a9cce3") == 9 and html.count("#f6c28b") == 17 + 8
     assert "<th>17</th><th>8</th>" in html  # the learning cost row
+
+
+def test_variant_panel_answers_make_b_faster(M):
+    """Notebook 07's sliders: B at tempo ×1.25 keeps its shoulder roll familiar, from B, within 4°;
+    the status line says so; a far variant (tempo ×1.6, amplitude ×0.7) is learned and says that."""
+    from imitlab.viz.panels import VariantPanel
+    p = VariantPanel(M, motion="B", joint="l_shoulder_roll")
+    r = p.refresh()
+    assert r["familiar"] and r["source"] == "B" and r["error_deg"] <= 4.0, r["error_deg"]
+    assert len(r["t"]) == round(len(M["B"]) / 1.25)
+    assert "modified from B" in p.status.value and "driving joints familiar" in p.status.value
+    assert len(r["familiar_driving"]) >= 0.9 * len(r["driving"])
+    size = p.base.size
+    p.tempo.value, p.amplitude.value = 1.6, 0.7
+    far = p.last
+    assert (far["tempo"], far["amplitude"]) == (1.6, 0.7)
+    assert not far["familiar"] and "learned" in p.status.value
+    assert p.imitator.knowledge.size == size  # each variant is imitated on a copy

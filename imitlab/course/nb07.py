@@ -7,7 +7,7 @@ import numpy as np
 from ..elements import element_angles
 from .feedback import Feedback, array, call, no, num, ok
 
-__all__ = ["check_expected_elements", "check_offset", "check_tau_scale"]
+__all__ = ["check_expected_elements", "check_offset", "check_tau_scale", "check_variant"]
 
 
 def check_expected_elements(fn) -> Feedback:
@@ -86,3 +86,55 @@ def check_tau_scale(fn) -> Feedback:
                   "motion must last T_A when it is generated with the learned motion's clock.")
     return ok("τ = T_A / T_recog: the learned motion is stretched (τ > 1) or sped up (τ < 1) to the "
               "instructed motion's length.")
+
+
+def _variant_reference(t, q, rate_hz, tempo, amplitude):
+    k = 1.0 / tempo
+    t2 = np.arange(int(round(len(t) * k))) / rate_hz
+    q2 = np.interp(t2 / k, t - t[0], q)
+    return t2, q2.mean() + amplitude * (q2 - q2.mean())
+
+
+def check_variant(fn) -> Feedback:
+    """``fn(t, q, rate_hz, tempo, amplitude)`` -> ``(t2, q2)``: one joint played ``tempo`` times
+    faster (it lasts 1 / tempo as long, same frame rate, linear interpolation) and scaled by
+    ``amplitude`` about its own mean (:func:`imitlab.experiments.variant_motion` without the limits)."""
+    rate = 50.0
+    t = np.arange(150) / rate
+    q = 40.0 + 25.0 * np.sin(2 * np.pi * t / 3.0) + 8.0 * np.sin(6 * np.pi * t / 3.0)
+    for tempo, amp in ((1.25, 1.0), (0.8, 1.0), (1.0, 0.9), (1.25, 1.1)):
+        got, bad = call(fn, t.copy(), q.copy(), rate, tempo, amp)
+        if bad is not None:
+            return bad
+        if got is None:
+            return no("your function returns None: end it with return t2, q2")
+        try:
+            t2, q2 = (np.asarray(x, dtype=float) for x in got)
+        except (TypeError, ValueError):
+            return no("return two arrays: the times t2 and the angles q2")
+        want_t, want_q = _variant_reference(t, q, rate, tempo, amp)
+        slow_n = int(round(len(t) * tempo))
+        if len(t2) == slow_n and slow_n != len(want_t):
+            return no(f"tempo ×{num(tempo)} is faster when tempo > 1: the variant lasts 1/tempo as long "
+                      f"({len(want_t)} frames here), yours lasts tempo times as long ({len(t2)}).")
+        if t2.shape != want_t.shape or q2.shape != want_q.shape:
+            return no(f"for tempo ×{num(tempo)} the variant has {len(want_t)} frames at the same rate; "
+                      f"got {t2.shape} times and {q2.shape} angles")
+        if not np.allclose(t2, want_t, atol=1e-9):
+            return no("the variant's frames keep the motion's rate: t2 = k / rate_hz for k = 0, 1, …")
+        if np.allclose(q2, want_q, atol=1e-6):
+            continue
+        plain = np.interp(want_t * tempo, t - t[0], q)
+        if amp != 1 and np.allclose(q2, amp * plain, atol=1e-6):
+            return no("scaled about 0: that moves the whole motion as well as its swing. Scale about the "
+                      "joint's mean, mean + amplitude · (q − mean).")
+        if np.allclose(q2, plain, atol=1e-6):
+            return no(f"the amplitude ×{num(amp)} is missing: scale the swing about the joint's mean.")
+        if np.allclose(q2, np.interp(want_t / tempo, t - t[0], q, period=t[-1] + 1 / rate), atol=1e-6) or \
+                np.allclose(q2, np.interp(want_t, t - t[0], q), atol=1e-6):
+            return no("the angles are not read at the faster clock: frame k of the variant shows the motion "
+                      "at time k / rate · tempo.")
+        return no(f"for tempo ×{num(tempo)} and amplitude ×{num(amp)} your angles differ from the variant's "
+                  f"by up to {num(float(np.abs(q2 - want_q).max()))}°.")
+    return ok("the variant: 1/tempo as long, the swing scaled about the mean. Now ask the robot whether it "
+              "still knows it, and how close it gets.")

@@ -470,5 +470,84 @@ class ModifyPanel(_Panel):
         return fig
 
 
-__all__ = ["MotionBrowser", "ModifyPanel", "ElementsPanel", "SymbolPanel", "RecognitionPanel", "DMPPanel",
+class VariantPanel(_Panel):
+    """Notebook 07: "make B faster: is it still familiar, and how close is the robot?"
+
+    The imitation system learns ``order`` (A–G, Table II) once; each move of the tempo or amplitude
+    slider imitates that variant of the chosen motion (:func:`imitlab.experiments.variant_motion`)
+    on a copy of the knowledge, and draws the variant and what the robot performs for the chosen
+    joint.  The status line says whether the joint is familiar, which learned motion it was modified
+    from and its error (eq. 16), and how many of the motion's driving joints are familiar.
+
+    Parameters
+    ----------
+    motions : dict of str to Motion
+    motion, joint : str
+        The first choice.
+    config : ImitatorConfig or dict, optional
+        Keywords override fields.
+    """
+
+    def __init__(self, motions, motion="B", joint="l_shoulder_roll", order=MOTIONS, config=None, **params):
+        from ..imitator import Imitator
+        super().__init__()
+        self.motions = motions
+        self.imitator = Imitator(config, **params)
+        for m in order:
+            self.imitator.imitate(motions[m], m)
+        self.base = self.imitator.knowledge.copy()
+        self.motion = W.Dropdown(options=list(order), value=motion, description="motion")
+        self.joint = W.Dropdown(options=list(JOINT_NAMES), value=joint, description="joint")
+        self.tempo = _slider(W.FloatSlider, "tempo ×", 1.25, 0.6, 1.6, 0.05)
+        self.amplitude = _slider(W.FloatSlider, "amplitude ×", 1.0, 0.7, 1.3, 0.05)
+        self._wire([self.motion, self.joint, self.tempo, self.amplitude])
+        self.widget = W.VBox([W.HBox([self.motion, self.joint]), W.HBox([self.tempo, self.amplitude]),
+                              self.status, self.out])
+
+    def values(self) -> dict:
+        return {"motion": self.motion.value, "joint": self.joint.value, "tempo": self.tempo.value,
+                "amplitude": self.amplitude.value}
+
+    def update(self, motion: str, joint: str, tempo: float, amplitude: float) -> dict:
+        """Imitate the variant on a copy of the knowledge; also sets the status line."""
+        from ..experiments import DRIVING_MIN_DEG, variant_motion
+
+        m = self.motions[motion]
+        if joint not in m.joint_names:
+            raise KeyError(f"{motion} has no joint {joint!r}")
+        v = variant_motion(m, tempo, amplitude)
+        self.imitator.knowledge = self.base.copy()
+        r = self.imitator.imitate(v, motion + "v")
+        self.imitator.knowledge = self.base
+        jr = r.joints[joint]
+        driving = [j for j in m.joint_names if np.ptp(m.column(j)) >= DRIVING_MIN_DEG]
+        familiar = [j for j in driving if not r.joints[j].learned]
+        how = ("unfamiliar: learned" if jr.learned else
+               f"familiar: modified from {jr.source}, error {jr.error_deg:.2f}°")
+        show_ok(self.status, f"{motion} at tempo ×{tempo:g}, amplitude ×{amplitude:g} ({len(v) / v.rate_hz:.2f} s): "
+                             f"{joint} {how} (score {jr.score:.0f}, Th {self.imitator.config.threshold:g}); "
+                             f"{len(familiar)}/{len(driving)} driving joints familiar")
+        k = m.joint_names.index(joint)
+        return {"motion": motion, "joint": joint, "tempo": tempo, "amplitude": amplitude, "t": v.t,
+                "instructed": v.q[:, k], "imitative": jr.trajectory, "familiar": not jr.learned,
+                "source": jr.source, "error_deg": jr.error_deg, "score": jr.score,
+                "driving": driving, "familiar_driving": familiar, "original_t": m.t - m.t[0],
+                "original": m.q[:, k]}
+
+    @staticmethod
+    def draw(r):
+        fig, ax = plt.subplots(figsize=(11, 3.6))
+        ax.plot(r["original_t"], r["original"], color="0.7", label=f"{r['motion']} as learned")
+        ax.plot(r["t"], r["instructed"], lw=2, label=f"variant (tempo ×{r['tempo']:g}, amplitude ×{r['amplitude']:g})")
+        what = f"modified from {r['source']}" if r["familiar"] else "learned (unfamiliar)"
+        ax.plot(r["t"], r["imitative"], "--", lw=2, label=f"robot: {what}")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(f"{r['joint']} angle (deg)")
+        ax.legend(fontsize=8)
+        ax.set_title(f"{r['motion']} {r['joint']}: error {r['error_deg']:.2f}°")
+        fig.tight_layout()
+        return fig
+
+
+__all__ = ["MotionBrowser", "ModifyPanel", "VariantPanel", "ElementsPanel", "SymbolPanel", "RecognitionPanel", "DMPPanel",
            "ExperimentPanel", "quantisation_summary", "grid_html", "show_error", "display", "HTML"]
