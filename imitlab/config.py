@@ -101,6 +101,10 @@ class ImitatorConfig:
         Reading of eq. 13: Y_m^recog plus E_A − D_recog ("additive"), or E_A − D_recog alone.
     offset_window : float
         E_A − D_recog is averaged over this many HMM states' length (0: used raw).
+    phase_align : bool
+        Beyond the paper: the observation fixes A's phase only to within half an observation frame,
+        so the modified primitive's phase is shifted within ±half a frame (11 steps) to where
+        Pos_recog^imit is closest to Pos_A (the primitive's ``t0``).
     offset_median : bool
         Before the average, a running median over the same window: a difference of E_A and
         D_recog shorter than half the window — one Viterbi path changing state a frame before the
@@ -157,6 +161,7 @@ class ImitatorConfig:
     reference_frames: int = field(default=REFERENCE_FRAMES, metadata=_doc("frames the normalised Th refers to"))
     offset: str = field(default="additive", metadata=_doc("reading of eq. 13", choices=("additive", "literal")))
     offset_window: float = field(default=2.5, metadata=_doc("offset average, in states"))
+    phase_align: bool = field(default=True, metadata=_doc("align recog's phase with A's within half a frame"))
     offset_median: bool = field(default=True, metadata=_doc("running median of E_A − D_recog before the average"))
     offset_mode: str = field(default="output", metadata=_doc("how a per-frame Y_m acts",
                                                              choices=("output", "attractor")))
@@ -207,7 +212,7 @@ class ImitatorConfig:
         for f in fields(self):
             if f.metadata.get("choices") and getattr(self, f.name) not in f.metadata["choices"]:
                 bad(f.name, " or ".join(repr(c) for c in f.metadata["choices"]))
-        for name in ("complete_pass", "normalized_threshold", "verify", "offset_median"):
+        for name in ("complete_pass", "normalized_threshold", "verify", "offset_median", "phase_align"):
             if not isinstance(getattr(self, name), (bool, int)) or getattr(self, name) not in (0, 1):
                 bad(name, "True or False")
             object.__setattr__(self, name, bool(getattr(self, name)))

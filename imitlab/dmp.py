@@ -113,6 +113,10 @@ class PrimitiveData:
     y0, z0 : float
         Initial state of the transformation system, so that a rollout starts where the learned
         motion starts (an imitlab addition; the paper does not say how the system starts).
+    t0 : float
+        Phase shift in seconds: a rollout at time t shows the limit cycle at time t + t0 (0 when
+        learned; the modifying part aligns a modified primitive's phase with the instructed motion
+        within half an observation frame, see :func:`imitlab.imitator.modify`).
     """
 
     weights: np.ndarray
@@ -123,6 +127,7 @@ class PrimitiveData:
     z0: float
     alpha_z: float = ALPHA_Z
     beta_z: float = BETA_Z
+    t0: float = 0.0
     meta: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -136,7 +141,7 @@ class PrimitiveData:
 
     def replace(self, **changes) -> PrimitiveData:
         """A copy with some fields changed (e.g. the modified τ and Y_m of eq. 12)."""
-        d = {k: getattr(self, k) for k in ("weights", "r0", "tau", "y_m", "y0", "z0", "alpha_z", "beta_z")}
+        d = {k: getattr(self, k) for k in ("weights", "r0", "tau", "y_m", "y0", "z0", "alpha_z", "beta_z", "t0")}
         d["meta"] = dict(self.meta)
         d.update(changes)
         return PrimitiveData(**d)
@@ -144,15 +149,16 @@ class PrimitiveData:
     def to_arrays(self) -> dict:
         return {"weights": np.asarray(self.weights), "r0": np.array(self.r0), "tau": np.array(self.tau),
                 "y_m": np.asarray(self.y_m, dtype=float), "y0": np.array(self.y0), "z0": np.array(self.z0),
-                "gains": np.array([self.alpha_z, self.beta_z])}
+                "gains": np.array([self.alpha_z, self.beta_z]), "t0": np.array(self.t0)}
 
     @classmethod
     def from_arrays(cls, a: dict, meta=None) -> PrimitiveData:
         ym = np.asarray(a["y_m"], dtype=float)
         g = np.asarray(a["gains"], dtype=float)
+        t0 = float(a["t0"]) if "t0" in a else 0.0  # files before issue 17 have no phase shift
         return cls(np.asarray(a["weights"], dtype=float), float(a["r0"]), float(a["tau"]),
                    float(ym) if ym.ndim == 0 else ym, float(a["y0"]), float(a["z0"]),
-                   float(g[0]), float(g[1]), meta=dict(meta or {}))  # a third gain (μ) in old files is unused
+                   float(g[0]), float(g[1]), t0, meta=dict(meta or {}))  # a third gain (μ) in old files is unused
 
 
 # -- learning --------------------------------------------------------------------------------------
@@ -287,6 +293,9 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
     if int(substeps) != substeps or substeps < 1:
         raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
     substeps = int(substeps)
+    xis = list(xis)
+    if any(x.t0 != 0 for x in xis):
+        return _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, substeps)
     if substeps > 1 and n_frames > 1:
         n_fine = (n_frames - 1) * substeps + 1
         shift = np.asarray(y_m_shift, float)
@@ -295,6 +304,42 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
             shift = np.column_stack([np.interp(k, np.arange(len(shift)), col) for col in shift.T])
         return _rollout(xis, n_fine, dt / substeps, tau_scale, r0, shift, offset_mode)[::substeps]
     return _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode)
+
+
+def _ym_at(x, t, period):
+    """A ξ's offset at times ``t``: its y_m, or its per-frame Y_m spread over one period."""
+    if np.ndim(x.y_m) == 0:
+        return np.full(len(t), float(x.y_m))
+    seq = np.asarray(x.y_m, dtype=float)
+    return np.interp((t / period) % 1.0 * len(seq), np.arange(len(seq)), seq, period=len(seq))
+
+
+def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, substeps):
+    """:func:`rollout` when some ξ have a phase shift t0: those are rolled out over one period
+    densely from their start on the limit cycle and read at t + t0; the offset acts on the output."""
+    if offset_mode != "output":
+        raise ValueError("a phase-shifted primitive (t0 != 0) needs offset_mode='output'")
+    J = len(xis)
+    ts = np.broadcast_to(np.asarray(tau_scale, float), (J,))
+    amp = None if r0 is None else np.broadcast_to(np.asarray(r0, float), (J,))
+    xis = [x.replace(tau=x.tau * ts[k], r0=x.r0 if amp is None else float(amp[k])) for k, x in enumerate(xis)]
+    out = np.empty((n_frames, J))
+    plain = [k for k, x in enumerate(xis) if x.t0 == 0]
+    if plain:
+        out[:, plain] = rollout([xis[k] for k in plain], n_frames, dt, offset_mode=offset_mode, substeps=substeps)
+    t = np.arange(n_frames) * dt
+    for k, x in enumerate(xis):
+        if x.t0 == 0:
+            continue
+        period = x.period
+        ym0 = float(x.y_m) if np.ndim(x.y_m) == 0 else float(np.asarray(x.y_m)[0])
+        shape_xi = x.replace(t0=0.0, y_m=0.0, y0=x.y0 - ym0)  # the oscillation about 0
+        n_dense = 400
+        dense = rollout([shape_xi], n_dense, period / n_dense, substeps=substeps)[:, 0]
+        ts_k = t + x.t0
+        out[:, k] = np.interp(ts_k % period, np.arange(n_dense) * period / n_dense, dense, period=period) \
+            + _ym_at(x, ts_k, period)
+    return out + np.asarray(y_m_shift, float)
 
 
 def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):

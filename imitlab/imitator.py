@@ -306,7 +306,7 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
     else:
         scale = n_obs / entry.n_obs  # eq. 14 in observation frames (rounded durations)
     steps = {}
-    r0, gain, shift = xi.r0, 1.0, 0.0
+    r0, gain, shift, t0 = xi.r0, 1.0, 0.0, 0.0
     if config.reference != "recorded" or config.amplitude == "observed":
         # Pos_recog^imit (eq. 11) with the modified τ, sampled where A was observed
         raw_recog = rollout([xi], n_obs, 1.0 / config.obs_rate_hz, tau_scale=scale)[:, 0]
@@ -320,6 +320,24 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
             shift = float(np.mean(p) - np.mean(scaled))
             raw_recog = scaled + shift
             r0 = xi.r0 * gain
+        if config.phase_align and pos is not None and config.offset_mode == "output":
+            # The observation knows A's phase to within half a frame: align recog's within it
+            # (beyond the paper; the rollout is periodic, so the shift is a phase shift t0).
+            p = np.asarray(pos, dtype=float)
+            period = xi.period * scale
+            n_dense = 400
+            dense = rollout([xi], n_dense, period / n_dense, tau_scale=scale)[:, 0]
+            dense = xi.y_m + gain * (dense - xi.y_m) + shift
+            grid = np.arange(n_dense) * period / n_dense
+            t_obs = np.arange(n_obs) / config.obs_rate_hz
+            half = 0.5 / config.obs_rate_hz
+            cands = np.linspace(-half, half, 11)
+            errs = [np.mean(np.abs(p - within_range(np.interp((t_obs + s0) % period, grid, dense,
+                                                              period=period)[:, None], [joint])[:, 0]))
+                    for s0 in cands]
+            t0 = float(cands[int(np.argmin(errs))])
+            if t0 != 0:
+                raw_recog = np.interp((t_obs + t0) % period, grid, dense, period=period)
         pos_recog = within_range(raw_recog[:, None], [joint])[:, 0]
         steps["pos_recog"] = pos_recog
     if config.reference == "nearest":  # eq. 11 as printed: the nearest elements of Pos_recog^imit
@@ -348,10 +366,14 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
     delta = smooth_periodic(median_periodic(raw, width) if config.offset_median else raw, width)
     if config.amplitude == "observed" and pos is not None:
         delta = delta - delta.mean()  # the mean is A's observed one (``shift``): E_A − D_recog adds only the shape
+    if t0 != 0:  # Y_m is read at the primitive's phase, (t + t0) / τ: store delta there
+        period = xi.period * scale
+        phases = np.arange(n_obs) / n_obs * period
+        delta = np.interp((phases - t0) % period, np.arange(n_obs) / config.obs_rate_hz, delta, period=period)
     y_m = xi.y_m + shift + delta if config.offset == "additive" else delta  # eq. 13
-    xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0)  # eq. 12, 14
+    xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0, t0=t0)  # eq. 12, 14
     steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale,
-                  "amplitude_gain": gain, "mean_shift": shift})
+                  "amplitude_gain": gain, "mean_shift": shift, "phase_shift_s": t0})
     return xi_mod, steps
 
 

@@ -119,3 +119,31 @@ def test_experiment_verify_reports_the_extra_cost(capsys):
     assert main(["experiment", "--verify", "--tolerance", "1"]) == 0
     out = capsys.readouterr().out
     assert "verified reuse (tolerance 1 deg)" in out and f"{d['extra_cost']} more than without" in out
+
+
+def test_variants_json_is_issue_17s_table(capsys):
+    """``variants --json``: the four variants by default, per variant the familiar count, the errors and
+    the sources; the same figures as experiments.reuse_variants."""
+    from imitlab.experiments import DEFAULT_VARIANTS
+    assert main(["variants", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert [(v["tempo"], v["amplitude"]) for v in res["variants"]] == [list(x) for x in DEFAULT_VARIANTS] or \
+        [(v["tempo"], v["amplitude"]) for v in res["variants"]] == list(DEFAULT_VARIANTS)
+    for v in res["variants"]:
+        assert set(v) >= {"familiar", "driving", "modified_errors_deg", "sources", "max_error_deg", "over_4"}
+        assert v["familiar"] == len(v["modified_errors_deg"]) == sum(s != "learned" for s in v["sources"].values())
+        assert v["familiar"] >= 0.9 * v["driving"] and v["max_error_deg"] <= 4.0, v["label"]
+    assert main(["variants", "--tempo", "0.9,1.1", "--amplitude", "0.95", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert [(v["tempo"], v["amplitude"]) for v in res["variants"]] == [(0.9, 0.95), (1.1, 0.95)]
+
+
+@pytest.mark.parametrize("args, msg", [(["--tempo", "fast"], "--tempo must be a number"),
+                                       (["--tempo", "0"], "between 0.25 and 4"),
+                                       (["--amplitude", "1,,2"], "comma-separated"),
+                                       (["--amplitude", "-1"], "between 0.25 and 4"),
+                                       (["--tempo", "nan"], "finite")])
+def test_variants_bad_factors_one_line_exit_2(capsys, args, msg):
+    assert main(["variants", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and msg in err, err

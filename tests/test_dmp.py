@@ -136,3 +136,25 @@ def test_substeps_converge():
     assert e[2] < e[1] < e[0]
     with pytest.raises(ValueError, match="substeps"):
         rollout(xis, len(y), dt, substeps=0)
+
+
+def test_phase_shift_reads_the_limit_cycle_later():
+    """t0 (issue 17's phase alignment): a rollout of ξ with t0 = s shows the unshifted rollout at t + s,
+    with a constant or a per-frame Y_m; it survives to_arrays/from_arrays, and files without it read as 0."""
+    from imitlab.dmp import PrimitiveData, fit_primitives, rollout
+    dt = 0.02
+    t = np.arange(250) * dt
+    y = 30 + 20 * np.sin(2 * np.pi * t / 5.0) + 5 * np.cos(6 * np.pi * t / 5.0)
+    xi = fit_primitives(y[:, None], dt, 60)[0]
+    long = rollout([xi], 300, dt)[:, 0]
+    for ym in (xi.y_m, xi.y_m + 3 * np.sin(np.linspace(0, 2 * np.pi, 40, endpoint=False))):
+        base = rollout([xi.replace(y_m=ym)], 300, dt)[:, 0]
+        shifted = rollout([xi.replace(y_m=ym, t0=5 * dt)], 200, dt)[:, 0]
+        np.testing.assert_allclose(shifted, base[5:205], atol=0.05)
+    assert np.abs(long[5:205] - long[:200]).max() > 1.0  # the shift is visible
+    back = PrimitiveData.from_arrays(xi.replace(t0=0.03).to_arrays())
+    assert back.t0 == 0.03
+    old = {k: v for k, v in xi.to_arrays().items() if k != "t0"}
+    assert PrimitiveData.from_arrays(old).t0 == 0.0
+    with pytest.raises(ValueError, match="offset_mode"):
+        rollout([xi.replace(t0=0.01)], 10, dt, offset_mode="attractor")

@@ -7,13 +7,11 @@ import pytest
 
 from imitlab import JOINT_NAMES
 from imitlab.cli import main
-from imitlab.config import HUMAN_READINGS  # the human instructor's readings (emission floor 1e-4)
 from imitlab.course.nb10 import check_knee_angle, check_period
 from imitlab.imitator import Imitator
 
 LEGS = ("l_hip_pitch", "l_knee", "r_hip_pitch", "r_knee")
-# With the robot's floor 1e-10 a single element that differs costs log(1e-10) = -23, and two people's
-# jumping jacks differ in a few; HUMAN_READINGS' 1e-4 makes it -9.2.
+# One recognition model for every instructor (issue 17): the Imitator's defaults, as for the robot.
 
 
 @pytest.fixture(scope="module")
@@ -27,37 +25,47 @@ def cmu(shared):
 
 @pytest.mark.shared
 def test_jumping_jack_shoulder_rolls_are_reused_across_people(cmu):
+    """With the robot's defaults, 14_14's jumping-jack shoulder rolls are familiar under 13_29's
+    knowledge, modified from it within 6 deg, though the two people are 2-8 deg apart."""
     from imitlab.human import aligned_distance
 
     motions = cmu[0]
     a, b = motions["JumpJack_13_29"], motions["JumpJack_14_14"]
-    for params in ({}, HUMAN_READINGS):
-        im = Imitator(**params)
-        im.imitate(a)
-        scores = im.recognise(b)
-        r = im.imitate(b)
-        for j in ("l_shoulder_roll", "r_shoulder_roll"):
-            dist = aligned_distance(a, b, j)
-            assert 2.0 < dist < 8.0, (j, dist)  # two people, alike but not the same (docs/results.md)
-            familiar = scores[j]["JumpJack_13_29"] >= im.get_params()["threshold"]
-            assert r.joints[j].learned != familiar, (params, j, str(r.decisions[j]))
-            if params is HUMAN_READINGS:  # the human experiment's readings: reused, within 6 deg
-                assert familiar and str(r.joints[j].source) == "JumpJack_13_29", (j, scores[j])
-                assert r.errors_deg[j] <= 6.0, (j, r.errors_deg[j], dist)
-                # and no better than a plain copy could be: the reuse keeps the teacher's shape
-                assert r.errors_deg[j] >= 0.5 * dist, (j, r.errors_deg[j], dist)
+    im = Imitator()
+    assert im.get_params() == Imitator().get_params()  # nothing human-specific
+    im.imitate(a)
+    scores = im.recognise(b)
+    r = im.imitate(b)
+    for j in ("l_shoulder_roll", "r_shoulder_roll"):
+        dist = aligned_distance(a, b, j)
+        assert 2.0 < dist < 8.0, (j, dist)  # two people, alike but not the same (docs/results.md)
+        assert scores[j]["JumpJack_13_29"] >= im.get_params()["threshold"], (j, scores[j])
+        assert not r.joints[j].learned and str(r.joints[j].source) == "JumpJack_13_29", (j, str(r.decisions[j]))
+        assert r.errors_deg[j] <= 6.0, (j, r.errors_deg[j], dist)
+
+
+@pytest.mark.shared
+def test_the_former_human_floor_is_only_an_option(cmu):
+    """HUMAN_READINGS is kept as an option nothing uses by default: the defaults' floor is the robot's."""
+    from imitlab.config import EMISSION_FLOOR, HUMAN_READINGS
+    from imitlab.human import cross_person
+
+    assert Imitator().get_params()["emission_floor"] == EMISSION_FLOOR != HUMAN_READINGS["emission_floor"]
+    res = cross_person(cmu[0], teacher=("JumpJack_13_29",), student=("JumpJack_14_14",), physics=False)
+    assert res["params"] == Imitator().get_params()
 
 
 @pytest.mark.shared
 def test_knee_raise_legs_are_not_familiar_to_jumping_jacks(cmu):
     motions = cmu[0]
-    for params in ({}, HUMAN_READINGS):
-        im = Imitator(**params)
-        im.imitate(motions["JumpJack_13_29"])
-        for kr in ("KneeRaise_13_29", "KneeRaise_14_14"):
-            scores = im.recognise(motions[kr])
-            for j in LEGS:
-                assert scores[j]["JumpJack_13_29"] < im.get_params()["threshold"], (params, kr, j, scores[j])
+    im = Imitator()
+    im.imitate(motions["JumpJack_13_29"])
+    for kr in ("KneeRaise_13_29", "KneeRaise_14_14"):
+        scores = im.recognise(motions[kr])
+        r = Imitator(knowledge=im.knowledge.copy()).imitate(motions[kr])
+        for j in LEGS:
+            assert scores[j]["JumpJack_13_29"] < im.get_params()["threshold"], (kr, j, scores[j])
+            assert r.joints[j].learned, (kr, j)
 
 
 @pytest.mark.shared
@@ -65,7 +73,7 @@ def test_cross_person_grid(cmu):
     from imitlab.human import STUDENT, TEACHER, cross_person
 
     res = cross_person(cmu[0], physics=False)
-    assert res["params"]["emission_floor"] == HUMAN_READINGS["emission_floor"]
+    assert res["params"] == Imitator().get_params()  # the robot's defaults
     assert res["order"] == list(TEACHER) + list(STUDENT)
     assert res["learning_cost"]["JumpJack_13_29"] == 17  # nothing known yet
     assert res["total_cost"] < res["scratch"]["total_cost"] == 17 * 8
