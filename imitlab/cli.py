@@ -1,8 +1,8 @@
 """Command line: ``python -m imitlab COMMAND``.
 
 Commands: ``make-motions``, ``import-rcb``, ``export-rcb``, ``import-mocap``, ``human``, ``imitate``,
-``experiment``, ``orders``, ``sweep``, ``variants``.  Tables by default, one JSON object with ``--json``.  A bad option prints
-one line to stderr and exits with code 2.
+``experiment``, ``orders``, ``sweep``, ``variants``.  Tables by default, one JSON object with ``--json``.
+A bad option prints one line to stderr and exits with code 2.
 """
 
 from __future__ import annotations

@@ -66,7 +66,8 @@ from .motion import Motion
 from .symbols import MotionSymbol, decode_many
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
-           "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
+           "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "within_range", "OBS_RATE_HZ",
+           "REFERENCE_FRAMES"]
 
 
 def smooth_periodic(x, width: float) -> np.ndarray:

@@ -29,5 +29,6 @@ from .nb10 import check_knee_angle, check_period
 __all__ = ["Feedback", "fast_mode", "check_learning_cost", "check_total_cost", "check_joint_column", "check_t_pose",
            "check_duration", "check_range_of_motion", "check_element_angles", "check_quantise",
            "check_left_to_right", "check_log_likelihood", "check_decision", "check_threshold_cost",
-           "check_phase", "check_amplitude", "check_tau_scale", "check_expected_elements", "check_offset", "check_variant",
+           "check_phase", "check_amplitude", "check_tau_scale", "check_expected_elements", "check_offset",
+           "check_variant",
            "check_motion_error", "check_n_orders", "check_pareto", "check_knee_angle", "check_period"]

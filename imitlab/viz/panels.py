@@ -549,5 +549,5 @@ class VariantPanel(_Panel):
         return fig
 
 
-__all__ = ["MotionBrowser", "ModifyPanel", "VariantPanel", "ElementsPanel", "SymbolPanel", "RecognitionPanel", "DMPPanel",
-           "ExperimentPanel", "quantisation_summary", "grid_html", "show_error", "display", "HTML"]
+__all__ = ["MotionBrowser", "ModifyPanel", "VariantPanel", "ElementsPanel", "SymbolPanel", "RecognitionPanel",
+           "DMPPanel", "ExperimentPanel", "quantisation_summary", "grid_html", "show_error", "display", "HTML"]
