@@ -56,3 +56,27 @@ def test_motion_elements_per_joint_limits_and_override():
     np.testing.assert_allclose(me2.angles("l_knee"), [-90, -60, -30, 0])
     with pytest.raises(KeyError, match="unknown joint"):
         MotionElements(4, limits={"tail": (0, 1)})
+
+
+def test_element_weights_soft_eq7():
+    """Issue 17's emission model: a frame stands for the angles it sweeps through and a blur.  With
+    neither it is eq. 7's one-hot; a still angle mid-element stays in its element; a fast frame near
+    an edge shares with the neighbour, never with an element two away."""
+    from imitlab.elements import element_weights, quantise
+    lo, hi, n = -5.0, 190.6, 10  # a shoulder: elements 21.7 deg apart, edges at 5.9, 27.6, ...
+    rng = np.random.default_rng(0)
+    pos = rng.uniform(lo, hi, 40)
+    hard = element_weights(pos, lo, hi, n, dt=0.1, blur_deg=0.0, sweep=0.0)
+    np.testing.assert_array_equal(hard, np.eye(n)[quantise(pos, lo, hi, n)])
+    still = element_weights(np.full(20, 16.7), lo, hi, n, dt=0.1, blur_deg=0.5)
+    assert np.allclose(still[:, 1], 1.0)  # 16.7 deg is an element: 11 deg from either edge
+    up = np.linspace(0.0, 60.0, 21)  # 3 deg a frame, through the 5.9, 27.6 and 49.4 deg edges
+    ramp = np.concatenate([up, up[-2:0:-1]])  # and back: one period (it wraps around)
+    w = element_weights(ramp, lo, hi, n, dt=0.1, blur_deg=0.5, sweep=1.0)
+    np.testing.assert_allclose(w.sum(axis=1), 1.0)
+    near = int(np.argmin(np.abs(ramp - 27.0)))  # 0.6 deg below an edge, moving 3 deg a frame
+    assert 0.05 < w[near, 2] < 0.95 and w[near, 1] > 0.05
+    assert np.all(w[:, 4:] < 1e-6)  # nothing two elements beyond the ramp's 60 deg (element 3)
+    for bad in (dict(blur_deg=-1.0), dict(blur_deg=0.5, sweep=1.5)):
+        with pytest.raises(ValueError):
+            element_weights(ramp, lo, hi, n, dt=0.1, **bad)

@@ -118,3 +118,22 @@ def test_batched_viterbi_equals_one_by_one(complete_pass):
         np.testing.assert_array_equal(p1, p_b)
     with pytest.raises(ValueError, match="one sequence per symbol"):
         decode_many(syms, obs[:2])
+
+
+def test_soft_emissions_share_only_where_the_angle_was_near_an_edge():
+    """fit(obs, weights): a state that saw a joint moving through an element's edge also emits the
+    neighbour; a state that saw it still mid-element emits only its element (the floor elsewhere)."""
+    from imitlab.elements import element_weights, quantise
+    lo, hi, n = -5.0, 190.6, 10
+    pos = np.concatenate([np.full(30, 16.7), np.linspace(16.7, 60.0, 15), np.full(30, 60.2)])
+    O = quantise(pos, lo, hi, n)
+    plain = MotionSymbol(5, n).fit(O)
+    soft = MotionSymbol(5, n).fit(O, weights=element_weights(pos, lo, hi, n, dt=0.1, blur_deg=0.5))
+    first, last = soft.emissionprob_[0], soft.emissionprob_[-1]
+    assert first[1] > 0.98 and last[3] > 0.98  # still, mid-element: (almost) no sharing
+    assert first[0] < 0.01 and first[2] < 0.02
+    moving = soft.emissionprob_[1:-1]
+    assert (moving > 1e-3).sum() > (plain.emissionprob_[1:-1] > 1e-3).sum()  # the ramp's states share
+    np.testing.assert_allclose(soft.emissionprob_.sum(axis=1), 1.0)
+    with pytest.raises(ValueError, match="weights"):
+        MotionSymbol(5, n).fit(O, weights=np.ones((len(O), n + 1)))
