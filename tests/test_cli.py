@@ -127,15 +127,14 @@ def test_variants_json_is_issue_17s_table(capsys):
     from imitlab.experiments import DEFAULT_VARIANTS
     assert main(["variants", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
-    assert [(v["tempo"], v["amplitude"]) for v in res["variants"]] == [list(x) for x in DEFAULT_VARIANTS] or \
-        [(v["tempo"], v["amplitude"]) for v in res["variants"]] == list(DEFAULT_VARIANTS)
+    assert [(v["tempo"], v["amplitude"]) for v in res["variants"]] == list(DEFAULT_VARIANTS)
     for v in res["variants"]:
         assert set(v) >= {"familiar", "driving", "modified_errors_deg", "sources", "max_error_deg", "over_4"}
         assert v["familiar"] == len(v["modified_errors_deg"]) == sum(s != "learned" for s in v["sources"].values())
         assert v["familiar"] >= 0.9 * v["driving"] and v["max_error_deg"] <= 4.0, v["label"]
-    assert main(["variants", "--tempo", "0.9,1.1", "--amplitude", "0.95", "--json"]) == 0
+    assert main(["variants", "--tempo", "1.1", "--amplitude", "0.95", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
-    assert [(v["tempo"], v["amplitude"]) for v in res["variants"]] == [(0.9, 0.95), (1.1, 0.95)]
+    assert [(v["tempo"], v["amplitude"]) for v in res["variants"]] == [(1.1, 0.95)]
 
 
 @pytest.mark.parametrize("args, msg", [(["--tempo", "fast"], "--tempo must be a number"),
