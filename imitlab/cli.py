@@ -288,39 +288,78 @@ def cmd_import_rcb(a):
     print(f"{a.file} -> {out}: {len(m)} frames, {m.duration:.2f} s")
 
 
+def _check_writable(path, option):
+    """:func:`_check_out`, and a file can be made in the folder it goes into (or in the nearest one
+    that exists, where the missing ones will be made): tried with a temporary file."""
+    import tempfile
+
+    _check_out(path, option)
+    p = Path(path).absolute()
+    folder = next((q for q in p.parents if q.exists()), None)
+    if folder is None:
+        return
+    try:
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError as exc:
+        raise CLIError(f"{option} {path}: cannot write into {folder}: {exc.strerror or exc}") from None
+
+
 def cmd_import_mocap(a):
     """``import-mocap``: retarget human motion capture (AMC with ``--asf``, or BVH) onto the robot and
     write a motion CSV; with ``--labels`` and ``--segment``, the labelled exercise as a rhythmic motion."""
-    from .io.mocap import LABEL_NAMES, MocapFormatError, label_segments, load_mocap, read_labels
+    from .io.mocap import LABEL_NAMES, MocapFormatError, SkeletonMap, label_segments, load_mocap, read_labels
     from .retarget import RetargetError, retarget, rhythmic_motion
 
-    if Path(a.file).suffix.lower() == ".amc" and not a.asf:
+    suffix = Path(a.file).suffix.lower()
+    if suffix == ".amc" and not a.asf:
         raise CLIError(f"{a.file}: an AMC file needs its skeleton: pass --asf FILE.asf")
+    if suffix != ".amc" and a.asf:
+        raise CLIError(f"--asf {a.asf}: only an AMC file takes a skeleton; {a.file} is not one")
     if bool(a.labels) != bool(a.segment):
         raise CLIError("--labels and --segment go together")
     if a.segment and a.segment not in LABEL_NAMES.values():
         raise CLIError(f"--segment must be one of {', '.join(LABEL_NAMES.values())}, got {a.segment!r}")
+    cutoff = _number(a.cutoff, "--cutoff")
+    if not 0 < cutoff < 25:
+        raise CLIError(f"--cutoff must be in (0, 25) Hz (below half the 50 Hz output), got {a.cutoff!r}")
+    if a.skeleton_map and not Path(a.skeleton_map).is_file():
+        raise CLIError(f"--skeleton-map {a.skeleton_map}: no such file")
+    name = Path(a.file).stem + (f"_{a.segment}" if a.segment else "")
+    out = Path(a.out) if a.out else Path(f"{name}.csv")
+    _check_writable(out, "--out")
     try:
-        clip = load_mocap(a.file, a.asf)
-        ret = retarget(clip)
+        smap = SkeletonMap.load(a.skeleton_map) if a.skeleton_map else None
+        clip = load_mocap(a.file, a.asf, skeleton_map=smap)
         period, cycles = None, None
+        seg = None
         if a.segment:
             segs = [s for s in label_segments(read_labels(a.labels)) if s["name"] == a.segment]
-            if not segs:
-                raise CLIError(f"{a.labels}: no {a.segment} segment")
-            seg = max(segs, key=lambda s: s["duration"])
-            name = f"{clip.name}_{a.segment}"
-            m, info = rhythmic_motion(ret, seg["t0"], min(seg["t1"], clip.duration), name=name)
+            inside = [{**s, "t1": min(s["t1"], clip.duration)} for s in segs if s["t0"] < clip.duration]
+            if not inside:
+                runs = "its run starts" if len(segs) == 1 else f"its {len(segs)} runs start"
+                where = f"; {runs} after the motion ends ({clip.duration:.1f} s)" if segs else ""
+                raise CLIError(f"{a.labels}: no {a.segment} segment inside the motion{where}")
+            seg = max(inside, key=lambda s: s["t1"] - s["t0"])  # the longest inside the motion
+        ret = retarget(clip, cutoff_hz=cutoff)
+        if seg is not None:
+            m, info = rhythmic_motion(ret, seg["t0"], seg["t1"], name=f"{clip.name}_{a.segment}")
             rep, period, cycles = info["report"], info["period_s"], info["cycles"]
         else:
             m, rep = ret.motion, ret.report
     except (MocapFormatError, RetargetError) as exc:
         raise CLIError(str(exc)) from None
-    out = Path(a.out) if a.out else Path(f"{m.name}.csv")
-    m.save_csv(out)
+    bal = None
+    if not a.no_balance:
+        m, bal = _balance_import(clip, m, info if a.segment else None)
+    try:
+        m.save_csv(out)
+    except OSError as exc:
+        raise CLIError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    against = ret.report["bent_against"]
     report = {"frames": len(m), "rate_hz": float(m.rate_hz), "period_s": period, "cycles": cycles,
+              "skeleton_map": clip.skeleton_map,
               "clipped": rep["clipped"], "max_speed_deg_s": rep["max_speed_deg_s"], "max_jump_deg": rep["max_jump_deg"],
-              "out": str(out)}
+              "bent_against": against, "out": str(out), "balance": bal}
     if a.json:
         print(json.dumps(report, sort_keys=True))
         return
@@ -331,6 +370,32 @@ def cmd_import_mocap(a):
     fast = [j for j, v in rep["max_speed_deg_s"].items() if v > rep["servo_max_speed_deg_s"]]
     print(f"faster than the servo ({rep['servo_max_speed_deg_s']:.0f} deg/s): " + (", ".join(fast) or "none"))
     print(f"largest frame-to-frame jump {rep['max_jump_deg']:.2f} deg ({rep['max_jump_joint']})")
+    bent = {j: v for j, v in against.items() if v > 0}
+    print("bent against the person's side (the robot has no upper-arm rotation): "
+          + (", ".join(f"{j} {100 * v:.1f}%" for j, v in bent.items()) or "none"))
+    if bal:
+        print(f"retargeted only: {'upright' if bal['upright_retargeted'] else 'FELL'} "
+              f"(tilt {bal['max_tilt_retargeted_deg']:.0f} deg); balanced (the CSV):")
+        _print_balance({m.name: bal})
+
+
+def _balance_import(clip, m, info):
+    """The balance step on an imported motion, performed in MuJoCo: (the balanced Motion, its report)."""
+    from . import human
+    from .balance import balance_and_perform, person_from_clip, rhythmic_clip_times
+    from .motion import Motion
+    from .sim import perform_many
+
+    periodic = info is not None
+    t_clip = rhythmic_clip_times(info, len(m)) if periodic else m.t
+    person = person_from_clip(clip, t_clip)
+    (b, s), = balance_and_perform([(m.t, m.q, person)], periodic=periodic)
+    plain = perform_many([(m.t, m.q)], record_hz=m.rate_hz)[0]
+    summary = human.balance_summary(m, (b, s), (b, s), person)
+    out = {"upright_retargeted": bool(plain.upright), "max_tilt_retargeted_deg": round(float(plain.tilt_deg.max()), 3),
+           "instructed": summary["instructed"], "retargeted_knee_range_deg": summary["retargeted_knee_range_deg"],
+           "limits": summary["limits"]}
+    return Motion(m.name, m.t, b.q, m.joint_names), out
 
 
 def cmd_human(a):
@@ -363,8 +428,32 @@ def cmd_human(a):
     print(f"{'summed error':<18}" + "".join(f"{sum(res['errors_deg'][m].values()):>10.1f}" for m in order))
     print(f"total cost {res['total_cost']} (from scratch {res['scratch']['total_cost']})")
     if "upright" in res:
+        print("physics (retargeted only): "
+              + ", ".join(f"{short(m)} {'upright' if u else 'FELL'}" for m, u in res["upright_retargeted"].items()))
+        print("physics (instructed): "
+              + ", ".join(f"{short(m)} {'upright' if u else 'FELL'}" for m, u in res["upright_instructed"].items()))
         print("physics (imitative): "
-              + ", ".join(f"{m} {'upright' if u else 'FELL'}" for m, u in res["upright"].items()))
+              + ", ".join(f"{short(m)} {'upright' if u else 'FELL'}" for m, u in res["upright"].items()))
+    if "balance" in res:
+        _print_balance(res["balance"])
+
+
+def _print_balance(bal):
+    """The balance step's metrics, one row per exercise (instructed, in physics), and its limits."""
+    print(f"\nbalance step (instructed motion, physics): {'exercise':<16} end-effector error mm (hands, feet) | "
+          "skating mm/s | clipped | tilt deg | CoM margin mm | knee range deg | foot lift mm")
+    for n, b in bal.items():
+        m = b["instructed"]
+        ee = m.get("end_effector_error_mm")
+        hands = f"{(ee['l_hand'] + ee['r_hand']) / 2:5.0f}" if ee else "    -"
+        feet = f"{(ee['l_foot'] + ee['r_foot']) / 2:4.0f}" if ee else "   -"
+        print(f"  {n:<16} {'upright' if m['upright'] else 'FELL':<7} {hands} {feet} | "
+              f"{m['foot_skating_mm_s']['mean']:5.1f} | {100 * m['clipped_share']:4.0f}% | {m['max_tilt_deg']:5.1f} | "
+              f"{m['com_margin_mm']['min']:5.1f} | {m['knee_range_deg']:4.0f} of "
+              f"{b['retargeted_knee_range_deg']:4.0f} | "
+              f"{max(m['foot_lift_mm'].values()):5.1f}")
+        for note in b["limits"]:
+            print(f"      - {note}")
 
 
 def _factors(text, what):
@@ -477,10 +566,15 @@ def build_parser():
     mc.add_argument("--labels", help="exercise labels at 10 fps (CMU mocap6dataset format)")
     mc.add_argument("--segment", help="exercise to cut: JumpJack, Jog, Squat, KneeRaise, ArmCircle, Twist, ...")
     mc.add_argument("--out", help="motion CSV (default ./<name>.csv)")
+    mc.add_argument("--no-balance", action="store_true",
+                    help="write the retargeted angles as they are (no balance step, no physics)")
+    mc.add_argument("--skeleton-map", help="JSON bone name -> role map (default: the built-in CMU, Mixamo and "
+                    "Hips/Chest/LeftShoulder/... maps, chosen automatically; docs/mocap.md)")
+    mc.add_argument("--cutoff", default="8", help="low-pass cut-off, Hz (8); below half the capture rate")
     mc.add_argument("--json", action="store_true")
     mc.set_defaults(fn=cmd_import_mocap)
     hu = sub.add_parser("human", help="reuse across people: learn subject 13's exercises, imitate subject 14's")
-    hu.add_argument("--data", help="CMU folder (default ../shared/mocap/cmu)")
+    hu.add_argument("--data", help="CMU folder (default ../shared/mocap/cmu, else the excerpt in data/mocap/cmu)")
     hu.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")
     hu.add_argument("--json", action="store_true")
     hu.set_defaults(fn=cmd_human)

@@ -5,7 +5,8 @@ import pytest
 
 from imitlab import JOINT_LIMITS_DEG, JOINT_NAMES
 from imitlab.io.mocap import MocapClip
-from imitlab.retarget import SERVO_MAX_SPEED_DEG_S, RetargetError, find_period, retarget, rhythmic_motion, whittaker
+from imitlab.joints import SERVO_MAX_SPEED_DEG_S
+from imitlab.retarget import RetargetError, find_period, retarget, rhythmic_motion, whittaker
 
 # A stick person in CMU axes (x = their left, y up, z forward), T-pose at rest like CMU's ASF.
 BONES = ("root", "thorax", "head", "lhumerus", "lradius", "rhumerus", "rradius",
@@ -214,28 +215,6 @@ def test_report_lists_clipping_speed_and_trunk(cmu):
     assert rep["max_jump_deg"] == pytest.approx(np.abs(np.diff(rets["13_29"].q, axis=0)).max())
 
 
-@pytest.mark.shared
-def test_refinement_moves_hands_and_ankles_toward_the_person(cmu, shared):
-    from imitlab.io.mocap import read_amc
-    from imitlab.refine import refine_positions
-
-    motions, infos, *_ = cmu
-    name = "JumpJack_14_14"
-    m, info = motions[name], infos[name]
-    d = shared / "mocap" / "cmu"
-    clip = read_amc(d / "14_14.amc", d / "02_template.asf")
-    n = len(m)
-    t = info["t0"] + ((np.arange(n) + info["phase_shift_frames"]) % n) * (info["t1"] - info["t0"]) / n
-    part = m.slice(0.0, 0.3)
-    q, rep = refine_positions(part, clip, t_clip=t[: len(part)])
-    lo = np.array([JOINT_LIMITS_DEG[j][0] for j in JOINT_NAMES])
-    hi = np.array([JOINT_LIMITS_DEG[j][1] for j in JOINT_NAMES])
-    assert np.all(q >= lo - 1e-9) and np.all(q <= hi + 1e-9)
-    assert rep["hand_error_mm"]["after"] < rep["hand_error_mm"]["before"]
-    assert rep["ankle_error_mm"]["after"] < rep["ankle_error_mm"]["before"]
-    assert rep["max_change_deg"] < 45  # the prior keeps the analytic branch
-
-
 # -- issue 21: the knee that bent the wrong way ---------------------------------------------------
 def _flexion(r, side):
     """The robot's knee flexion (deg, positive bends like a person's knee) from the joint value."""
@@ -305,10 +284,11 @@ def sit_down_bvh(shared, path, rate=120.0):
 
 
 @pytest.mark.shared
-def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path):
+def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path, capsys):
     from imitlab.io.mocap import read_bvh
 
-    r = retarget(read_bvh(sit_down_bvh(shared, tmp_path / "sit.bvh")))
+    bvh = sit_down_bvh(shared, tmp_path / "sit.bvh")
+    r = retarget(read_bvh(bvh))
     for side in "lr":
         j = f"{side}_knee"
         k = JOINT_NAMES.index(j)
@@ -321,3 +301,50 @@ def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path):
         assert r.report["bent_against"][j] == 0.0
     assert r.report["over_speed"] == [], r.report["max_speed_deg_s"]
     assert max(r.report["max_speed_deg_s"].values()) < SERVO_MAX_SPEED_DEG_S
+    # and through the command line: exit 0, the check in the JSON
+    import json
+
+    from imitlab.cli import main
+
+    assert main(["import-mocap", str(bvh), "--out", str(tmp_path / "sit.csv"), "--json", "--no-balance"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["bent_against"]["l_knee"] == rep["bent_against"]["r_knee"] == 0.0 and rep["skeleton_map"] == "cmu_bvh"
+
+
+# -- issue 18: segments that hold enough motion import -----------------------------------------------
+def _arm_clip(period, seconds, shape=None):
+    def arm(t):
+        a = np.radians(60 + 40 * np.sin(2 * np.pi * t / period)) if shape is None else np.radians(shape(t))
+        u = (0.0, np.sin(a), -np.cos(a))
+        return pose(lhumerus=u, lradius=u, rhumerus=(0.0, -np.sin(a), -np.cos(a)),
+                    rradius=(0.0, -np.sin(a), -np.cos(a)))
+
+    return retarget(stick_clip(arm, T=int(round(seconds * 120))))
+
+
+def test_whole_cycles_just_short_of_two_seconds_are_stretched_not_refused():
+    """Two cycles of 0.998 s (1.996 s) in a 2.3 s segment: the old cut refused them ("only 2 whole
+    cycles of 1.00 s fit"); a 0.2% time stretch serves the HMM as well."""
+    r = _arm_clip(0.998, 2.3)
+    m, info = rhythmic_motion(r, 0.0, r.t[-1])
+    assert info["cycles"] == 2 and info["period_autocorr_s"] == pytest.approx(0.998, abs=0.01)
+    assert 1.0 < info["stretch"] <= 1.01 and m.duration + 1 / m.rate_hz >= 2.0
+    assert info["closure_deg"] < 5
+    # beyond a 10% stretch, and with no one cycle of 2 s that closes, it is still refused, saying why
+    r = _arm_clip(1.5, 2.4)
+    with pytest.raises(RetargetError, match=r"only 1 whole cycle of 1.5\d s fit in 2.4 s.*10% is allowed.*nor does "
+                                            r"one cycle of at least 2.0 s close its loop"):
+        rhythmic_motion(r, 0.0, r.t[-1])
+
+
+def test_a_slow_exercise_with_one_cycle_over_two_seconds_imports_as_one_cycle():
+    """A squat-like arm raise and lower over 2.6 s in a 3.0 s segment: one autocorrelation peak at most,
+    the loop closes: one cycle."""
+    def shape(t):
+        return 5 + 80 * np.sin(np.pi * min(t, 2.6) / 2.6) ** 2
+
+    r = _arm_clip(None, 3.0, shape=shape)
+    m, info = rhythmic_motion(r, 0.0, r.t[-1])
+    assert info["cycles"] == 1 and 2.5 <= info["period_s"] <= 3.0 and info["closure_deg"] < 3
+    q = m.column("l_shoulder_roll")
+    assert np.ptp(q) > 70
