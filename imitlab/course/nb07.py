@@ -91,11 +91,9 @@ def check_variant(fn) -> Feedback:
     t = np.arange(150) / rate
     q = 40.0 + 25.0 * np.sin(2 * np.pi * t / 3.0) + 8.0 * np.sin(6 * np.pi * t / 3.0)
     for tempo, amp in ((1.25, 1.0), (0.8, 1.0), (1.0, 0.9), (1.25, 1.1)):
-        got, bad = call(fn, t.copy(), q.copy(), rate, tempo, amp)
+        got, bad = call(fn, t.copy(), q.copy(), rate, tempo, amp, returns="t2, q2")
         if bad is not None:
             return bad
-        if got is None:
-            return no("your function returns None: end it with return t2, q2")
         try:
             t2, q2 = (np.asarray(x, dtype=float) for x in got)
         except (TypeError, ValueError):
