@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..elements import element_angles
-from .feedback import Feedback, call_array, call_float, no, num, ok
+from .feedback import Feedback, call, call_array, call_float, no, num, ok
 
 __all__ = ["check_expected_elements", "check_offset", "check_tau_scale", "check_variant"]
 
