@@ -64,7 +64,7 @@ from .elements import MotionElements
 from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
-from .symbols import MotionSymbol, decode_many, fit_symbols
+from .symbols import MotionSymbol, decode_many, fit_symbols, soften_many
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
            "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "prefill_references",
@@ -676,10 +676,10 @@ class Imitator:
                                joint in learn)]
         # Learning part (eq. 9): λ_A of every joint learned here by one batched Baum-Welch
         symbols = dict(zip(learn_now, self.fit_symbols([O[:, j] for j in learn_now]), strict=True))
-        for j in symbols:  # the emission model (issue 17): soft elements of Pos_A
-            w = emission_weights(pos_obs[:, j], motion.joint_names[j], c, self.elements)
-            if w is not None:
-                symbols[j].soften(O[:, j], w)
+        soft = {j: emission_weights(pos_obs[:, j], motion.joint_names[j], c, self.elements) for j in symbols}
+        soft = {j: w for j, w in soft.items() if w is not None}
+        if soft:  # the emission model (issue 17): soft elements of Pos_A, one batched soft M-step
+            soften_many([symbols[j] for j in soft], [O[:, j] for j in soft], list(soft.values()))
         results = {}
         for j, joint in enumerate(motion.joint_names):
             lls, score, familiar = judged[joint]

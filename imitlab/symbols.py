@@ -42,7 +42,7 @@ from .baum_welch import fit_left_to_right
 from .config import EMISSION_FLOOR, TRANSITION_FLOOR, ImitatorConfig
 
 __all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch", "decode_many", "expected_elements",
-           "fit_symbols", "apply_floors", "FIT_BACKEND", "FIT_BACKENDS"]
+           "fit_symbols", "apply_floors", "FIT_BACKEND", "FIT_BACKENDS", "posteriors", "soften_many"]
 
 #: The Baum-Welch that :meth:`MotionSymbol.fit` and :func:`fit_symbols` use unless told otherwise:
 #: ``"batched"`` (numpy, many symbols at once; equal to hmmlearn to 1e-9, faster, no scikit-learn
@@ -316,23 +316,7 @@ class MotionSymbol:
         angle near its element's edge also emits the neighbour.  A new emission array replaces the
         old one (a λ shared with a cache is not changed).
         """
-        from hmmlearn.hmm import CategoricalHMM
-
-        self._fitted()
-        o = self._check_obs(obs)
-        w = np.asarray(weights, dtype=float)
-        if w.shape != (len(o), self.n_levels) or not np.all(np.isfinite(w)) or np.any(w < 0):
-            raise ValueError(f"weights must be finite, >= 0 and of shape ({len(o)}, {self.n_levels}), "
-                             f"got shape {w.shape}")
-        hmm = CategoricalHMM(n_components=self.n_states, n_features=self.n_levels, init_params="", params="")
-        hmm.startprob_, hmm.transmat_, hmm.emissionprob_ = self.startprob_, self.transmat_, self.emissionprob_
-        gamma = hmm.predict_proba(o.reshape(-1, 1))  # γ_t(k), (T, N)
-        occ = gamma.sum(axis=0)
-        held = occ > 1e-12
-        B = np.array(self.emissionprob_, dtype=float)
-        B[held] = (gamma.T @ w)[held] / occ[held, None]
-        B = np.maximum(B, self.emission_floor)
-        self.emissionprob_ = B / B.sum(axis=1, keepdims=True)
+        soften_many([self], [obs], [weights])
         return self
 
     def initial_params(self, obs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -465,6 +449,60 @@ def decode_many(symbols, obs, *, complete_pass: bool = False):
     o = np.stack([s._check_obs(row) for s, row in zip(symbols, o, strict=False)])
     return viterbi_batch(o, np.stack([s.startprob_ for s in symbols]), np.stack([s.transmat_ for s in symbols]),
                          np.stack([s.emissionprob_ for s in symbols]), complete_pass=complete_pass)
+
+
+def posteriors(symbols, obs) -> list:
+    """γ_t(k) = P(q_t = S_k | O, λ) of each sequence under its fitted symbol (scaled forward-backward,
+    batched over the symbols that share N and T)."""
+    out = [None] * len(symbols)
+    groups: dict = {}
+    for b, (sym, o) in enumerate(zip(symbols, obs, strict=True)):
+        groups.setdefault((sym.n_states, len(o)), []).append(b)
+    for (_, T), members in groups.items():
+        O = np.stack([np.asarray(obs[b], dtype=np.int64) for b in members])  # (G, T)
+        A = np.stack([symbols[b].transmat_ for b in members])  # (G, N, N)
+        pi = np.stack([symbols[b].startprob_ for b in members])  # (G, N)
+        E = np.stack([symbols[b].emissionprob_ for b in members])  # (G, N, Q)
+        Bt = np.take_along_axis(E, O[:, None, :], axis=2).transpose(2, 0, 1)  # (T, G, N)
+        alpha = np.empty_like(Bt)
+        c = np.empty(Bt.shape[:2])
+        a = pi * Bt[0]
+        for t in range(T):
+            if t:
+                a = np.einsum("gi,gij->gj", alpha[t - 1], A) * Bt[t]
+            c[t] = a.sum(axis=1)
+            alpha[t] = a / c[t][:, None]
+        beta = np.ones_like(Bt)
+        for t in range(T - 2, -1, -1):
+            beta[t] = np.einsum("gij,gj->gi", A, Bt[t + 1] * beta[t + 1]) / c[t + 1][:, None]
+        gamma = alpha * beta
+        gamma /= gamma.sum(axis=2, keepdims=True)
+        for k, b in enumerate(members):
+            out[b] = gamma[:, k, :]
+    return out
+
+
+def soften_many(symbols, obs, weights) -> list:
+    """:meth:`MotionSymbol.soften` of many fitted symbols at once (the posteriors batched)."""
+    symbols = list(symbols)
+    seqs = [s._check_obs(o) for s, o in zip(symbols, obs, strict=True)]
+    for s in symbols:
+        s._fitted()
+    ws = []
+    for s, o, w in zip(symbols, seqs, weights, strict=True):
+        w = np.asarray(w, dtype=float)
+        if w.shape != (len(o), s.n_levels) or not np.all(np.isfinite(w)) or np.any(w < 0):
+            raise ValueError(f"weights must be finite, >= 0 and of shape ({len(o)}, {s.n_levels}), "
+                             f"got shape {w.shape}")
+        ws.append(w)
+    for s, w, gamma in zip(symbols, ws, posteriors(symbols, seqs), strict=True):
+        occ = gamma.sum(axis=0)
+        held = occ > 1e-12
+        B = np.array(s.emissionprob_, dtype=float)
+        B[held] = (gamma.T @ w)[held] / occ[held, None]
+        B = np.maximum(B, s.emission_floor)
+        s.emissionprob_ = B / B.sum(axis=1, keepdims=True)
+    return symbols
 
 
 def fit_symbols(symbols, obs, *, backend: str | None = None) -> list:
