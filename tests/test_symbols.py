@@ -137,3 +137,15 @@ def test_soft_emissions_share_only_where_the_angle_was_near_an_edge():
     np.testing.assert_allclose(soft.emissionprob_.sum(axis=1), 1.0)
     with pytest.raises(ValueError, match="weights"):
         MotionSymbol(5, n).fit(O, weights=np.ones((len(O), n + 1)))
+
+
+def test_batched_posteriors_equal_hmmlearns():
+    """symbols.posteriors (the soft M-step's γ) is hmmlearn's predict_proba, for several symbols at once."""
+    from imitlab.symbols import posteriors
+    rng = np.random.default_rng(3)
+    seqs = [rng.integers(0, 10, 56), rng.integers(0, 10, 56), rng.integers(0, 10, 40)]
+    syms = [MotionSymbol(20, 10).fit(o) for o in seqs]
+    for s, o, g in zip(syms, seqs, posteriors(syms, seqs), strict=True):
+        h = CategoricalHMM(n_components=20, n_features=10, init_params="", params="")
+        h.startprob_, h.transmat_, h.emissionprob_ = s.startprob_, s.transmat_, s.emissionprob_
+        np.testing.assert_allclose(g, h.predict_proba(o.reshape(-1, 1)), atol=1e-10)
