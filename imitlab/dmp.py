@@ -342,17 +342,22 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
     if plain:
         out[:, plain] = rollout([xis[k] for k in plain], n_frames, dt, offset_mode=offset_mode, substeps=substeps)
     t = np.arange(n_frames) * dt
+    n_dense = 400
+    by_period: dict = {}
     for k, x in enumerate(xis):
-        if x.t0 == 0:
-            continue
-        period = x.period
-        ym0 = float(x.y_m) if np.ndim(x.y_m) == 0 else float(np.asarray(x.y_m)[0])
-        shape_xi = x.replace(t0=0.0, y_m=0.0, y0=x.y0 - ym0)  # the oscillation about 0
-        n_dense = 400
-        dense = rollout([shape_xi], n_dense, period / n_dense, substeps=substeps)[:, 0]
-        ts_k = t + x.t0
-        out[:, k] = np.interp(ts_k % period, np.arange(n_dense) * period / n_dense, dense, period=period) \
-            + _ym_at(x, ts_k, period)
+        if x.t0 != 0:
+            by_period.setdefault(float(x.period), []).append(k)
+    for period, ks in by_period.items():  # one dense rollout per period (a motion's joints share it)
+        shapes = []
+        for k in ks:
+            x = xis[k]
+            ym0 = float(x.y_m) if np.ndim(x.y_m) == 0 else float(np.asarray(x.y_m)[0])
+            shapes.append(x.replace(t0=0.0, y_m=0.0, y0=x.y0 - ym0))  # the oscillation about 0
+        dense = rollout(shapes, n_dense, period / n_dense, substeps=substeps)
+        grid = np.arange(n_dense) * period / n_dense
+        for i, k in enumerate(ks):
+            ts_k = t + xis[k].t0
+            out[:, k] = np.interp(ts_k % period, grid, dense[:, i], period=period) + _ym_at(xis[k], ts_k, period)
     return out + np.asarray(y_m_shift, float)
 
 
