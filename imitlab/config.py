@@ -26,7 +26,8 @@ from .joints import JOINT_NAMES
 from .paper import FIG7_MAX_MODIFIED_DEG, N_LEVELS, N_STATES, PAPER_DEFAULTS, THRESHOLD
 
 __all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
-           "EMISSION_FLOOR", "TRANSITION_FLOOR", "N_KERNELS", "KNOWLEDGE_FIELDS", "LEGACY_READINGS",
+           "EMISSION_FLOOR", "EMISSION_BLUR_DEG", "EMISSION_SWEEP", "TRANSITION_FLOOR", "N_KERNELS",
+           "KNOWLEDGE_FIELDS", "LEGACY_READINGS",
            "HUMAN_EMISSION_FLOOR", "HUMAN_READINGS"]
 
 #: Default observation rate of the HMMs, frames per second (docs/results.md: why 10 Hz).
@@ -37,6 +38,12 @@ REFERENCE_FRAMES = 56
 #: numerical guard: an element a state never emitted costs log(1e-10) ≈ −23 per frame, so it is
 #: unfamiliar (docs/readings.md; the former 1e-3 made such frames cost only −6.9).
 EMISSION_FLOOR = 1e-10
+#: Default emission blur: the standard deviation, in degrees, of how far two performances of one
+#: motion differ at the same phase (imitlab.elements.element_weights; docs/readings.md measures it).
+EMISSION_BLUR_DEG = 0.5
+#: Default emission sweep: the share of the angles a frame sweeps through (pos ± |v| Δt / 2) that a
+#: state's emissions cover (imitlab.elements.element_weights; docs/readings.md measures it).
+EMISSION_SWEEP = 0.5
 #: The emission floor of imitlab before it read the paper's model faithfully (``legacy`` readings).
 LEGACY_EMISSION_FLOOR = 1e-3
 #: Default transition floor: the least probability of staying in a state and of moving on.
@@ -76,6 +83,14 @@ class ImitatorConfig:
     transition_floor : float
         Least probability of staying in a state and of moving on, in [0, 0.5] (keeps the model
         elastic in time).
+    emission_blur_deg : float
+        One emission model for every instructor: after Baum-Welch each state emits the elements of
+        the angles its frames stand for, blurred by a Gaussian of this many degrees
+        (:func:`imitlab.elements.element_weights`); an element beyond the blur still costs the floor.
+    emission_sweep : bool
+        Those angles include all the joint sweeps through within the frame (pos ± |v| Δt / 2): a
+        performance sampled at another phase of the frame reads one of them.  Off, with a blur of 0,
+        the emissions are the plain HMM's.
     complete_pass : bool
         The Viterbi path must end in the last state S_N: a left-to-right HMM (Fig. 1) is traversed
         from S_1 to S_N (default True; False lets a path stop in any state, the former default).
@@ -87,15 +102,31 @@ class ImitatorConfig:
         Reading of eq. 13: Y_m^recog plus E_A − D_recog ("additive"), or E_A − D_recog alone.
     offset_window : float
         E_A − D_recog is averaged over this many HMM states' length (0: used raw).
+    phase_align : bool
+        Beyond the paper: the observation fixes A's phase only to within half an observation frame,
+        so the modified primitive's phase is shifted within ±half a frame (11 steps) to where
+        Pos_recog^imit is closest to Pos_A (the primitive's ``t0``).
+    offset_median : bool
+        Before the average, a running median over the same window: a difference of E_A and
+        D_recog shorter than half the window — one Viterbi path changing state a frame before the
+        other — is dropped, a lasting one is kept.
     offset_mode : {"output", "attractor"}
         A per-frame Y_m shifts the output directly, or is fed through eq. 4's attractor.
-    reference : {"expected", "nearest"}
-        How D_recog is read: recog's own observation decoded by λ_recog (eq. 10), or eq. 11 as
-        printed (nearest elements of Pos_recog^imit).
-    amplitude : {"keep", "spread"}
-        Eq. 12 keeps r0 of recog ("keep"); "spread" scales r0 by the spread of E_A against D_recog
-        (std E_A / std D_recog, within [1/4, 4]), so a smaller or larger copy is modified in amplitude
-        too (beyond the paper, which says amplitude can be modified through r0 but does not).
+    reference : {"expected", "nearest", "recorded"}
+        How D_recog is read.  ``"expected"``: Pos_recog^imit as modified by τ, r0 and the mean (eq. 11's
+        trajectory), observed where A was, quantised (eq. 7) and decoded by λ_recog, its expected
+        elements (eq. 10) — recog read exactly as A is read, so E_A − D_recog carries only what τ and
+        r0 do not.  ``"nearest"``: eq. 11 as printed, the nearest elements of that trajectory.
+        ``"recorded"``: the element vector λ_recog was trained on, stretched to T_A frames (the
+        reading before issue 17).
+    amplitude : {"observed", "keep", "spread"}
+        ``"observed"`` (beyond eq. 12, which keeps r0): r0 scaled by A's spread against recog's (std of
+        Pos_A / std of Pos_recog^imit at the observation rate, within [1/4, 4]) and the constant part
+        of Y_m moved to A's mean — the paper names r0 the amplitude and Y_m the offset (§II-D).
+        ``"keep"``: eq. 12 as printed.  ``"spread"``: r0 from std E_A / std D_recog (quantised).
+    tau_from : {"seconds", "frames"}
+        Eq. 14's T_A / T_recog from the two motions' durations in seconds (default), or from their
+        frame counts at the observation rate (rounded: 56/45 = 1.244 for a true 1.249).
     verify : bool
         Verified reuse (beyond the paper): a modified joint whose imitative trajectory is more than
         ``tolerance_deg`` from the observation (eq. 16) is learned instead.
@@ -121,15 +152,24 @@ class ImitatorConfig:
                                                                          knowledge=True))
     transition_floor: float = field(default=TRANSITION_FLOOR, metadata=_doc("least transition probability",
                                                                              knowledge=True))
+    emission_blur_deg: float = field(default=EMISSION_BLUR_DEG, metadata=_doc("emission blur, deg", knowledge=True))
+    emission_blur_rel: float = field(default=0.0, metadata=_doc("emission blur per degree from the mean",
+                                                                 knowledge=True))
+    emission_sweep: float = field(default=EMISSION_SWEEP, metadata=_doc("share of a frame's sweep the emissions cover",
+                                                              knowledge=True))
     complete_pass: bool = field(default=True, metadata=_doc("Viterbi path ends in S_N"))
     normalized_threshold: bool = field(default=False, metadata=_doc("length-normalised Th"))
     reference_frames: int = field(default=REFERENCE_FRAMES, metadata=_doc("frames the normalised Th refers to"))
     offset: str = field(default="additive", metadata=_doc("reading of eq. 13", choices=("additive", "literal")))
-    offset_window: float = field(default=1.5, metadata=_doc("offset average, in states"))
+    offset_window: float = field(default=2.5, metadata=_doc("offset average, in states"))
+    phase_align: bool = field(default=True, metadata=_doc("align recog's phase with A's within half a frame"))
+    offset_median: bool = field(default=True, metadata=_doc("running median of E_A − D_recog before the average"))
     offset_mode: str = field(default="output", metadata=_doc("how a per-frame Y_m acts",
                                                              choices=("output", "attractor")))
-    reference: str = field(default="expected", metadata=_doc("how D_recog is read", choices=("expected", "nearest")))
-    amplitude: str = field(default="keep", metadata=_doc("r0 of eq. 12", choices=("keep", "spread")))
+    reference: str = field(default="expected", metadata=_doc("how D_recog is read",
+                                                             choices=("expected", "nearest", "recorded")))
+    amplitude: str = field(default="observed", metadata=_doc("r0 of eq. 12", choices=("observed", "keep", "spread")))
+    tau_from: str = field(default="seconds", metadata=_doc("T_A / T_recog of eq. 14", choices=("seconds", "frames")))
     verify: bool = field(default=False, metadata=_doc("verified reuse: learn a modified joint beyond the tolerance",
                                                       cli="verify"))
     tolerance_deg: float = field(default=FIG7_MAX_MODIFIED_DEG,
@@ -164,13 +204,16 @@ class ImitatorConfig:
         integer("n_kernels", 1, MAX_KERNELS)
         number("emission_floor", lambda v: 0 < v < 1 / self.n_levels, f"in (0, 1/N_q = {1 / self.n_levels:g})")
         number("transition_floor", lambda v: 0 <= v <= 0.5, "in [0, 0.5]")
+        number("emission_blur_deg", lambda v: 0 <= v <= 90, "a number of degrees in [0, 90]")
+        number("emission_blur_rel", lambda v: 0 <= v <= 1, "a fraction in [0, 1]")
+        number("emission_sweep", lambda v: 0 <= v <= 1, "a fraction of a frame in [0, 1]")
         integer("reference_frames", 1, 10**6)
         number("offset_window", lambda v: v >= 0, "a number >= 0 (states)")
         number("tolerance_deg", lambda v: v > 0, "a positive number of degrees")
         for f in fields(self):
             if f.metadata.get("choices") and getattr(self, f.name) not in f.metadata["choices"]:
                 bad(f.name, " or ".join(repr(c) for c in f.metadata["choices"]))
-        for name in ("complete_pass", "normalized_threshold", "verify"):
+        for name in ("complete_pass", "normalized_threshold", "verify", "offset_median", "phase_align"):
             if not isinstance(getattr(self, name), (bool, int)) or getattr(self, name) not in (0, 1):
                 bad(name, "True or False")
             object.__setattr__(self, name, bool(getattr(self, name)))
@@ -231,15 +274,10 @@ class ImitatorConfig:
 #: ``ImitatorConfig(**LEGACY_READINGS)``.
 LEGACY_READINGS = {"complete_pass": False, "emission_floor": LEGACY_EMISSION_FLOOR}
 
-#: Emission floor for a human instructor (imitlab.human; docs/results.md measures it).  A robot
-#: replays its motions exactly, so an element its λ never emitted should cost log(1e-10) ≈ −23.  A
-#: person never repeats a motion exactly: two people's jumping jacks, 5–6° apart on average, differ
-#: in a handful of the 22 elements, and at −23 each that alone passes Th = −100.  At 1e-4 such an
-#: element costs −9.2, so about ten of them fit under Th; a different exercise (knee raises under
-#: jumping-jack knowledge) still scores −206 or less.
+#: The human instructor's emission floor before issue 17 (one emission model for every instructor
+#: since): kept only as an option that nothing uses by default, ``ImitatorConfig(**HUMAN_READINGS)``.
 HUMAN_EMISSION_FLOOR = 1e-4
-#: The readings of the human-instructor experiment: the defaults with :data:`HUMAN_EMISSION_FLOOR`,
-#: ``ImitatorConfig(**HUMAN_READINGS)``.
+#: The former human-instructor readings, an option (docs/results.md compares them).
 HUMAN_READINGS = {"emission_floor": HUMAN_EMISSION_FLOOR}
 
 #: Command-line option name → field (``--states`` is N, …); the CLI and the sweeps read this.

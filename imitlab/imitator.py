@@ -8,9 +8,10 @@ For each joint of an instructed motion A:
 2. If log P(O_A | λ_recog) < Th_familiar, or the joint knows nothing yet, **learn** (§III-B):
    Baum-Welch λ_A, rhythmic-DMP ξ_A, DB_K ∪= {(λ_A, ξ_A)} (eq. 9), generate Pos_A^imit.
 3. Otherwise **modify** (§III-C): E_A from λ_recog's emissions along the Viterbi path (eq. 10);
-   generate Pos_recog^imit stretched to A's length and quantise it into D_recog (eq. 11);
-   ξ_recog→A keeps W and r0 (eq. 12), takes the per-frame offset Y_m from E_A − D_recog (eq. 13)
-   and τ scaled by T_A / T_recog (eq. 14); DB_M ∪= {ξ_recog→A} (eq. 15); generate Pos_A^imit.
+   Pos_recog^imit generated with A's duration (eq. 14: τ scaled by T_A / T_recog in seconds) and,
+   beyond eq. 12, A's amplitude and mean (r0 and the constant part of Y_m from Pos_A against
+   Pos_recog^imit), observed and decoded as A is into D_recog (eq. 11); the per-frame Y_m from
+   E_A − D_recog (eq. 13); DB_M ∪= {ξ_recog→A} (eq. 15); generate Pos_A^imit.
 
 The decision rule
 -----------------
@@ -27,21 +28,27 @@ Reading eq. 13 and 14
 * Eq. 13, *additive* (default): y_m_i = y_m^recog + (e_A_i − d_recog_i).  Read literally, eq. 13
   *replaces* y_m by e_A_i − d_recog_i, a difference near 0°, which moves the oscillation's centre
   to about 0° whatever the joint's learned offset was; ``offset="literal"`` does that, to compare.
-* E_A − D_recog is averaged over ``offset_window`` states' length, 1.5 · T_A / N frames by default
-  (``offset_window=0`` uses it raw).  Within a state E_A is one value (the state's mean element),
-  so the raw difference steps at every state change (docs/results.md measures the window).
+* E_A − D_recog is taken through a running median and averaged over ``offset_window`` states'
+  length, 2.5 · T_A / N frames by default (``offset_window=0`` uses it raw): two Viterbi paths
+  that change state a frame or two apart make a short, large difference (a state's mean element
+  against the next one's) that is not a difference of the motions.  With ``amplitude="observed"``
+  its mean is removed: A's mean is already the observed one.
 * D_recog, ``reference="expected"`` (default): eq. 10 and eq. 11 estimate A and recog in two
   different ways — E_A is a state's *mean* element, D_recog the *nearest* element — so their
   difference is never zero, not even when A is recog itself (docs/results.md measures it).
-  imitlab reads recog the way it reads A: the element vector λ_recog was trained on, stretched
-  to T_A frames, decoded by λ_recog, and its expected elements (eq. 10) are D_recog.  Then
-  imitating a motion twice reproduces it exactly.  ``reference="nearest"`` is eq. 11 as
-  printed: the nearest elements of Pos_recog^imit.
+  imitlab reads recog the way it reads A: Pos_recog^imit, already modified in τ, r0 and mean,
+  observed at A's frames, quantised (eq. 7) and decoded by λ_recog, its expected elements
+  (eq. 10) are D_recog.  Then E_A − D_recog is what τ, r0 and the mean do not already give.
+  ``reference="nearest"`` is eq. 11 as printed (the nearest elements of that trajectory),
+  ``reference="recorded"`` the reading before issue 17 (the element vector λ_recog was trained
+  on, stretched to T_A frames).
 * A per-frame Y_m shifts the output frame by frame (``offset_mode="output"``, default), which is
   what a constant y_m does; ``"attractor"`` feeds it through eq. 4, whose lag smears it.
 * Eq. 14 writes τ^recog→A = T_A / T_recog, with the learned τ taken as the unit; imitlab stores τ
-  in seconds, so the modified τ is τ_recog · T_A / T_recog, with T counted in frames at the
-  observation rate.
+  in seconds, so the modified τ is τ_recog · T_A / T_recog, with T the two durations in seconds
+  (``tau_from="seconds"``; ``"frames"`` counts frames at the observation rate, which rounds).
+* Eq. 12 keeps r0; the paper names r0 the amplitude (§II-D), and imitlab's default
+  ``amplitude="observed"`` scales it by A's spread against recog's (our extension).
 """
 
 from __future__ import annotations
@@ -57,11 +64,11 @@ from .elements import MotionElements
 from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
-from .symbols import MotionSymbol, decode_many, fit_symbols
+from .symbols import MotionSymbol, decode_many, fit_symbols, soften_many
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
-           "observe", "familiarity", "judge", "decide", "modify", "prefill_references", "within_range",
-           "OBS_RATE_HZ", "REFERENCE_FRAMES"]
+           "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "prefill_references",
+           "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
 
 
 def smooth_periodic(x, width: float) -> np.ndarray:
@@ -78,6 +85,18 @@ def smooth_periodic(x, width: float) -> np.ndarray:
     if n <= len(k):
         return np.full(n, x.mean())
     return (x[(np.arange(n)[:, None] + k) % n] * w).sum(axis=1)
+
+
+def median_periodic(x, width: float) -> np.ndarray:
+    """Centred running median over the odd number of frames nearest ``width`` (at least 3), wrapping
+    around the period: a difference that lasts less than half the window is dropped."""
+    x = np.asarray(x, dtype=float)
+    k = max(3, int(round(width)) // 2 * 2 + 1)
+    n = len(x)
+    if n < k or width <= 1:
+        return x.copy()
+    half = k // 2
+    return np.median(x[(np.arange(n)[:, None] + np.arange(-half, half + 1)) % n], axis=1)
 
 
 def within_range(q, joint_names) -> np.ndarray:
@@ -120,6 +139,21 @@ def observe(motion: Motion, config: ImitatorConfig, elements: MotionElements) ->
 def n_observed(motion: Motion, config: ImitatorConfig) -> int:
     """T_obs: the number of frames :func:`observe` gives for ``motion``."""
     return int(round(len(motion) / motion.rate_hz * config.obs_rate_hz))
+
+
+def emission_weights(pos, joint: str, config: ImitatorConfig, elements: MotionElements):
+    """The soft elements of Pos_A that the emission model of ``config`` learns from
+    (:func:`imitlab.elements.element_weights`), or None for the plain HMM (no sweep, no blur)."""
+    c = config
+    if c.emission_blur_deg > 0 or c.emission_sweep > 0 or c.emission_blur_rel > 0:
+        return elements.weights(pos, joint, dt=1.0 / c.obs_rate_hz, blur_deg=c.emission_blur_deg,
+                                sweep=c.emission_sweep, blur_rel=c.emission_blur_rel)
+    return None
+
+
+def fit_symbol(O, pos, joint: str, config: ImitatorConfig, elements: MotionElements) -> MotionSymbol:
+    """λ_A of one joint by Baum-Welch (§III-B), with the emission model of ``config``."""
+    return MotionSymbol.from_config(config).fit(O, weights=emission_weights(pos, joint, config, elements))
 
 
 # -- the decision rule (§III-A): written once ------------------------------------------------------
@@ -232,7 +266,7 @@ class Decision:
 
 # -- the modifying part (§III-C): eq. 10–14 --------------------------------------------------------
 def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: ImitatorConfig,
-           elements: MotionElements, cache: dict | None = None):
+           elements: MotionElements, cache: dict | None = None, *, pos=None, duration_s: float | None = None):
     """ξ_recog → ξ_recog→A for one joint (eq. 10–14).
 
     Parameters
@@ -248,55 +282,110 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
     elements : MotionElements
         The quantisation (eq. 1) of this joint.
     cache : dict, optional
-        Reused D_recog per (entry, T_A) (D_recog depends on nothing else).
+        Reused D_recog per (entry, T_A) for ``reference="recorded"`` (D_recog then depends on nothing else).
+    pos : array_like (T_A,), optional
+        Pos_A at the observation rate (what :func:`observe` returns for this joint).  Needed by
+        ``amplitude="observed"``; without it r0 and the mean are kept.
+    duration_s : float, optional
+        A's duration in seconds (``len(motion) / rate_hz``).  With ``tau_from="seconds"`` (default)
+        eq. 14 is T_A / T_recog in seconds: τ_recog · duration_s / (2π τ_recog); without it, or with
+        ``tau_from="frames"``, the ratio of observation frames n_obs / T_recog.
 
     Returns
     -------
     xi : PrimitiveData
-        ξ_recog→A: W and r0 of recog (eq. 12), τ scaled by T_A / T_recog (eq. 14), Y_m from
-        E_A − D_recog (eq. 13).
+        ξ_recog→A: W of recog (eq. 12), τ scaled by T_A / T_recog (eq. 14), r0 and the constant part of
+        Y_m from A's observed spread and mean (``amplitude="observed"``, beyond eq. 12), and the per-frame
+        Y_m from E_A − D_recog (eq. 13).
     steps : dict
-        ``states``, ``E`` (eq. 10), ``D`` (eq. 11), ``offset_raw``, ``offset``, ``tau_scale``.
+        ``states``, ``E`` (eq. 10), ``D`` (eq. 11), ``offset_raw``, ``offset``, ``tau_scale``,
+        ``amplitude_gain``, ``mean_shift`` and, for the readings that generate recog, ``pos_recog``
+        (Pos_recog^imit as modified by τ, r0 and the mean, at the observation rate).
     """
     xi = entry.primitive
     levels = elements.angles(joint)
     E = entry.symbol.expected_elements(states, levels)  # eq. 10
-    scale = n_obs / entry.n_obs  # eq. 14: T_A / T_recog
+    if config.tau_from == "seconds" and duration_s is not None:
+        scale = float(duration_s) / xi.period  # eq. 14: T_A / T_recog, both in seconds
+    else:
+        scale = n_obs / entry.n_obs  # eq. 14 in observation frames (rounded durations)
     steps = {}
-    if config.reference == "nearest":
-        pos_recog = rollout([xi], n_obs, 1.0 / config.obs_rate_hz, tau_scale=scale)[:, 0]  # eq. 11
-        D = elements.quantised_angles(pos_recog[:, None], [joint])[:, 0]
+    r0, gain, shift, t0 = xi.r0, 1.0, 0.0, 0.0
+    if config.reference != "recorded" or config.amplitude == "observed":
+        # Pos_recog^imit (eq. 11) with the modified τ, sampled where A was observed
+        raw_recog = rollout([xi], n_obs, 1.0 / config.obs_rate_hz, tau_scale=scale)[:, 0]
+        if config.amplitude == "observed" and pos is not None:
+            # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
+            # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
+            p = np.asarray(pos, dtype=float)
+            sd_a, sd_r = float(np.std(p)), float(np.std(raw_recog))
+            gain = float(np.clip(sd_a / sd_r, 0.25, 4.0)) if sd_a > 1e-9 and sd_r > 1e-9 else 1.0
+            scaled = xi.y_m + gain * (raw_recog - xi.y_m)
+            shift = float(np.mean(p) - np.mean(scaled))
+            raw_recog = scaled + shift
+            r0 = xi.r0 * gain
+        if config.phase_align and pos is not None and config.offset_mode == "output":
+            # The observation knows A's phase to within half a frame: align recog's within it
+            # (beyond the paper; the rollout is periodic, so the shift is a phase shift t0).
+            p = np.asarray(pos, dtype=float)
+            period = xi.period * scale
+            n_dense = 400
+            dense = rollout([xi], n_dense, period / n_dense, tau_scale=scale)[:, 0]
+            dense = xi.y_m + gain * (dense - xi.y_m) + shift
+            grid = np.arange(n_dense) * period / n_dense
+            t_obs = np.arange(n_obs) / config.obs_rate_hz
+            half = 0.5 / config.obs_rate_hz
+            cands = np.linspace(-half, half, 11)
+            errs = [np.mean(np.abs(p - within_range(np.interp((t_obs + s0) % period, grid, dense,
+                                                              period=period)[:, None], [joint])[:, 0]))
+                    for s0 in cands]
+            t0 = float(cands[int(np.argmin(errs))])
+            if t0 != 0:
+                raw_recog = np.interp((t_obs + t0) % period, grid, dense, period=period)
+        pos_recog = within_range(raw_recog[:, None], [joint])[:, 0]
         steps["pos_recog"] = pos_recog
-    else:  # recog as λ_recog learned it, read exactly as A is read (expected elements, eq. 10)
+    if config.reference == "nearest":  # eq. 11 as printed: the nearest elements of Pos_recog^imit
+        D = elements.quantised_angles(pos_recog[:, None], [joint])[:, 0]
+    elif config.reference == "expected":  # Pos_recog^imit observed and decoded as A is (eq. 7, 8, 10)
+        O_r = elements.quantise(pos_recog[:, None], [joint])[:, 0]
+        _, path_recog = entry.symbol.decode(O_r, complete_pass=config.complete_pass)
+        D = entry.symbol.expected_elements(path_recog, levels)
+    else:  # "recorded": the element vector λ_recog was trained on, stretched to T_A frames, decoded
         key = (id(entry), n_obs, config.complete_pass)
         hit = cache.get(key) if cache is not None else None
         if hit is None or hit[0] is not entry:
-            idx = np.minimum((np.arange(n_obs) / scale).astype(int), len(entry.observations) - 1)
+            idx = np.minimum((np.arange(n_obs) / (n_obs / entry.n_obs)).astype(int), len(entry.observations) - 1)
             _, path_recog = entry.symbol.decode(entry.observations[idx], complete_pass=config.complete_pass)
             hit = (entry, entry.symbol.expected_elements(path_recog, levels))
             if cache is not None:
                 cache[key] = hit
         D = hit[1]
-    r0 = xi.r0
-    if config.amplitude == "spread":  # beyond eq. 12: the amplitude follows E_A's spread against D_recog's
+    if config.amplitude == "spread":  # the amplitude follows E_A's spread against D_recog's
         sd, se = float(np.std(D)), float(np.std(E))
         gain = float(np.clip(se / sd, 0.25, 4.0)) if sd > 1e-9 and se > 1e-9 else 1.0
         D = D.mean() + gain * (D - D.mean())  # recog as it will be generated with the new r0
         r0 = xi.r0 * gain
-        steps["amplitude_gain"] = gain
     raw = E - D
-    delta = smooth_periodic(raw, config.offset_window * n_obs / config.n_states)
-    y_m = xi.y_m + delta if config.offset == "additive" else delta  # eq. 13
-    xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0)  # eq. 12, 14
-    steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale})
+    width = config.offset_window * n_obs / config.n_states
+    delta = smooth_periodic(median_periodic(raw, width) if config.offset_median else raw, width)
+    if config.amplitude == "observed" and pos is not None:
+        delta = delta - delta.mean()  # the mean is A's observed one (``shift``): E_A − D_recog adds only the shape
+    if t0 != 0:  # Y_m is read at the primitive's phase, (t + t0) / τ: store delta there
+        period = xi.period * scale
+        phases = np.arange(n_obs) / n_obs * period
+        delta = np.interp((phases - t0) % period, np.arange(n_obs) / config.obs_rate_hz, delta, period=period)
+    y_m = xi.y_m + shift + delta if config.offset == "additive" else delta  # eq. 13
+    xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0, t0=t0)  # eq. 12, 14
+    steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale,
+                  "amplitude_gain": gain, "mean_shift": shift, "phase_shift_s": t0})
     return xi_mod, steps
 
 
 def prefill_references(entries, joints, n_obs: int, config: ImitatorConfig, elements: MotionElements,
                        cache: dict) -> None:
-    """D_recog of :func:`modify` (``reference="expected"``) for many learned motions at once: one
+    """D_recog of :func:`modify` (``reference="recorded"``) for many learned motions at once: one
     batched Viterbi instead of one per entry.  Fills ``cache`` as :func:`modify` would."""
-    if config.reference == "nearest":
+    if config.reference != "recorded":  # the other readings decode Pos_recog^imit as A is observed
         return
     todo = [(e, jn) for e, jn in zip(entries, joints, strict=True)
             if (id(e), n_obs, config.complete_pass) not in cache]
@@ -512,10 +601,11 @@ class Imitator:
         Whatever Th says; for showing the steps of any pair (the paper's Fig. 6).  Returns
         ``(log P, ξ_source→A, steps, trajectory)``; the knowledge is not changed."""
         entry = self.knowledge.db_k[joint][source]
-        _, O = self.observe(motion)
+        pos, O = self.observe(motion)
         j = motion.joint_names.index(joint)
         lp, states = entry.symbol.decode(O[:, j], complete_pass=self.config.complete_pass)
-        xi_mod, steps = modify(entry, states, len(O), joint, self.config, self.elements, self._d_cache)
+        xi_mod, steps = modify(entry, states, len(O), joint, self.config, self.elements, self._d_cache,
+                               pos=pos[:, j], duration_s=len(motion) / motion.rate_hz)
         traj = within_range(rollout([xi_mod], len(motion), 1.0 / motion.rate_hz, offset_mode=self.config.offset_mode),
                             [joint])[:, 0]
         return lp, xi_mod, steps, traj
@@ -566,13 +656,14 @@ class Imitator:
             judged[joint] = (lls, float(best_score) if names else None, bool(familiar))
             if familiar:
                 familiar_to.append((j, joint, names[int(best)]))
-        # D_recog of every familiar joint's λ_recog in one batched Viterbi, then eq. 10–14 per joint
+        # D_recog of every familiar joint's λ_recog in one batched Viterbi (``reference="recorded"``),
+        # then eq. 10–14 per joint
         prefill_references([self.knowledge.db_k[joint][recog] for _, joint, recog in familiar_to],
                            [joint for _, joint, _ in familiar_to], n_obs, c, self.elements, self._d_cache)
         candidates = []
         for j, joint, recog in familiar_to:
             xi_mod, steps = modify(self.knowledge.db_k[joint][recog], decoded[joint][recog][1], n_obs, joint,
-                                   c, self.elements, self._d_cache)
+                                   c, self.elements, self._d_cache, pos=pos_obs[:, j], duration_s=T * dt)
             candidates.append((j, joint, recog, xi_mod, steps))
         modified = {}
         if candidates:
@@ -585,6 +676,10 @@ class Imitator:
                                joint in learn)]
         # Learning part (eq. 9): λ_A of every joint learned here by one batched Baum-Welch
         symbols = dict(zip(learn_now, self.fit_symbols([O[:, j] for j in learn_now]), strict=True))
+        soft = {j: emission_weights(pos_obs[:, j], motion.joint_names[j], c, self.elements) for j in symbols}
+        soft = {j: w for j, w in soft.items() if w is not None}
+        if soft:  # the emission model (issue 17): soft elements of Pos_A, one batched soft M-step
+            soften_many([symbols[j] for j in soft], [O[:, j] for j in soft], list(soft.values()))
         results = {}
         for j, joint in enumerate(motion.joint_names):
             lls, score, familiar = judged[joint]
