@@ -104,8 +104,9 @@ class ImitatorConfig:
         E_A − D_recog is averaged over this many HMM states' length (0: used raw).
     phase_align : bool
         Beyond the paper: the observation fixes A's phase only to within half an observation frame,
-        so the modified primitive's phase is shifted within ±half a frame (11 steps) to where
-        Pos_recog^imit is closest to Pos_A (the primitive's ``t0``).
+        so the modified primitive's phase is shifted within ± :data:`imitlab.imitator.PHASE_ALIGN_FRAMES`
+        of a frame (a quarter; 11 steps) to where Pos_recog^imit is closest to Pos_A (the primitive's
+        ``t0``).
     offset_median : bool
         Before the average, a running median over the same window: a difference of E_A and
         D_recog shorter than half the window — one Viterbi path changing state a frame before the
@@ -162,7 +163,7 @@ class ImitatorConfig:
     reference_frames: int = field(default=REFERENCE_FRAMES, metadata=_doc("frames the normalised Th refers to"))
     offset: str = field(default="additive", metadata=_doc("reading of eq. 13", choices=("additive", "literal")))
     offset_window: float = field(default=2.5, metadata=_doc("offset average, in states"))
-    phase_align: bool = field(default=True, metadata=_doc("align recog's phase with A's within half a frame"))
+    phase_align: bool = field(default=True, metadata=_doc("align recog's phase with A's within a quarter frame"))
     offset_median: bool = field(default=True, metadata=_doc("running median of E_A − D_recog before the average"))
     offset_mode: str = field(default="output", metadata=_doc("how a per-frame Y_m acts",
                                                              choices=("output", "attractor")))

@@ -117,7 +117,7 @@ class PrimitiveData:
     t0 : float
         Phase shift in seconds: a rollout at time t shows the limit cycle at time t + t0 (0 when
         learned; the modifying part aligns a modified primitive's phase with the instructed motion
-        within half an observation frame, see :func:`imitlab.imitator.modify`).
+        within a quarter of an observation frame, see :func:`imitlab.imitator.modify`).
     """
 
     weights: np.ndarray

@@ -71,6 +71,10 @@ __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Deci
            "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
 
 
+#: How far the modifying part may shift a primitive's phase (``phase_align``), in observation frames.
+PHASE_ALIGN_FRAMES = 0.25
+
+
 def smooth_periodic(x, width: float) -> np.ndarray:
     """Centred moving average over ``width`` frames (fractional widths allowed), wrapping around
     the period."""
@@ -334,7 +338,7 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
             dense = xi.y_m + gain * (dense - xi.y_m) + shift
             grid = np.arange(n_dense) * period / n_dense
             t_obs = np.arange(n_obs) / config.obs_rate_hz
-            half = 0.5 / config.obs_rate_hz
+            half = PHASE_ALIGN_FRAMES / config.obs_rate_hz
             cands = np.linspace(-half, half, 11)
             errs = [np.mean(np.abs(p - within_range(np.interp((t_obs + s0) % period, grid, dense,
                                                               period=period)[:, None], [joint])[:, 0]))
