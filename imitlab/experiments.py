@@ -31,7 +31,7 @@ from .imitator import (
     decide,
     familiarity,
     judge,
-    modify,
+    modify_many,
     motion_error,
     observe,
     prefill_references,
@@ -208,8 +208,9 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
         todo = [p for p, f in zip(pairs, familiar, strict=True) if f]
         prefill_references([entries[x][j] for x, j in todo], [JOINT_NAMES[j] for _, j in todo], n_obs, cfg,
                            elements, cache)
-        xis = [modify(entries[x][j], paths[x * J + j], n_obs, JOINT_NAMES[j], cfg, elements, cache,
-                      pos=pos_obs[:, j], duration_s=len(m) / m.rate_hz)[0] for x, j in todo]
+        xis = [xi for xi, _ in modify_many([entries[x][j] for x, j in todo], [paths[x * J + j] for x, j in todo],
+                                           n_obs, [JOINT_NAMES[j] for _, j in todo], cfg, elements, cache,
+                                           pos=[pos_obs[:, j] for _, j in todo], duration_s=len(m) / m.rate_hz)]
         if xis:
             traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
                                 [JOINT_NAMES[j] for _, j in todo])

@@ -67,7 +67,7 @@ from .motion import Motion
 from .symbols import MotionSymbol, decode_many, fit_symbols, soften_many
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
-           "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "prefill_references",
+           "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "modify_many", "prefill_references",
            "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
 
 
@@ -306,83 +306,139 @@ def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: Imitato
         ``amplitude_gain``, ``mean_shift`` and, for the readings that generate recog, ``pos_recog``
         (Pos_recog^imit as modified by τ, r0 and the mean, at the observation rate).
     """
-    xi = entry.primitive
-    levels = elements.angles(joint)
-    E = entry.symbol.expected_elements(states, levels)  # eq. 10
+    out = modify_many([entry], [states], n_obs, [joint], config, elements, cache, pos=[pos], duration_s=duration_s)
+    return out[0]
+
+
+def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, elements: MotionElements,
+                cache: dict | None = None, *, pos=None, duration_s: float | None = None) -> list:
+    """:func:`modify` of many joints observed with the same T_A (the familiar joints of one motion, or
+    every familiar pair of :func:`imitlab.experiments.precompute`), batched: the rollouts of
+    Pos_recog^imit in one :func:`~imitlab.dmp.rollout` (the dense ones one per period), the phase
+    alignment's candidates at once, and the D_recog decodes (``reference="expected"``) in one
+    :func:`~imitlab.symbols.decode_many`.  The same results as :func:`modify` one by one.
+
+    Parameters
+    ----------
+    entries, states, joints : sequences of equal length
+        Per joint: (λ_recog, ξ_recog), Q_A^recog and the joint's name, as :func:`modify` takes them.
+    pos : sequence of (array_like (T_A,) or None), optional
+        Per joint, Pos_A at the observation rate.
+    duration_s : float, optional
+        A's duration in seconds (one motion: the same for every joint).
+
+    Returns
+    -------
+    list of (xi, steps)
+        :func:`modify`'s result for each joint, in order.
+    """
+    entries, states, joints = list(entries), list(states), list(joints)
+    K = len(entries)
+    if not (len(states) == len(joints) == K):
+        raise ValueError(f"modify_many needs one path and one joint per entry: {K} entries, "
+                         f"{len(states)} paths, {len(joints)} joints")
+    pos = [None] * K if pos is None else [None if p is None else np.asarray(p, dtype=float) for p in pos]
+    if not K:
+        return []
+    xis = [e.primitive for e in entries]
+    levels = [elements.angles(j) for j in joints]
+    E = [e.symbol.expected_elements(s, lv) for e, s, lv in zip(entries, states, levels, strict=True)]  # eq. 10
     if config.tau_from == "seconds" and duration_s is not None:
-        scale = float(duration_s) / xi.period  # eq. 14: T_A / T_recog, both in seconds
+        scale = [float(duration_s) / xi.period for xi in xis]  # eq. 14: T_A / T_recog, both in seconds
     else:
-        scale = n_obs / entry.n_obs  # eq. 14 in observation frames (rounded durations)
-    steps = {}
-    r0, gain, shift, t0 = xi.r0, 1.0, 0.0, 0.0
+        scale = [n_obs / e.n_obs for e in entries]  # eq. 14 in observation frames (rounded durations)
+    steps = [{} for _ in range(K)]
+    r0 = [xi.r0 for xi in xis]
+    gain, shift, t0 = [1.0] * K, [0.0] * K, [0.0] * K
+    pos_recog = [None] * K
     if config.reference != "recorded" or config.amplitude == "observed":
-        # Pos_recog^imit (eq. 11) with the modified τ, sampled where A was observed
-        raw_recog = rollout([xi], n_obs, 1.0 / config.obs_rate_hz, tau_scale=scale)[:, 0]
-        if config.amplitude == "observed" and pos is not None:
-            # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
-            # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
-            p = np.asarray(pos, dtype=float)
-            sd_a, sd_r = float(np.std(p)), float(np.std(raw_recog))
-            gain = float(np.clip(sd_a / sd_r, 0.25, 4.0)) if sd_a > 1e-9 and sd_r > 1e-9 else 1.0
-            scaled = xi.y_m + gain * (raw_recog - xi.y_m)
-            shift = float(np.mean(p) - np.mean(scaled))
-            raw_recog = scaled + shift
-            r0 = xi.r0 * gain
-        if config.phase_align and pos is not None and config.offset_mode == "output":
+        # Pos_recog^imit (eq. 11) with the modified τ, sampled where A was observed: one rollout
+        raw_all = rollout(xis, n_obs, 1.0 / config.obs_rate_hz, tau_scale=np.array(scale))
+        raw = [raw_all[:, k] for k in range(K)]
+        for k, (xi, p) in enumerate(zip(xis, pos, strict=True)):
+            if config.amplitude == "observed" and p is not None:
+                # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
+                # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
+                sd_a, sd_r = float(np.std(p)), float(np.std(raw[k]))
+                gain[k] = float(np.clip(sd_a / sd_r, 0.25, 4.0)) if sd_a > 1e-9 and sd_r > 1e-9 else 1.0
+                scaled = xi.y_m + gain[k] * (raw[k] - xi.y_m)
+                shift[k] = float(np.mean(p) - np.mean(scaled))
+                raw[k] = scaled + shift[k]
+                r0[k] = xi.r0 * gain[k]
+        align = [k for k in range(K) if pos[k] is not None] if config.phase_align and config.offset_mode == "output" \
+            else []
+        if align:
             # The observation knows A's phase to within half a frame: align recog's within it
             # (beyond the paper; the rollout is periodic, so the shift is a phase shift t0).
-            p = np.asarray(pos, dtype=float)
-            period = xi.period * scale
+            # The dense periods, one rollout per period (a motion's joints share it), 11 candidates at once.
             n_dense = 400
-            dense = rollout([xi], n_dense, period / n_dense, tau_scale=scale)[:, 0]
-            dense = xi.y_m + gain * (dense - xi.y_m) + shift
-            grid = np.arange(n_dense) * period / n_dense
             t_obs = np.arange(n_obs) / config.obs_rate_hz
             half = PHASE_ALIGN_FRAMES / config.obs_rate_hz
             cands = np.linspace(-half, half, 11)
-            errs = [np.mean(np.abs(p - within_range(np.interp((t_obs + s0) % period, grid, dense,
-                                                              period=period)[:, None], [joint])[:, 0]))
-                    for s0 in cands]
-            t0 = float(cands[int(np.argmin(errs))])
-            if t0 != 0:
-                raw_recog = np.interp((t_obs + t0) % period, grid, dense, period=period)
-        pos_recog = within_range(raw_recog[:, None], [joint])[:, 0]
-        steps["pos_recog"] = pos_recog
+            lo, hi = limit_arrays(joints)
+            by_period: dict = {}
+            for k in align:
+                by_period.setdefault(xis[k].period * scale[k], []).append(k)
+            for period, ks in by_period.items():
+                dense_all = rollout([xis[k] for k in ks], n_dense, period / n_dense,
+                                    tau_scale=np.array([scale[k] for k in ks]))
+                grid = np.arange(n_dense) * period / n_dense
+                at = ((t_obs[None, :] + cands[:, None]) % period).ravel()
+                for i, k in enumerate(ks):
+                    xi = xis[k]
+                    dense = xi.y_m + gain[k] * (dense_all[:, i] - xi.y_m) + shift[k]
+                    cand = np.clip(np.interp(at, grid, dense, period=period), lo[k], hi[k]).reshape(len(cands), n_obs)
+                    errs = np.mean(np.abs(pos[k] - cand), axis=1)
+                    t0[k] = float(cands[int(np.argmin(errs))])
+                    if t0[k] != 0:
+                        raw[k] = np.interp((t_obs + t0[k]) % period, grid, dense, period=period)
+        lo, hi = limit_arrays(joints)
+        for k in range(K):
+            pos_recog[k] = np.clip(raw[k], lo[k], hi[k])
+            steps[k]["pos_recog"] = pos_recog[k]
+    D = [None] * K
     if config.reference == "nearest":  # eq. 11 as printed: the nearest elements of Pos_recog^imit
-        D = elements.quantised_angles(pos_recog[:, None], [joint])[:, 0]
-    elif config.reference == "expected":  # Pos_recog^imit observed and decoded as A is (eq. 7, 8, 10)
-        O_r = elements.quantise(pos_recog[:, None], [joint])[:, 0]
-        _, path_recog = entry.symbol.decode(O_r, complete_pass=config.complete_pass)
-        D = entry.symbol.expected_elements(path_recog, levels)
+        D = [elements.quantised_angles(pos_recog[k][:, None], [joints[k]])[:, 0] for k in range(K)]
+    elif config.reference == "expected":  # Pos_recog^imit observed and decoded as A is (eq. 7, 8, 10), one batch
+        O_r = elements.quantise(np.column_stack(pos_recog), joints).T
+        _, paths = decode_many([e.symbol for e in entries], O_r, complete_pass=config.complete_pass)
+        D = [e.symbol.expected_elements(path, lv) for e, path, lv in zip(entries, paths, levels, strict=True)]
     else:  # "recorded": the element vector λ_recog was trained on, stretched to T_A frames, decoded
-        key = (id(entry), n_obs, config.complete_pass)
-        hit = cache.get(key) if cache is not None else None
-        if hit is None or hit[0] is not entry:
-            idx = np.minimum((np.arange(n_obs) / (n_obs / entry.n_obs)).astype(int), len(entry.observations) - 1)
-            _, path_recog = entry.symbol.decode(entry.observations[idx], complete_pass=config.complete_pass)
-            hit = (entry, entry.symbol.expected_elements(path_recog, levels))
-            if cache is not None:
-                cache[key] = hit
-        D = hit[1]
-    if config.amplitude == "spread":  # the amplitude follows E_A's spread against D_recog's
-        sd, se = float(np.std(D)), float(np.std(E))
-        gain = float(np.clip(se / sd, 0.25, 4.0)) if sd > 1e-9 and se > 1e-9 else 1.0
-        D = D.mean() + gain * (D - D.mean())  # recog as it will be generated with the new r0
-        r0 = xi.r0 * gain
-    raw = E - D
-    width = config.offset_window * n_obs / config.n_states
-    delta = smooth_periodic(median_periodic(raw, width) if config.offset_median else raw, width)
-    if config.amplitude == "observed" and pos is not None:
-        delta = delta - delta.mean()  # the mean is A's observed one (``shift``): E_A − D_recog adds only the shape
-    if t0 != 0:  # Y_m is read at the primitive's phase, (t + t0) / τ: store delta there
-        period = xi.period * scale
-        phases = np.arange(n_obs) / n_obs * period
-        delta = np.interp((phases - t0) % period, np.arange(n_obs) / config.obs_rate_hz, delta, period=period)
-    y_m = xi.y_m + shift + delta if config.offset == "additive" else delta  # eq. 13
-    xi_mod = xi.replace(tau=xi.tau * scale, y_m=y_m, r0=r0, t0=t0)  # eq. 12, 14
-    steps.update({"states": states, "E": E, "D": D, "offset_raw": raw, "offset": delta, "tau_scale": scale,
-                  "amplitude_gain": gain, "mean_shift": shift, "phase_shift_s": t0})
-    return xi_mod, steps
+        for k, (entry, lv) in enumerate(zip(entries, levels, strict=True)):
+            key = (id(entry), n_obs, config.complete_pass)
+            hit = cache.get(key) if cache is not None else None
+            if hit is None or hit[0] is not entry:
+                idx = np.minimum((np.arange(n_obs) / (n_obs / entry.n_obs)).astype(int),
+                                 len(entry.observations) - 1)
+                _, path_recog = entry.symbol.decode(entry.observations[idx], complete_pass=config.complete_pass)
+                hit = (entry, entry.symbol.expected_elements(path_recog, lv))
+                if cache is not None:
+                    cache[key] = hit
+            D[k] = hit[1]
+    out = []
+    for k, xi in enumerate(xis):
+        Dk, Ek = D[k], E[k]
+        if config.amplitude == "spread":  # the amplitude follows E_A's spread against D_recog's
+            sd, se = float(np.std(Dk)), float(np.std(Ek))
+            gain[k] = float(np.clip(se / sd, 0.25, 4.0)) if sd > 1e-9 and se > 1e-9 else 1.0
+            Dk = Dk.mean() + gain[k] * (Dk - Dk.mean())  # recog as it will be generated with the new r0
+            r0[k] = xi.r0 * gain[k]
+        raw_off = Ek - Dk
+        width = config.offset_window * n_obs / config.n_states
+        delta = smooth_periodic(median_periodic(raw_off, width) if config.offset_median else raw_off, width)
+        if config.amplitude == "observed" and pos[k] is not None:
+            delta = delta - delta.mean()  # the mean is A's observed one (``shift``): E_A − D_recog adds only the shape
+        if t0[k] != 0:  # Y_m is read at the primitive's phase, (t + t0) / τ: store delta there
+            period = xi.period * scale[k]
+            phases = np.arange(n_obs) / n_obs * period
+            delta = np.interp((phases - t0[k]) % period, np.arange(n_obs) / config.obs_rate_hz, delta, period=period)
+        y_m = xi.y_m + shift[k] + delta if config.offset == "additive" else delta  # eq. 13
+        xi_mod = xi.replace(tau=xi.tau * scale[k], y_m=y_m, r0=r0[k], t0=t0[k])  # eq. 12, 14
+        steps[k].update({"states": states[k], "E": Ek, "D": Dk, "offset_raw": raw_off, "offset": delta,
+                         "tau_scale": scale[k], "amplitude_gain": gain[k], "mean_shift": shift[k],
+                         "phase_shift_s": t0[k]})
+        out.append((xi_mod, steps[k]))
+    return out
 
 
 def prefill_references(entries, joints, n_obs: int, config: ImitatorConfig, elements: MotionElements,
@@ -661,14 +717,15 @@ class Imitator:
             if familiar:
                 familiar_to.append((j, joint, names[int(best)]))
         # D_recog of every familiar joint's λ_recog in one batched Viterbi (``reference="recorded"``),
-        # then eq. 10–14 per joint
+        # then eq. 10–14 of them all at once (modify_many)
         prefill_references([self.knowledge.db_k[joint][recog] for _, joint, recog in familiar_to],
                            [joint for _, joint, _ in familiar_to], n_obs, c, self.elements, self._d_cache)
-        candidates = []
-        for j, joint, recog in familiar_to:
-            xi_mod, steps = modify(self.knowledge.db_k[joint][recog], decoded[joint][recog][1], n_obs, joint,
-                                   c, self.elements, self._d_cache, pos=pos_obs[:, j], duration_s=T * dt)
-            candidates.append((j, joint, recog, xi_mod, steps))
+        mods = modify_many([self.knowledge.db_k[joint][recog] for _, joint, recog in familiar_to],
+                           [decoded[joint][recog][1] for _, joint, recog in familiar_to], n_obs,
+                           [joint for _, joint, _ in familiar_to], c, self.elements, self._d_cache,
+                           pos=[pos_obs[:, j] for j, _, _ in familiar_to], duration_s=T * dt)
+        candidates = [(j, joint, recog, xi_mod, steps)
+                      for (j, joint, recog), (xi_mod, steps) in zip(familiar_to, mods, strict=True)]
         modified = {}
         if candidates:
             trajs = within_range(rollout([x[3] for x in candidates], T, dt, offset_mode=c.offset_mode),
