@@ -90,6 +90,42 @@ def test_stretched_scaled_copy_is_recognised_and_modified(M):
     assert np.mean(errs) <= 4.0
 
 
+def test_modify_many_is_modify_joint_by_joint(M):
+    """The batched modifying part (one rollout, one dense rollout per period, one decode) gives what
+    :func:`modify` gives joint by joint, for every joint of a stretched copy modified from two
+    different learned motions (two periods, sources interleaved), phase shifts and steps included."""
+    from imitlab.imitator import modify, modify_many, observe
+
+    learned = {x: Imitator() for x in "AB"}  # each alone: every joint learned
+    for x, one in learned.items():
+        one.imitate(M[x])
+    im = learned["A"]
+    m = stretched(M["A"])
+    pos, O = observe(m, im.config, im.elements)
+    entries = [learned["AB"[k % 2]].knowledge.db_k[j]["AB"[k % 2]] for k, j in enumerate(JOINT_NAMES)]
+    paths = [e.symbol.decode(O[:, k])[1] for k, e in enumerate(entries)]
+    duration = len(m) / m.rate_hz
+    batch = modify_many(entries, paths, len(O), JOINT_NAMES, im.config, im.elements, {},
+                        pos=[pos[:, k] for k in range(len(JOINT_NAMES))], duration_s=duration)
+    assert len(batch) == len(JOINT_NAMES)
+    shifted = 0
+    for k, (e, j) in enumerate(zip(entries, JOINT_NAMES, strict=True)):
+        xi, steps = modify(e, paths[k], len(O), j, im.config, im.elements, {}, pos=pos[:, k], duration_s=duration)
+        xb, sb = batch[k]
+        # a rollout of many ξ may sum in another order: equal to the last float digits, same choices
+        assert (xb.tau, xb.t0) == (xi.tau, xi.t0), j
+        np.testing.assert_allclose(xb.r0, xi.r0, rtol=1e-9, err_msg=j)
+        np.testing.assert_allclose(xb.y_m, xi.y_m, rtol=0, atol=1e-9, err_msg=j)
+        np.testing.assert_array_equal(xb.weights, xi.weights)
+        assert sb.keys() == steps.keys()
+        np.testing.assert_array_equal(sb["states"], steps["states"])
+        for key in ("pos_recog", "E", "D", "offset"):
+            np.testing.assert_allclose(sb[key], steps[key], rtol=0, atol=1e-9, err_msg=f"{j} {key}")
+        shifted += xi.t0 != 0
+    assert shifted > 0  # the phase alignment moved some joints, so its batching is exercised
+    assert modify_many([], [], len(O), [], im.config, im.elements) == []
+
+
 def test_amplitude_through_r0_follows_the_copy(M):
     """Beyond eq. 12 (``amplitude="observed"``, the default): r0 follows A's spread against recog's.  A
     0.8× smaller copy of B gets r0 ≈ 0.8 and a 1.2× larger one r0 ≈ 1.2 on the modified driving
