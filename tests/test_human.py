@@ -128,11 +128,8 @@ def test_every_exercise_stands_instructed_and_imitative(balanced):
         for kind in ("instructed", "imitative"):
             m = balanced["balance"][n][kind]
             assert m["upright"] and m["max_tilt_deg"] < 15, (n, kind, m["max_tilt_deg"])
-            # the plan keeps the CoM over the feet on the floor in every frame ...
-            assert m["step"]["min_com_margin_mm"] > 0, (n, kind)
-            # ... and in physics it stays there on average; a performance may lean out of it for a moment
-            # (an imitative knee raise by 6 mm, docs/mocap.md) and stand, which is what the step promises
-            assert m["com_margin_mm"]["mean"] > 10, (n, kind)
+            # the plan keeps the CoM over the feet on the floor in every frame, and so does physics
+            assert m["step"]["min_com_margin_mm"] > 0 and m["com_margin_mm"]["min"] > 0, (n, kind)
 
 
 @pytest.mark.shared
