@@ -77,7 +77,7 @@ PHASE_ALIGN_FRAMES = 0.25
 
 def smooth_periodic(x, width: float) -> np.ndarray:
     """Centred moving average over ``width`` frames (fractional widths allowed), wrapping around
-    the period."""
+    the period (the last axis: ``x`` may hold several sequences of one length, one a row)."""
     x = np.asarray(x, dtype=float)
     if width <= 1:
         return x.copy()
@@ -85,22 +85,23 @@ def smooth_periodic(x, width: float) -> np.ndarray:
     k = np.arange(-int(np.ceil(half)), int(np.ceil(half)) + 1)
     w = np.clip(half + 0.5 - np.abs(k), 0, 1)
     w /= w.sum()
-    n = len(x)
+    n = x.shape[-1]
     if n <= len(k):
-        return np.full(n, x.mean())
-    return (x[(np.arange(n)[:, None] + k) % n] * w).sum(axis=1)
+        return np.repeat(x.mean(axis=-1, keepdims=True), n, axis=-1)
+    return (x[..., (np.arange(n)[:, None] + k) % n] * w).sum(axis=-1)
 
 
 def median_periodic(x, width: float) -> np.ndarray:
     """Centred running median over the odd number of frames nearest ``width`` (at least 3), wrapping
-    around the period: a difference that lasts less than half the window is dropped."""
+    around the period (the last axis, as :func:`smooth_periodic`): a difference that lasts less than
+    half the window is dropped."""
     x = np.asarray(x, dtype=float)
     k = max(3, int(round(width)) // 2 * 2 + 1)
-    n = len(x)
+    n = x.shape[-1]
     if n < k or width <= 1:
         return x.copy()
     half = k // 2
-    return np.median(x[(np.arange(n)[:, None] + np.arange(-half, half + 1)) % n], axis=1)
+    return np.median(x[..., (np.arange(n)[:, None] + np.arange(-half, half + 1)) % n], axis=-1)
 
 
 def within_range(q, joint_names) -> np.ndarray:
@@ -415,17 +416,18 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
                 if cache is not None:
                     cache[key] = hit
             D[k] = hit[1]
+    for k, xi in enumerate(xis):
+        if config.amplitude == "spread":  # the amplitude follows E_A's spread against D_recog's
+            sd, se = float(np.std(D[k])), float(np.std(E[k]))
+            gain[k] = float(np.clip(se / sd, 0.25, 4.0)) if sd > 1e-9 and se > 1e-9 else 1.0
+            D[k] = D[k].mean() + gain[k] * (D[k] - D[k].mean())  # recog as it will be generated with the new r0
+            r0[k] = xi.r0 * gain[k]
+    raw_all = np.stack(E) - np.stack(D)  # (K, T_A): every joint's E_A − D_recog, smoothed together
+    width = config.offset_window * n_obs / config.n_states
+    delta_all = smooth_periodic(median_periodic(raw_all, width) if config.offset_median else raw_all, width)
     out = []
     for k, xi in enumerate(xis):
-        Dk, Ek = D[k], E[k]
-        if config.amplitude == "spread":  # the amplitude follows E_A's spread against D_recog's
-            sd, se = float(np.std(Dk)), float(np.std(Ek))
-            gain[k] = float(np.clip(se / sd, 0.25, 4.0)) if sd > 1e-9 and se > 1e-9 else 1.0
-            Dk = Dk.mean() + gain[k] * (Dk - Dk.mean())  # recog as it will be generated with the new r0
-            r0[k] = xi.r0 * gain[k]
-        raw_off = Ek - Dk
-        width = config.offset_window * n_obs / config.n_states
-        delta = smooth_periodic(median_periodic(raw_off, width) if config.offset_median else raw_off, width)
+        Dk, Ek, raw_off, delta = D[k], E[k], raw_all[k], delta_all[k]
         if config.amplitude == "observed" and pos[k] is not None:
             delta = delta - delta.mean()  # the mean is A's observed one (``shift``): E_A − D_recog adds only the shape
         if t0[k] != 0:  # Y_m is read at the primitive's phase, (t + t0) / τ: store delta there

@@ -183,6 +183,11 @@ def test_offset_median_drops_a_short_disagreement():
     assert m[10] == 0 and np.all(m[26:32] == 5.0)
     assert np.abs(smooth_periodic(x, 4.2)[9:12]).max() > 3  # the average alone keeps the spike
     np.testing.assert_array_equal(median_periodic(x, 1.0), x)
+    rows = np.stack([x, np.roll(x, 7), -x])  # several sequences at once (modify_many): each row wraps alone
+    for fn in (median_periodic, smooth_periodic):
+        np.testing.assert_array_equal(fn(rows, 4.2), np.stack([fn(r, 4.2) for r in rows]))
+    short = rows[:, :3]  # shorter than the window: each row's mean
+    np.testing.assert_array_equal(smooth_periodic(short, 4.2), np.repeat(short.mean(1, keepdims=True), 3, 1))
 
 
 def test_normalised_threshold_recognises_more_of_the_stretched_copy(M):
