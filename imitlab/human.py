@@ -93,8 +93,7 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
         if not (d / f).is_file():
             raise HumanDataError(f"missing {f}", source=d)
     files = [d / asf] + [d / f"{t}{x}" for t in trials for x in (".amc", "_labels10fps.txt")]
-    key = (str(d.resolve()), tuple(trials), tuple(exercises),
-           tuple((f.stat().st_size, f.stat().st_mtime_ns) for f in files))
+    key = _files_key("trials", d, trials, exercises, files)
     if cache and key in _CACHE:
         return _CACHE[key]
     sk = read_asf(d / asf)
@@ -113,6 +112,13 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
     if cache:
         _CACHE[key] = out
     return out
+
+
+def _files_key(kind, folder, trials, exercises, files) -> tuple:
+    """What a cached load depends on: where, which trials and exercises, and each file's size and
+    modification time (a file changed on disk is read again)."""
+    return (kind, str(Path(folder).resolve()), tuple(trials), tuple(exercises),
+            tuple((f.stat().st_size, f.stat().st_mtime_ns) for f in files))
 
 
 def _cut(clip, ret, name, t0, t1, meta, motions, infos, skipped):
@@ -152,8 +158,7 @@ def _load_excerpt(trials, exercises, *, cache: bool = True):
     files = segment_files(d)
     if not files:
         raise HumanDataError("no motion-capture data: ../shared is absent and the excerpt is missing", source=d)
-    key = ("excerpt", str(d.resolve()), tuple(trials), tuple(exercises),
-           tuple((f.stat().st_size, f.stat().st_mtime_ns) for f in files))
+    key = _files_key("excerpt", d, trials, exercises, files)
     if cache and key in _CACHE:
         return _CACHE[key]
     sk = read_asf(d / SKELETON)

@@ -42,11 +42,16 @@ class _Panel:
     def _refresh(self):
         res = self.update(**self.values())
         self.last = res
+        self.show(res)
         with self.out:
             clear_output(wait=True)
             self.draw(res)
             plt.show()
         return res
+
+    def show(self, res):
+        """Put the non-figure parts of a result (tables, timing lines) into their widgets; the
+        figure is :meth:`draw`'s."""
 
     def refresh(self):
         """Recompute and redraw with the current widget values (guarded)."""
@@ -257,17 +262,13 @@ class RecognitionPanel(_Panel):
     def values(self):
         return {"threshold": self.threshold.value}
 
-    def _refresh(self):
-        res = self.update(**self.values())
-        self.last = res
+    def show(self, res):
         self.html.value = res["html"]
+
+    def draw(self, res):
         if self.strip:
             from .plots import plot_logp_strip
-            with self.out:
-                clear_output(wait=True)
-                plot_logp_strip(res["scores"], res["decisions"], res["threshold"])
-                plt.show()
-        return res
+            plot_logp_strip(res["scores"], res["decisions"], res["threshold"])
 
     def update(self, threshold):
         from ..experiments import decisions_at
@@ -353,15 +354,8 @@ class LiveParametersPanel(_Panel):
                              f"{len(orders['pareto'])} orders")
         return r
 
-    def _refresh(self):
-        res = self.update(**self.values())
-        self.last = res
+    def show(self, res):
         self.grid.value, self.table3.value, self.timing.value = res["html"], res["table3_html"], res["timing"]
-        with self.out:
-            clear_output(wait=True)
-            self.draw(res)
-            plt.show()
-        return res
 
     def draw(self, r):
         from .plots import plot_orders
@@ -472,15 +466,8 @@ class ExperimentPanel(_Panel):
                              f"(paper {sum(TABLE2_COST.values())}); {time.perf_counter() - t0:.1f} s")
         return t
 
-    def _refresh(self):
-        res = self.update(**self.values())
-        self.last = res
+    def show(self, res):
         self.html.value = res["html"]
-        with self.out:
-            clear_output(wait=True)
-            self.draw(res)
-            plt.show()
-        return res
 
     def draw(self, t):
         from .plots import plot_fig7
