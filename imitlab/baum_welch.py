@@ -111,6 +111,16 @@ def _as_batch(obs, n_levels):
     return O, lengths
 
 
+#: Frames per block of the lattice's scaling: frames 0, k, 2k, … are normalised, the others not
+#: (see the module docstring).
+BLOCK = 8
+#: A block whose lattice sums fall below this is run again with every frame normalised (hmmlearn's
+#: own scaling, ``BLOCK`` = 1), so that no lattice value comes near the floating-point underflow.
+MIN_BLOCK_SUM = 1e-100
+#: Lay the batch out again when fewer than this share of the sequences laid out are still running.
+RELAYOUT = 0.7
+
+
 def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 50,
                       tol: float = 1e-3) -> BaumWelchResult:
     """Baum-Welch for B left-to-right categorical HMMs at once, each on its own sequence.
@@ -154,22 +164,29 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
             raise ValueError(f"{name} rows must sum to 1")
     if int(n_iter) != n_iter or n_iter < 0:
         raise ValueError(f"n_iter must be a non-negative integer, got {n_iter!r}")
+    # λ of the whole batch with the sequences on the last axis, the recursion's layout
+    Et = np.ascontiguousarray(E.transpose(2, 1, 0))  # (Q, N, B)
+    St, Nt, piT = np.ascontiguousarray(stay.T), np.ascontiguousarray(nxt.T), np.ascontiguousarray(pi.T)
     hist = np.zeros((Bn, int(n_iter)))  # log P of each iteration, before its M-step
     iters = np.zeros(Bn, dtype=np.int64)
     converged = np.zeros(Bn, dtype=bool)
     active = np.arange(Bn)
     running = np.ones(Bn, dtype=bool)
-    lay, members = None, active
+    lay, members, pool = None, active, {}
     for it in range(int(n_iter)):
         if active.size == 0:
             break
-        if lay is None or active.size < 0.7 * members.size:  # lay out again the sequences still running
+        if lay is None or active.size < RELAYOUT * members.size:  # lay out again the sequences still running
             members = active
-            lay = _Layout(O[members, :int(lengths[members].max())], lengths[members], N, Q)
-        lp, s_new, n_new, e_new = _em_step(lay, pi[members], stay[members], nxt[members], E[members])
+            lay = _Layout(O[members, :int(lengths[members].max())], lengths[members], N, Q, pool)
+        lp, s_new, n_new, e_new = _em_step(lay, piT[:, members], St[:, members], Nt[:, members], Et[:, :, members])
         run = running[members]  # the others stopped: their λ stays as it is
-        stay[members[run]], nxt[members[run]], E[members[run]] = s_new[run], n_new[run], e_new[run]
-        lp = lp[run]
+        if run.all():
+            St[:, members], Nt[:, members], Et[:, :, members] = s_new, n_new, e_new
+        else:
+            keep = members[run]
+            St[:, keep], Nt[:, keep], Et[:, :, keep] = s_new[:, run], n_new[:, run], e_new[:, :, run]
+            lp = lp[run]
         hist[active, it] = lp
         iters[active] = it + 1
         if it:
@@ -187,129 +204,169 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
         converged[:] = True
     A = np.zeros((Bn, N, N))
     idx = np.arange(N)
-    A[:, idx, idx] = stay
-    A[:, idx[:-1], idx[:-1] + 1] = nxt
-    return BaumWelchResult(pi, A, E, [hist[b, :iters[b]].copy() for b in range(Bn)], iters, converged)
+    A[:, idx, idx] = St.T
+    A[:, idx[:-1], idx[:-1] + 1] = Nt.T
+    return BaumWelchResult(pi, A, np.ascontiguousarray(Et.transpose(2, 1, 0)),
+                           [hist[b, :iters[b]].copy() for b in range(Bn)], iters, converged)
+
+
+def _buffer(pool: dict, name: str, shape, dtype=float) -> np.ndarray:
+    """A work array of ``shape`` from ``pool``: one buffer per name for the whole fit, so that laying
+    the batch out again reuses memory already touched (first touch costs a page fault per 4 kB)."""
+    n = int(np.prod(shape))
+    buf = pool.get(name)
+    if buf is None or buf.size < n:
+        buf = pool[name] = np.empty(n, dtype)
+    return buf[:n].reshape(shape)
 
 
 class _Layout:
-    """Index arrays for one batch of sequences, in the recursion's layout ``(T, N, 2b)``.
+    """Index and work arrays for one batch of b sequences, in the recursion's layout ``(T, N, 2b)``.
 
     Columns ``:b`` run the forward pass of each sequence; columns ``b:`` its backward pass on the
     time-reversed sequence with the states reversed (state k of the reversed chain is N − 1 − k),
     so that both move mass from state k − 1 to state k and share every numpy call.
     """
 
-    def __init__(self, O, lengths, n_states, n_levels):
+    def __init__(self, O, lengths, n_states, n_levels, pool):
         b, T = O.shape
         N, Q = n_states, n_levels
         self.b, self.T, self.N, self.Q = b, T, N, Q
         self.lengths = lengths
-        m = np.arange(T)[:, None]
-        cols = np.arange(b)[None, :]
-        # the backward pass of sequence c at step m ≥ 1 reads frame L_c − m
-        rev = O[cols, np.clip(lengths[None, :] - m, 0, T - 1)]  # (T, b)
-        O2 = np.concatenate([O.T, rev], axis=1)  # (T, 2b)
-        # flat index of (o, n, c) in tables laid out (Q, N, 2b) and (Q, N − 1, 2b)
-        q = O2[:, None, :].astype(np.intp)
-        c = np.arange(2 * b, dtype=np.intp)[None, None, :]
-        self.stay_index = q * (N * 2 * b) + np.arange(N, dtype=np.intp)[None, :, None] * (2 * b) + c
-        self.next_index = q * ((N - 1) * 2 * b) + np.arange(N - 1, dtype=np.intp)[None, :, None] * (2 * b) + c
-        # β̃ at frame t of sequence c: the reversed lattice at step L_c − 1 − t, state N − 1 − n
-        back = np.clip(lengths[None, :] - 1 - m, 0, T - 1)  # (T, b)
-        self.bwd_index = (back[:, None, :] * (N * 2 * b) + (N - 1 - np.arange(N))[None, :, None] * (2 * b)
-                          + b + np.arange(b)[None, None, :]).astype(np.intp)
-        self.valid = m < lengths[None, :]  # (T, b)
-        self.first = O[:, 0]
-        self.ragged = bool(np.any(lengths != T))
-        # work arrays, reused by every iteration on this batch: fresh multi-megabyte arrays cost a
-        # page fault per 4 kB on first touch, which is most of the time on a virtual machine
-        self.CS = np.empty((T, N, 2 * b))
-        self.CN = np.empty((T, N - 1, 2 * b))
-        self.lat = np.empty((T, N, 2 * b))
-        self.sums = np.empty((T, 2 * b))
-        self.bwd = np.empty((T, N, b))
-        self.gamma = np.empty((T, N, b))
-        self.bz = np.empty((T - 1, N, b))
-        # where γ_t(n) of sequence c counts: bin (c, n, o_t) of a (b, N, Q) array
-        self.count_index = ((np.arange(b)[None, None, :] * N + np.arange(N)[None, :, None]) * Q
-                            + O.T[:, None, :]).ravel()
+        self.ragged = ragged = bool(np.any(lengths != T))
+        OT = O.T
+        # the element each column reads at step m: frame m forward; frame L_c − m backward (m ≥ 1)
+        O2 = np.empty((T, 2 * b), dtype=np.intp)
+        O2[:, :b] = OT
+        if ragged:
+            O2[:, b:] = OT[np.clip(lengths[None, :] - np.arange(T)[:, None], 0, T - 1), np.arange(b)]
+        else:
+            O2[0, b:] = OT[-1]
+            O2[1:, b:] = OT[:0:-1]
+        # flat index of (o, n, c) in the tables laid out (Q, N, 2b)
+        base = O2 * (N * 2 * b) + np.arange(2 * b, dtype=np.intp)
+        self.table_index = _buffer(pool, "table_index", (T, N, 2 * b), np.intp)
+        np.add(base[:, None, :], (np.arange(N, dtype=np.intp) * (2 * b))[:, None], out=self.table_index)
+        # where γ_t(n) of sequence c counts: bin (o_t, n, c) of a (Q, N, b) array
+        self.count_index = _buffer(pool, "count_index", (T, N, b), np.intp)
+        np.add((OT * (N * b) + np.arange(b))[:, None, :], (np.arange(N, dtype=np.intp) * b)[:, None],
+               out=self.count_index)
+        self.first = (OT[0][None, :], np.arange(N)[:, None], np.arange(b)[None, :])  # b_n(o_0) in (N, b)
+        if ragged:
+            m = np.arange(T)[:, None]
+            # β̃ at frame t of sequence c: the reversed lattice at step L_c − 1 − t, state N − 1 − n
+            back = np.clip(lengths[None, :] - 1 - m, 0, T - 1)  # (T, b)
+            self.bwd_index = _buffer(pool, "bwd_index", (T, N, b), np.intp)
+            np.add((back * (N * 2 * b) + b + np.arange(b))[:, None, :],
+                   ((N - 1 - np.arange(N)) * (2 * b))[:, None], out=self.bwd_index)
+            self.invalid = ~(m < lengths[None, :])[:, None, :]  # (T, 1, b): padded frames
+            self.last = (np.concatenate([lengths, lengths]) - 1, slice(None), np.arange(2 * b))
+        # work arrays
+        self.ES = _buffer(pool, "ES", (Q, N, 2 * b))
+        self.EN = _buffer(pool, "EN", (Q, N, 2 * b))
+        self.CS = _buffer(pool, "CS", (T, N, 2 * b))
+        self.CN = _buffer(pool, "CN", (T, N, 2 * b))
+        self.lat = _buffer(pool, "lat", (T, N, 2 * b))
+        self.gamma = _buffer(pool, "gamma", (T, N, b))
+        self.bz = _buffer(pool, "bz", (T - 1, N, b))
+        self.bwd = _buffer(pool, "bwd", (T, N, b)) if ragged else None
+        self.ones = np.ones(N)
+
+    def block_frames(self, block: int):
+        """(normalised frames, mask (frames, b) of those inside each sequence) for blocks of ``block``."""
+        frames = np.arange(0, self.T, block)
+        return frames, frames[:, None] < self.lengths[None, :]
 
 
-def _em_step(lay: _Layout, pi, stay, nxt, E):
+def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
     """One EM iteration for a batch: (log P before the update, new a_ii, new a_i,i+1, new B).
 
-    The backward pass has its own per-frame scaling; the posteriors γ_t and ξ_t are normalised
-    per frame (each sums to 1 in exact arithmetic, and hmmlearn's scaled products do too), so they
-    equal hmmlearn's to rounding.
+    Arguments and results in the batch-last layout: π, a_ii (N, b), a_i,i+1 (N − 1, b), B (Q, N, b).
     """
-    b, T, N = lay.b, lay.T, lay.N
-    # parameters of the 2b chains: forward (as given), backward (states reversed)
-    # a_nn b_n(o) and a_n−1,n b_n(o) tabled per element o (small), then gathered for every frame
-    # (every operand contiguous in the recursion's layout: numpy is slow on mixed layouts)
-    E2 = np.concatenate([E, E[:, ::-1]], axis=0).transpose(2, 1, 0)  # (Q, N, 2b)
-    stay2 = np.concatenate([stay, stay[:, ::-1]], axis=0).T  # (N, 2b)
-    ES = np.ascontiguousarray(E2 * stay2)
-    EN = np.empty((lay.Q, N - 1, 2 * b))
-    EN[:, :, :b] = E2[:, 1:, :b] * nxt.T  # forward: a_n−1,n b_n(o_t)
-    EN[:, :, b:] = E2[:, :-1, b:] * nxt[:, ::-1].T  # backward, reversed: a_i,i+1 b_i+1(o_t+1)
-    CS, CN, lat, sums = lay.CS, lay.CN, lay.lat, lay.sums
-    np.take(ES.ravel(), lay.stay_index, out=CS, mode="clip")  # (no buffering with "clip")
-    np.take(EN.ravel(), lay.next_index, out=CN, mode="clip")
-    fp0 = E[np.arange(b), :, lay.first].T  # b_n(o_0), (N, b)
+    b, T, N, Q = lay.b, lay.T, lay.N, lay.Q
+    # a_nn b_n(o) and a_n−1,n b_n(o) of the 2b chains tabled per element o (small), then gathered for
+    # every frame; forward chains as given, backward chains with the states reversed
+    ES, EN = lay.ES, lay.EN
+    np.multiply(E, stay, out=ES[:, :, :b])
+    np.multiply(E[:, ::-1], stay[::-1], out=ES[:, :, b:])
+    EN[:, 0] = 0.0  # nothing enters the first state
+    np.multiply(E[:, 1:], nxt, out=EN[:, 1:, :b])  # forward: a_n−1,n b_n(o_t)
+    np.multiply(E[:, :0:-1], nxt[::-1], out=EN[:, 1:, b:])  # backward, reversed: a_i,i+1 b_i+1(o_t+1)
+    CS, CN, lat = lay.CS, lay.CN, lay.lat
+    np.take(ES.ravel(), lay.table_index, out=CS, mode="clip")  # (no buffering with "clip")
+    np.take(EN.ravel(), lay.table_index, out=CN, mode="clip")
     # α̂ in lat[:, :, :b], the reversed β̃ in lat[:, :, b:]
-    np.multiply(pi.T, fp0, out=lat[0, :, :b])
+    np.multiply(pi, E[lay.first], out=lat[0, :, :b])
     lat[0, :, b:] = 1.0
-    ones = np.ones(N)
-    tmp = np.empty((N - 1, 2 * b))
+    frames, in_seq = lay.block_frames(block)
+    R = np.empty((len(frames), 2 * b))  # the lattice's sums at the normalised frames, before
+    ones = lay.ones
+    mul, add, dot, div = np.multiply, np.add, np.dot, np.divide
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for t in range(T):  # five numpy calls per frame, for every chain of the batch
-            a = lat[t]
-            if t:
-                prev = lat[t - 1]
-                np.multiply(prev, CS[t], out=a)
-                np.multiply(prev[:-1], CN[t], out=tmp)
-                a[1:] += tmp
-            np.dot(ones, a, out=sums[t])
-            np.divide(a, sums[t], out=a)
-    fsum = sums[:, :b]
-    if lay.ragged:
-        fsum = np.where(lay.valid, fsum, 1.0)
-    if not np.all(fsum >= MIN_FRAME_SUM):
-        t_bad, c_bad = np.argwhere(~(fsum >= MIN_FRAME_SUM))[0]
+        dot(ones, lat[0], R[0])
+        div(lat[0], R[0], lat[0])
+        j = 1
+        # three numpy calls per frame for every chain of the batch, two more every block frames; the
+        # stay and next terms are kept (in CS and CN) for ξ
+        for t, (prev, prev_head, a, cs, cn, cn_tail) in enumerate(
+                zip(lat[:-1], lat[:-1, :-1], lat[1:], CS[1:], CN[1:], CN[1:, 1:]), 1):
+            mul(prev, cs, cs)
+            mul(prev_head, cn_tail, cn_tail)
+            add(cs, cn, a)
+            if t % block == 0:
+                dot(ones, a, R[j])
+                div(a, R[j], a)
+                j += 1
+        # each chain's sum at its last frame (1 there if that frame was normalised)
+        last = lat[-1].sum(axis=0) if not lay.ragged else lat[lay.last].sum(axis=1)
+    Rin = R if not lay.ragged else np.where(np.concatenate([in_seq, in_seq], axis=1), R, 1.0)
+    if block > 1:
+        if not (np.all(Rin >= MIN_BLOCK_SUM) and np.all(last >= MIN_BLOCK_SUM)):
+            return _em_step(lay, pi, stay, nxt, E, block=1)
+    elif not np.all(Rin[:, :b] >= MIN_FRAME_SUM):
+        t_bad, c_bad = np.argwhere(~(Rin[:, :b] >= MIN_FRAME_SUM))[0]
         raise ValueError(f"forward pass failed with underflow (as hmmlearn's would): frame {t_bad} of sequence "
                          f"{c_bad} of the batch")
-    log_prob = np.log(fsum).sum(axis=0)
+    # log P = Σ_t log c_t (hmmlearn's scale factors) = Σ over the normalised frames of log R + log of
+    # the last frame's sum
+    log_prob = np.log(Rin[:, :b]).sum(axis=0) + np.log(last[:b])
     fwd = lat[:, :, :b]
     if lay.ragged:
         bwd = np.take(lat.ravel(), lay.bwd_index, out=lay.bwd, mode="clip")  # (T, N, b)
     else:  # every sequence as long as the batch: the reversed lattice, read backwards
         bwd = lat[::-1, ::-1, b:]
-    if lay.ragged:
-        fwd = np.where(lay.valid[:, None, :], fwd, 0.0)  # padded frames may hold NaN
-        np.copyto(bwd, 0.0, where=~lay.valid[:, None, :])
     # γ_t = α̂_t β̃_t / g_t with g_t = Σ_i α̂_t(i) β̃_t(i) (an all-zero frame is divided by 1, as
     # hmmlearn's normalize does)
     gamma = np.multiply(fwd, bwd, out=lay.gamma)
+    if lay.ragged:  # padded frames may hold NaN
+        np.copyto(gamma, 0.0, where=lay.invalid)
+        np.copyto(CS[:, :, :b], 0.0, where=lay.invalid)
+        np.copyto(CN[:, :, :b], 0.0, where=lay.invalid)
     g = gamma.sum(axis=1)  # (T, b)
     g[g == 0] = 1.0
     gamma /= g[:, None, :]
     # emission counts Σ_t γ_t(i) [o_t = k], one weighted bincount for the whole batch
-    counts = np.bincount(lay.count_index, weights=gamma.ravel(), minlength=b * N * lay.Q).reshape(b, N, lay.Q)
-    # ξ_t(i, j) = α̂_t(i) a_ij b_j(o_t+1) β̃_t+1(j) / z_t, where z_t (Σ_ij of the numerator) equals
-    # s_t+1 g_t+1, s_t+1 being the forward sum of frame t + 1 before its scaling
-    bz = np.multiply(bwd[1:], (1.0 / (fsum[1:] * g[1:]))[:, None, :], out=lay.bz)
-    xs = np.einsum("tnb,tnb,tnb->bn", fwd[:-1], CS[1:, :, :b], bz)
-    xn = np.einsum("tnb,tnb,tnb->bn", fwd[:-1, :-1], CN[1:, :, :b], bz[:, 1:])
+    counts = np.bincount(lay.count_index.ravel(), weights=gamma.ravel(), minlength=Q * N * b).reshape(Q, N, b)
+    # ξ_t(i, j) = α̂_t(i) a_ij b_j(o_t+1) β̃_t+1(j) / z_t: the numerators are the stay and next terms
+    # the forward pass left in CS and CN at frame t + 1, and z_t (their sum over i, j) is the scale
+    # applied at frame t + 1 (R there if it was normalised, else 1) times g_t+1
+    scale = np.ones((T, b))
+    scale[frames] = Rin[:, :b]
+    w = 1.0 / (scale[1:] * g[1:])
+    if lay.ragged:
+        w[lay.invalid[1:, 0]] = 0.0
+    bz = np.multiply(bwd[1:], w[:, None, :], out=lay.bz)
+    xs = np.einsum("tnb,tnb->nb", CS[1:, :, :b], bz)
+    xn = np.einsum("tnb,tnb->nb", CN[1:, 1:, :b], bz[:, 1:])
     # M-step: A keeps its zeros, rows normalised (zero rows stay zero); B the normalised counts
     s_new = np.where(stay == 0, 0.0, xs)
     n_new = np.where(nxt == 0, 0.0, xn)
     rows = s_new.copy()
-    rows[:, :-1] += n_new
+    rows[:-1] += n_new
     rows[rows == 0] = 1.0
     s_new /= rows
-    n_new /= rows[:, :-1]
-    cs = counts.sum(axis=2, keepdims=True)
+    n_new /= rows[:-1]
+    cs = counts.sum(axis=0)
     cs[cs == 0] = 1.0
     counts /= cs
     return log_prob, s_new, n_new, counts
