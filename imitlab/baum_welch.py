@@ -34,6 +34,7 @@ handles every sequence of the batch at once, so the overhead is paid once per fr
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,12 +114,12 @@ def _as_batch(obs, n_levels):
 
 #: Frames per block of the lattice's scaling: frames 0, k, 2k, … are normalised, the others not
 #: (see the module docstring).
-BLOCK = 8
+BLOCK = 16
 #: A block whose lattice sums fall below this is run again with every frame normalised (hmmlearn's
 #: own scaling, ``BLOCK`` = 1), so that no lattice value comes near the floating-point underflow.
 MIN_BLOCK_SUM = 1e-100
 #: Lay the batch out again when fewer than this share of the sequences laid out are still running.
-RELAYOUT = 0.7
+RELAYOUT = 0.8
 
 
 def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 50,
@@ -213,7 +214,7 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
 def _buffer(pool: dict, name: str, shape, dtype=float) -> np.ndarray:
     """A work array of ``shape`` from ``pool``: one buffer per name for the whole fit, so that laying
     the batch out again reuses memory already touched (first touch costs a page fault per 4 kB)."""
-    n = int(np.prod(shape))
+    n = math.prod(shape)
     buf = pool.get(name)
     if buf is None or buf.size < n:
         buf = pool[name] = np.empty(n, dtype)
@@ -225,7 +226,9 @@ class _Layout:
 
     Columns ``:b`` run the forward pass of each sequence; columns ``b:`` its backward pass on the
     time-reversed sequence with the states reversed (state k of the reversed chain is N − 1 − k),
-    so that both move mass from state k − 1 to state k and share every numpy call.
+    so that both move mass from state k − 1 to state k and share every numpy call.  The frames
+    after a sequence's end read the extra element N_q, whose tabled terms are 1 (stay) and 0
+    (next): there the lattice only repeats itself, so it stays finite.
     """
 
     def __init__(self, O, lengths, n_states, n_levels, pool):
@@ -235,70 +238,84 @@ class _Layout:
         self.lengths = lengths
         self.ragged = ragged = bool(np.any(lengths != T))
         OT = O.T
+        m = np.arange(T)[:, None]
         # the element each column reads at step m: frame m forward; frame L_c − m backward (m ≥ 1)
         O2 = np.empty((T, 2 * b), dtype=np.intp)
-        O2[:, :b] = OT
         if ragged:
-            O2[:, b:] = OT[np.clip(lengths[None, :] - np.arange(T)[:, None], 0, T - 1), np.arange(b)]
+            inside = m < lengths[None, :]
+            O2[:, :b] = np.where(inside, OT, Q)
+            O2[:, b:] = np.where(inside, OT[np.clip(lengths[None, :] - m, 0, T - 1), np.arange(b)], Q)
         else:
+            O2[:, :b] = OT
             O2[0, b:] = OT[-1]
             O2[1:, b:] = OT[:0:-1]
-        # flat index of (o, n, c) in the tables laid out (Q, N, 2b)
+        # flat index of (o, n, c) in the tables laid out (N_q + 1, N, 2b)
         base = O2 * (N * 2 * b) + np.arange(2 * b, dtype=np.intp)
         self.table_index = _buffer(pool, "table_index", (T, N, 2 * b), np.intp)
         np.add(base[:, None, :], (np.arange(N, dtype=np.intp) * (2 * b))[:, None], out=self.table_index)
-        # where γ_t(n) of sequence c counts: bin (o_t, n, c) of a (Q, N, b) array
+        # where γ_t(n) of sequence c counts: bin (o_t, n, c) of a (N_q, N, b) array
         self.count_index = _buffer(pool, "count_index", (T, N, b), np.intp)
         np.add((OT * (N * b) + np.arange(b))[:, None, :], (np.arange(N, dtype=np.intp) * b)[:, None],
                out=self.count_index)
         self.first = (OT[0][None, :], np.arange(N)[:, None], np.arange(b)[None, :])  # b_n(o_0) in (N, b)
+        # the backward step that holds frame t of sequence c: L_c − 1 − t
+        self.back = np.clip(lengths[None, :] - 1 - m, 0, T - 1)  # (T, b)
         if ragged:
-            m = np.arange(T)[:, None]
             # β̃ at frame t of sequence c: the reversed lattice at step L_c − 1 − t, state N − 1 − n
-            back = np.clip(lengths[None, :] - 1 - m, 0, T - 1)  # (T, b)
             self.bwd_index = _buffer(pool, "bwd_index", (T, N, b), np.intp)
-            np.add((back * (N * 2 * b) + b + np.arange(b))[:, None, :],
+            np.add((self.back * (N * 2 * b) + b + np.arange(b))[:, None, :],
                    ((N - 1 - np.arange(N)) * (2 * b))[:, None], out=self.bwd_index)
-            self.invalid = ~(m < lengths[None, :])[:, None, :]  # (T, 1, b): padded frames
+            self.outside = ~inside  # (T, b): padded frames
             self.last = (np.concatenate([lengths, lengths]) - 1, slice(None), np.arange(2 * b))
         # work arrays
-        self.ES = _buffer(pool, "ES", (Q, N, 2 * b))
-        self.EN = _buffer(pool, "EN", (Q, N, 2 * b))
-        self.CS = _buffer(pool, "CS", (T, N, 2 * b))
-        self.CN = _buffer(pool, "CN", (T, N, 2 * b))
-        self.lat = _buffer(pool, "lat", (T, N, 2 * b))
+        self.ES = _buffer(pool, "ES", (Q + 1, N, 2 * b))
+        self.EN = _buffer(pool, "EN", (Q + 1, N, 2 * b))
+        self.EN[:, 0] = 0.0  # nothing enters the first state
+        self.ES[Q], self.EN[Q] = 1.0, 0.0  # after the end of a sequence
+        self.CS = CS = _buffer(pool, "CS", (T, N, 2 * b))
+        self.CN = CN = _buffer(pool, "CN", (T, N, 2 * b))
+        self.lat = lat = _buffer(pool, "lat", (T, N, 2 * b))
         self.gamma = _buffer(pool, "gamma", (T, N, b))
-        self.bz = _buffer(pool, "bz", (T - 1, N, b))
+        self.bz = _buffer(pool, "bz", (T, N, b))
         self.bwd = _buffer(pool, "bwd", (T, N, b)) if ragged else None
         self.ones = np.ones(N)
+        # the operands of every frame of the recursion (views, made once per layout)
+        self.frames = list(zip(lat[:-1], lat[:-1, :-1], lat[1:], CS[1:], CN[1:], CN[1:, 1:], strict=True))
+        self._blocks: dict = {}
 
-    def block_frames(self, block: int):
-        """(normalised frames, mask (frames, b) of those inside each sequence) for blocks of ``block``."""
-        frames = np.arange(0, self.T, block)
-        return frames, frames[:, None] < self.lengths[None, :]
+    def blocks(self, block: int):
+        """For blocks of ``block`` frames: (the normalised frames 0, k, 2k, …; a mask (frames, 2b) of
+        those inside each sequence; the block of each forward frame (T,); the block of the backward
+        step of each frame (T, b) and its column in the lattice (b,))."""
+        if block not in self._blocks:
+            b, T = self.b, self.T
+            frames = np.arange(0, T, block)
+            inside = frames[:, None] < self.lengths[None, :]
+            self._blocks[block] = (frames, np.concatenate([inside, inside], axis=1), np.arange(T) // block,
+                                   self.back // block, np.arange(b, 2 * b))
+        return self._blocks[block]
 
 
 def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
     """One EM iteration for a batch: (log P before the update, new a_ii, new a_i,i+1, new B).
 
-    Arguments and results in the batch-last layout: π, a_ii (N, b), a_i,i+1 (N − 1, b), B (Q, N, b).
+    Arguments and results in the batch-last layout: π, a_ii (N, b), a_i,i+1 (N − 1, b), B (N_q, N, b).
     """
-    b, T, N, Q = lay.b, lay.T, lay.N, lay.Q
+    b, N, Q = lay.b, lay.N, lay.Q
     # a_nn b_n(o) and a_n−1,n b_n(o) of the 2b chains tabled per element o (small), then gathered for
     # every frame; forward chains as given, backward chains with the states reversed
     ES, EN = lay.ES, lay.EN
-    np.multiply(E, stay, out=ES[:, :, :b])
-    np.multiply(E[:, ::-1], stay[::-1], out=ES[:, :, b:])
-    EN[:, 0] = 0.0  # nothing enters the first state
-    np.multiply(E[:, 1:], nxt, out=EN[:, 1:, :b])  # forward: a_n−1,n b_n(o_t)
-    np.multiply(E[:, :0:-1], nxt[::-1], out=EN[:, 1:, b:])  # backward, reversed: a_i,i+1 b_i+1(o_t+1)
+    np.multiply(E, stay, out=ES[:Q, :, :b])
+    np.multiply(E[:, ::-1], stay[::-1], out=ES[:Q, :, b:])
+    np.multiply(E[:, 1:], nxt, out=EN[:Q, 1:, :b])  # forward: a_n−1,n b_n(o_t)
+    np.multiply(E[:, :0:-1], nxt[::-1], out=EN[:Q, 1:, b:])  # backward, reversed: a_i,i+1 b_i+1(o_t+1)
     CS, CN, lat = lay.CS, lay.CN, lay.lat
     np.take(ES.ravel(), lay.table_index, out=CS, mode="clip")  # (no buffering with "clip")
     np.take(EN.ravel(), lay.table_index, out=CN, mode="clip")
     # α̂ in lat[:, :, :b], the reversed β̃ in lat[:, :, b:]
     np.multiply(pi, E[lay.first], out=lat[0, :, :b])
     lat[0, :, b:] = 1.0
-    frames, in_seq = lay.block_frames(block)
+    frames, in_seq, fwd_block, bwd_block, bwd_cols = lay.blocks(block)
     R = np.empty((len(frames), 2 * b))  # the lattice's sums at the normalised frames, before
     ones = lay.ones
     mul, add, dot, div = np.multiply, np.add, np.dot, np.divide
@@ -306,58 +323,49 @@ def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
         dot(ones, lat[0], R[0])
         div(lat[0], R[0], lat[0])
         j = 1
-        # three numpy calls per frame for every chain of the batch, two more every block frames; the
-        # stay and next terms are kept (in CS and CN) for ξ
-        for t, (prev, prev_head, a, cs, cn, cn_tail) in enumerate(
-                zip(lat[:-1], lat[:-1, :-1], lat[1:], CS[1:], CN[1:], CN[1:, 1:]), 1):
+        # three numpy calls per frame for every chain of the batch, more every block frames; the
+        # stay and next terms stay in CS and CN for ξ, scaled as the frame they make
+        for t, (prev, prev_head, a, cs, cn, cn_tail) in enumerate(lay.frames, 1):
             mul(prev, cs, cs)
             mul(prev_head, cn_tail, cn_tail)
             add(cs, cn, a)
             if t % block == 0:
-                dot(ones, a, R[j])
-                div(a, R[j], a)
+                r = R[j]
+                dot(ones, a, r)
+                div(a, r, a)
+                div(cs, r, cs)
+                div(cn, r, cn)
                 j += 1
         # each chain's sum at its last frame (1 there if that frame was normalised)
         last = lat[-1].sum(axis=0) if not lay.ragged else lat[lay.last].sum(axis=1)
-    Rin = R if not lay.ragged else np.where(np.concatenate([in_seq, in_seq], axis=1), R, 1.0)
-    if block > 1:
-        if not (np.all(Rin >= MIN_BLOCK_SUM) and np.all(last >= MIN_BLOCK_SUM)):
-            return _em_step(lay, pi, stay, nxt, E, block=1)
-    elif not np.all(Rin[:, :b] >= MIN_FRAME_SUM):
-        t_bad, c_bad = np.argwhere(~(Rin[:, :b] >= MIN_FRAME_SUM))[0]
-        raise ValueError(f"forward pass failed with underflow (as hmmlearn's would): frame {t_bad} of sequence "
-                         f"{c_bad} of the batch")
-    # log P = Σ_t log c_t (hmmlearn's scale factors) = Σ over the normalised frames of log R + log of
-    # the last frame's sum
-    log_prob = np.log(Rin[:, :b]).sum(axis=0) + np.log(last[:b])
-    fwd = lat[:, :, :b]
+        Rin = R if not lay.ragged else np.where(in_seq, R, 1.0)
+        if block > 1:
+            if not (Rin.min() >= MIN_BLOCK_SUM and last.min() >= MIN_BLOCK_SUM):  # (False for NaN too)
+                return _em_step(lay, pi, stay, nxt, E, block=1)
+        elif not np.all(Rin[:, :b] >= MIN_FRAME_SUM):
+            t_bad, c_bad = np.argwhere(~(Rin[:, :b] >= MIN_FRAME_SUM))[0]
+            raise ValueError(f"forward pass failed with underflow (as hmmlearn's would): frame {t_bad} of "
+                             f"sequence {c_bad} of the batch")
+        # the scales applied so far, in logs: log F_t of the forward lattice at frame t (Σ log R up to
+        # its block) and log G_m of the backward one at step m
+        cum = np.log(Rin).cumsum(axis=0)
+        # log P = Σ_t log c_t (hmmlearn's scale factors) = log F_L−1 + log of the last frame's sum
+        log_prob = cum[-1, :b] + np.log(last[:b])
+        # g_t = Σ_i α̂_t(i) β̃_t(i) = P / (F_t G_L−1−t): 1 / g_t for every frame
+        inv_g = np.exp(cum[fwd_block, :b] + cum[bwd_block, bwd_cols] - log_prob)  # (T, b)
     if lay.ragged:
+        inv_g[lay.outside] = 0.0
         bwd = np.take(lat.ravel(), lay.bwd_index, out=lay.bwd, mode="clip")  # (T, N, b)
     else:  # every sequence as long as the batch: the reversed lattice, read backwards
         bwd = lat[::-1, ::-1, b:]
-    # γ_t = α̂_t β̃_t / g_t with g_t = Σ_i α̂_t(i) β̃_t(i) (an all-zero frame is divided by 1, as
-    # hmmlearn's normalize does)
-    gamma = np.multiply(fwd, bwd, out=lay.gamma)
-    if lay.ragged:  # padded frames may hold NaN
-        np.copyto(gamma, 0.0, where=lay.invalid)
-        np.copyto(CS[:, :, :b], 0.0, where=lay.invalid)
-        np.copyto(CN[:, :, :b], 0.0, where=lay.invalid)
-    g = gamma.sum(axis=1)  # (T, b)
-    g[g == 0] = 1.0
-    gamma /= g[:, None, :]
-    # emission counts Σ_t γ_t(i) [o_t = k], one weighted bincount for the whole batch
+    bwd = np.multiply(bwd, inv_g[:, None, :], out=lay.bz)  # β̃_t / g_t
+    # γ_t = α̂_t β̃_t / g_t, and the emission counts Σ_t γ_t(i) [o_t = k] in one weighted bincount
+    gamma = np.multiply(lat[:, :, :b], bwd, out=lay.gamma)
     counts = np.bincount(lay.count_index.ravel(), weights=gamma.ravel(), minlength=Q * N * b).reshape(Q, N, b)
-    # ξ_t(i, j) = α̂_t(i) a_ij b_j(o_t+1) β̃_t+1(j) / z_t: the numerators are the stay and next terms
-    # the forward pass left in CS and CN at frame t + 1, and z_t (their sum over i, j) is the scale
-    # applied at frame t + 1 (R there if it was normalised, else 1) times g_t+1
-    scale = np.ones((T, b))
-    scale[frames] = Rin[:, :b]
-    w = 1.0 / (scale[1:] * g[1:])
-    if lay.ragged:
-        w[lay.invalid[1:, 0]] = 0.0
-    bz = np.multiply(bwd[1:], w[:, None, :], out=lay.bz)
-    xs = np.einsum("tnb,tnb->nb", CS[1:, :, :b], bz)
-    xn = np.einsum("tnb,tnb->nb", CN[1:, 1:, :b], bz[:, 1:])
+    # ξ_t−1(i, j) = α̂_t−1(i) a_ij b_j(o_t) β̃_t(j) / (c_t g_t): the stay and next terms the forward
+    # pass left in CS and CN at frame t, times β̃_t / g_t
+    xs = np.einsum("tnb,tnb->nb", CS[1:, :, :b], bwd[1:])
+    xn = np.einsum("tnb,tnb->nb", CN[1:, 1:, :b], bwd[1:, 1:])
     # M-step: A keeps its zeros, rows normalised (zero rows stay zero); B the normalised counts
     s_new = np.where(stay == 0, 0.0, xs)
     n_new = np.where(nxt == 0, 0.0, xn)
