@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import logging
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,13 +103,16 @@ def _as_batch(obs, n_levels):
             raise ValueError(f"sequence {b}: a motion element vector is a non-empty 1-D array, got shape {o.shape}")
         if not np.issubdtype(o.dtype, np.integer):
             raise ValueError(f"sequence {b}: motion elements must be integers, got dtype {o.dtype}")
-        if o.min() < 0 or o.max() >= n_levels:
-            raise ValueError(f"sequence {b}: motion elements must be in 0 … {n_levels - 1}, got {o.min()} … {o.max()}")
     lengths = np.array([len(o) for o in seqs], dtype=np.int64)
     T = int(lengths.max())
     O = np.zeros((len(seqs), T), dtype=np.int64)
     for b, o in enumerate(seqs):
         O[b, :len(o)] = o
+    if O.min() < 0 or O.max() >= n_levels:  # (the padding is 0, in range)
+        for b, o in enumerate(seqs):
+            if o.min() < 0 or o.max() >= n_levels:
+                raise ValueError(f"sequence {b}: motion elements must be in 0 … {n_levels - 1}, got {o.min()} … "
+                                 f"{o.max()}")
     return O, lengths
 
 
@@ -120,6 +124,18 @@ BLOCK = 16
 MIN_BLOCK_SUM = 1e-100
 #: Lay the batch out again when fewer than this share of the sequences laid out are still running.
 RELAYOUT = 0.8
+#: Work arrays kept between fits, per thread, up to this many bytes.
+POOL_BYTES = 64 * 2**20
+_POOLS = threading.local()
+
+
+def _thread_pool() -> dict:
+    """This thread's work arrays: kept between fits, because the first touch of fresh memory costs
+    a page fault per 4 kB, a large part of a fit's time on a virtual machine."""
+    pool = getattr(_POOLS, "pool", None)
+    if pool is None or sum(a.nbytes for a in pool.values()) > POOL_BYTES:
+        pool = _POOLS.pool = {}
+    return pool
 
 
 def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 50,
@@ -172,35 +188,42 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
     iters = np.zeros(Bn, dtype=np.int64)
     converged = np.zeros(Bn, dtype=bool)
     active = np.arange(Bn)
-    running = np.ones(Bn, dtype=bool)
-    lay, members, pool = None, active, {}
+    pool = _thread_pool()
+    lay, members, at, lam = None, active, None, None
+    slack = -np.sqrt(np.finfo(float).eps)
     for it in range(int(n_iter)):
         if active.size == 0:
             break
         if lay is None or active.size < RELAYOUT * members.size:  # lay out again the sequences still running
+            # λ of the members, kept here while they run and written back when they stop
+            lam = [piT, St, Nt, Et] if lay is None else [x[..., at] for x in lam]
             members = active
             lay = _Layout(O[members, :int(lengths[members].max())], lengths[members], N, Q, pool)
-        lp, s_new, n_new, e_new = _em_step(lay, piT[:, members], St[:, members], Nt[:, members], Et[:, :, members])
-        run = running[members]  # the others stopped: their λ stays as it is
-        if run.all():
-            St[:, members], Nt[:, members], Et[:, :, members] = s_new, n_new, e_new
-        else:
-            keep = members[run]
-            St[:, keep], Nt[:, keep], Et[:, :, keep] = s_new[:, run], n_new[:, run], e_new[:, :, run]
-            lp = lp[run]
+            at = np.arange(members.size)  # where each active sequence is among the members
+            run = np.ones(members.size, dtype=bool)
+        lp, s_new, n_new, e_new = _em_step(lay, *lam)
+        if at.size == members.size:
+            lam[1:] = s_new, n_new, e_new
+        else:  # the members that stopped keep their λ
+            for old, new in zip(lam[1:], (s_new, n_new, e_new), strict=True):
+                np.copyto(old, new, where=run)
+            lp = lp[at]
         hist[active, it] = lp
         iters[active] = it + 1
         if it:
             gain = lp - hist[active, it - 1]
-            for b in active[gain < -np.sqrt(np.finfo(float).eps)]:  # hmmlearn's warning, in words
+            for b in active[gain < slack]:  # hmmlearn's warning, in words
                 _log.warning("sequence %d is not converging: %r is not greater than %r", b, hist[b, it],
                              hist[b, it - 1])
             done = (gain < tol) | (it + 1 == n_iter)
         else:
             done = np.full(active.size, it + 1 == n_iter)
-        converged[active[done]] = True
-        running[active[done]] = False
-        active = active[~done]
+        if done.any():
+            stop, k = active[done], at[done]
+            converged[stop] = True
+            St[:, stop], Nt[:, stop], Et[:, :, stop] = lam[1][:, k], lam[2][:, k], lam[3][:, :, k]
+            run[k] = False
+            active, at = active[~done], at[~done]
     if n_iter == 0:
         converged[:] = True
     A = np.zeros((Bn, N, N))
