@@ -314,8 +314,12 @@ class _Layout:
             b, T = self.b, self.T
             frames = np.arange(0, T, block)
             inside = frames[:, None] < self.lengths[None, :]
+            if self.ragged:
+                back, cols = self.back // block, np.arange(b, 2 * b)
+            else:
+                back, cols = self.back[:, 0] // block, slice(b, 2 * b)
             self._blocks[block] = (frames, np.concatenate([inside, inside], axis=1), np.arange(T) // block,
-                                   self.back // block, np.arange(b, 2 * b))
+                                   back, cols)
         return self._blocks[block]
 
 
@@ -360,7 +364,7 @@ def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
                 div(cn, r, cn)
                 j += 1
         # each chain's sum at its last frame (1 there if that frame was normalised)
-        last = lat[-1].sum(axis=0) if not lay.ragged else lat[lay.last].sum(axis=1)
+        last = dot(ones, lat[-1]) if not lay.ragged else lat[lay.last].sum(axis=1)
         Rin = R if not lay.ragged else np.where(in_seq, R, 1.0)
         if block > 1:
             if not (Rin.min() >= MIN_BLOCK_SUM and last.min() >= MIN_BLOCK_SUM):  # (False for NaN too)
@@ -389,15 +393,15 @@ def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
     # pass left in CS and CN at frame t, times β̃_t / g_t
     xs = np.einsum("tnb,tnb->nb", CS[1:, :, :b], bwd[1:])
     xn = np.einsum("tnb,tnb->nb", CN[1:, 1:, :b], bwd[1:, 1:])
-    # M-step: A keeps its zeros, rows normalised (zero rows stay zero); B the normalised counts
-    s_new = np.where(stay == 0, 0.0, xs)
-    n_new = np.where(nxt == 0, 0.0, xn)
-    rows = s_new.copy()
-    rows[:-1] += n_new
+    # M-step: A keeps its zeros (hmmlearn's np.where(A == 0, 0, ξ): here each term of ξ_ij has the
+    # factor a_ij, and the lattice is finite, so a zero a_ij counts exactly 0), rows normalised (zero
+    # rows stay zero); B the normalised counts
+    rows = xs.copy()
+    rows[:-1] += xn
     rows[rows == 0] = 1.0
-    s_new /= rows
-    n_new /= rows[:-1]
+    xs /= rows
+    xn /= rows[:-1]
     cs = counts.sum(axis=0)
     cs[cs == 0] = 1.0
     counts /= cs
-    return log_prob, s_new, n_new, counts
+    return log_prob, xs, xn, counts
