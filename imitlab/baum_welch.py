@@ -189,41 +189,57 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
     converged = np.zeros(Bn, dtype=bool)
     active = np.arange(Bn)
     pool = _thread_pool()
-    lay, members, at, lam = None, active, None, None
+    lay, members, at, lam, gone, frozen, prev = None, active, None, None, None, None, None
     slack = -np.sqrt(np.finfo(float).eps)
+
+    def write_back():  # the λ of the members that stopped, into the batch's
+        where = members[gone]
+        St[:, where], Nt[:, where], Et[:, :, where] = frozen
+
     for it in range(int(n_iter)):
         if active.size == 0:
             break
         if lay is None or active.size < RELAYOUT * members.size:  # lay out again the sequences still running
-            # λ of the members, kept here while they run and written back when they stop
-            lam = [piT, St, Nt, Et] if lay is None else [x[..., at] for x in lam]
+            # λ of the members, kept here while they run
+            if lay is None:
+                lam = [piT, St, Nt, Et]
+            else:
+                write_back()
+                lam = [x[..., at] for x in lam]
             members = active
             lay = _Layout(O[members, :int(lengths[members].max())], lengths[members], N, Q, pool)
             at = np.arange(members.size)  # where each active sequence is among the members
-            run = np.ones(members.size, dtype=bool)
-        lp, s_new, n_new, e_new = _em_step(lay, *lam)
-        if at.size == members.size:
-            lam[1:] = s_new, n_new, e_new
-        else:  # the members that stopped keep their λ
-            for old, new in zip(lam[1:], (s_new, n_new, e_new), strict=True):
-                np.copyto(old, new, where=run)
+            gone, frozen = at[:0], [x[..., :0] for x in lam[1:]]  # the members that stopped, and their λ
+        lp, *lam[1:] = _em_step(lay, *lam)
+        if gone.size:  # the members that stopped keep their λ
+            for x, y in zip(lam[1:], frozen, strict=True):
+                x[..., gone] = y
             lp = lp[at]
         hist[active, it] = lp
-        iters[active] = it + 1
         if it:
-            gain = lp - hist[active, it - 1]
-            for b in active[gain < slack]:  # hmmlearn's warning, in words
-                _log.warning("sequence %d is not converging: %r is not greater than %r", b, hist[b, it],
-                             hist[b, it - 1])
-            done = (gain < tol) | (it + 1 == n_iter)
+            gain = lp - prev
+            slow = gain < slack
+            if slow.any():
+                for b in active[slow]:  # hmmlearn's warning, in words
+                    _log.warning("sequence %d is not converging: %r is not greater than %r", b, hist[b, it],
+                                 hist[b, it - 1])
+            done = gain < tol
         else:
-            done = np.full(active.size, it + 1 == n_iter)
+            done = np.zeros(active.size, dtype=bool)
+        if it + 1 == n_iter:
+            done[:] = True
         if done.any():
-            stop, k = active[done], at[done]
+            stop = active[done]
             converged[stop] = True
-            St[:, stop], Nt[:, stop], Et[:, :, stop] = lam[1][:, k], lam[2][:, k], lam[3][:, :, k]
-            run[k] = False
-            active, at = active[~done], at[~done]
+            iters[stop] = it + 1
+            gone = np.concatenate([gone, at[done]])
+            frozen = [x[..., gone] for x in lam[1:]]
+            run = ~done
+            active, at, prev = active[run], at[run], lp[run]
+        else:
+            prev = lp
+    if lay is not None:
+        write_back()
     if n_iter == 0:
         converged[:] = True
     A = np.zeros((Bn, N, N))
