@@ -206,3 +206,110 @@ def test_the_default_fit_imports_neither_hmmlearn_nor_scikit_learn():
     imported = {line.split("|")[-1].strip() for line in run.stderr.splitlines() if line.startswith("import time:")}
     assert "imitlab.experiments" in imported
     assert not any(m.split(".")[0] in ("sklearn", "hmmlearn") for m in imported)
+
+
+def _compare_from(sym: MotionSymbol, seqs, B0):
+    """_compare, both fits starting from the emissions ``B0`` (the same for every sequence)."""
+    init = [sym.initial_params(o) for o in seqs]
+    res = fit_left_to_right(seqs, np.stack([i[0] for i in init]), np.stack([i[1] for i in init]),
+                            np.broadcast_to(B0, (len(seqs),) + B0.shape), n_iter=sym.n_iter, tol=sym.tol)
+    for b, o in enumerate(seqs):
+        ref = sym.initial_hmm(o)
+        ref.emissionprob_ = B0.copy()
+        ref.fit(np.asarray(o).reshape(-1, 1))
+        _same_history(ref.monitor_.history, res.history[b])
+        assert res.n_iter[b] == ref.monitor_.iter
+        np.testing.assert_allclose(res.transmat[b], ref.transmat_, rtol=0, atol=REL)
+        np.testing.assert_allclose(res.emissionprob[b], ref.emissionprob_, rtol=0, atol=REL)
+    return res
+
+
+def _hostile(p):
+    """40 frames of an element every state gives probability p, then 20 ordinary ones: hmmlearn's
+    scale factors are p there (fine while p ≥ 1e-300), but a block of unnormalised frames
+    multiplies them."""
+    o = np.r_[np.zeros(40, int), np.tile([1, 2, 2, 1, 2], 4)]
+    B0 = np.tile([p, 0.5, 0.5 - p], (4, 1))
+    return o, B0
+
+
+def test_tiny_emissions_inside_a_block_still_match_hmmlearn(monkeypatch):
+    """The block scaling's guard: a block whose product of scale factors falls near the underflow
+    (here about 1e-321, a subnormal) is run again with every frame normalised, so the fit stays
+    hmmlearn's.  Without the guard the same fit loses precision and differs."""
+    from imitlab import baum_welch
+
+    o, B0 = _hostile(10.0 ** (-321 / baum_welch.BLOCK))
+    rng = np.random.default_rng(11)
+    seqs = [o, rng.integers(0, 3, size=37), rng.integers(0, 3, size=50)]  # ragged, with ordinary ones
+    sym = MotionSymbol(4, 3, n_iter=20, tol=1e-6)
+    blocks = []
+    step = baum_welch._em_step
+
+    def spy(*args, block=baum_welch.BLOCK):
+        blocks.append(block)
+        return step(*args, block=block)
+
+    monkeypatch.setattr(baum_welch, "_em_step", spy)
+    res = _compare_from(sym, seqs, B0)
+    assert res.history[0][0] < -1500  # the first iteration scores 40 frames of p
+    assert blocks[:2] == [baum_welch.BLOCK, 1]  # the first iteration fell back to per-frame scaling
+    assert blocks[2:] and set(blocks[2:]) == {baum_welch.BLOCK}  # and only that one
+    # without the guard the first iteration runs on subnormal sums: its λ is not hmmlearn's (here
+    # not even finite, so that the next forward pass fails)
+    monkeypatch.setattr(baum_welch, "MIN_BLOCK_SUM", 0.0)
+    with pytest.raises((AssertionError, ValueError)), np.errstate(all="ignore"):
+        _compare_from(sym, seqs, B0)
+
+
+def test_underflow_inside_a_block_is_an_error_where_hmmlearn_raises_one():
+    """A frame whose scale factor is below 1e-300 stops hmmlearn's forward pass; in the middle of a
+    block it stops the batched fit too, naming that frame.  Two frames of 1e-200 each (1e-400
+    together, below the smallest double) do not stop hmmlearn, nor the batched fit."""
+    sym = MotionSymbol(4, 3, n_iter=10)
+    o = np.tile([1, 2, 2, 1, 2], 8)
+    o[5] = 0
+    bad = np.tile([1e-305, 0.5, 0.5 - 1e-305], (4, 1))
+    init = sym.initial_params(o)
+    with pytest.raises(ValueError, match="underflow.*frame 5 "):
+        fit_left_to_right([o], init[0], init[1], bad)
+    ref = sym.initial_hmm(o)
+    ref.emissionprob_ = bad
+    with pytest.raises(ValueError, match="underflow"):
+        ref.fit(o.reshape(-1, 1))
+    o[6] = 0
+    _compare_from(sym, [o], np.tile([1e-200, 0.5, 0.5 - 1e-200], (4, 1)))
+
+
+def test_lengths_around_the_block_match_hmmlearn():
+    """Sequences that end on, just before and just after a normalised frame, one frame long, and
+    shorter than the model, in one ragged batch."""
+    from imitlab.baum_welch import BLOCK
+
+    rng = np.random.default_rng(7)
+    lengths = [1, 2, 3, BLOCK - 1, BLOCK, BLOCK + 1, 2 * BLOCK, 2 * BLOCK + 1, 3 * BLOCK + 5]
+    seqs = [rng.integers(0, 4, size=n) for n in lengths]
+    _compare(MotionSymbol(3, 4, n_iter=25, tol=1e-5), seqs)
+
+
+def test_work_arrays_kept_between_fits_change_no_result():
+    """The work arrays are kept per thread between fits: a small batch gives the same bits before
+    and after a larger one, and in another thread."""
+    import threading
+
+    rng = np.random.default_rng(2)
+    sym = MotionSymbol(6, 5, n_iter=15)
+    small = [rng.integers(0, 5, size=n) for n in (30, 41)]
+    large = [rng.integers(0, 5, size=n) for n in rng.integers(20, 90, size=20)]
+    first = _batched(sym, small)
+    _batched(sym, large)
+    again = _batched(sym, small)
+    other = {}
+    th = threading.Thread(target=lambda: other.setdefault("res", _batched(sym, small)))
+    th.start()
+    th.join()
+    for r in (again, other["res"]):
+        np.testing.assert_array_equal(r.transmat, first.transmat)
+        np.testing.assert_array_equal(r.emissionprob, first.emissionprob)
+        for h, h0 in zip(r.history, first.history, strict=True):
+            np.testing.assert_array_equal(h, h0)
