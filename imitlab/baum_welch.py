@@ -10,8 +10,8 @@ It computes what hmmlearn's :class:`~hmmlearn.hmm.CategoricalHMM` computes when 
 ``params="te"``, ``init_params=""``, priors 1), read from hmmlearn 0.3.3's source:
 
 * **E-step**: scaled forward α̂ (each frame normalised to sum 1; hmmlearn stops with an underflow
-  error when a frame's sum falls below 1e-300, and so does this), backward β̂ scaled by the same
-  factors, posteriors γ = α̂ β̂ normalised per frame, transition counts
+  error when a frame's sum falls below 1e-300, and so does this; how it is scaled here is below),
+  backward β̂ scaled by the same factors, posteriors γ = α̂ β̂ normalised per frame, transition counts
   ξ_ij = Σ_t α̂_t(i) a_ij b_j(o_t+1) β̂_t+1(j), emission counts Σ_t γ_t(i) [o_t = k].
   log P(O | λ) = −Σ_t log c_t, computed **before** the M-step.
 * **M-step**: π is not trained (it stays S_1); A keeps its zeros (``np.where(A == 0, 0, ξ)``) and
@@ -28,7 +28,43 @@ Baum-Welch: :func:`imitlab.symbols.apply_floors` applies them afterwards, to eit
 Why it is faster than hmmlearn.  hmmlearn runs the recursions in C++ but pays Python overhead per
 sequence and per iteration (``split_X_lengths``, ``check_array``, ``normalize``, ``np.add.at``); a
 Table II fit is 56 frames of 20 states, so that overhead is most of its time.  Here each numpy call
-handles every sequence of the batch at once, so the overhead is paid once per frame for all of them.
+handles every sequence of the batch at once, so the overhead is paid once per frame for all of them:
+the forward pass of each sequence and its backward pass (run forwards on the time-reversed sequence
+with the states reversed) share three calls per frame.  The models that stopped drop out of the
+batch when it is laid out again (when fewer than :data:`RELAYOUT` of them still run).
+
+How the lattice is scaled, and why it is still hmmlearn's.  hmmlearn normalises every frame of the
+forward lattice: c_t is the frame's sum before, α̂_t sums to 1, and log P = Σ_t log c_t.  Here only
+the frames 0, k, 2k, … (k = :data:`BLOCK`) are normalised, by R_j, their sum before; the frames in
+between are left as the recursion makes them.  So the lattice at frame t is hmmlearn's α̂_t times a
+positive factor (the product of hmmlearn's c over the block so far), and every quantity taken from
+it is a ratio in which that factor cancels:
+
+* log P = Σ_j log R_j + log (the last frame's sum) = Σ_t log c_t (the product telescopes);
+* γ_t = α_t β_t / g_t with g_t = Σ_i α_t(i) β_t(i) = P / (F_t G_t), F_t and G_t being the scales
+  the forward and backward lattices were divided by up to frame t (so g_t comes from the R_j, in
+  logs, without a pass over the lattice);
+* ξ_t−1(i, j): its numerators are the stay and next terms the forward pass adds up at frame t (kept
+  in place, divided by R_j with the frame they make), its normaliser c_t g_t.
+
+Floating point is scale-free except near the underflow, so the block scaling gives hmmlearn's
+numbers to rounding as long as the factor stays far from it.  Within a block the forward sums only
+shrink (rows of A sum to at most 1, emission probabilities are at most 1) and the backward ones grow
+at most twofold a frame (a column of a left-to-right A sums to at most 2), so checking the sums at
+the normalised frames and the last one bounds them all, to within 2^k: if one falls below
+:data:`MIN_BLOCK_SUM` (or is not finite), the iteration is run again with every frame normalised
+(k = 1), which is hmmlearn's scaling with hmmlearn's underflow error (a frame whose c_t is below
+1e-300).  What remains: a lattice value below 2.2e-308 / MIN_BLOCK_SUM of its frame's sum can lose
+digits where hmmlearn's (down to 2.2e-308) would not.  It could show at 1e-9 only if later frames
+favoured its state over all the others by a factor of that size; within one block that makes the
+block's sum small enough for the check, spread over several blocks it would not be caught.  No fit
+of motion elements comes near that (tests/test_baum_welch.py fits one whose blocks fall to 1e-321).
+
+The frames after a short sequence's end (in a ragged batch) read an extra element whose tabled
+terms are 1 (stay) and 0 (next), so the lattice there only repeats itself and stays finite; they
+are left out of every count.  The work arrays are kept per thread between fits (up to
+:data:`POOL_BYTES`): the first touch of fresh memory costs a page fault per 4 kB, which on a virtual
+machine is a large part of a fit.
 """
 
 from __future__ import annotations
