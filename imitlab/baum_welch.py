@@ -217,9 +217,8 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
             raise ValueError(f"{name} rows must sum to 1")
     if int(n_iter) != n_iter or n_iter < 0:
         raise ValueError(f"n_iter must be a non-negative integer, got {n_iter!r}")
-    # λ of the whole batch with the sequences on the last axis, the recursion's layout
-    Et = np.ascontiguousarray(E.transpose(2, 1, 0))  # (Q, N, B)
-    St, Nt, piT = np.ascontiguousarray(stay.T), np.ascontiguousarray(nxt.T), np.ascontiguousarray(pi.T)
+    # λ of the whole batch in the recursion's layout: a row of N per sequence, B as (N_q, B, N)
+    St, Nt, Et = stay, nxt, np.ascontiguousarray(E.transpose(2, 0, 1))
     hist = np.zeros((Bn, int(n_iter)))  # log P of each iteration, before its M-step
     iters = np.zeros(Bn, dtype=np.int64)
     converged = np.zeros(Bn, dtype=bool)
@@ -229,8 +228,7 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
     slack = -np.sqrt(np.finfo(float).eps)
 
     def write_back():  # the λ of the members that stopped, into the batch's
-        where = members[gone]
-        St[:, where], Nt[:, where], Et[:, :, where] = frozen
+        _put([St, Nt, Et], members[gone], frozen)
 
     for it in range(int(n_iter)):
         if active.size == 0:
@@ -238,18 +236,17 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
         if lay is None or active.size < RELAYOUT * members.size:  # lay out again the sequences still running
             # λ of the members, kept here while they run
             if lay is None:
-                lam = [piT, St, Nt, Et]
+                lam = [pi, St, Nt, Et]
             else:
                 write_back()
-                lam = [x[..., at] for x in lam]
+                lam = [pi[active], *_pick(lam[1:], at)]
             members = active
             lay = _Layout(O[members, :int(lengths[members].max())], lengths[members], N, Q, pool)
             at = np.arange(members.size)  # where each active sequence is among the members
-            gone, frozen = at[:0], [x[..., :0] for x in lam[1:]]  # the members that stopped, and their λ
+            gone, frozen = at[:0], _pick(lam[1:], at[:0])  # the members that stopped, and their λ
         lp, *lam[1:] = _em_step(lay, *lam)
         if gone.size:  # the members that stopped keep their λ
-            for x, y in zip(lam[1:], frozen, strict=True):
-                x[..., gone] = y
+            _put(lam[1:], gone, frozen)
             lp = lp[at]
         hist[active, it] = lp
         if it:
@@ -269,7 +266,7 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
             converged[stop] = True
             iters[stop] = it + 1
             gone = np.concatenate([gone, at[done]])
-            frozen = [x[..., gone] for x in lam[1:]]
+            frozen = _pick(lam[1:], gone)
             run = ~done
             active, at, prev = active[run], at[run], lp[run]
         else:
@@ -280,15 +277,27 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
         converged[:] = True
     A = np.zeros((Bn, N, N))
     idx = np.arange(N)
-    A[:, idx, idx] = St.T
-    A[:, idx[:-1], idx[:-1] + 1] = Nt.T
-    return BaumWelchResult(pi, A, np.ascontiguousarray(Et.transpose(2, 1, 0)),
+    A[:, idx, idx] = St
+    A[:, idx[:-1], idx[:-1] + 1] = Nt
+    return BaumWelchResult(pi, A, np.ascontiguousarray(Et.transpose(1, 2, 0)),
                            [hist[b, :iters[b]].copy() for b in range(Bn)], iters, converged)
 
 
+def _pick(lam, idx):
+    """(a_ii, a_i,i+1, B) of the sequences ``idx`` of a batch."""
+    s, n, E = lam
+    return [s[idx], n[idx], E[:, idx]]
+
+
+def _put(lam, idx, values) -> None:
+    """Set (a_ii, a_i,i+1, B) of the sequences ``idx`` of a batch."""
+    s, n, E = lam
+    s[idx], n[idx], E[:, idx] = values
+
+
 def _buffer(pool: dict, name: str, shape, dtype=float) -> np.ndarray:
-    """A work array of ``shape`` from ``pool``: one buffer per name for the whole fit, so that laying
-    the batch out again reuses memory already touched (first touch costs a page fault per 4 kB)."""
+    """A work array of ``shape`` from ``pool``: one buffer per name, reused by every layout of a fit
+    and by later fits of the same thread."""
     n = math.prod(shape)
     buf = pool.get(name)
     if buf is None or buf.size < n:
@@ -297,13 +306,15 @@ def _buffer(pool: dict, name: str, shape, dtype=float) -> np.ndarray:
 
 
 class _Layout:
-    """Index and work arrays for one batch of b sequences, in the recursion's layout ``(T, N, 2b)``.
+    """Index and work arrays for one batch of b sequences, in the recursion's layout ``(T, 2b, N)``.
 
-    Columns ``:b`` run the forward pass of each sequence; columns ``b:`` its backward pass on the
+    Chains ``:b`` run the forward pass of each sequence; chains ``b:`` its backward pass on the
     time-reversed sequence with the states reversed (state k of the reversed chain is N − 1 − k),
-    so that both move mass from state k − 1 to state k and share every numpy call.  The frames
-    after a sequence's end read the extra element N_q, whose tabled terms are 1 (stay) and 0
-    (next): there the lattice only repeats itself, so it stays finite.
+    so that both move mass from state k − 1 to state k and share every numpy call.  A frame is
+    one flat row of 2b × N values: moving mass to the next state is a shift by one along it (the
+    first state of each chain takes nothing, its next term being 0).  The frames after a sequence's
+    end read the extra element N_q, whose tabled terms are 1 (stay) and 0 (next): there the lattice
+    only repeats itself, so it stays finite.
     """
 
     def __init__(self, O, lengths, n_states, n_levels, pool):
@@ -314,7 +325,7 @@ class _Layout:
         self.ragged = ragged = bool(np.any(lengths != T))
         OT = O.T
         m = np.arange(T)[:, None]
-        # the element each column reads at step m: frame m forward; frame L_c − m backward (m ≥ 1)
+        # the element each chain reads at step m: frame m forward; frame L_c − m backward (m ≥ 1)
         O2 = np.empty((T, 2 * b), dtype=np.intp)
         if ragged:
             inside = m < lengths[None, :]
@@ -324,38 +335,35 @@ class _Layout:
             O2[:, :b] = OT
             O2[0, b:] = OT[-1]
             O2[1:, b:] = OT[:0:-1]
-        # flat index of (o, n, c) in the tables laid out (N_q + 1, N, 2b)
-        base = O2 * (N * 2 * b) + np.arange(2 * b, dtype=np.intp)
-        self.table_index = _buffer(pool, "table_index", (T, N, 2 * b), np.intp)
-        np.add(base[:, None, :], (np.arange(N, dtype=np.intp) * (2 * b))[:, None], out=self.table_index)
-        # where γ_t(n) of sequence c counts: bin (o_t, n, c) of a (N_q, N, b) array
-        self.count_index = _buffer(pool, "count_index", (T, N, b), np.intp)
-        np.add((OT * (N * b) + np.arange(b))[:, None, :], (np.arange(N, dtype=np.intp) * b)[:, None],
-               out=self.count_index)
-        self.first = (OT[0][None, :], np.arange(N)[:, None], np.arange(b)[None, :])  # b_n(o_0) in (N, b)
+        # row (o, c) of the tables laid out (N_q + 1, 2b, N)
+        self.table_rows = O2 * (2 * b) + np.arange(2 * b, dtype=np.intp)  # (T, 2b)
+        # where γ_t(n) of sequence c counts: bin (o_t, c, n) of a (N_q, b, N) array
+        self.count_index = _buffer(pool, "count_index", (T, b, N), np.intp)
+        np.add(((OT * b + np.arange(b)) * N)[:, :, None], np.arange(N, dtype=np.intp), out=self.count_index)
+        self.first = (OT[0], np.arange(b))  # b_n(o_0) of each sequence, (b, N)
         # the backward step that holds frame t of sequence c: L_c − 1 − t
         self.back = np.clip(lengths[None, :] - 1 - m, 0, T - 1)  # (T, b)
         if ragged:
-            # β̃ at frame t of sequence c: the reversed lattice at step L_c − 1 − t, state N − 1 − n
-            self.bwd_index = _buffer(pool, "bwd_index", (T, N, b), np.intp)
-            np.add((self.back * (N * 2 * b) + b + np.arange(b))[:, None, :],
-                   ((N - 1 - np.arange(N)) * (2 * b))[:, None], out=self.bwd_index)
+            # β̃ at frame t of sequence c: row (L_c − 1 − t, b + c) of the lattice, states reversed
+            self.bwd_rows = self.back * (2 * b) + b + np.arange(b)
             self.outside = ~inside  # (T, b): padded frames
-            self.last = (np.concatenate([lengths, lengths]) - 1, slice(None), np.arange(2 * b))
+            self.last = (np.concatenate([lengths, lengths]) - 1, np.arange(2 * b))
         # work arrays
-        self.ES = _buffer(pool, "ES", (Q + 1, N, 2 * b))
-        self.EN = _buffer(pool, "EN", (Q + 1, N, 2 * b))
-        self.EN[:, 0] = 0.0  # nothing enters the first state
+        self.ES = _buffer(pool, "ES", (Q + 1, 2 * b, N))
+        self.EN = _buffer(pool, "EN", (Q + 1, 2 * b, N))
+        self.EN[:, :, 0] = 0.0  # nothing enters the first state
         self.ES[Q], self.EN[Q] = 1.0, 0.0  # after the end of a sequence
-        self.CS = CS = _buffer(pool, "CS", (T, N, 2 * b))
-        self.CN = CN = _buffer(pool, "CN", (T, N, 2 * b))
-        self.lat = lat = _buffer(pool, "lat", (T, N, 2 * b))
-        self.gamma = _buffer(pool, "gamma", (T, N, b))
-        self.bz = _buffer(pool, "bz", (T, N, b))
-        self.bwd = _buffer(pool, "bwd", (T, N, b)) if ragged else None
+        self.CS = CS = _buffer(pool, "CS", (T, 2 * b, N))
+        self.CN = CN = _buffer(pool, "CN", (T, 2 * b, N))
+        self.lat = lat = _buffer(pool, "lat", (T, 2 * b, N))
+        self.gamma = _buffer(pool, "gamma", (T, b, N))
+        self.bz = _buffer(pool, "bz", (T, b, N))
+        self.bwd = _buffer(pool, "bwd", (T, b, N)) if ragged else None
         self.ones = np.ones(N)
-        # the operands of every frame of the recursion (views, made once per layout)
-        self.frames = list(zip(lat[:-1], lat[:-1, :-1], lat[1:], CS[1:], CN[1:], CN[1:, 1:], strict=True))
+        # the operands of every frame of the recursion, flat (views, made once per layout)
+        flat, cs, cn = (x.reshape(T, 2 * b * N) for x in (lat, CS, CN))
+        self.frames = list(zip(flat[:-1], flat[:-1, :-1], flat[1:], cs[1:], cn[1:], cn[1:, 1:], strict=True))
+        self.norm = list(zip(lat, CS, CN, strict=True))  # and as (2b, N), for the normalised frames
         self._blocks: dict = {}
 
     def blocks(self, block: int):
@@ -378,29 +386,31 @@ class _Layout:
 def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
     """One EM iteration for a batch: (log P before the update, new a_ii, new a_i,i+1, new B).
 
-    Arguments and results in the batch-last layout: π, a_ii (N, b), a_i,i+1 (N − 1, b), B (N_q, N, b).
+    Arguments and results in the recursion's layout: π, a_ii (b, N), a_i,i+1 (b, N − 1), B (N_q, b, N).
     """
     b, N, Q = lay.b, lay.N, lay.Q
     # a_nn b_n(o) and a_n−1,n b_n(o) of the 2b chains tabled per element o (small), then gathered for
     # every frame; forward chains as given, backward chains with the states reversed
     ES, EN = lay.ES, lay.EN
-    np.multiply(E, stay, out=ES[:Q, :, :b])
-    np.multiply(E[:, ::-1], stay[::-1], out=ES[:Q, :, b:])
-    np.multiply(E[:, 1:], nxt, out=EN[:Q, 1:, :b])  # forward: a_n−1,n b_n(o_t)
-    np.multiply(E[:, :0:-1], nxt[::-1], out=EN[:Q, 1:, b:])  # backward, reversed: a_i,i+1 b_i+1(o_t+1)
+    np.multiply(E, stay, out=ES[:Q, :b])
+    np.multiply(E[:, :, ::-1], stay[:, ::-1], out=ES[:Q, b:])
+    np.multiply(E[:, :, 1:], nxt, out=EN[:Q, :b, 1:])  # forward: a_n−1,n b_n(o_t)
+    np.multiply(E[:, :, :0:-1], nxt[:, ::-1], out=EN[:Q, b:, 1:])  # backward, reversed: a_i,i+1 b_i+1(o_t+1)
     CS, CN, lat = lay.CS, lay.CN, lay.lat
-    np.take(ES.ravel(), lay.table_index, out=CS, mode="clip")  # (no buffering with "clip")
-    np.take(EN.ravel(), lay.table_index, out=CN, mode="clip")
-    # α̂ in lat[:, :, :b], the reversed β̃ in lat[:, :, b:]
-    np.multiply(pi, E[lay.first], out=lat[0, :, :b])
-    lat[0, :, b:] = 1.0
+    np.take(ES.reshape(-1, N), lay.table_rows, axis=0, out=CS, mode="clip")  # (no buffering with "clip")
+    np.take(EN.reshape(-1, N), lay.table_rows, axis=0, out=CN, mode="clip")
+    # α̂ in lat[:, :b], the reversed β̃ in lat[:, b:]
+    np.multiply(pi, E[lay.first], out=lat[0, :b])
+    lat[0, b:] = 1.0
     frames, in_seq, fwd_block, bwd_block, bwd_cols = lay.blocks(block)
     R = np.empty((len(frames), 2 * b))  # the lattice's sums at the normalised frames, before
+    Rc = R[:, :, None]
     ones = lay.ones
     mul, add, dot, div = np.multiply, np.add, np.dot, np.divide
+    norm = lay.norm
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        dot(ones, lat[0], R[0])
-        div(lat[0], R[0], lat[0])
+        dot(lat[0], ones, R[0])
+        div(lat[0], Rc[0], lat[0])
         j = 1
         # three numpy calls per frame for every chain of the batch, more every block frames; the
         # stay and next terms stay in CS and CN for ξ, scaled as the frame they make
@@ -409,14 +419,15 @@ def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
             mul(prev_head, cn_tail, cn_tail)
             add(cs, cn, a)
             if t % block == 0:
-                r = R[j]
-                dot(ones, a, r)
-                div(a, r, a)
-                div(cs, r, cs)
-                div(cn, r, cn)
+                a2, cs2, cn2 = norm[t]
+                dot(a2, ones, R[j])
+                r = Rc[j]
+                div(a2, r, a2)
+                div(cs2, r, cs2)
+                div(cn2, r, cn2)
                 j += 1
         # each chain's sum at its last frame (1 there if that frame was normalised)
-        last = dot(ones, lat[-1]) if not lay.ragged else lat[lay.last].sum(axis=1)
+        last = dot(lat[-1], ones) if not lay.ragged else lat[lay.last].sum(axis=1)
         Rin = R if not lay.ragged else np.where(in_seq, R, 1.0)
         if block > 1:
             if not (Rin.min() >= MIN_BLOCK_SUM and last.min() >= MIN_BLOCK_SUM):  # (False for NaN too)
@@ -434,25 +445,25 @@ def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
         inv_g = np.exp(cum[fwd_block, :b] + cum[bwd_block, bwd_cols] - log_prob)  # (T, b)
     if lay.ragged:
         inv_g[lay.outside] = 0.0
-        bwd = np.take(lat.ravel(), lay.bwd_index, out=lay.bwd, mode="clip")  # (T, N, b)
+        bwd = np.take(lat.reshape(-1, N), lay.bwd_rows, axis=0, out=lay.bwd, mode="clip")[:, :, ::-1]
     else:  # every sequence as long as the batch: the reversed lattice, read backwards
-        bwd = lat[::-1, ::-1, b:]
-    bwd = np.multiply(bwd, inv_g[:, None, :], out=lay.bz)  # β̃_t / g_t
+        bwd = lat[::-1, b:, ::-1]
+    bwd = np.multiply(bwd, inv_g[:, :, None], out=lay.bz)  # β̃_t / g_t
     # γ_t = α̂_t β̃_t / g_t, and the emission counts Σ_t γ_t(i) [o_t = k] in one weighted bincount
-    gamma = np.multiply(lat[:, :, :b], bwd, out=lay.gamma)
-    counts = np.bincount(lay.count_index.ravel(), weights=gamma.ravel(), minlength=Q * N * b).reshape(Q, N, b)
+    gamma = np.multiply(lat[:, :b], bwd, out=lay.gamma)
+    counts = np.bincount(lay.count_index.ravel(), weights=gamma.ravel(), minlength=Q * b * N).reshape(Q, b, N)
     # ξ_t−1(i, j) = α̂_t−1(i) a_ij b_j(o_t) β̃_t(j) / (c_t g_t): the stay and next terms the forward
     # pass left in CS and CN at frame t, times β̃_t / g_t
-    xs = np.einsum("tnb,tnb->nb", CS[1:, :, :b], bwd[1:])
-    xn = np.einsum("tnb,tnb->nb", CN[1:, 1:, :b], bwd[1:, 1:])
+    xs = np.einsum("tcn,tcn->cn", CS[1:, :b], bwd[1:])
+    xn = np.einsum("tcn,tcn->cn", CN[1:, :b, 1:], bwd[1:, :, 1:])
     # M-step: A keeps its zeros (hmmlearn's np.where(A == 0, 0, ξ): here each term of ξ_ij has the
     # factor a_ij, and the lattice is finite, so a zero a_ij counts exactly 0), rows normalised (zero
     # rows stay zero); B the normalised counts
     rows = xs.copy()
-    rows[:-1] += xn
+    rows[:, :-1] += xn
     rows[rows == 0] = 1.0
     xs /= rows
-    xn /= rows[:-1]
+    xn /= rows[:, :-1]
     cs = counts.sum(axis=0)
     cs[cs == 0] = 1.0
     counts /= cs
