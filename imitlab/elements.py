@@ -17,7 +17,8 @@ import numpy as np
 from .config import validated
 from .joints import JOINT_LIMITS_DEG
 
-__all__ = ["element_angles", "quantise", "quantised_angles", "element_weights", "MotionElements"]
+__all__ = ["element_angles", "quantise", "quantised_angles", "element_weights", "element_weights_many",
+           "MotionElements"]
 
 
 def element_angles(theta_min: float, theta_max: float, n_levels: int) -> np.ndarray:
@@ -75,6 +76,10 @@ def quantised_angles(angles, theta_min, theta_max, n_levels: int) -> np.ndarray:
     return lo + (hi - lo) * k / (n_levels - 1)
 
 
+#: ndtr(z) is exactly 1.0 for z >= this and exactly 0.0 for z <= −_NDTR_ZERO (doubles; checked in the tests).
+_NDTR_ONE, _NDTR_ZERO = 8.5, 38.5
+
+
 def element_weights(pos, theta_min: float, theta_max: float, n_levels: int, *, dt: float, blur_deg: float,
                     sweep: float = 1.0, blur_rel: float = 0.0, n_points: int = 9) -> np.ndarray:
     """How much each frame of a trajectory stands for each motion element: soft eq. 7.
@@ -101,32 +106,80 @@ def element_weights(pos, theta_min: float, theta_max: float, n_levels: int, *, d
     -------
     ndarray (T, n_levels), rows summing to 1.
     """
-    from scipy.special import ndtr
-
     p = np.asarray(pos, dtype=float)
     if p.ndim != 1 or len(p) == 0:
         raise ValueError(f"pos must be a non-empty 1-D trajectory, got shape {p.shape}")
+    return element_weights_many(p[:, None], [theta_min], [theta_max], n_levels, dt=dt, blur_deg=blur_deg,
+                                sweep=sweep, blur_rel=blur_rel, n_points=n_points)[0]
+
+
+def element_weights_many(pos, theta_min, theta_max, n_levels: int, *, dt: float, blur_deg: float,
+                         sweep: float = 1.0, blur_rel: float = 0.0, n_points: int = 9) -> np.ndarray:
+    """:func:`element_weights` of K trajectories at once, each over its own range.
+
+    Parameters
+    ----------
+    pos : array_like (T, K)
+        K trajectories of one length, time-major, degrees.
+    theta_min, theta_max : array_like (K,)
+        Each one's range (eq. 1).
+
+    Returns
+    -------
+    ndarray (K, T, n_levels), rows summing to 1.
+    """
+    from scipy.special import ndtr
+
+    P = np.asarray(pos, dtype=float)
+    if P.ndim != 2 or P.shape[0] == 0:
+        raise ValueError(f"pos must be a non-empty (T, K) array of trajectories, got shape {P.shape}")
     if not blur_deg >= 0:
         raise ValueError(f"blur_deg must be >= 0, got {blur_deg!r}")
-    ang = element_angles(theta_min, theta_max, n_levels)
-    edges = (ang[:-1] + ang[1:]) / 2  # cell boundaries of eq. 7
     if not 0 <= sweep <= 1:
         raise ValueError(f"sweep must be a fraction of a frame in [0, 1], got {sweep!r}")
-    if sweep > 0 and len(p) > 2:
-        half = sweep * np.abs(np.roll(p, -1) - np.roll(p, 1)) / 4  # sweep·|v| dt / 2, periodic central difference
+    lo, hi = np.atleast_1d(np.asarray(theta_min, float)), np.atleast_1d(np.asarray(theta_max, float))
+    K = P.shape[1]
+    if lo.shape != (K,) or hi.shape != (K,):
+        raise ValueError(f"need one range per trajectory: {K} trajectories, ranges of shape {lo.shape}, {hi.shape}")
+    for a, b in {(a, b) for a, b in zip(lo, hi, strict=True)}:
+        element_angles(a, b, n_levels)  # validates each range (and N_q) with its message
+    ang = lo[:, None] + (hi - lo)[:, None] * np.arange(int(n_levels)) / (n_levels - 1)  # (K, N_q): eq. 1
+    ang[:, -1] = hi  # (element_angles' arithmetic, to the last bit)
+    edges = (ang[:, :-1] + ang[:, 1:]) / 2  # cell boundaries of eq. 7, (K, N_q − 1)
+    p = np.ascontiguousarray(P.T)  # (K, T): each row reduced as a 1-D trajectory is
+    if sweep > 0 and p.shape[1] > 2:
+        half = sweep * np.abs(np.roll(p, -1, axis=1) - np.roll(p, 1, axis=1)) / 4  # sweep·|v| dt / 2, periodic
     else:
         half = np.zeros_like(p)
-    u = np.linspace(-1, 1, int(n_points)) if np.any(half > 0) else np.zeros(1)
-    pts = p[:, None] + half[:, None] * u[None, :]  # (T, K) angles the frame stands for
-    sigma = blur_deg + blur_rel * np.abs(p - p.mean())  # (T,): amplitudes vary about the mean
-    if np.any(sigma > 0):
-        sigma = np.maximum(sigma, 1e-9)[:, None, None]
-        cdf = ndtr((edges[None, None, :] - pts[..., None]) / sigma)  # P(angle < edge), (T, K, N_q − 1)
-    else:
-        cdf = (pts[..., None] < edges[None, None, :]).astype(float)
-    cdf = np.concatenate([np.zeros(cdf.shape[:2] + (1,)), cdf, np.ones(cdf.shape[:2] + (1,))], axis=-1)
-    w = np.diff(cdf, axis=-1).mean(axis=1)
-    return w / w.sum(axis=1, keepdims=True)
+    sigma = blur_deg + blur_rel * np.abs(p - p.mean(axis=1, keepdims=True))  # (K, T): amplitudes vary about the mean
+    hard = ~np.any(sigma > 0, axis=1)  # trajectories with no blur at all: eq. 7's cells exactly
+    sigma = np.maximum(sigma, 1e-9)
+    w = np.empty((K, p.shape[1], int(n_levels)))
+    moving = np.any(half > 0, axis=1)  # a joint that never moves stands for its one angle per frame
+    for group, u in ((np.flatnonzero(moving), np.linspace(-1, 1, int(n_points))),
+                     (np.flatnonzero(~moving), np.zeros(1))):
+        step = max(1, 80000 // (p.shape[1] * len(u) * edges.shape[1]))  # a few joints at a time: in cache
+        for k in range(0, len(group), step):
+            s = group[k:k + step]
+            pts = p[s, :, None] + half[s, :, None] * u  # (k, T, n) angles the frame stands for
+            below = edges[s, None, None, :] - pts[..., None]  # (k, T, n, N_q − 1)
+            cdf = np.zeros(below.shape[:-1] + (below.shape[-1] + 2,))
+            cdf[..., -1] = 1.0
+            inner = cdf[..., 1:-1]
+            hs = hard[s]
+            if np.any(hs):
+                inner[hs] = below[hs] > 0
+            if not np.all(hs):
+                soft = slice(None) if not np.any(hs) else ~hs
+                z = below[soft] / sigma[s][soft][:, :, None, None]
+                # P(angle < edge).  ndtr is exactly 1 from z = 8.5 on and exactly 0 below −37.7, so it
+                # is evaluated only in between: the same bits for a fraction of the work
+                near = (z > -_NDTR_ZERO) & (z < _NDTR_ONE)
+                out = (z >= _NDTR_ONE).astype(float)
+                out[near] = ndtr(z[near])
+                inner[soft] = out
+            w[s] = np.diff(cdf, axis=-1).mean(axis=2)  # the mean over the swept angles of each cell's probability
+    return w / w.sum(axis=-1, keepdims=True)
 
 
 class MotionElements:
@@ -175,6 +228,13 @@ class MotionElements:
         """:func:`element_weights` of one joint's trajectory."""
         lo, hi = self.limits[joint]
         return element_weights(pos, lo, hi, self.n_levels, dt=dt, blur_deg=blur_deg, sweep=sweep, blur_rel=blur_rel)
+
+    def weights_many(self, pos, joints, *, dt: float, blur_deg: float, sweep: float = 1.0,
+                     blur_rel: float = 0.0) -> np.ndarray:
+        """:func:`element_weights_many` of a (T, K) array whose columns are ``joints``: (K, T, N_q)."""
+        lo, hi = self._bounds(joints)
+        return element_weights_many(pos, lo, hi, self.n_levels, dt=dt, blur_deg=blur_deg, sweep=sweep,
+                                    blur_rel=blur_rel)
 
     def quantised_angles(self, q, joints) -> np.ndarray:
         """Eq. 11 for a (T, J) array: nearest element angles."""

@@ -146,14 +146,25 @@ def n_observed(motion: Motion, config: ImitatorConfig) -> int:
     return int(round(len(motion) / motion.rate_hz * config.obs_rate_hz))
 
 
+def soft_emissions(config: ImitatorConfig) -> bool:
+    """Whether ``config``'s emission model softens λ after Baum-Welch (a sweep or a blur), or is the
+    plain HMM."""
+    return config.emission_blur_deg > 0 or config.emission_sweep > 0 or config.emission_blur_rel > 0
+
+
 def emission_weights(pos, joint: str, config: ImitatorConfig, elements: MotionElements):
     """The soft elements of Pos_A that the emission model of ``config`` learns from
-    (:func:`imitlab.elements.element_weights`), or None for the plain HMM (no sweep, no blur)."""
+    (:func:`imitlab.elements.element_weights`), or None for the plain HMM (no sweep, no blur).
+
+    ``pos`` (T,) gives (T, N_q); ``pos`` (T, K) with ``joint`` a list of K joints gives (K, T, N_q)."""
     c = config
-    if c.emission_blur_deg > 0 or c.emission_sweep > 0 or c.emission_blur_rel > 0:
-        return elements.weights(pos, joint, dt=1.0 / c.obs_rate_hz, blur_deg=c.emission_blur_deg,
-                                sweep=c.emission_sweep, blur_rel=c.emission_blur_rel)
-    return None
+    if not soft_emissions(c):
+        return None
+    kw = {"dt": 1.0 / c.obs_rate_hz, "blur_deg": c.emission_blur_deg, "sweep": c.emission_sweep,
+          "blur_rel": c.emission_blur_rel}
+    if np.ndim(pos) == 2:
+        return elements.weights_many(pos, list(joint), **kw)
+    return elements.weights(pos, joint, **kw)
 
 
 def fit_symbol(O, pos, joint: str, config: ImitatorConfig, elements: MotionElements) -> MotionSymbol:
@@ -630,11 +641,51 @@ class Imitator:
                 self.fit_cache[k] = sym
         return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after fitting
 
+    def learn_symbols(self, sequences, positions, joints) -> list[MotionSymbol]:
+        """λ of each joint to learn (eq. 9): Baum-Welch (:meth:`fit_symbols`), then the emission
+        model of the configuration (:func:`imitlab.symbols.soften_many` on the soft elements of
+        Pos_A), the missing ones in one batch, kept in :attr:`fit_cache`.
+
+        Parameters
+        ----------
+        sequences : sequence of array_like (T,) of int
+            O of each joint (eq. 7).
+        positions : sequence of array_like (T,)
+            Pos_A of each joint at the observation rate, degrees.
+        joints : sequence of str
+        """
+        hard = self.fit_symbols(sequences)
+        c = self.config
+        if not soft_emissions(c):
+            return hard
+        seqs = [np.ascontiguousarray(o, dtype=np.int64) for o in sequences]
+        pos = [np.ascontiguousarray(p, dtype=float) for p in positions]
+        model = (c.emission_blur_deg, c.emission_sweep, c.emission_blur_rel, c.obs_rate_hz, self._template_key)
+        keys = [("soft", o.tobytes(), p.tobytes(), j, self.elements.limits[j], model)
+                for o, p, j in zip(seqs, pos, joints, strict=True)]
+        todo: dict = {}
+        for i, k in enumerate(keys):
+            if k not in self.fit_cache:
+                todo.setdefault(k, i)
+        by_length: dict = {}
+        for i in todo.values():
+            by_length.setdefault(len(seqs[i]), []).append(i)
+        for idx in by_length.values():  # soft elements and the soft M-step, one batch per length
+            weights = emission_weights(np.column_stack([pos[i] for i in idx]), [joints[i] for i in idx], c,
+                                       self.elements)
+            soften_many([hard[i] for i in idx], [seqs[i] for i in idx], list(weights))
+            for i in idx:
+                self.fit_cache[keys[i]] = hard[i]
+        return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after learning
+
     def prefit(self, motions) -> None:
-        """Fit the motion symbols of every joint of every motion in one batch, so that learning
-        them later (:meth:`imitate`) finds them in :attr:`fit_cache`.  Changes no knowledge."""
-        seqs = [O[:, j] for O in (self.observe(m)[1] for m in motions) for j in range(O.shape[1])]
-        self.fit_symbols(seqs)
+        """Learn the motion symbols of every joint of every motion in one batch (:meth:`learn_symbols`),
+        so that learning them later (:meth:`imitate`) finds them in :attr:`fit_cache`.  Changes no
+        knowledge."""
+        observed = [(self.observe(m), m.joint_names) for m in motions]
+        self.learn_symbols([O[:, j] for (_, O), _ in observed for j in range(O.shape[1])],
+                           [pos[:, j] for (pos, _), _ in observed for j in range(pos.shape[1])],
+                           [name for _, names in observed for name in names])
 
     def get_params(self) -> dict:
         """The configuration as a JSON-safe dict (:meth:`ImitatorConfig.to_dict`)."""
@@ -737,12 +788,12 @@ class Imitator:
         learn_now = [j for j, joint in enumerate(motion.joint_names)
                      if decide(judged[joint][2], c, modified[joint][4] if joint in modified else np.nan,
                                joint in learn)]
-        # Learning part (eq. 9): λ_A of every joint learned here by one batched Baum-Welch
-        symbols = dict(zip(learn_now, self.fit_symbols([O[:, j] for j in learn_now]), strict=True))
-        soft = {j: emission_weights(pos_obs[:, j], motion.joint_names[j], c, self.elements) for j in symbols}
-        soft = {j: w for j, w in soft.items() if w is not None}
-        if soft:  # the emission model (issue 17): soft elements of Pos_A, one batched soft M-step
-            soften_many([symbols[j] for j in soft], [O[:, j] for j in soft], list(soft.values()))
+        # Learning part (eq. 9): λ_A of every joint learned here by one batched Baum-Welch and the
+        # emission model (issue 17: soft elements of Pos_A, one batched soft M-step)
+        symbols = dict(zip(learn_now, self.learn_symbols([O[:, j] for j in learn_now],
+                                                         [pos_obs[:, j] for j in learn_now],
+                                                         [motion.joint_names[j] for j in learn_now]),
+                           strict=True))
         results = {}
         for j, joint in enumerate(motion.joint_names):
             lls, score, familiar = judged[joint]

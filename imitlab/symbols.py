@@ -452,34 +452,82 @@ def decode_many(symbols, obs, *, complete_pass: bool = False):
 
 
 def posteriors(symbols, obs) -> list:
-    """γ_t(k) = P(q_t = S_k | O, λ) of each sequence under its fitted symbol (scaled forward-backward,
-    batched over the symbols that share N and T)."""
+    """γ_t(k) = P(q_t = S_k | O, λ) of each sequence under its fitted symbol (Rabiner's scaled
+    forward-backward, batched over the symbols that share N and T).
+
+    Left-to-right symbols (every one :meth:`MotionSymbol.fit` makes) take the two diagonals of A
+    (a state moves only to itself or the next one, Fig. 1), laid out state-major ``(T, N, G)`` so
+    that each frame of the recursion is a few contiguous numpy calls for the whole group; any
+    other A takes the full matrix product."""
     out = [None] * len(symbols)
     groups: dict = {}
     for b, (sym, o) in enumerate(zip(symbols, obs, strict=True)):
         groups.setdefault((sym.n_states, len(o)), []).append(b)
-    for (_, T), members in groups.items():
+    for (N, _), members in groups.items():
         O = np.stack([np.asarray(obs[b], dtype=np.int64) for b in members])  # (G, T)
         A = np.stack([symbols[b].transmat_ for b in members])  # (G, N, N)
         pi = np.stack([symbols[b].startprob_ for b in members])  # (G, N)
         E = np.stack([symbols[b].emissionprob_ for b in members])  # (G, N, Q)
-        Bt = np.take_along_axis(E, O[:, None, :], axis=2).transpose(2, 0, 1)  # (T, G, N)
-        alpha = np.empty_like(Bt)
-        c = np.empty(Bt.shape[:2])
-        a = pi * Bt[0]
-        for t in range(T):
-            if t:
-                a = np.einsum("gi,gij->gj", alpha[t - 1], A) * Bt[t]
-            c[t] = a.sum(axis=1)
-            alpha[t] = a / c[t][:, None]
-        beta = np.ones_like(Bt)
-        for t in range(T - 2, -1, -1):
-            beta[t] = np.einsum("gij,gj->gi", A, Bt[t + 1] * beta[t + 1]) / c[t + 1][:, None]
-        gamma = alpha * beta
-        gamma /= gamma.sum(axis=2, keepdims=True)
+        Bt = np.ascontiguousarray(np.take_along_axis(E, O[:, None, :], axis=2).transpose(2, 1, 0))  # (T, N, G)
+        band = np.eye(N, dtype=bool) | np.eye(N, k=1, dtype=bool)
+        if np.any(A[:, ~band] != 0):
+            gamma = _posteriors_dense(pi, A, Bt)
+        else:
+            gamma = _posteriors_left_to_right(pi, np.diagonal(A, axis1=1, axis2=2).T.copy(),
+                                              np.diagonal(A, 1, axis1=1, axis2=2).T.copy(), Bt)
         for k, b in enumerate(members):
-            out[b] = gamma[:, k, :]
+            out[b] = np.ascontiguousarray(gamma[:, :, k])
     return out
+
+
+def _posteriors_left_to_right(pi, stay, nxt, Bt):
+    """γ (T, N, G) from π (G, N), a_ii (N, G), a_i,i+1 (N − 1, G) and b_n(o_t) laid out (T, N, G)."""
+    T, N, G = Bt.shape
+    CS = Bt * stay  # a_nn b_n(o_t)
+    CN = Bt[:, 1:] * nxt  # a_n−1,n b_n(o_t)
+    alpha = np.empty((T, N, G))
+    c = np.empty((T, G))
+    np.multiply(pi.T, Bt[0], out=alpha[0])
+    tmp = np.empty((N - 1, G))
+    for t in range(T):
+        a = alpha[t]
+        if t:
+            np.multiply(alpha[t - 1], CS[t], out=a)
+            np.multiply(alpha[t - 1, :-1], CN[t], out=tmp)
+            a[1:] += tmp
+        a.sum(axis=0, out=c[t])
+        a /= c[t]
+    beta = np.empty((T, N, G))
+    beta[T - 1] = 1.0
+    u = np.empty((N, G))
+    for t in range(T - 2, -1, -1):
+        np.multiply(Bt[t + 1], beta[t + 1], out=u)
+        np.multiply(stay, u, out=beta[t])
+        np.multiply(nxt, u[1:], out=tmp)
+        beta[t, :-1] += tmp
+        beta[t] /= c[t + 1]
+    gamma = alpha * beta
+    gamma /= gamma.sum(axis=1, keepdims=True)
+    return gamma
+
+
+def _posteriors_dense(pi, A, Bt):
+    """γ (T, N, G) for any transition matrices A (G, N, N)."""
+    T, N, G = Bt.shape
+    alpha = np.empty((T, N, G))
+    c = np.empty((T, G))
+    a = pi.T * Bt[0]
+    for t in range(T):
+        if t:
+            a = np.einsum("ig,gij->jg", alpha[t - 1], A) * Bt[t]
+        c[t] = a.sum(axis=0)
+        alpha[t] = a / c[t]
+    beta = np.ones((T, N, G))
+    for t in range(T - 2, -1, -1):
+        beta[t] = np.einsum("gij,jg->ig", A, Bt[t + 1] * beta[t + 1]) / c[t + 1]
+    gamma = alpha * beta
+    gamma /= gamma.sum(axis=1, keepdims=True)
+    return gamma
 
 
 def soften_many(symbols, obs, weights) -> list:

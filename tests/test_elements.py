@@ -80,3 +80,39 @@ def test_element_weights_soft_eq7():
     for bad in (dict(blur_deg=-1.0), dict(blur_deg=0.5, sweep=1.5)):
         with pytest.raises(ValueError):
             element_weights(ramp, lo, hi, n, dt=0.1, **bad)
+
+
+def test_element_weights_many_equals_one_by_one_to_the_bit():
+    """The batched soft elements (every joint of every motion at once, in cache-sized chunks) are the
+    one-joint function's, bit for bit: moving and still joints, blurred and hard ones, relative blur."""
+    from imitlab.elements import element_weights, element_weights_many
+
+    rng = np.random.default_rng(3)
+    T, K = 56, 40
+    lo, hi = rng.uniform(-120, 0, K), rng.uniform(10, 150, K)
+    pos = np.column_stack([rng.uniform(a, b) + 30 * np.sin(np.linspace(0, 2 * np.pi, T, endpoint=False)
+                                                            * rng.integers(1, 3)) for a, b in zip(lo, hi)])
+    pos[:, 5] = 12.5  # a joint that never moves
+    pos[:, 7] = (lo[7] + hi[7]) / 2  # exactly on an element
+    for kw in ({"blur_deg": 0.5, "sweep": 0.5}, {"blur_deg": 0.0, "sweep": 1.0}, {"blur_deg": 0.0, "sweep": 0.0},
+               {"blur_deg": 0.3, "sweep": 0.5, "blur_rel": 0.05}, {"blur_deg": 0.0, "sweep": 0.5, "blur_rel": 0.1}):
+        many = element_weights_many(pos, lo, hi, 10, dt=0.04, **kw)
+        assert many.shape == (K, T, 10)
+        for k in range(K):
+            one = element_weights(pos[:, k], lo[k], hi[k], 10, dt=0.04, **kw)
+            assert np.array_equal(many[k], one), (kw, k)
+        assert np.allclose(many.sum(axis=-1), 1)
+    with pytest.raises(ValueError, match="one range per trajectory"):
+        element_weights_many(pos, lo[:3], hi[:3], 10, dt=0.04, blur_deg=0.5)
+
+
+def test_ndtr_saturates_where_element_weights_stops_evaluating_it():
+    """element_weights skips ndtr where it is exactly 0 or 1: that must hold for these doubles."""
+    from scipy.special import ndtr
+
+    from imitlab.elements import _NDTR_ONE, _NDTR_ZERO
+
+    z = np.concatenate([np.linspace(_NDTR_ONE, 60, 200001), np.geomspace(60, 1e300, 2000), [np.inf]])
+    assert np.all(ndtr(z) == 1.0)
+    assert np.all(ndtr(-z - (_NDTR_ZERO - _NDTR_ONE)) == 0.0)
+    assert ndtr(_NDTR_ONE - 0.5) < 1.0 and ndtr(-_NDTR_ZERO + 1.5) > 0.0  # the bounds are not loose by much

@@ -149,3 +149,37 @@ def test_batched_posteriors_equal_hmmlearns():
         h = CategoricalHMM(n_components=20, n_features=10, init_params="", params="")
         h.startprob_, h.transmat_, h.emissionprob_ = s.startprob_, s.transmat_, s.emissionprob_
         np.testing.assert_allclose(g, h.predict_proba(o.reshape(-1, 1)), atol=1e-10)
+
+
+def test_left_to_right_posteriors_equal_the_full_matrix_product():
+    """posteriors' two-diagonal recursion equals the general one (any A), and an A that is not
+    left-to-right takes the general one."""
+    from imitlab.symbols import _posteriors_dense, _posteriors_left_to_right, posteriors
+
+    rng = np.random.default_rng(5)
+    G, N, Q, T = 6, 7, 5, 30
+    stay = rng.uniform(0.2, 0.9, (G, N))
+    stay[:, -1] = 1.0
+    A = np.zeros((G, N, N))
+    idx = np.arange(N)
+    A[:, idx, idx] = stay
+    A[:, idx[:-1], idx[:-1] + 1] = 1 - stay[:, :-1]
+    E = rng.dirichlet(np.ones(Q), size=(G, N))
+    pi = np.tile(np.eye(N)[0], (G, 1))
+    O = rng.integers(0, Q, (G, T))
+    Bt = np.ascontiguousarray(np.take_along_axis(E, O[:, None, :], axis=2).transpose(2, 1, 0))
+    fast = _posteriors_left_to_right(pi, stay.T.copy(), (1 - stay[:, :-1]).T.copy(), Bt)
+    assert np.allclose(fast, _posteriors_dense(pi, A, Bt), rtol=0, atol=1e-12)
+    assert np.allclose(fast.sum(axis=1), 1)
+    syms = []
+    for g in range(G):
+        s = MotionSymbol(N, Q)
+        s.startprob_, s.transmat_, s.emissionprob_ = pi[g], A[g].copy(), E[g]
+        s.transmat_[0, 2] = 0.1  # not left-to-right: a skip
+        s.transmat_[0] /= s.transmat_[0].sum()
+        syms.append(s)
+    got = posteriors(syms, list(O))
+    Aj = np.stack([s.transmat_ for s in syms])
+    want = _posteriors_dense(pi, Aj, Bt)
+    for g in range(G):
+        assert np.allclose(got[g], want[:, :, g], atol=1e-12)
