@@ -40,7 +40,7 @@ import numpy as np
 from .config import N_KERNELS as DEFAULT_N_KERNELS
 
 __all__ = ["PrimitiveData", "RhythmicDMP", "kernel_centres", "kernel_width", "fit_primitives", "rollout",
-           "ALPHA_Z", "BETA_Z", "DEFAULT_N_KERNELS"]
+           "sample_periodic", "ALPHA_Z", "BETA_Z", "DEFAULT_N_KERNELS"]
 
 #: α_z of eq. 4 (1/s, scaled by τ).
 ALPHA_Z = 25.0
@@ -320,12 +320,54 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
     return _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode)
 
 
-def _ym_at(x, t, period):
-    """A ξ's offset at times ``t``: its y_m, or its per-frame Y_m spread over one period."""
-    if np.ndim(x.y_m) == 0:
-        return np.full(len(t), float(x.y_m))
-    seq = np.asarray(x.y_m, dtype=float)
-    return np.interp((t / period) % 1.0 * len(seq), np.arange(len(seq)), seq, period=len(seq))
+def sample_periodic(values, period: float, x) -> np.ndarray:
+    """Periodic linear interpolation of columns sampled on a uniform grid, all columns at once.
+
+    ``values[i, g]`` is column g at time i · period / n (n = ``len(values)``); the result at x is
+    what ``np.interp(x, grid, values[:, g], period=period)`` gives, to rounding.
+
+    Parameters
+    ----------
+    values : array_like (n, G)
+    period : float
+    x : array_like (M,) or (M, G)
+        Times, any real numbers (they wrap around); 2-D gives each column its own times.
+
+    Returns
+    -------
+    ndarray (M, G)
+    """
+    v = np.asarray(values, dtype=float)
+    n = len(v)
+    u = np.asarray(x, dtype=float) * (n / period)
+    i0 = np.floor(u)
+    frac = u - i0
+    i0 = i0.astype(np.int64) % n
+    i1 = (i0 + 1) % n
+    if u.ndim == 1:
+        lo, hi = v[i0], v[i1]
+        return lo + (hi - lo) * frac[:, None]
+    cols = np.arange(v.shape[1])[None, :]
+    lo, hi = v[i0, cols], v[i1, cols]
+    return lo + (hi - lo) * frac
+
+
+def _ym_many(xs, t, period) -> np.ndarray:
+    """The offsets of several ξ at times ``t`` (M,) or (M, G): each one's y_m, or its per-frame Y_m
+    spread over one period (eq. 13), those of one length interpolated together; (M, G)."""
+    t = np.asarray(t, dtype=float)
+    out = np.empty((t.shape[0], len(xs)))
+    by_length: dict = {}
+    for g, x in enumerate(xs):
+        if np.ndim(x.y_m) == 0:
+            out[:, g] = float(x.y_m)
+        else:
+            by_length.setdefault(len(x.y_m), []).append(g)
+    for L, gs in by_length.items():
+        seqs = np.stack([np.asarray(xs[g].y_m, dtype=float) for g in gs], axis=1)  # (L, G')
+        tg = t if t.ndim == 1 else t[:, gs]
+        out[:, gs] = sample_periodic(seqs, L, (tg / period) % 1.0 * L)
+    return out
 
 
 def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, substeps):
@@ -354,10 +396,8 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
             ym0 = float(x.y_m) if np.ndim(x.y_m) == 0 else float(np.asarray(x.y_m)[0])
             shapes.append(x.replace(t0=0.0, y_m=0.0, y0=x.y0 - ym0))  # the oscillation about 0
         dense = rollout(shapes, n_dense, period / n_dense, substeps=substeps)
-        grid = np.arange(n_dense) * period / n_dense
-        for i, k in enumerate(ks):
-            ts_k = t + xis[k].t0
-            out[:, k] = np.interp(ts_k % period, grid, dense[:, i], period=period) + _ym_at(xis[k], ts_k, period)
+        ts_k = t[:, None] + np.array([xis[k].t0 for k in ks])[None, :]  # (T, G): each read at t + t0
+        out[:, ks] = sample_periodic(dense, period, ts_k) + _ym_many([xis[k] for k in ks], ts_k, period)
     return out + np.asarray(y_m_shift, float)
 
 

@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
-from .dmp import PrimitiveData, fit_primitives, rollout
+from .dmp import PrimitiveData, fit_primitives, rollout, sample_periodic
 from .elements import MotionElements
 from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
@@ -365,20 +365,23 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
     pos_recog = [None] * K
     if config.reference != "recorded" or config.amplitude == "observed":
         # Pos_recog^imit (eq. 11) with the modified τ, sampled where A was observed: one rollout
-        raw_all = rollout(xis, n_obs, 1.0 / config.obs_rate_hz, tau_scale=np.array(scale))
+        raw_all = rollout(xis, n_obs, 1.0 / config.obs_rate_hz, tau_scale=np.array(scale))  # (T_A, K)
+        ym = np.array([float(xi.y_m) for xi in xis])  # learned ξ: one offset each
+        seen = [k for k in range(K) if pos[k] is not None]
+        if config.amplitude == "observed" and seen:
+            # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
+            # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
+            P = np.column_stack([pos[k] for k in seen])
+            sd_a, sd_r = P.std(axis=0), raw_all[:, seen].std(axis=0)
+            ok = (sd_a > 1e-9) & (sd_r > 1e-9)
+            g = np.where(ok, np.clip(sd_a / np.where(ok, sd_r, 1.0), 0.25, 4.0), 1.0)
+            scaled = ym[seen] + g * (raw_all[:, seen] - ym[seen])
+            sh = P.mean(axis=0) - scaled.mean(axis=0)
+            raw_all[:, seen] = scaled + sh
+            for i, k in enumerate(seen):
+                gain[k], shift[k], r0[k] = float(g[i]), float(sh[i]), xis[k].r0 * float(g[i])
         raw = [raw_all[:, k] for k in range(K)]
-        for k, (xi, p) in enumerate(zip(xis, pos, strict=True)):
-            if config.amplitude == "observed" and p is not None:
-                # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
-                # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
-                sd_a, sd_r = float(np.std(p)), float(np.std(raw[k]))
-                gain[k] = float(np.clip(sd_a / sd_r, 0.25, 4.0)) if sd_a > 1e-9 and sd_r > 1e-9 else 1.0
-                scaled = xi.y_m + gain[k] * (raw[k] - xi.y_m)
-                shift[k] = float(np.mean(p) - np.mean(scaled))
-                raw[k] = scaled + shift[k]
-                r0[k] = xi.r0 * gain[k]
-        align = [k for k in range(K) if pos[k] is not None] if config.phase_align and config.offset_mode == "output" \
-            else []
+        align = seen if config.phase_align and config.offset_mode == "output" else []
         if align:
             # The observation knows A's phase to within half a frame: align recog's within it
             # (beyond the paper; the rollout is periodic, so the shift is a phase shift t0).
@@ -394,16 +397,20 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
             for period, ks in by_period.items():
                 dense_all = rollout([xis[k] for k in ks], n_dense, period / n_dense,
                                     tau_scale=np.array([scale[k] for k in ks]))
-                grid = np.arange(n_dense) * period / n_dense
-                at = ((t_obs[None, :] + cands[:, None]) % period).ravel()
+                g, sh = np.array([gain[k] for k in ks]), np.array([shift[k] for k in ks])
+                dense = ym[ks] + g * (dense_all - ym[ks]) + sh  # (n_dense, G), as A's amplitude and mean
+                at = (t_obs[None, :] + cands[:, None]).ravel()
+                cand = np.clip(sample_periodic(dense, period, at), lo[ks], hi[ks]).reshape(len(cands), n_obs, len(ks))
+                P = np.column_stack([pos[k] for k in ks])
+                errs = np.mean(np.abs(P[None] - cand), axis=1)  # (candidates, G): eq. 16 of each shift
+                best = cands[np.argmin(errs, axis=0)]
+                moved = np.flatnonzero(best != 0)
+                if moved.size:
+                    shifted = sample_periodic(dense[:, moved], period, t_obs[:, None] + best[moved][None, :])
+                    for c, i in enumerate(moved):
+                        raw[ks[i]] = shifted[:, c]
                 for i, k in enumerate(ks):
-                    xi = xis[k]
-                    dense = xi.y_m + gain[k] * (dense_all[:, i] - xi.y_m) + shift[k]
-                    cand = np.clip(np.interp(at, grid, dense, period=period), lo[k], hi[k]).reshape(len(cands), n_obs)
-                    errs = np.mean(np.abs(pos[k] - cand), axis=1)
-                    t0[k] = float(cands[int(np.argmin(errs))])
-                    if t0[k] != 0:
-                        raw[k] = np.interp((t_obs + t0[k]) % period, grid, dense, period=period)
+                    t0[k] = float(best[i])
         lo, hi = limit_arrays(joints)
         for k in range(K):
             pos_recog[k] = np.clip(raw[k], lo[k], hi[k])
