@@ -403,16 +403,47 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
 
 @functools.lru_cache(maxsize=64)
 def _phase_band(n_frames: int, dt: float, tau: float, n_kernels: int):
-    """The kernel band of the phases φ_k = k dt / τ (:func:`_kernel_band`) with ṽ / r = (cos φ, sin φ)
-    folded in: ``(idx (T, K), ψ ṽ / r (T, K, 2))``.  Kept per (T, dt, τ, N): a rollout's phases
-    depend on nothing else, and every motion of one length, learned or modified with τ unchanged,
-    shares them."""
+    """The forcing term's kernels at the phases φ_k = k dt / τ as a sparse (T, 2N) matrix: row k holds
+    ψ_i(φ_k) (cos φ_k, sin φ_k) / Σψ for the kernels of :func:`_kernel_band` (columns 2i and 2i + 1),
+    so that f / r0 = S @ W for W of shape (2N, J).  Kept per (T, dt, τ, N): a rollout's phases depend
+    on nothing else, and every motion of one length, learned or modified with τ unchanged, shares
+    them."""
+    from scipy.sparse import csr_matrix
+
     phi = np.arange(n_frames) * dt / tau
     idx, psi = _kernel_band(phi, n_kernels)  # the kernels that matter at each phase
-    pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]
-    idx.flags.writeable = False
-    pv.flags.writeable = False
-    return idx, pv
+    pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]  # (T, K, 2)
+    K = idx.shape[1]
+    cols = (2 * idx[:, :, None] + np.arange(2)).reshape(n_frames, 2 * K)
+    order = np.argsort(cols, axis=1, kind="stable")  # each row's columns ascending (a canonical CSR)
+    cols = np.take_along_axis(cols, order, axis=1)
+    vals = np.take_along_axis(pv.reshape(n_frames, 2 * K), order, axis=1)
+    return csr_matrix((vals.ravel(), cols.ravel(), np.arange(n_frames + 1) * 2 * K), shape=(n_frames, 2 * n_kernels))
+
+
+def _linear_scan(Phi, c0, c1):
+    """x_k = Φ x_(k−1) + c_k for k ≥ 1 and x_0 = c_0, every column at once, on the y and z components
+    ``c0``, ``c1`` (T, J); Φ is (J, 2, 2).  Returns the y component (T, J).
+
+    A parallel prefix scan in log2(T) numpy steps, over a few columns at a time: the columns are
+    independent, and a group small enough to stay in the processor's cache runs several times
+    faster than the whole (the same arithmetic, column by column, to the bit)."""
+    T, J = c0.shape
+    out = np.empty((T, J))
+    width = max(4, 16384 // max(T, 1))  # ~130 kB per array
+    for s in range(0, J, width):
+        a, b, P = np.array(c0[:, s:s + width]), np.array(c1[:, s:s + width]), Phi[s:s + width]
+        offset = 1
+        while offset < T:
+            a0, a1 = a[:-offset], b[:-offset]
+            n0 = P[:, 0, 0] * a0 + P[:, 0, 1] * a1
+            n1 = P[:, 1, 0] * a0 + P[:, 1, 1] * a1
+            a[offset:] += n0
+            b[offset:] += n1
+            P = P @ P
+            offset *= 2
+        out[:, s:s + width] = a
+    return out
 
 
 def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
@@ -434,11 +465,11 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
         groups.setdefault((float(tau[j]), x.n_kernels), []).append(j)
     for (tau_g, n_k), js in groups.items():
         phi = t / tau_g
-        idx, pv = _phase_band(n_frames, float(dt), tau_g, n_k)
-        W = np.stack([xis[j].weights for j in js], axis=-1)  # (N, 2, G)
+        S = _phase_band(n_frames, float(dt), tau_g, n_k)
+        W = np.stack([xis[j].weights for j in js], axis=-1).reshape(2 * n_k, len(js))  # (2N, G)
         # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3); eq. 5 with
         # the normalised ψ of the band: f = r0 Σ_k ψ_k (w_k,1 cos φ + w_k,2 sin φ)
-        f[:, js] = amp[js] * np.einsum("tkc,tkcg->tg", pv, W[idx])
+        f[:, js] = amp[js] * (S @ W)
         # Y_m spread over one period, linearly interpolated with wrap-around (eq. 13), for all the
         # group's per-frame offsets of one length at once
         seqs: dict = {}
@@ -467,29 +498,23 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
         raise ValueError("all primitives in one rollout must share α_z and β_z")
     Phi, G1, G2 = _discretise(tau, az[0], bz[0], dt)
     # drive d_k = G1 u_(k−1) + G2 (u_k − u_(k−1)), u = [f, y_m], as y and z components (T − 1, J)
-    df, dym = np.diff(f, axis=0), np.diff(ym, axis=0)
-    d = [G1[:, r, 0] * f[:-1] + G1[:, r, 1] * ym[:-1] + G2[:, r, 0] * df + G2[:, r, 1] * dym for r in (0, 1)]
+    df = np.diff(f, axis=0)
+    if direct is not None:  # y_m held at y_m(0): its terms are constants (the same sums, fewer of them)
+        d = [G1[:, r, 0] * f[:-1] + G1[:, r, 1] * ym[0] + G2[:, r, 0] * df for r in (0, 1)]
+    else:
+        dym = np.diff(ym, axis=0)
+        d = [G1[:, r, 0] * f[:-1] + G1[:, r, 1] * ym[:-1] + G2[:, r, 0] * df + G2[:, r, 1] * dym for r in (0, 1)]
     # Start on the learned state, moved with the offset and scaled with the amplitude, so that a
     # modified primitive starts on its own limit cycle instead of with a transient.
     gain = amp / np.array([xx.r0 for xx in xis])
     learned_ym0 = np.array([xx.y_m if np.ndim(xx.y_m) == 0 else np.asarray(xx.y_m)[0] for xx in xis])
     y_start = ym[0] + (np.array([xx.y0 for xx in xis]) - learned_ym0) * gain
     z_start = np.array([xx.z0 for xx in xis]) * gain
-    # x_k = Φ x_(k−1) + d_k for all k at once: a parallel prefix scan in log2(T) steps, on the
-    # y and z components separately.
+    # x_k = Φ x_(k−1) + d_k for all k at once (a parallel prefix scan), on the y and z components
+    # separately.
     c0 = np.concatenate([y_start[None], d[0]], axis=0)  # (T, J)
     c1 = np.concatenate([z_start[None], d[1]], axis=0)
-    P = Phi
-    offset = 1
-    while offset < n_frames:
-        a0, a1 = c0[:-offset], c1[:-offset]
-        n0 = P[:, 0, 0] * a0 + P[:, 0, 1] * a1
-        n1 = P[:, 1, 0] * a0 + P[:, 1, 1] * a1
-        c0[offset:] += n0
-        c1[offset:] += n1
-        P = P @ P
-        offset *= 2
-    y = c0
+    y = _linear_scan(Phi, c0, c1)
     return y + direct if direct is not None else y
 
 

@@ -685,10 +685,36 @@ class Imitator:
                 self.fit_cache[keys[i]] = hard[i]
         return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after learning
 
+    def primitives(self, motions) -> list:
+        """ξ of every joint of each motion (eq. 3–6, :func:`~imitlab.dmp.fit_primitives`) and the
+        trajectories they generate, within the joint ranges: ``[(xis, trajectory (T, J)), ...]``.
+        The motions of one length and rate are fitted and rolled out together; kept in
+        :attr:`fit_cache`."""
+        c = self.config
+        keys = [("own", m.q.tobytes(), m.q.shape, float(m.rate_hz), c.n_kernels, tuple(m.joint_names))
+                for m in motions]
+        by_shape: dict = {}
+        for m, k in zip(motions, keys, strict=True):
+            if k not in self.fit_cache:
+                by_shape.setdefault((len(m), float(m.rate_hz)), {})[k] = m
+        for (T, rate), todo in by_shape.items():
+            dt = 1.0 / rate
+            ms = list(todo.values())
+            xis = fit_primitives(np.hstack([m.q for m in ms]), dt, c.n_kernels)
+            traj = rollout(xis, T, dt)
+            start = 0
+            for k, m in todo.items():
+                J = m.q.shape[1]
+                self.fit_cache[k] = (xis[start:start + J], within_range(traj[:, start:start + J], m.joint_names))
+                start += J
+        return [self.fit_cache[k] for k in keys]
+
     def prefit(self, motions) -> None:
         """Learn the motion symbols of every joint of every motion in one batch (:meth:`learn_symbols`),
-        so that learning them later (:meth:`imitate`) finds them in :attr:`fit_cache`.  Changes no
-        knowledge."""
+        and their primitives (:meth:`primitives`), so that learning them later (:meth:`imitate`)
+        finds them in :attr:`fit_cache`.  Changes no knowledge."""
+        motions = [self._check_motion(m) for m in motions]
+        self.primitives(motions)
         observed = [(self.observe(m), m.joint_names) for m in motions]
         self.learn_symbols([O[:, j] for (_, O), _ in observed for j in range(O.shape[1])],
                            [pos[:, j] for (pos, _), _ in observed for j in range(pos.shape[1])],
@@ -754,8 +780,7 @@ class Imitator:
         n_obs = len(O)
         dt, T = 1.0 / motion.rate_hz, len(motion)
         # ξ_A of every joint: needed to learn, and for the learned-error comparison (Fig. 7)
-        own = fit_primitives(motion.q, dt, c.n_kernels)
-        own_traj = within_range(rollout(own, T, dt), motion.joint_names)
+        own, own_traj = self.primitives([motion])[0]
         # Recognition (eq. 7, 8): every joint under every motion it knows, in one batched Viterbi.
         pairs = [(j, x) for j, joint in enumerate(motion.joint_names) for x in self.knowledge.db_k.get(joint, {})]
         lp_all, paths_all = decode_many([self.knowledge.db_k[motion.joint_names[j]][x].symbol for j, x in pairs],
@@ -804,7 +829,7 @@ class Imitator:
         results = {}
         for j, joint in enumerate(motion.joint_names):
             lls, score, familiar = judged[joint]
-            own_j = own_traj[:, j]
+            own_j = own_traj[:, j].copy()  # (the cached trajectory stays as it is)
             learned_err = motion_error(motion.q[:, j], own_j)
             steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
             mod = modified.get(joint)

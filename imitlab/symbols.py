@@ -543,13 +543,22 @@ def soften_many(symbols, obs, weights) -> list:
             raise ValueError(f"weights must be finite, >= 0 and of shape ({len(o)}, {s.n_levels}), "
                              f"got shape {w.shape}")
         ws.append(w)
-    for s, w, gamma in zip(symbols, ws, posteriors(symbols, seqs), strict=True):
-        occ = gamma.sum(axis=0)
+    gammas = posteriors(symbols, seqs)
+    groups: dict = {}
+    for b, (s, o) in enumerate(zip(symbols, seqs, strict=True)):
+        groups.setdefault((s.n_states, s.n_levels, len(o)), []).append(b)
+    for members in groups.values():  # b_k(u) = Σ_t γ_t(k) w_t(u) / Σ_t γ_t(k), the group at once
+        gamma = np.stack([gammas[b] for b in members])  # (G, T, N)
+        occ = gamma.sum(axis=1)  # (G, N)
         held = occ > 1e-12
-        B = np.array(s.emissionprob_, dtype=float)
-        B[held] = (gamma.T @ w)[held] / occ[held, None]
-        B = np.maximum(B, s.emission_floor)
-        s.emissionprob_ = B / B.sum(axis=1, keepdims=True)
+        soft = np.matmul(gamma.transpose(0, 2, 1), np.stack([ws[b] for b in members]))  # (G, N, N_q)
+        B = np.stack([symbols[b].emissionprob_ for b in members]).astype(float)
+        B[held] = soft[held] / occ[held][:, None]
+        floor = np.array([symbols[b].emission_floor for b in members])[:, None, None]
+        B = np.maximum(B, floor)
+        B /= B.sum(axis=2, keepdims=True)
+        for i, b in enumerate(members):
+            symbols[b].emissionprob_ = B[i]
     return symbols
 
 
