@@ -33,6 +33,8 @@ joints.  y_m may be a per-frame sequence Y_m = {y_m_i} (eq. 13).
 from __future__ import annotations
 
 import functools
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,7 +42,7 @@ import numpy as np
 from .config import N_KERNELS as DEFAULT_N_KERNELS
 
 __all__ = ["PrimitiveData", "RhythmicDMP", "kernel_centres", "kernel_width", "fit_primitives", "rollout",
-           "sample_periodic", "ALPHA_Z", "BETA_Z", "DEFAULT_N_KERNELS"]
+           "sample_periodic", "period_table", "N_DENSE", "ALPHA_Z", "BETA_Z", "DEFAULT_N_KERNELS"]
 
 #: α_z of eq. 4 (1/s, scaled by τ).
 ALPHA_Z = 25.0
@@ -352,6 +354,97 @@ def sample_periodic(values, period: float, x) -> np.ndarray:
     return lo + (hi - lo) * frac
 
 
+#: Samples per period of the dense tables a phase shift reads (:func:`period_table`).
+N_DENSE = 400
+
+_CYCLE_CACHE: OrderedDict = OrderedDict()
+_CYCLE_LOCK = threading.Lock()
+_CYCLE_CACHE_SIZE = 8192
+
+
+def _cycle_parts(xis, n_dense: int, substeps: int):
+    """The two parts of a rollout over one period that depend on ξ only through W, sampled at
+    ``n_dense`` phases 2π k / n_dense: ``(F (n, J), H (n, 2))``.
+
+    The transformation system is linear in its state and in f, and a rollout whose step is a fixed
+    fraction of the period is the same in phase whatever τ is (the discretisation depends on
+    dt / τ only).  So one period of any ξ is ``y_m + r0 F + (y_start − y_m) H[:, 0] + z_start H[:, 1]``:
+    F is the response to f with r0 = 1 from rest, H the free responses to a unit initial y and z.
+    F is kept per weights array (a learned ξ and every ξ modified from it share W), H per gains."""
+    key_h = ("H", xis[0].alpha_z, xis[0].beta_z, n_dense, substeps)
+    todo, out = [], [None] * len(xis)
+    with _CYCLE_LOCK:
+        H = _CYCLE_CACHE.get(key_h)
+        for k, x in enumerate(xis):
+            key = ("F", id(x.weights), x.alpha_z, x.beta_z, n_dense, substeps)
+            hit = _CYCLE_CACHE.get(key)
+            if hit is not None and hit[0] is x.weights:
+                _CYCLE_CACHE.move_to_end(key)
+                out[k] = hit[1]
+            else:
+                todo.append(k)
+    tau = 1.0 / (2 * np.pi)  # a period of 1 s: every period is the same in phase
+    extra = []
+    if H is None:  # free responses: no forcing (zero weights), unit initial y, then unit initial z
+        a, b = xis[0].alpha_z, xis[0].beta_z
+        extra = [PrimitiveData(np.zeros((1, 2)), 1.0, tau, 0.0, 1.0, 0.0, a, b),
+                 PrimitiveData(np.zeros((1, 2)), 1.0, tau, 0.0, 0.0, 1.0, a, b)]
+    if todo or extra:
+        forced = [xis[k].replace(r0=1.0, tau=tau, y_m=0.0, y0=0.0, z0=0.0, t0=0.0) for k in todo]
+        # kernels of one count share a rollout; the free responses have their own (one kernel)
+        table = np.empty((n_dense, len(forced) + len(extra)))
+        groups: dict = {}
+        for i, x in enumerate(forced + extra):
+            groups.setdefault(x.n_kernels, []).append(i)
+        allx = forced + extra
+        for idx in groups.values():
+            table[:, idx] = rollout([allx[i] for i in idx], n_dense, 1.0 / n_dense, substeps=substeps)
+        with _CYCLE_LOCK:
+            for i, k in enumerate(todo):
+                col = table[:, i].copy()
+                col.flags.writeable = False
+                out[k] = col
+                _CYCLE_CACHE[("F", id(xis[k].weights), xis[k].alpha_z, xis[k].beta_z, n_dense, substeps)] = \
+                    (xis[k].weights, col)
+            if extra:
+                H = table[:, len(forced):].copy()
+                H.flags.writeable = False
+                _CYCLE_CACHE[key_h] = (None, H)
+            while len(_CYCLE_CACHE) > _CYCLE_CACHE_SIZE:
+                _CYCLE_CACHE.popitem(last=False)
+    if isinstance(H, tuple):
+        H = H[1]
+    return np.column_stack(out), H
+
+
+def period_table(xis, *, r0=None, y_m=None, y_start=None, z_start=None, n_dense: int = N_DENSE,
+                 substeps: int = SUBSTEPS) -> np.ndarray:
+    """One period of each ξ at ``n_dense`` evenly spaced phases from phase 0: what
+    ``rollout([x], n_dense, x.period / n_dense)`` gives (to rounding), from cached parts.
+
+    Parameters
+    ----------
+    xis : sequence of PrimitiveData
+        One constant offset each (a learned ξ), unless ``y_m`` is given.
+    r0, y_m, y_start, z_start : array_like (J,), optional
+        Replace each ξ's amplitude, constant offset and starting state (default: its own, the start
+        being y0 and z0 as a rollout starts them).
+
+    Returns
+    -------
+    ndarray (n_dense, J), degrees.
+    """
+    xis = list(xis)
+    if len({(x.alpha_z, x.beta_z) for x in xis}) > 1:
+        raise ValueError("all primitives in one table must share α_z and β_z")
+    F, H = _cycle_parts(xis, int(n_dense), int(substeps))
+    ym = np.array([float(x.y_m) for x in xis]) if y_m is None else np.asarray(y_m, float)
+    amp = np.array([x.r0 for x in xis]) if r0 is None else np.asarray(r0, float)
+    ys = np.array([x.y0 for x in xis]) if y_start is None else np.asarray(y_start, float)
+    zs = np.array([x.z0 for x in xis]) if z_start is None else np.asarray(z_start, float)
+    return ym + amp * F + (ys - ym) * H[:, :1] + zs * H[:, 1:]
+
+
 def _ym_many(xs, t, period) -> np.ndarray:
     """The offsets of several ξ at times ``t`` (M,) or (M, G): each one's y_m, or its per-frame Y_m
     spread over one period (eq. 13), those of one length interpolated together; (M, G)."""
@@ -384,20 +477,18 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
     if plain:
         out[:, plain] = rollout([xis[k] for k in plain], n_frames, dt, offset_mode=offset_mode, substeps=substeps)
     t = np.arange(n_frames) * dt
-    n_dense = 400
     by_period: dict = {}
     for k, x in enumerate(xis):
         if x.t0 != 0:
             by_period.setdefault(float(x.period), []).append(k)
-    for period, ks in by_period.items():  # one dense rollout per period (a motion's joints share it)
-        shapes = []
-        for k in ks:
-            x = xis[k]
-            ym0 = float(x.y_m) if np.ndim(x.y_m) == 0 else float(np.asarray(x.y_m)[0])
-            shapes.append(x.replace(t0=0.0, y_m=0.0, y0=x.y0 - ym0))  # the oscillation about 0
-        dense = rollout(shapes, n_dense, period / n_dense, substeps=substeps)
-        ts_k = t[:, None] + np.array([xis[k].t0 for k in ks])[None, :]  # (T, G): each read at t + t0
-        out[:, ks] = sample_periodic(dense, period, ts_k) + _ym_many([xis[k] for k in ks], ts_k, period)
+    for period, ks in by_period.items():  # one table per period (a motion's joints share it)
+        group = [xis[k] for k in ks]
+        ym0 = np.array([float(x.y_m) if np.ndim(x.y_m) == 0 else float(np.asarray(x.y_m)[0]) for x in group])
+        # the oscillation about 0 over one period, from its start (y0 − y_m(0), z0) (period_table)
+        dense = period_table(group, y_m=np.zeros(len(ks)), y_start=np.array([x.y0 for x in group]) - ym0,
+                             substeps=substeps)
+        ts_k = t[:, None] + np.array([x.t0 for x in group])[None, :]  # (T, G): each read at t + t0
+        out[:, ks] = sample_periodic(dense, period, ts_k) + _ym_many(group, ts_k, period)
     return out + np.asarray(y_m_shift, float)
 
 

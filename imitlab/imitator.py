@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
-from .dmp import PrimitiveData, fit_primitives, rollout, sample_periodic
+from .dmp import PrimitiveData, fit_primitives, period_table, rollout, sample_periodic
 from .elements import MotionElements
 from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
@@ -386,7 +386,6 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
             # The observation knows A's phase to within half a frame: align recog's within it
             # (beyond the paper; the rollout is periodic, so the shift is a phase shift t0).
             # The dense periods, one rollout per period (a motion's joints share it), 11 candidates at once.
-            n_dense = 400
             t_obs = np.arange(n_obs) / config.obs_rate_hz
             half = PHASE_ALIGN_FRAMES / config.obs_rate_hz
             cands = np.linspace(-half, half, 11)
@@ -395,8 +394,7 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
             for k in align:
                 by_period.setdefault(xis[k].period * scale[k], []).append(k)
             for period, ks in by_period.items():
-                dense_all = rollout([xis[k] for k in ks], n_dense, period / n_dense,
-                                    tau_scale=np.array([scale[k] for k in ks]))
+                dense_all = period_table([xis[k] for k in ks])  # one period of each, in phase (any τ)
                 g, sh = np.array([gain[k] for k in ks]), np.array([shift[k] for k in ks])
                 dense = ym[ks] + g * (dense_all - ym[ks]) + sh  # (n_dense, G), as A's amplitude and mean
                 at = (t_obs[None, :] + cands[:, None]).ravel()
