@@ -33,6 +33,7 @@ from .imitator import (
     judge,
     modify_many,
     motion_error,
+    motion_errors,
     observe,
     prefill_references,
     within_range,
@@ -195,13 +196,22 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
     at_lowest = cfg.replace(threshold=lowest)
     entries = [[solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]] for j in range(J)] for x in range(n)]
     pairs = [(x, j) for x in range(n) for j in range(J)]
+    observed = [observe(motions[name], cfg, elements) for name in names]
+    decoded = {}
+    by_length: dict = {}
+    for a, (_, O) in enumerate(observed):
+        by_length.setdefault(len(O), []).append(a)
+    for group in by_length.values():  # every joint of every A under every λ_X at once (eq. 8)
+        lp, paths = decode_many([entries[x][j].symbol for _ in group for x, j in pairs],
+                                np.concatenate([observed[a][1].T[[j for _, j in pairs]] for a in group]),
+                                complete_pass=cfg.complete_pass)
+        for i, a in enumerate(group):
+            decoded[a] = (lp[i * len(pairs):(i + 1) * len(pairs)], paths[i * len(pairs):(i + 1) * len(pairs)])
     for a, name in enumerate(names):
         m = motions[name]
-        pos_obs, O = observe(m, cfg, elements)
+        pos_obs, O = observed[a]
         n_obs, dt = len(O), 1.0 / m.rate_hz
-        # every joint of A under every λ_X at once (eq. 8)
-        lp, paths = decode_many([entries[x][j].symbol for x, j in pairs], O.T[[j for _, j in pairs]],
-                                complete_pass=cfg.complete_pass)
+        lp, paths = decoded[a]
         scores[:, :, a] = familiarity(lp, n_obs, cfg).reshape(n, J).T
         # every modified X→A that some threshold >= lowest can ask for, rolled out together
         familiar = judge(scores[:, :, a].T.reshape(-1, 1), at_lowest)[2]  # in the order of pairs
@@ -214,8 +224,8 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
         if xis:
             traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
                                 [JOINT_NAMES[j] for _, j in todo])
-            for k, (x, j) in enumerate(todo):
-                modified[j, x, a] = motion_error(m.q[:, j], traj[:, k])
+            xs, js = np.array([x for x, _ in todo]), np.array([j for _, j in todo])
+            modified[js, xs, a] = motion_errors(m.q[:, js], traj)  # eq. 16 of every pair
     return Pieces(names, scores, learned, modified, cfg, lowest)
 
 

@@ -115,6 +115,12 @@ def motion_error(instructed, imitative) -> float:
     return float(np.mean(np.abs(a - b)))
 
 
+def motion_errors(instructed, imitative) -> np.ndarray:
+    """Eq. 16 of every column of two (T, K) arrays at once: (K,), each as :func:`motion_error` gives it."""
+    d = np.abs(np.asarray(instructed, float) - np.asarray(imitative, float))
+    return np.ascontiguousarray(d.T).mean(axis=1)  # each column summed as a 1-D array is
+
+
 # -- observation (§III-A, eq. 7) ----------------------------------------------------------------
 def observe(motion: Motion, config: ImitatorConfig, elements: MotionElements) -> tuple[np.ndarray, np.ndarray]:
     """Pos_A at the observation rate over one period, and its motion element vector O_A (eq. 7).

@@ -179,13 +179,20 @@ def viterbi_batch(obs, startprob, transmat, emissionprob, *, complete_pass: bool
     states : ndarray of int, shape (B, T)
     """
     o = np.asarray(obs, dtype=np.int64)
+    return _viterbi_logs(o, _safe_log(startprob), _safe_log(np.diagonal(transmat, axis1=1, axis2=2)),
+                         _safe_log(np.diagonal(transmat, 1, axis1=1, axis2=2)), _safe_log(emissionprob),
+                         complete_pass=complete_pass)
+
+
+def _viterbi_logs(o, log_pi, log_stay, log_next, log_emission, *, complete_pass: bool):
+    """:func:`viterbi_batch` from the logarithms: π (B, N), a_ii (B, N), a_i,i+1 (B, N − 1), B (B, N, N_q)."""
     B, T = o.shape
-    N = startprob.shape[-1]
+    N = log_pi.shape[-1]
     # state-major layout (…, N, B): every slice of the recursion is contiguous
-    log_stay = np.ascontiguousarray(_safe_log(np.diagonal(transmat, axis1=1, axis2=2)).T)  # (N, B)
-    log_next = np.ascontiguousarray(_safe_log(np.diagonal(transmat, 1, axis1=1, axis2=2)).T)  # (N − 1, B)
-    logB = np.ascontiguousarray(np.take_along_axis(_safe_log(emissionprob), o[:, None, :], axis=2).transpose(2, 1, 0))
-    delta = _safe_log(startprob).T + logB[0]  # (N, B)
+    log_stay = np.ascontiguousarray(log_stay.T)  # (N, B)
+    log_next = np.ascontiguousarray(log_next.T)  # (N − 1, B)
+    logB = np.ascontiguousarray(np.take_along_axis(log_emission, o[:, None, :], axis=2).transpose(2, 1, 0))
+    delta = log_pi.T + logB[0]  # (N, B)
     back = np.zeros((T, N, B), dtype=bool)  # True: came from the previous state
     stay = np.empty((N, B))
     move = np.full((N, B), -np.inf)
@@ -385,6 +392,20 @@ class MotionSymbol:
         if not hasattr(self, "emissionprob_"):
             raise RuntimeError("this MotionSymbol is not fitted; call fit(obs) first")
 
+    def _log_params(self):
+        """(log π, log a_ii, log a_i,i+1, log B) for the Viterbi recursion, made once per fitted λ
+        (remade when an array is replaced; the arrays of a fitted λ are not changed in place)."""
+        self._fitted()
+        arrays = (self.startprob_, self.transmat_, self.emissionprob_)
+        memo = self.__dict__.get("_logs")
+        if memo is None or any(a is not b for a, b in zip(memo[0], arrays, strict=True)):
+            pi, A, E = (np.asarray(a, dtype=float) for a in arrays)
+            logs = (_safe_log(pi), _safe_log(np.diagonal(A).copy()), _safe_log(np.diagonal(A, 1).copy()),
+                    _safe_log(E))
+            memo = (arrays, logs)
+            self.__dict__["_logs"] = memo
+        return memo[1]
+
     # -- recognition -----------------------------------------------------------------------------
     def decode(self, obs, *, complete_pass: bool = False):
         """Viterbi (eq. 8): ``(log P, state path)``."""
@@ -444,11 +465,25 @@ def decode_many(symbols, obs, *, complete_pass: bool = False):
         raise ValueError(f"decode_many needs one sequence per symbol: {len(symbols)} symbols, obs shape {o.shape}")
     if not symbols:
         return np.zeros(0), np.zeros((0, o.shape[1]), dtype=np.int64)
-    for s in symbols:
-        s._fitted()
-    o = np.stack([s._check_obs(row) for s, row in zip(symbols, o, strict=False)])
-    return viterbi_batch(o, np.stack([s.startprob_ for s in symbols]), np.stack([s.transmat_ for s in symbols]),
-                         np.stack([s.emissionprob_ for s in symbols]), complete_pass=complete_pass)
+    o = _check_obs_batch(o, np.array([s.n_levels for s in symbols]))
+    logs = [s._log_params() for s in symbols]  # each λ's logarithms, made once per fitted λ
+    return _viterbi_logs(o, *(np.stack(part) for part in zip(*logs, strict=True)), complete_pass=complete_pass)
+
+
+def _check_obs_batch(o, n_levels) -> np.ndarray:
+    """:meth:`MotionSymbol._check_obs` of every row of ``o`` (B, T) at once, row b against ``n_levels[b]``."""
+    if o.size == 0:
+        raise ValueError("empty motion element vector")
+    if not np.issubdtype(o.dtype, np.integer):
+        if not np.all(np.isfinite(o)) or np.any(o != np.round(o)):
+            raise ValueError("motion elements must be integer symbols")
+    o = o.astype(np.int64)
+    lo, hi = o.min(axis=1), o.max(axis=1)
+    bad = np.flatnonzero((lo < 0) | (hi >= n_levels))
+    if bad.size:
+        b = bad[0]
+        raise ValueError(f"motion elements must be in 0 … {n_levels[b] - 1}, got {lo[b]} … {hi[b]}")
+    return o
 
 
 def posteriors(symbols, obs) -> list:
