@@ -206,3 +206,42 @@ def test_vectorised_rollout_equals_the_frame_by_frame_system():
     for mode in ("output", "attractor"):
         np.testing.assert_allclose(rollout(xis, 301, dt, offset_mode=mode),
                                    _reference_rollout(xis, 301, dt, offset_mode=mode), rtol=0, atol=1e-9)
+
+
+def test_period_table_is_one_period_of_the_rollout():
+    """dmp.period_table (cached forced and free responses) equals a rollout over one period, whatever
+    τ, r0, offset and start are, and a cached part is not shared by ξ of other weights."""
+    from imitlab.dmp import _CYCLE_CACHE, period_table
+
+    y, dt = demo()
+    xis = fit_primitives(y, dt) + fit_primitives(y[:, :2], dt, 12)
+    mods = [xis[0], xis[1].replace(tau=xis[1].tau * 1.31, r0=0.7, y0=xis[1].y0 + 4.0),
+            xis[2].replace(tau=xis[2].tau * 0.77, y_m=xis[2].y_m - 9.0, z0=xis[2].z0 * 0.3), xis[3], xis[4]]
+    for n in (400, 57):
+        want = np.column_stack([rollout([x], n, x.period / n)[:, 0] for x in mods])
+        np.testing.assert_allclose(period_table(mods, n_dense=n), want, rtol=0, atol=1e-9)
+    # overrides: the oscillation about 0 from another start, and another amplitude
+    x = mods[1]
+    got = period_table([x], r0=[1.9], y_m=[0.0], y_start=[2.5], z_start=[-1.0])[:, 0]
+    want = rollout([x.replace(r0=1.9, y_m=0.0, y0=2.5, z0=-1.0)], 400, x.period / 400)[:, 0]
+    np.testing.assert_allclose(got, want, atol=1e-9)
+    # a fresh weights array gets its own forced response, even where an old one's id was cached
+    other = xis[0].replace(weights=xis[0].weights * -1.0)
+    np.testing.assert_allclose(period_table([other])[:, 0], rollout([other], 400, other.period / 400)[:, 0],
+                               atol=1e-9)
+    assert any(k[0] == "F" for k in _CYCLE_CACHE)
+
+
+def test_sample_periodic_is_np_interp_with_a_period():
+    from imitlab.dmp import sample_periodic
+
+    rng = np.random.default_rng(2)
+    v = rng.normal(size=(37, 4))
+    period = 2.9
+    grid = np.arange(37) * period / 37
+    x = rng.uniform(-10, 10, 200)
+    want = np.column_stack([np.interp(x, grid, v[:, g], period=period) for g in range(4)])
+    np.testing.assert_allclose(sample_periodic(v, period, x), want, atol=1e-12)
+    X = rng.uniform(-3, 8, (50, 4))  # each column its own times
+    want = np.column_stack([np.interp(X[:, g], grid, v[:, g], period=period) for g in range(4)])
+    np.testing.assert_allclose(sample_periodic(v, period, X), want, atol=1e-12)

@@ -326,3 +326,37 @@ def test_interrupted_save_keeps_previous_knowledge(tmp_path, M, monkeypatch):
     monkeypatch.setattr(K, "_atomic_write", real)
     assert MotionKnowledge.load(d).size == before
     assert not list(d.glob(".*.tmp"))
+
+
+def test_learned_symbols_and_primitives_in_one_batch_equal_one_by_one(M):
+    """Imitator.learn_symbols (Baum-Welch, then the soft M-step on the soft elements of Pos_A) for
+    many joints at once gives each joint's λ as the soft M-step of that joint alone gives it, and
+    Imitator.primitives (every motion of one length fitted and rolled out together) gives each
+    motion's ξ and trajectory as fitting it alone does; results hold copies of the cached arrays."""
+    from imitlab.dmp import fit_primitives, rollout
+    from imitlab.imitator import emission_weights, within_range
+
+    im = Imitator()
+    names = ["A", "D"]
+    obs = [im.observe(M[n]) for n in names]
+    seqs = [O[:, j] for _, O in obs for j in range(O.shape[1])]
+    pos = [p[:, j] for p, _ in obs for j in range(p.shape[1])]
+    joints = [j for n in names for j in M[n].joint_names]
+    batch = im.learn_symbols(seqs, pos, joints)
+    for k in (0, 5, 17 + 3, 33):
+        hard = im.fit_symbols([seqs[k]])[0]  # the batch's Baum-Welch (tests/test_baum_welch.py checks it)
+        one = hard.soften(seqs[k], emission_weights(pos[k], joints[k], im.config, im.elements))
+        assert np.array_equal(batch[k].emissionprob_, one.emissionprob_)
+        assert not np.array_equal(batch[k].emissionprob_, hard.emissionprob_)  # the soft step did something
+    assert im.learn_symbols(seqs[:3], pos[:3], joints[:3])[0] is not batch[0]  # copies of the cached λ
+    both = im.primitives([M["A"], M["D"]])
+    for (xis, traj), n in zip(both, names, strict=True):
+        m = M[n]
+        want = fit_primitives(m.q, 1.0 / m.rate_hz, im.config.n_kernels)
+        for a, b in zip(xis, want, strict=True):
+            np.testing.assert_allclose(a.weights, b.weights, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(traj, within_range(rollout(want, len(m), 1.0 / m.rate_hz), m.joint_names),
+                                   atol=1e-9)
+    r = im.imitate(M["A"], "A")
+    r.joints["neck_yaw"].trajectory[:] = 1e6  # a learner scribbling on a result
+    assert im.primitives([M["A"]])[0][1][:, 0].max() < 1e3

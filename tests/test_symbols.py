@@ -183,3 +183,24 @@ def test_left_to_right_posteriors_equal_the_full_matrix_product():
     want = _posteriors_dense(pi, Aj, Bt)
     for g in range(G):
         assert np.allclose(got[g], want[:, :, g], atol=1e-12)
+
+
+def test_viterbi_logs_follow_the_arrays_they_were_made_from():
+    """decode_many reads each λ's logarithms made once; replacing an array (soften does) remakes them,
+    and a bad batch is refused with the one-row message."""
+    from imitlab.symbols import decode_many
+
+    rng = np.random.default_rng(4)
+    o = rng.integers(0, 10, 56)
+    s = MotionSymbol(20, 10).fit(o)
+    lp0, path0 = decode_many([s], o[None])
+    assert lp0[0] == s.score(o) and np.array_equal(path0[0], s.decode(o)[1])
+    s.emissionprob_ = np.full((20, 10), 0.1)  # a new array: new logarithms
+    lp1, _ = decode_many([s], o[None])
+    assert lp1[0] != lp0[0] and lp1[0] == pytest.approx(s.score(o))
+    with pytest.raises(ValueError, match=r"in 0 … 9, got 10 … 10"):
+        decode_many([s, s], np.stack([o, np.full(56, 10)]))
+    with pytest.raises(ValueError, match="integer symbols"):
+        decode_many([s], np.full((1, 56), 0.5))
+    with pytest.raises(RuntimeError, match="not fitted"):
+        decode_many([MotionSymbol(20, 10)], o[None])
