@@ -819,8 +819,9 @@ class Imitator:
         if candidates:
             trajs = within_range(rollout([x[3] for x in candidates], T, dt, offset_mode=c.offset_mode),
                                  [x[1] for x in candidates])
-            for (j, joint, recog, xi_mod, steps), traj in zip(candidates, trajs.T, strict=True):
-                modified[joint] = (recog, xi_mod, steps, traj, motion_error(motion.q[:, j], traj))
+            errs = motion_errors(motion.q[:, [x[0] for x in candidates]], trajs)  # eq. 16 of each
+            for (_, joint, recog, xi_mod, steps), traj, err in zip(candidates, trajs.T, errs, strict=True):
+                modified[joint] = (recog, xi_mod, steps, traj, float(err))
         learn_now = [j for j, joint in enumerate(motion.joint_names)
                      if decide(judged[joint][2], c, modified[joint][4] if joint in modified else np.nan,
                                joint in learn)]
@@ -831,10 +832,11 @@ class Imitator:
                                                          [motion.joint_names[j] for j in learn_now]),
                            strict=True))
         results = {}
+        learned_errs = motion_errors(motion.q, own_traj)
         for j, joint in enumerate(motion.joint_names):
             lls, score, familiar = judged[joint]
             own_j = own_traj[:, j].copy()  # (the cached trajectory stays as it is)
-            learned_err = motion_error(motion.q[:, j], own_j)
+            learned_err = float(learned_errs[j])
             steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
             mod = modified.get(joint)
             if j in symbols:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP
