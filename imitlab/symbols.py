@@ -499,6 +499,9 @@ def posteriors(symbols, obs) -> list:
     for b, (sym, o) in enumerate(zip(symbols, obs, strict=True)):
         groups.setdefault((sym.n_states, len(o)), []).append(b)
     for (N, _), members in groups.items():
+        # a lone sequence goes with a copy of itself: numpy sums a lone column of (N, 1) in another
+        # order than the columns of (N, G), and a λ must not depend on what else was in the batch
+        members = members * 2 if len(members) == 1 else members
         O = np.stack([np.asarray(obs[b], dtype=np.int64) for b in members])  # (G, T)
         A = np.stack([symbols[b].transmat_ for b in members])  # (G, N, N)
         pi = np.stack([symbols[b].startprob_ for b in members])  # (G, N)

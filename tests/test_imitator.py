@@ -345,10 +345,10 @@ def test_learned_symbols_and_primitives_in_one_batch_equal_one_by_one(M):
     batch = im.learn_symbols(seqs, pos, joints)
     for k in (0, 5, 17 + 3, 33):
         hard = im.fit_symbols([seqs[k]])[0]  # the batch's Baum-Welch (tests/test_baum_welch.py checks it)
+        plain = hard.emissionprob_
         one = hard.soften(seqs[k], emission_weights(pos[k], joints[k], im.config, im.elements))
-        # (equal to rounding: numpy sums a lone column in another order than a batch's columns)
-        np.testing.assert_allclose(batch[k].emissionprob_, one.emissionprob_, rtol=1e-12, atol=1e-15)
-        assert not np.array_equal(batch[k].emissionprob_, hard.emissionprob_)  # the soft step did something
+        assert np.array_equal(batch[k].emissionprob_, one.emissionprob_)  # to the bit
+        assert not np.allclose(batch[k].emissionprob_, plain)  # the soft step did something
     assert im.learn_symbols(seqs[:3], pos[:3], joints[:3])[0] is not batch[0]  # copies of the cached λ
     both = im.primitives([M["A"], M["D"]])
     for (xis, traj), n in zip(both, names, strict=True):
