@@ -395,16 +395,17 @@ class MotionSymbol:
     def _log_params(self):
         """(log π, log a_ii, log a_i,i+1, log B) for the Viterbi recursion, made once per fitted λ
         (remade when an array is replaced; the arrays of a fitted λ are not changed in place)."""
+        memo = self.__dict__.get("_logs")
+        if memo is not None:
+            pi, A, E = memo[0]
+            if pi is self.startprob_ and A is self.transmat_ and E is self.emissionprob_:
+                return memo[1]
         self._fitted()
         arrays = (self.startprob_, self.transmat_, self.emissionprob_)
-        memo = self.__dict__.get("_logs")
-        if memo is None or any(a is not b for a, b in zip(memo[0], arrays, strict=True)):
-            pi, A, E = (np.asarray(a, dtype=float) for a in arrays)
-            logs = (_safe_log(pi), _safe_log(np.diagonal(A).copy()), _safe_log(np.diagonal(A, 1).copy()),
-                    _safe_log(E))
-            memo = (arrays, logs)
-            self.__dict__["_logs"] = memo
-        return memo[1]
+        pi, A, E = (np.asarray(a, dtype=float) for a in arrays)
+        logs = (_safe_log(pi), _safe_log(np.diagonal(A).copy()), _safe_log(np.diagonal(A, 1).copy()), _safe_log(E))
+        self.__dict__["_logs"] = (arrays, logs)
+        return logs
 
     # -- recognition -----------------------------------------------------------------------------
     def decode(self, obs, *, complete_pass: bool = False):
