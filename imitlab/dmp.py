@@ -33,6 +33,8 @@ joints.  y_m may be a per-frame sequence Y_m = {y_m_i} (eq. 13).
 from __future__ import annotations
 
 import functools
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,7 +42,7 @@ import numpy as np
 from .config import N_KERNELS as DEFAULT_N_KERNELS
 
 __all__ = ["PrimitiveData", "RhythmicDMP", "kernel_centres", "kernel_width", "fit_primitives", "rollout",
-           "ALPHA_Z", "BETA_Z", "DEFAULT_N_KERNELS"]
+           "sample_periodic", "period_table", "N_DENSE", "ALPHA_Z", "BETA_Z", "DEFAULT_N_KERNELS"]
 
 #: α_z of eq. 4 (1/s, scaled by τ).
 ALPHA_Z = 25.0
@@ -320,12 +322,145 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
     return _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode)
 
 
-def _ym_at(x, t, period):
-    """A ξ's offset at times ``t``: its y_m, or its per-frame Y_m spread over one period."""
-    if np.ndim(x.y_m) == 0:
-        return np.full(len(t), float(x.y_m))
-    seq = np.asarray(x.y_m, dtype=float)
-    return np.interp((t / period) % 1.0 * len(seq), np.arange(len(seq)), seq, period=len(seq))
+def sample_periodic(values, period: float, x) -> np.ndarray:
+    """Periodic linear interpolation of columns sampled on a uniform grid, all columns at once.
+
+    ``values[i, g]`` is column g at time i · period / n (n = ``len(values)``); the result at x is
+    what ``np.interp(x, grid, values[:, g], period=period)`` gives, to rounding.
+
+    Parameters
+    ----------
+    values : array_like (n, G)
+    period : float
+    x : array_like (M,) or (M, G)
+        Times, any real numbers (they wrap around); 2-D gives each column its own times.
+
+    Returns
+    -------
+    ndarray (M, G)
+    """
+    v = np.asarray(values, dtype=float)
+    n = len(v)
+    u = np.asarray(x, dtype=float) * (n / period)
+    i0 = np.floor(u)
+    frac = u - i0
+    i0 = i0.astype(np.int64) % n
+    i1 = (i0 + 1) % n
+    if u.ndim == 1:
+        lo, hi = v[i0], v[i1]
+        return lo + (hi - lo) * frac[:, None]
+    cols = np.arange(v.shape[1])[None, :]
+    lo, hi = v[i0, cols], v[i1, cols]
+    return lo + (hi - lo) * frac
+
+
+#: Samples per period of the dense tables a phase shift reads (:func:`period_table`).
+N_DENSE = 400
+
+_CYCLE_CACHE: OrderedDict = OrderedDict()
+_CYCLE_LOCK = threading.Lock()
+_CYCLE_CACHE_SIZE = 8192
+
+
+def _cycle_parts(xis, n_dense: int, substeps: int):
+    """The two parts of a rollout over one period that depend on ξ only through W, sampled at
+    ``n_dense`` phases 2π k / n_dense: ``(F (n, J), H (n, 2))``.
+
+    The transformation system is linear in its state and in f, and a rollout whose step is a fixed
+    fraction of the period is the same in phase whatever τ is (the discretisation depends on
+    dt / τ only).  So one period of any ξ is ``y_m + r0 F + (y_start − y_m) H[:, 0] + z_start H[:, 1]``:
+    F is the response to f with r0 = 1 from rest, H the free responses to a unit initial y and z.
+    F is kept per weights array (a learned ξ and every ξ modified from it share W), H per gains."""
+    key_h = ("H", xis[0].alpha_z, xis[0].beta_z, n_dense, substeps)
+    todo, out = [], [None] * len(xis)
+    with _CYCLE_LOCK:
+        H = _CYCLE_CACHE.get(key_h)
+        for k, x in enumerate(xis):
+            key = ("F", id(x.weights), x.alpha_z, x.beta_z, n_dense, substeps)
+            hit = _CYCLE_CACHE.get(key)
+            if hit is not None and hit[0] is x.weights:
+                _CYCLE_CACHE.move_to_end(key)
+                out[k] = hit[1]
+            else:
+                todo.append(k)
+    tau = 1.0 / (2 * np.pi)  # a period of 1 s: every period is the same in phase
+    extra = []
+    if H is None:  # free responses: no forcing (zero weights), unit initial y, then unit initial z
+        a, b = xis[0].alpha_z, xis[0].beta_z
+        extra = [PrimitiveData(np.zeros((1, 2)), 1.0, tau, 0.0, 1.0, 0.0, a, b),
+                 PrimitiveData(np.zeros((1, 2)), 1.0, tau, 0.0, 0.0, 1.0, a, b)]
+    if todo or extra:
+        forced = [xis[k].replace(r0=1.0, tau=tau, y_m=0.0, y0=0.0, z0=0.0, t0=0.0) for k in todo]
+        # kernels of one count share a rollout; the free responses have their own (one kernel)
+        table = np.empty((n_dense, len(forced) + len(extra)))
+        groups: dict = {}
+        for i, x in enumerate(forced + extra):
+            groups.setdefault(x.n_kernels, []).append(i)
+        allx = forced + extra
+        for idx in groups.values():
+            table[:, idx] = rollout([allx[i] for i in idx], n_dense, 1.0 / n_dense, substeps=substeps)
+        with _CYCLE_LOCK:
+            for i, k in enumerate(todo):
+                col = table[:, i].copy()
+                col.flags.writeable = False
+                out[k] = col
+                _CYCLE_CACHE[("F", id(xis[k].weights), xis[k].alpha_z, xis[k].beta_z, n_dense, substeps)] = \
+                    (xis[k].weights, col)
+            if extra:
+                H = table[:, len(forced):].copy()
+                H.flags.writeable = False
+                _CYCLE_CACHE[key_h] = (None, H)
+            while len(_CYCLE_CACHE) > _CYCLE_CACHE_SIZE:
+                _CYCLE_CACHE.popitem(last=False)
+    if isinstance(H, tuple):
+        H = H[1]
+    return np.column_stack(out), H
+
+
+def period_table(xis, *, r0=None, y_m=None, y_start=None, z_start=None, n_dense: int = N_DENSE,
+                 substeps: int = SUBSTEPS) -> np.ndarray:
+    """One period of each ξ at ``n_dense`` evenly spaced phases from phase 0: what
+    ``rollout([x], n_dense, x.period / n_dense)`` gives (to rounding), from cached parts.
+
+    Parameters
+    ----------
+    xis : sequence of PrimitiveData
+        One constant offset each (a learned ξ), unless ``y_m`` is given.
+    r0, y_m, y_start, z_start : array_like (J,), optional
+        Replace each ξ's amplitude, constant offset and starting state (default: its own, the start
+        being y0 and z0 as a rollout starts them).
+
+    Returns
+    -------
+    ndarray (n_dense, J), degrees.
+    """
+    xis = list(xis)
+    if len({(x.alpha_z, x.beta_z) for x in xis}) > 1:
+        raise ValueError("all primitives in one table must share α_z and β_z")
+    F, H = _cycle_parts(xis, int(n_dense), int(substeps))
+    ym = np.array([float(x.y_m) for x in xis]) if y_m is None else np.asarray(y_m, float)
+    amp = np.array([x.r0 for x in xis]) if r0 is None else np.asarray(r0, float)
+    ys = np.array([x.y0 for x in xis]) if y_start is None else np.asarray(y_start, float)
+    zs = np.array([x.z0 for x in xis]) if z_start is None else np.asarray(z_start, float)
+    return ym + amp * F + (ys - ym) * H[:, :1] + zs * H[:, 1:]
+
+
+def _ym_many(xs, t, period) -> np.ndarray:
+    """The offsets of several ξ at times ``t`` (M,) or (M, G): each one's y_m, or its per-frame Y_m
+    spread over one period (eq. 13), those of one length interpolated together; (M, G)."""
+    t = np.asarray(t, dtype=float)
+    out = np.empty((t.shape[0], len(xs)))
+    by_length: dict = {}
+    for g, x in enumerate(xs):
+        if np.ndim(x.y_m) == 0:
+            out[:, g] = float(x.y_m)
+        else:
+            by_length.setdefault(len(x.y_m), []).append(g)
+    for L, gs in by_length.items():
+        seqs = np.stack([np.asarray(xs[g].y_m, dtype=float) for g in gs], axis=1)  # (L, G')
+        tg = t if t.ndim == 1 else t[:, gs]
+        out[:, gs] = sample_periodic(seqs, L, (tg / period) % 1.0 * L)
+    return out
 
 
 def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, substeps):
@@ -342,37 +477,64 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
     if plain:
         out[:, plain] = rollout([xis[k] for k in plain], n_frames, dt, offset_mode=offset_mode, substeps=substeps)
     t = np.arange(n_frames) * dt
-    n_dense = 400
     by_period: dict = {}
     for k, x in enumerate(xis):
         if x.t0 != 0:
             by_period.setdefault(float(x.period), []).append(k)
-    for period, ks in by_period.items():  # one dense rollout per period (a motion's joints share it)
-        shapes = []
-        for k in ks:
-            x = xis[k]
-            ym0 = float(x.y_m) if np.ndim(x.y_m) == 0 else float(np.asarray(x.y_m)[0])
-            shapes.append(x.replace(t0=0.0, y_m=0.0, y0=x.y0 - ym0))  # the oscillation about 0
-        dense = rollout(shapes, n_dense, period / n_dense, substeps=substeps)
-        grid = np.arange(n_dense) * period / n_dense
-        for i, k in enumerate(ks):
-            ts_k = t + xis[k].t0
-            out[:, k] = np.interp(ts_k % period, grid, dense[:, i], period=period) + _ym_at(xis[k], ts_k, period)
+    for period, ks in by_period.items():  # one table per period (a motion's joints share it)
+        group = [xis[k] for k in ks]
+        ym0 = np.array([float(x.y_m) if np.ndim(x.y_m) == 0 else float(np.asarray(x.y_m)[0]) for x in group])
+        # the oscillation about 0 over one period, from its start (y0 − y_m(0), z0) (period_table)
+        dense = period_table(group, y_m=np.zeros(len(ks)), y_start=np.array([x.y0 for x in group]) - ym0,
+                             substeps=substeps)
+        ts_k = t[:, None] + np.array([x.t0 for x in group])[None, :]  # (T, G): each read at t + t0
+        out[:, ks] = sample_periodic(dense, period, ts_k) + _ym_many(group, ts_k, period)
     return out + np.asarray(y_m_shift, float)
 
 
 @functools.lru_cache(maxsize=64)
 def _phase_band(n_frames: int, dt: float, tau: float, n_kernels: int):
-    """The kernel band of the phases φ_k = k dt / τ (:func:`_kernel_band`) with ṽ / r = (cos φ, sin φ)
-    folded in: ``(idx (T, K), ψ ṽ / r (T, K, 2))``.  Kept per (T, dt, τ, N): a rollout's phases
-    depend on nothing else, and every motion of one length, learned or modified with τ unchanged,
-    shares them."""
+    """The forcing term's kernels at the phases φ_k = k dt / τ as a sparse (T, 2N) matrix: row k holds
+    ψ_i(φ_k) (cos φ_k, sin φ_k) / Σψ for the kernels of :func:`_kernel_band` (columns 2i and 2i + 1),
+    so that f / r0 = S @ W for W of shape (2N, J).  Kept per (T, dt, τ, N): a rollout's phases depend
+    on nothing else, and every motion of one length, learned or modified with τ unchanged, shares
+    them."""
+    from scipy.sparse import csr_matrix
+
     phi = np.arange(n_frames) * dt / tau
     idx, psi = _kernel_band(phi, n_kernels)  # the kernels that matter at each phase
-    pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]
-    idx.flags.writeable = False
-    pv.flags.writeable = False
-    return idx, pv
+    pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]  # (T, K, 2)
+    K = idx.shape[1]
+    cols = (2 * idx[:, :, None] + np.arange(2)).reshape(n_frames, 2 * K)
+    order = np.argsort(cols, axis=1, kind="stable")  # each row's columns ascending (a canonical CSR)
+    cols = np.take_along_axis(cols, order, axis=1)
+    vals = np.take_along_axis(pv.reshape(n_frames, 2 * K), order, axis=1)
+    return csr_matrix((vals.ravel(), cols.ravel(), np.arange(n_frames + 1) * 2 * K), shape=(n_frames, 2 * n_kernels))
+
+
+def _linear_scan(Phi, c0, c1):
+    """x_k = Φ x_(k−1) + c_k for k ≥ 1 and x_0 = c_0, every column at once, on the y and z components
+    ``c0``, ``c1`` (T, J); Φ is (J, 2, 2).  Returns the y component (T, J).
+
+    A parallel prefix scan in log2(T) numpy steps, over a few columns at a time: the columns are
+    independent, and a group small enough to stay in the processor's cache runs several times
+    faster than the whole (the same arithmetic, column by column, to the bit)."""
+    T, J = c0.shape
+    out = np.empty((T, J))
+    width = max(4, 16384 // max(T, 1))  # ~130 kB per array
+    for s in range(0, J, width):
+        a, b, P = np.array(c0[:, s:s + width]), np.array(c1[:, s:s + width]), Phi[s:s + width]
+        offset = 1
+        while offset < T:
+            a0, a1 = a[:-offset], b[:-offset]
+            n0 = P[:, 0, 0] * a0 + P[:, 0, 1] * a1
+            n1 = P[:, 1, 0] * a0 + P[:, 1, 1] * a1
+            a[offset:] += n0
+            b[offset:] += n1
+            P = P @ P
+            offset *= 2
+        out[:, s:s + width] = a
+    return out
 
 
 def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
@@ -394,11 +556,11 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
         groups.setdefault((float(tau[j]), x.n_kernels), []).append(j)
     for (tau_g, n_k), js in groups.items():
         phi = t / tau_g
-        idx, pv = _phase_band(n_frames, float(dt), tau_g, n_k)
-        W = np.stack([xis[j].weights for j in js], axis=-1)  # (N, 2, G)
+        S = _phase_band(n_frames, float(dt), tau_g, n_k)
+        W = np.stack([xis[j].weights for j in js], axis=-1).reshape(2 * n_k, len(js))  # (2N, G)
         # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3); eq. 5 with
         # the normalised ψ of the band: f = r0 Σ_k ψ_k (w_k,1 cos φ + w_k,2 sin φ)
-        f[:, js] = amp[js] * np.einsum("tkc,tkcg->tg", pv, W[idx])
+        f[:, js] = amp[js] * (S @ W)
         # Y_m spread over one period, linearly interpolated with wrap-around (eq. 13), for all the
         # group's per-frame offsets of one length at once
         seqs: dict = {}
@@ -427,29 +589,23 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
         raise ValueError("all primitives in one rollout must share α_z and β_z")
     Phi, G1, G2 = _discretise(tau, az[0], bz[0], dt)
     # drive d_k = G1 u_(k−1) + G2 (u_k − u_(k−1)), u = [f, y_m], as y and z components (T − 1, J)
-    df, dym = np.diff(f, axis=0), np.diff(ym, axis=0)
-    d = [G1[:, r, 0] * f[:-1] + G1[:, r, 1] * ym[:-1] + G2[:, r, 0] * df + G2[:, r, 1] * dym for r in (0, 1)]
+    df = np.diff(f, axis=0)
+    if direct is not None:  # y_m held at y_m(0): its terms are constants (the same sums, fewer of them)
+        d = [G1[:, r, 0] * f[:-1] + G1[:, r, 1] * ym[0] + G2[:, r, 0] * df for r in (0, 1)]
+    else:
+        dym = np.diff(ym, axis=0)
+        d = [G1[:, r, 0] * f[:-1] + G1[:, r, 1] * ym[:-1] + G2[:, r, 0] * df + G2[:, r, 1] * dym for r in (0, 1)]
     # Start on the learned state, moved with the offset and scaled with the amplitude, so that a
     # modified primitive starts on its own limit cycle instead of with a transient.
     gain = amp / np.array([xx.r0 for xx in xis])
     learned_ym0 = np.array([xx.y_m if np.ndim(xx.y_m) == 0 else np.asarray(xx.y_m)[0] for xx in xis])
     y_start = ym[0] + (np.array([xx.y0 for xx in xis]) - learned_ym0) * gain
     z_start = np.array([xx.z0 for xx in xis]) * gain
-    # x_k = Φ x_(k−1) + d_k for all k at once: a parallel prefix scan in log2(T) steps, on the
-    # y and z components separately.
+    # x_k = Φ x_(k−1) + d_k for all k at once (a parallel prefix scan), on the y and z components
+    # separately.
     c0 = np.concatenate([y_start[None], d[0]], axis=0)  # (T, J)
     c1 = np.concatenate([z_start[None], d[1]], axis=0)
-    P = Phi
-    offset = 1
-    while offset < n_frames:
-        a0, a1 = c0[:-offset], c1[:-offset]
-        n0 = P[:, 0, 0] * a0 + P[:, 0, 1] * a1
-        n1 = P[:, 1, 0] * a0 + P[:, 1, 1] * a1
-        c0[offset:] += n0
-        c1[offset:] += n1
-        P = P @ P
-        offset *= 2
-    y = c0
+    y = _linear_scan(Phi, c0, c1)
     return y + direct if direct is not None else y
 
 

@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
-from .dmp import PrimitiveData, fit_primitives, rollout
+from .dmp import PrimitiveData, fit_primitives, period_table, rollout, sample_periodic
 from .elements import MotionElements
 from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
@@ -115,6 +115,12 @@ def motion_error(instructed, imitative) -> float:
     return float(np.mean(np.abs(a - b)))
 
 
+def motion_errors(instructed, imitative) -> np.ndarray:
+    """Eq. 16 of every column of two (T, K) arrays at once: (K,), each as :func:`motion_error` gives it."""
+    d = np.abs(np.asarray(instructed, float) - np.asarray(imitative, float))
+    return np.ascontiguousarray(d.T).mean(axis=1)  # each column summed as a 1-D array is
+
+
 # -- observation (§III-A, eq. 7) ----------------------------------------------------------------
 def observe(motion: Motion, config: ImitatorConfig, elements: MotionElements) -> tuple[np.ndarray, np.ndarray]:
     """Pos_A at the observation rate over one period, and its motion element vector O_A (eq. 7).
@@ -146,14 +152,25 @@ def n_observed(motion: Motion, config: ImitatorConfig) -> int:
     return int(round(len(motion) / motion.rate_hz * config.obs_rate_hz))
 
 
+def soft_emissions(config: ImitatorConfig) -> bool:
+    """Whether ``config``'s emission model softens λ after Baum-Welch (a sweep or a blur), or is the
+    plain HMM."""
+    return config.emission_blur_deg > 0 or config.emission_sweep > 0 or config.emission_blur_rel > 0
+
+
 def emission_weights(pos, joint: str, config: ImitatorConfig, elements: MotionElements):
     """The soft elements of Pos_A that the emission model of ``config`` learns from
-    (:func:`imitlab.elements.element_weights`), or None for the plain HMM (no sweep, no blur)."""
+    (:func:`imitlab.elements.element_weights`), or None for the plain HMM (no sweep, no blur).
+
+    ``pos`` (T,) gives (T, N_q); ``pos`` (T, K) with ``joint`` a list of K joints gives (K, T, N_q)."""
     c = config
-    if c.emission_blur_deg > 0 or c.emission_sweep > 0 or c.emission_blur_rel > 0:
-        return elements.weights(pos, joint, dt=1.0 / c.obs_rate_hz, blur_deg=c.emission_blur_deg,
-                                sweep=c.emission_sweep, blur_rel=c.emission_blur_rel)
-    return None
+    if not soft_emissions(c):
+        return None
+    kw = {"dt": 1.0 / c.obs_rate_hz, "blur_deg": c.emission_blur_deg, "sweep": c.emission_sweep,
+          "blur_rel": c.emission_blur_rel}
+    if np.ndim(pos) == 2:
+        return elements.weights_many(pos, list(joint), **kw)
+    return elements.weights(pos, joint, **kw)
 
 
 def fit_symbol(O, pos, joint: str, config: ImitatorConfig, elements: MotionElements) -> MotionSymbol:
@@ -354,25 +371,27 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
     pos_recog = [None] * K
     if config.reference != "recorded" or config.amplitude == "observed":
         # Pos_recog^imit (eq. 11) with the modified τ, sampled where A was observed: one rollout
-        raw_all = rollout(xis, n_obs, 1.0 / config.obs_rate_hz, tau_scale=np.array(scale))
+        raw_all = rollout(xis, n_obs, 1.0 / config.obs_rate_hz, tau_scale=np.array(scale))  # (T_A, K)
+        ym = np.array([float(xi.y_m) for xi in xis])  # learned ξ: one offset each
+        seen = [k for k in range(K) if pos[k] is not None]
+        if config.amplitude == "observed" and seen:
+            # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
+            # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
+            P = np.column_stack([pos[k] for k in seen])
+            sd_a, sd_r = P.std(axis=0), raw_all[:, seen].std(axis=0)
+            ok = (sd_a > 1e-9) & (sd_r > 1e-9)
+            g = np.where(ok, np.clip(sd_a / np.where(ok, sd_r, 1.0), 0.25, 4.0), 1.0)
+            scaled = ym[seen] + g * (raw_all[:, seen] - ym[seen])
+            sh = P.mean(axis=0) - scaled.mean(axis=0)
+            raw_all[:, seen] = scaled + sh
+            for i, k in enumerate(seen):
+                gain[k], shift[k], r0[k] = float(g[i]), float(sh[i]), xis[k].r0 * float(g[i])
         raw = [raw_all[:, k] for k in range(K)]
-        for k, (xi, p) in enumerate(zip(xis, pos, strict=True)):
-            if config.amplitude == "observed" and p is not None:
-                # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
-                # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
-                sd_a, sd_r = float(np.std(p)), float(np.std(raw[k]))
-                gain[k] = float(np.clip(sd_a / sd_r, 0.25, 4.0)) if sd_a > 1e-9 and sd_r > 1e-9 else 1.0
-                scaled = xi.y_m + gain[k] * (raw[k] - xi.y_m)
-                shift[k] = float(np.mean(p) - np.mean(scaled))
-                raw[k] = scaled + shift[k]
-                r0[k] = xi.r0 * gain[k]
-        align = [k for k in range(K) if pos[k] is not None] if config.phase_align and config.offset_mode == "output" \
-            else []
+        align = seen if config.phase_align and config.offset_mode == "output" else []
         if align:
             # The observation knows A's phase to within half a frame: align recog's within it
             # (beyond the paper; the rollout is periodic, so the shift is a phase shift t0).
             # The dense periods, one rollout per period (a motion's joints share it), 11 candidates at once.
-            n_dense = 400
             t_obs = np.arange(n_obs) / config.obs_rate_hz
             half = PHASE_ALIGN_FRAMES / config.obs_rate_hz
             cands = np.linspace(-half, half, 11)
@@ -381,18 +400,21 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
             for k in align:
                 by_period.setdefault(xis[k].period * scale[k], []).append(k)
             for period, ks in by_period.items():
-                dense_all = rollout([xis[k] for k in ks], n_dense, period / n_dense,
-                                    tau_scale=np.array([scale[k] for k in ks]))
-                grid = np.arange(n_dense) * period / n_dense
-                at = ((t_obs[None, :] + cands[:, None]) % period).ravel()
+                dense_all = period_table([xis[k] for k in ks])  # one period of each, in phase (any τ)
+                g, sh = np.array([gain[k] for k in ks]), np.array([shift[k] for k in ks])
+                dense = ym[ks] + g * (dense_all - ym[ks]) + sh  # (n_dense, G), as A's amplitude and mean
+                at = (t_obs[None, :] + cands[:, None]).ravel()
+                cand = np.clip(sample_periodic(dense, period, at), lo[ks], hi[ks]).reshape(len(cands), n_obs, len(ks))
+                P = np.column_stack([pos[k] for k in ks])
+                errs = np.mean(np.abs(P[None] - cand), axis=1)  # (candidates, G): eq. 16 of each shift
+                best = cands[np.argmin(errs, axis=0)]
+                moved = np.flatnonzero(best != 0)
+                if moved.size:
+                    shifted = sample_periodic(dense[:, moved], period, t_obs[:, None] + best[moved][None, :])
+                    for c, i in enumerate(moved):
+                        raw[ks[i]] = shifted[:, c]
                 for i, k in enumerate(ks):
-                    xi = xis[k]
-                    dense = xi.y_m + gain[k] * (dense_all[:, i] - xi.y_m) + shift[k]
-                    cand = np.clip(np.interp(at, grid, dense, period=period), lo[k], hi[k]).reshape(len(cands), n_obs)
-                    errs = np.mean(np.abs(pos[k] - cand), axis=1)
-                    t0[k] = float(cands[int(np.argmin(errs))])
-                    if t0[k] != 0:
-                        raw[k] = np.interp((t_obs + t0[k]) % period, grid, dense, period=period)
+                    t0[k] = float(best[i])
         lo, hi = limit_arrays(joints)
         for k in range(K):
             pos_recog[k] = np.clip(raw[k], lo[k], hi[k])
@@ -630,11 +652,77 @@ class Imitator:
                 self.fit_cache[k] = sym
         return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after fitting
 
+    def learn_symbols(self, sequences, positions, joints) -> list[MotionSymbol]:
+        """λ of each joint to learn (eq. 9): Baum-Welch (:meth:`fit_symbols`), then the emission
+        model of the configuration (:func:`imitlab.symbols.soften_many` on the soft elements of
+        Pos_A), the missing ones in one batch, kept in :attr:`fit_cache`.
+
+        Parameters
+        ----------
+        sequences : sequence of array_like (T,) of int
+            O of each joint (eq. 7).
+        positions : sequence of array_like (T,)
+            Pos_A of each joint at the observation rate, degrees.
+        joints : sequence of str
+        """
+        hard = self.fit_symbols(sequences)
+        c = self.config
+        if not soft_emissions(c):
+            return hard
+        seqs = [np.ascontiguousarray(o, dtype=np.int64) for o in sequences]
+        pos = [np.ascontiguousarray(p, dtype=float) for p in positions]
+        model = (c.emission_blur_deg, c.emission_sweep, c.emission_blur_rel, c.obs_rate_hz, self._template_key)
+        keys = [("soft", o.tobytes(), p.tobytes(), j, self.elements.limits[j], model)
+                for o, p, j in zip(seqs, pos, joints, strict=True)]
+        todo: dict = {}
+        for i, k in enumerate(keys):
+            if k not in self.fit_cache:
+                todo.setdefault(k, i)
+        by_length: dict = {}
+        for i in todo.values():
+            by_length.setdefault(len(seqs[i]), []).append(i)
+        for idx in by_length.values():  # soft elements and the soft M-step, one batch per length
+            weights = emission_weights(np.column_stack([pos[i] for i in idx]), [joints[i] for i in idx], c,
+                                       self.elements)
+            soften_many([hard[i] for i in idx], [seqs[i] for i in idx], list(weights))
+            for i in idx:
+                self.fit_cache[keys[i]] = hard[i]
+        return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after learning
+
+    def primitives(self, motions) -> list:
+        """ξ of every joint of each motion (eq. 3–6, :func:`~imitlab.dmp.fit_primitives`) and the
+        trajectories they generate, within the joint ranges: ``[(xis, trajectory (T, J)), ...]``.
+        The motions of one length and rate are fitted and rolled out together; kept in
+        :attr:`fit_cache`."""
+        c = self.config
+        keys = [("own", m.q.tobytes(), m.q.shape, float(m.rate_hz), c.n_kernels, tuple(m.joint_names))
+                for m in motions]
+        by_shape: dict = {}
+        for m, k in zip(motions, keys, strict=True):
+            if k not in self.fit_cache:
+                by_shape.setdefault((len(m), float(m.rate_hz)), {})[k] = m
+        for (T, rate), todo in by_shape.items():
+            dt = 1.0 / rate
+            ms = list(todo.values())
+            xis = fit_primitives(np.hstack([m.q for m in ms]), dt, c.n_kernels)
+            traj = rollout(xis, T, dt)
+            start = 0
+            for k, m in todo.items():
+                J = m.q.shape[1]
+                self.fit_cache[k] = (xis[start:start + J], within_range(traj[:, start:start + J], m.joint_names))
+                start += J
+        return [self.fit_cache[k] for k in keys]
+
     def prefit(self, motions) -> None:
-        """Fit the motion symbols of every joint of every motion in one batch, so that learning
-        them later (:meth:`imitate`) finds them in :attr:`fit_cache`.  Changes no knowledge."""
-        seqs = [O[:, j] for O in (self.observe(m)[1] for m in motions) for j in range(O.shape[1])]
-        self.fit_symbols(seqs)
+        """Learn the motion symbols of every joint of every motion in one batch (:meth:`learn_symbols`),
+        and their primitives (:meth:`primitives`), so that learning them later (:meth:`imitate`)
+        finds them in :attr:`fit_cache`.  Changes no knowledge."""
+        motions = [self._check_motion(m) for m in motions]
+        self.primitives(motions)
+        observed = [(self.observe(m), m.joint_names) for m in motions]
+        self.learn_symbols([O[:, j] for (_, O), _ in observed for j in range(O.shape[1])],
+                           [pos[:, j] for (pos, _), _ in observed for j in range(pos.shape[1])],
+                           [name for _, names in observed for name in names])
 
     def get_params(self) -> dict:
         """The configuration as a JSON-safe dict (:meth:`ImitatorConfig.to_dict`)."""
@@ -696,8 +784,7 @@ class Imitator:
         n_obs = len(O)
         dt, T = 1.0 / motion.rate_hz, len(motion)
         # ξ_A of every joint: needed to learn, and for the learned-error comparison (Fig. 7)
-        own = fit_primitives(motion.q, dt, c.n_kernels)
-        own_traj = within_range(rollout(own, T, dt), motion.joint_names)
+        own, own_traj = self.primitives([motion])[0]
         # Recognition (eq. 7, 8): every joint under every motion it knows, in one batched Viterbi.
         pairs = [(j, x) for j, joint in enumerate(motion.joint_names) for x in self.knowledge.db_k.get(joint, {})]
         lp_all, paths_all = decode_many([self.knowledge.db_k[motion.joint_names[j]][x].symbol for j, x in pairs],
@@ -732,22 +819,24 @@ class Imitator:
         if candidates:
             trajs = within_range(rollout([x[3] for x in candidates], T, dt, offset_mode=c.offset_mode),
                                  [x[1] for x in candidates])
-            for (j, joint, recog, xi_mod, steps), traj in zip(candidates, trajs.T, strict=True):
-                modified[joint] = (recog, xi_mod, steps, traj, motion_error(motion.q[:, j], traj))
+            errs = motion_errors(motion.q[:, [x[0] for x in candidates]], trajs)  # eq. 16 of each
+            for (_, joint, recog, xi_mod, steps), traj, err in zip(candidates, trajs.T, errs, strict=True):
+                modified[joint] = (recog, xi_mod, steps, traj, float(err))
         learn_now = [j for j, joint in enumerate(motion.joint_names)
                      if decide(judged[joint][2], c, modified[joint][4] if joint in modified else np.nan,
                                joint in learn)]
-        # Learning part (eq. 9): λ_A of every joint learned here by one batched Baum-Welch
-        symbols = dict(zip(learn_now, self.fit_symbols([O[:, j] for j in learn_now]), strict=True))
-        soft = {j: emission_weights(pos_obs[:, j], motion.joint_names[j], c, self.elements) for j in symbols}
-        soft = {j: w for j, w in soft.items() if w is not None}
-        if soft:  # the emission model (issue 17): soft elements of Pos_A, one batched soft M-step
-            soften_many([symbols[j] for j in soft], [O[:, j] for j in soft], list(soft.values()))
+        # Learning part (eq. 9): λ_A of every joint learned here by one batched Baum-Welch and the
+        # emission model (issue 17: soft elements of Pos_A, one batched soft M-step)
+        symbols = dict(zip(learn_now, self.learn_symbols([O[:, j] for j in learn_now],
+                                                         [pos_obs[:, j] for j in learn_now],
+                                                         [motion.joint_names[j] for j in learn_now]),
+                           strict=True))
         results = {}
+        learned_errs = motion_errors(motion.q, own_traj)
         for j, joint in enumerate(motion.joint_names):
             lls, score, familiar = judged[joint]
-            own_j = own_traj[:, j]
-            learned_err = motion_error(motion.q[:, j], own_j)
+            own_j = own_traj[:, j].copy()  # (the cached trajectory stays as it is)
+            learned_err = float(learned_errs[j])
             steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
             mod = modified.get(joint)
             if j in symbols:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP

@@ -179,13 +179,20 @@ def viterbi_batch(obs, startprob, transmat, emissionprob, *, complete_pass: bool
     states : ndarray of int, shape (B, T)
     """
     o = np.asarray(obs, dtype=np.int64)
+    return _viterbi_logs(o, _safe_log(startprob), _safe_log(np.diagonal(transmat, axis1=1, axis2=2)),
+                         _safe_log(np.diagonal(transmat, 1, axis1=1, axis2=2)), _safe_log(emissionprob),
+                         complete_pass=complete_pass)
+
+
+def _viterbi_logs(o, log_pi, log_stay, log_next, log_emission, *, complete_pass: bool):
+    """:func:`viterbi_batch` from the logarithms: π (B, N), a_ii (B, N), a_i,i+1 (B, N − 1), B (B, N, N_q)."""
     B, T = o.shape
-    N = startprob.shape[-1]
+    N = log_pi.shape[-1]
     # state-major layout (…, N, B): every slice of the recursion is contiguous
-    log_stay = np.ascontiguousarray(_safe_log(np.diagonal(transmat, axis1=1, axis2=2)).T)  # (N, B)
-    log_next = np.ascontiguousarray(_safe_log(np.diagonal(transmat, 1, axis1=1, axis2=2)).T)  # (N − 1, B)
-    logB = np.ascontiguousarray(np.take_along_axis(_safe_log(emissionprob), o[:, None, :], axis=2).transpose(2, 1, 0))
-    delta = _safe_log(startprob).T + logB[0]  # (N, B)
+    log_stay = np.ascontiguousarray(log_stay.T)  # (N, B)
+    log_next = np.ascontiguousarray(log_next.T)  # (N − 1, B)
+    logB = np.ascontiguousarray(np.take_along_axis(log_emission, o[:, None, :], axis=2).transpose(2, 1, 0))
+    delta = log_pi.T + logB[0]  # (N, B)
     back = np.zeros((T, N, B), dtype=bool)  # True: came from the previous state
     stay = np.empty((N, B))
     move = np.full((N, B), -np.inf)
@@ -385,6 +392,21 @@ class MotionSymbol:
         if not hasattr(self, "emissionprob_"):
             raise RuntimeError("this MotionSymbol is not fitted; call fit(obs) first")
 
+    def _log_params(self):
+        """(log π, log a_ii, log a_i,i+1, log B) for the Viterbi recursion, made once per fitted λ
+        (remade when an array is replaced; the arrays of a fitted λ are not changed in place)."""
+        memo = self.__dict__.get("_logs")
+        if memo is not None:
+            pi, A, E = memo[0]
+            if pi is self.startprob_ and A is self.transmat_ and E is self.emissionprob_:
+                return memo[1]
+        self._fitted()
+        arrays = (self.startprob_, self.transmat_, self.emissionprob_)
+        pi, A, E = (np.asarray(a, dtype=float) for a in arrays)
+        logs = (_safe_log(pi), _safe_log(np.diagonal(A).copy()), _safe_log(np.diagonal(A, 1).copy()), _safe_log(E))
+        self.__dict__["_logs"] = (arrays, logs)
+        return logs
+
     # -- recognition -----------------------------------------------------------------------------
     def decode(self, obs, *, complete_pass: bool = False):
         """Viterbi (eq. 8): ``(log P, state path)``."""
@@ -444,42 +466,107 @@ def decode_many(symbols, obs, *, complete_pass: bool = False):
         raise ValueError(f"decode_many needs one sequence per symbol: {len(symbols)} symbols, obs shape {o.shape}")
     if not symbols:
         return np.zeros(0), np.zeros((0, o.shape[1]), dtype=np.int64)
-    for s in symbols:
-        s._fitted()
-    o = np.stack([s._check_obs(row) for s, row in zip(symbols, o, strict=False)])
-    return viterbi_batch(o, np.stack([s.startprob_ for s in symbols]), np.stack([s.transmat_ for s in symbols]),
-                         np.stack([s.emissionprob_ for s in symbols]), complete_pass=complete_pass)
+    o = _check_obs_batch(o, np.array([s.n_levels for s in symbols]))
+    logs = [s._log_params() for s in symbols]  # each λ's logarithms, made once per fitted λ
+    return _viterbi_logs(o, *(np.stack(part) for part in zip(*logs, strict=True)), complete_pass=complete_pass)
+
+
+def _check_obs_batch(o, n_levels) -> np.ndarray:
+    """:meth:`MotionSymbol._check_obs` of every row of ``o`` (B, T) at once, row b against ``n_levels[b]``."""
+    if o.size == 0:
+        raise ValueError("empty motion element vector")
+    if not np.issubdtype(o.dtype, np.integer):
+        if not np.all(np.isfinite(o)) or np.any(o != np.round(o)):
+            raise ValueError("motion elements must be integer symbols")
+    o = o.astype(np.int64)
+    lo, hi = o.min(axis=1), o.max(axis=1)
+    bad = np.flatnonzero((lo < 0) | (hi >= n_levels))
+    if bad.size:
+        b = bad[0]
+        raise ValueError(f"motion elements must be in 0 … {n_levels[b] - 1}, got {lo[b]} … {hi[b]}")
+    return o
 
 
 def posteriors(symbols, obs) -> list:
-    """γ_t(k) = P(q_t = S_k | O, λ) of each sequence under its fitted symbol (scaled forward-backward,
-    batched over the symbols that share N and T)."""
+    """γ_t(k) = P(q_t = S_k | O, λ) of each sequence under its fitted symbol (Rabiner's scaled
+    forward-backward, batched over the symbols that share N and T).
+
+    Left-to-right symbols (every one :meth:`MotionSymbol.fit` makes) take the two diagonals of A
+    (a state moves only to itself or the next one, Fig. 1), laid out state-major ``(T, N, G)`` so
+    that each frame of the recursion is a few contiguous numpy calls for the whole group; any
+    other A takes the full matrix product."""
     out = [None] * len(symbols)
     groups: dict = {}
     for b, (sym, o) in enumerate(zip(symbols, obs, strict=True)):
         groups.setdefault((sym.n_states, len(o)), []).append(b)
-    for (_, T), members in groups.items():
+    for (N, _), members in groups.items():
+        # a lone sequence goes with a copy of itself: numpy sums a lone column of (N, 1) in another
+        # order than the columns of (N, G), and a λ must not depend on what else was in the batch
+        members = members * 2 if len(members) == 1 else members
         O = np.stack([np.asarray(obs[b], dtype=np.int64) for b in members])  # (G, T)
         A = np.stack([symbols[b].transmat_ for b in members])  # (G, N, N)
         pi = np.stack([symbols[b].startprob_ for b in members])  # (G, N)
         E = np.stack([symbols[b].emissionprob_ for b in members])  # (G, N, Q)
-        Bt = np.take_along_axis(E, O[:, None, :], axis=2).transpose(2, 0, 1)  # (T, G, N)
-        alpha = np.empty_like(Bt)
-        c = np.empty(Bt.shape[:2])
-        a = pi * Bt[0]
-        for t in range(T):
-            if t:
-                a = np.einsum("gi,gij->gj", alpha[t - 1], A) * Bt[t]
-            c[t] = a.sum(axis=1)
-            alpha[t] = a / c[t][:, None]
-        beta = np.ones_like(Bt)
-        for t in range(T - 2, -1, -1):
-            beta[t] = np.einsum("gij,gj->gi", A, Bt[t + 1] * beta[t + 1]) / c[t + 1][:, None]
-        gamma = alpha * beta
-        gamma /= gamma.sum(axis=2, keepdims=True)
+        Bt = np.ascontiguousarray(np.take_along_axis(E, O[:, None, :], axis=2).transpose(2, 1, 0))  # (T, N, G)
+        band = np.eye(N, dtype=bool) | np.eye(N, k=1, dtype=bool)
+        if np.any(A[:, ~band] != 0):
+            gamma = _posteriors_dense(pi, A, Bt)
+        else:
+            gamma = _posteriors_left_to_right(pi, np.diagonal(A, axis1=1, axis2=2).T.copy(),
+                                              np.diagonal(A, 1, axis1=1, axis2=2).T.copy(), Bt)
         for k, b in enumerate(members):
-            out[b] = gamma[:, k, :]
+            out[b] = np.ascontiguousarray(gamma[:, :, k])
     return out
+
+
+def _posteriors_left_to_right(pi, stay, nxt, Bt):
+    """γ (T, N, G) from π (G, N), a_ii (N, G), a_i,i+1 (N − 1, G) and b_n(o_t) laid out (T, N, G)."""
+    T, N, G = Bt.shape
+    CS = Bt * stay  # a_nn b_n(o_t)
+    CN = Bt[:, 1:] * nxt  # a_n−1,n b_n(o_t)
+    alpha = np.empty((T, N, G))
+    c = np.empty((T, G))
+    np.multiply(pi.T, Bt[0], out=alpha[0])
+    tmp = np.empty((N - 1, G))
+    for t in range(T):
+        a = alpha[t]
+        if t:
+            np.multiply(alpha[t - 1], CS[t], out=a)
+            np.multiply(alpha[t - 1, :-1], CN[t], out=tmp)
+            a[1:] += tmp
+        a.sum(axis=0, out=c[t])
+        a /= c[t]
+    beta = np.empty((T, N, G))
+    beta[T - 1] = 1.0
+    u = np.empty((N, G))
+    for t in range(T - 2, -1, -1):
+        np.multiply(Bt[t + 1], beta[t + 1], out=u)
+        np.multiply(stay, u, out=beta[t])
+        np.multiply(nxt, u[1:], out=tmp)
+        beta[t, :-1] += tmp
+        beta[t] /= c[t + 1]
+    gamma = alpha * beta
+    gamma /= gamma.sum(axis=1, keepdims=True)
+    return gamma
+
+
+def _posteriors_dense(pi, A, Bt):
+    """γ (T, N, G) for any transition matrices A (G, N, N)."""
+    T, N, G = Bt.shape
+    alpha = np.empty((T, N, G))
+    c = np.empty((T, G))
+    a = pi.T * Bt[0]
+    for t in range(T):
+        if t:
+            a = np.einsum("ig,gij->jg", alpha[t - 1], A) * Bt[t]
+        c[t] = a.sum(axis=0)
+        alpha[t] = a / c[t]
+    beta = np.ones((T, N, G))
+    for t in range(T - 2, -1, -1):
+        beta[t] = np.einsum("gij,jg->ig", A, Bt[t + 1] * beta[t + 1]) / c[t + 1]
+    gamma = alpha * beta
+    gamma /= gamma.sum(axis=1, keepdims=True)
+    return gamma
 
 
 def soften_many(symbols, obs, weights) -> list:
@@ -495,13 +582,22 @@ def soften_many(symbols, obs, weights) -> list:
             raise ValueError(f"weights must be finite, >= 0 and of shape ({len(o)}, {s.n_levels}), "
                              f"got shape {w.shape}")
         ws.append(w)
-    for s, w, gamma in zip(symbols, ws, posteriors(symbols, seqs), strict=True):
-        occ = gamma.sum(axis=0)
+    gammas = posteriors(symbols, seqs)
+    groups: dict = {}
+    for b, (s, o) in enumerate(zip(symbols, seqs, strict=True)):
+        groups.setdefault((s.n_states, s.n_levels, len(o)), []).append(b)
+    for members in groups.values():  # b_k(u) = Σ_t γ_t(k) w_t(u) / Σ_t γ_t(k), the group at once
+        gamma = np.stack([gammas[b] for b in members])  # (G, T, N)
+        occ = gamma.sum(axis=1)  # (G, N)
         held = occ > 1e-12
-        B = np.array(s.emissionprob_, dtype=float)
-        B[held] = (gamma.T @ w)[held] / occ[held, None]
-        B = np.maximum(B, s.emission_floor)
-        s.emissionprob_ = B / B.sum(axis=1, keepdims=True)
+        soft = np.matmul(gamma.transpose(0, 2, 1), np.stack([ws[b] for b in members]))  # (G, N, N_q)
+        B = np.stack([symbols[b].emissionprob_ for b in members]).astype(float)
+        B[held] = soft[held] / occ[held][:, None]
+        floor = np.array([symbols[b].emission_floor for b in members])[:, None, None]
+        B = np.maximum(B, floor)
+        B /= B.sum(axis=2, keepdims=True)
+        for i, b in enumerate(members):
+            symbols[b].emissionprob_ = B[i]
     return symbols
 
 
