@@ -160,7 +160,7 @@ BLOCK = 16
 MIN_BLOCK_SUM = 1e-100
 #: Lay the batch out again when fewer than this share of the sequences laid out are still running.
 RELAYOUT = 0.8
-#: Work arrays kept between fits, per thread, up to this many bytes.
+#: Work arrays kept between fits, per thread, up to this many bytes (a larger fit's are let go).
 POOL_BYTES = 64 * 2**20
 _POOLS = threading.local()
 
@@ -169,9 +169,14 @@ def _thread_pool() -> dict:
     """This thread's work arrays: kept between fits, because the first touch of fresh memory costs
     a page fault per 4 kB, a large part of a fit's time on a virtual machine."""
     pool = getattr(_POOLS, "pool", None)
-    if pool is None or sum(a.nbytes for a in pool.values()) > POOL_BYTES:
+    if pool is None or sum(a.nbytes for a in pool.values()) > POOL_BYTES:  # (left by a fit that failed)
         pool = _POOLS.pool = {}
     return pool
+
+
+def _keep_pool(pool: dict) -> None:
+    if sum(a.nbytes for a in pool.values()) > POOL_BYTES:
+        _POOLS.pool = {}
 
 
 def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 50,
@@ -273,6 +278,7 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
             prev = lp
     if lay is not None:
         write_back()
+    _keep_pool(pool)
     if n_iter == 0:
         converged[:] = True
     A = np.zeros((Bn, N, N))
