@@ -411,11 +411,11 @@ def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
     frames, in_seq, fwd_block, bwd_block, bwd_cols = lay.blocks(block)
     R = np.empty((len(frames), 2 * b))  # the lattice's sums at the normalised frames, before
     Rc = R[:, :, None]
-    ones = lay.ones
-    mul, add, dot, div = np.multiply, np.add, np.dot, np.divide
+    mul, add, div = np.multiply, np.add, np.divide
+    rsum = np.add.reduce  # each chain's sum over its states, the same order whatever the batch
     norm = lay.norm
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        dot(lat[0], ones, R[0])
+        rsum(lat[0], axis=1, out=R[0])
         div(lat[0], Rc[0], lat[0])
         j = 1
         # three numpy calls per frame for every chain of the batch, more every block frames; the
@@ -426,14 +426,14 @@ def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
             add(cs, cn, a)
             if t % block == 0:
                 a2, cs2, cn2 = norm[t]
-                dot(a2, ones, R[j])
+                rsum(a2, axis=1, out=R[j])
                 r = Rc[j]
                 div(a2, r, a2)
                 div(cs2, r, cs2)
                 div(cn2, r, cn2)
                 j += 1
         # each chain's sum at its last frame (1 there if that frame was normalised)
-        last = dot(lat[-1], ones) if not lay.ragged else lat[lay.last].sum(axis=1)
+        last = lat[-1].sum(axis=1) if not lay.ragged else lat[lay.last].sum(axis=1)
         Rin = R if not lay.ragged else np.where(in_seq, R, 1.0)
         if block > 1:
             if not (Rin.min() >= MIN_BLOCK_SUM and last.min() >= MIN_BLOCK_SUM):  # (False for NaN too)

@@ -313,3 +313,18 @@ def test_work_arrays_kept_between_fits_change_no_result():
         np.testing.assert_array_equal(r.emissionprob, first.emissionprob)
         for h, h0 in zip(r.history, first.history, strict=True):
             np.testing.assert_array_equal(h, h0)
+
+
+def test_a_fit_does_not_depend_on_the_rest_of_the_batch(table2_sequences):
+    """Each sequence's λ is the same to the bit alone, in a batch of its motion, and in the batch of
+    every motion (and of ragged others): the sums over states run in one order whatever the batch
+    holds, so a motion imitated alone (the CLI) and inside Table II's prefit learn the same λ."""
+    seqs = list(table2_sequences)
+    rng = np.random.default_rng(8)
+    extra = [rng.integers(0, 10, n) for n in (30, 71, 56)]
+    batch = fit_symbols([MotionSymbol() for _ in seqs + extra], seqs + extra)
+    for k in (0, 7, len(seqs) // 2, len(seqs) - 1):
+        alone = fit_symbols([MotionSymbol()], [seqs[k]])[0]
+        assert np.array_equal(alone.transmat_, batch[k].transmat_)
+        assert np.array_equal(alone.emissionprob_, batch[k].emissionprob_)
+        assert np.array_equal(alone.history_, batch[k].history_)

@@ -91,7 +91,7 @@ def test_element_weights_many_equals_one_by_one_to_the_bit():
     T, K = 56, 40
     lo, hi = rng.uniform(-120, 0, K), rng.uniform(10, 150, K)
     pos = np.column_stack([rng.uniform(a, b) + 30 * np.sin(np.linspace(0, 2 * np.pi, T, endpoint=False)
-                                                            * rng.integers(1, 3)) for a, b in zip(lo, hi)])
+                                                            * rng.integers(1, 3)) for a, b in zip(lo, hi, strict=True)])
     pos[:, 5] = 12.5  # a joint that never moves
     pos[:, 7] = (lo[7] + hi[7]) / 2  # exactly on an element
     for kw in ({"blur_deg": 0.5, "sweep": 0.5}, {"blur_deg": 0.0, "sweep": 1.0}, {"blur_deg": 0.0, "sweep": 0.0},

@@ -361,3 +361,25 @@ def test_learned_symbols_and_primitives_in_one_batch_equal_one_by_one(M):
     r = im.imitate(M["A"], "A")
     r.joints["neck_yaw"].trajectory[:] = 1e6  # a learner scribbling on a result
     assert im.primitives([M["A"]])[0][1][:, 0].max() < 1e3
+
+
+def test_prefit_changes_nothing_but_the_time(M):
+    """Table II's prefit (every λ and ξ of A–G fitted in one batch) gives, to the bit, the results and
+    the knowledge of imitating the motions one by one with nothing fitted before."""
+    from imitlab.paper import MOTIONS
+
+    a = Imitator()
+    a.prefit([M[x] for x in MOTIONS])
+    ra = [a.imitate(M[x], x) for x in MOTIONS]
+    b = Imitator()
+    rb = [b.imitate(M[x], x) for x in MOTIONS]
+    for x, y in zip(ra, rb, strict=True):
+        assert x.decisions == y.decisions
+        assert np.array_equal(x.motion.q, y.motion.q)
+        assert x.errors_deg == y.errors_deg
+    for joint, known in a.knowledge.db_k.items():
+        for label, ea in known.items():
+            eb = b.knowledge.db_k[joint][label]
+            assert np.array_equal(ea.symbol.emissionprob_, eb.symbol.emissionprob_)
+            assert np.array_equal(ea.symbol.transmat_, eb.symbol.transmat_)
+            assert np.array_equal(ea.primitive.weights, eb.primitive.weights)
