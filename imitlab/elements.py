@@ -78,6 +78,7 @@ def quantised_angles(angles, theta_min, theta_max, n_levels: int) -> np.ndarray:
 
 #: ndtr(z) is exactly 1.0 for z >= this and exactly 0.0 for z <= −_NDTR_ZERO (doubles; checked in the tests).
 _NDTR_ONE, _NDTR_ZERO = 8.5, 38.5
+_NDTR_MID, _NDTR_HALF = (_NDTR_ZERO - _NDTR_ONE) / 2, (_NDTR_ZERO + _NDTR_ONE) / 2  # |z + mid| < half
 
 
 def element_weights(pos, theta_min: float, theta_max: float, n_levels: int, *, dt: float, blur_deg: float,
@@ -158,27 +159,23 @@ def element_weights_many(pos, theta_min, theta_max, n_levels: int, *, dt: float,
     moving = np.any(half > 0, axis=1)  # a joint that never moves stands for its one angle per frame
     for group, u in ((np.flatnonzero(moving), np.linspace(-1, 1, int(n_points))),
                      (np.flatnonzero(~moving), np.zeros(1))):
-        step = max(1, 80000 // (p.shape[1] * len(u) * edges.shape[1]))  # a few joints at a time: in cache
+        step = max(1, 50000 // (p.shape[1] * len(u) * edges.shape[1]))  # a few joints at a time: in cache
         for k in range(0, len(group), step):
             s = group[k:k + step]
             pts = p[s, :, None] + half[s, :, None] * u  # (k, T, n) angles the frame stands for
-            below = edges[s, None, None, :] - pts[..., None]  # (k, T, n, N_q − 1)
-            cdf = np.zeros(below.shape[:-1] + (below.shape[-1] + 2,))
-            cdf[..., -1] = 1.0
-            inner = cdf[..., 1:-1]
+            z = edges[s, None, None, :] - pts[..., None]  # (k, T, n, N_q − 1): how far each edge is above
             hs = hard[s]
-            if np.any(hs):
-                inner[hs] = below[hs] > 0
-            if not np.all(hs):
-                soft = slice(None) if not np.any(hs) else ~hs
-                z = below[soft] / sigma[s][soft][:, :, None, None]
-                # P(angle < edge).  ndtr is exactly 1 from z = 8.5 on and exactly 0 below −37.7, so it
-                # is evaluated only in between: the same bits for a fraction of the work
-                near = (z > -_NDTR_ZERO) & (z < _NDTR_ONE)
-                out = (z >= _NDTR_ONE).astype(float)
-                out[near] = ndtr(z[near])
-                inner[soft] = out
-            w[s] = np.diff(cdf, axis=-1).mean(axis=2)  # the mean over the swept angles of each cell's probability
+            hard_cdf = z[hs] > 0 if np.any(hs) else None  # eq. 7's cells exactly where there is no blur
+            np.divide(z, sigma[s][:, :, None, None], out=z)
+            # P(angle < edge).  ndtr is exactly 1 from z = 8.5 on and exactly 0 below −37.7, so it is
+            # evaluated only in between (−38.5 < z < 8.5): the same values for a fraction of the work
+            near = np.abs(z + _NDTR_MID) < _NDTR_HALF
+            cdf = (z >= _NDTR_ONE).astype(float)
+            cdf[near] = ndtr(z[near])
+            if hard_cdf is not None:
+                cdf[hs] = hard_cdf
+            # the mean over the swept angles of each cell's probability: the swept CDFs' mean, differenced
+            w[s] = np.diff(cdf.mean(axis=2), axis=-1, prepend=0.0, append=1.0)
     return w / w.sum(axis=-1, keepdims=True)
 
 

@@ -665,10 +665,10 @@ class Imitator:
             Pos_A of each joint at the observation rate, degrees.
         joints : sequence of str
         """
-        hard = self.fit_symbols(sequences)
         c = self.config
         if not soft_emissions(c):
-            return hard
+            return self.fit_symbols(sequences)
+        self._new_symbol()
         seqs = [np.ascontiguousarray(o, dtype=np.int64) for o in sequences]
         pos = [np.ascontiguousarray(p, dtype=float) for p in positions]
         model = (c.emission_blur_deg, c.emission_sweep, c.emission_blur_rel, c.obs_rate_hz, self._template_key)
@@ -678,6 +678,7 @@ class Imitator:
         for i, k in enumerate(keys):
             if k not in self.fit_cache:
                 todo.setdefault(k, i)
+        hard = dict(zip(todo.values(), self.fit_symbols([seqs[i] for i in todo.values()]), strict=True))
         by_length: dict = {}
         for i in todo.values():
             by_length.setdefault(len(seqs[i]), []).append(i)

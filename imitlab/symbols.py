@@ -601,6 +601,30 @@ def soften_many(symbols, obs, weights) -> list:
     return symbols
 
 
+def _initial_params_many(symbols, seqs):
+    """:meth:`MotionSymbol.initial_params` of symbols that share N and N_q, stacked: (π, A, B), the
+    sequences of one length at once (the same numbers, one bincount per length)."""
+    N, Q = symbols[0].n_states, symbols[0].n_levels
+    G = len(symbols)
+    pi = np.broadcast_to(np.eye(N)[0], (G, N))
+    A = np.empty((G, N, N))
+    B = np.empty((G, N, Q))
+    by_length: dict = {}
+    for k, o in enumerate(seqs):
+        by_length.setdefault(len(o), []).append(k)
+    for T, ks in by_length.items():
+        A[ks] = left_to_right_transmat(N, _initial_stay(N, T))
+        bounds = np.linspace(0, T, N + 1).round().astype(int)
+        state = np.searchsorted(bounds[1:], np.arange(T), side="right")  # bounds[k] <= t < bounds[k+1]
+        O = np.stack([seqs[k] for k in ks])
+        cells = (np.arange(len(ks))[:, None] * N + state[None, :]) * Q + O
+        counts = np.bincount(cells.ravel(), minlength=len(ks) * N * Q).reshape(len(ks), N, Q)
+        floors = np.array([symbols[k].emission_floor for k in ks])[:, None, None]
+        Bk = floors + counts
+        B[ks] = Bk / Bk.sum(axis=2, keepdims=True)
+    return pi, A, B
+
+
 def fit_symbols(symbols, obs, *, backend: str | None = None) -> list:
     """Baum-Welch for many motion symbols at once: ``symbols[b].fit(obs[b])`` for every b.
 
@@ -647,9 +671,8 @@ def fit_symbols(symbols, obs, *, backend: str | None = None) -> list:
     for b, s in enumerate(symbols):
         groups.setdefault((s.n_states, s.n_levels, s.n_iter, s.tol), []).append(b)
     for (_, _, n_iter, tol), members in groups.items():
-        init = [symbols[b].initial_params(seqs[b]) for b in members]
-        res = fit_left_to_right([seqs[b] for b in members], np.stack([i[0] for i in init]),
-                                np.stack([i[1] for i in init]), np.stack([i[2] for i in init]),
+        res = fit_left_to_right([seqs[b] for b in members], *_initial_params_many([symbols[b] for b in members],
+                                                                                   [seqs[b] for b in members]),
                                 n_iter=n_iter, tol=tol)
         # imitlab's floors for the whole group at once (the same floors: the group shares a symbol's
         # parameters only if they are equal, so split by them)
