@@ -209,8 +209,7 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
     #   w_ij = (Σ_t ψ_ti ṽ_t ṽ_tᵀ)^-1 Σ_t ψ_ti ṽ_t f_tj
     Scc, Scs, Sss, PC, PS = _regression_tables(T, int(n_kernels))
     Scc, Sss = Scc + ridge, Sss + ridge
-    bc = PC @ f_target  # (N, J)
-    bs = PS @ f_target
+    bc, bs = _columns_product(PC, f_target), _columns_product(PS, f_target)  # (N, J)
     det = Scc * Sss - Scs * Scs
     W = np.stack([(Sss[:, None] * bc - Scs[:, None] * bs) / det[:, None],
                   (Scc[:, None] * bs - Scs[:, None] * bc) / det[:, None]], axis=-1)  # (N, J, 2)
@@ -218,6 +217,29 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
     z0 = z[0]
     return [PrimitiveData(W[:, j].copy(), 1.0, float(tau), float(y_m[j]), float(y0[j]), float(z0[j]),
                           alpha_z, beta_z) for j in range(J)]
+
+
+#: Columns per matrix product of :func:`_columns_product`.
+_PRODUCT_COLUMNS = 16
+
+
+def _columns_product(A, B) -> np.ndarray:
+    """A @ B, B's columns taken :data:`_PRODUCT_COLUMNS` at a time (the last group padded with zeros).
+
+    BLAS sums a column of a product in another order when it falls in a matrix's last, narrower block
+    of columns, so a joint's ξ would depend on how many joints were fitted with it; products of one
+    width give every column the same arithmetic (a motion fitted alone or with every other one gets
+    the same ξ, to the bit)."""
+    T, J = B.shape
+    w = _PRODUCT_COLUMNS
+    out = np.empty((A.shape[0], J))
+    block = np.zeros((T, w))
+    for s in range(0, J, w):
+        n = min(w, J - s)
+        block[:, :n] = B[:, s:s + n]
+        block[:, n:] = 0.0
+        out[:, s:s + n] = (A @ block)[:, :n]
+    return out
 
 
 @functools.lru_cache(maxsize=16)

@@ -63,7 +63,7 @@ def run_order(order, motions=None, config=None, **params) -> list:
     im.prefit([motions[m] for m in dict.fromkeys(order)])  # every λ one order could learn, in one batch
     if im.config.verify:
         return [imitate_verified(im, motions[m], m) for m in order]
-    return [im.imitate(motions[m], m) for m in order]
+    return im.imitate_many([motions[m] for m in order], list(order))  # one after another, batched
 
 
 def imitate_verified(im: Imitator, motion, name: str):

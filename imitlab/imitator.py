@@ -778,85 +778,182 @@ class Imitator:
         -------
         ImitationResult
         """
+        return self.imitate_many([motion], [name], learn=[learn])[0]
+
+    def imitate_many(self, motions, names=None, *, learn=None) -> list[ImitationResult]:
+        """Imitate several instructed motions one after another, the knowledge growing between them:
+        what :meth:`imitate` of each in turn gives, to the bit, with the work of all of them batched.
+
+        Without verified reuse a joint's decision depends only on its scores (eq. 8 and Th), so the
+        decisions of every motion are taken first, in order, from one batched Viterbi of every joint
+        under every λ it may know by then (the knowledge's and those the earlier motions learn); then
+        every familiar joint of every motion is modified in one :func:`modify_many` per observation
+        length and rolled out in one :func:`~imitlab.dmp.rollout` per frame rate, and the knowledge
+        is updated motion by motion.  With ``config.verify`` (the decision needs the modified error)
+        the motions are taken one at a time.
+
+        Parameters
+        ----------
+        motions : sequence of Motion
+        names : sequence of str, optional
+            Each motion's label (default its name).
+        learn : sequence of collections of str, optional
+            Per motion, joints to learn whatever recognition says.
+
+        Returns
+        -------
+        list of ImitationResult, in order.
+        """
         c = self.config
-        motion = self._check_motion(motion)
-        name = str(name or motion.name)
-        pos_obs, O = self.observe(motion)
-        n_obs = len(O)
-        dt, T = 1.0 / motion.rate_hz, len(motion)
-        # ξ_A of every joint: needed to learn, and for the learned-error comparison (Fig. 7)
-        own, own_traj = self.primitives([motion])[0]
-        # Recognition (eq. 7, 8): every joint under every motion it knows, in one batched Viterbi.
-        pairs = [(j, x) for j, joint in enumerate(motion.joint_names) for x in self.knowledge.db_k.get(joint, {})]
-        lp_all, paths_all = decode_many([self.knowledge.db_k[motion.joint_names[j]][x].symbol for j, x in pairs],
-                                        O[:, [j for j, _ in pairs]].T.reshape(len(pairs), n_obs),
-                                        complete_pass=c.complete_pass)
-        decoded = {joint: {} for joint in motion.joint_names}
-        for (j, x), lp, path in zip(pairs, lp_all, paths_all, strict=True):
-            decoded[motion.joint_names[j]][x] = (float(lp), path)
-        unknown = set(learn) - set(motion.joint_names)
-        if unknown:
-            raise ValueError(f"learn= names joints the motion does not have: {sorted(unknown)}")
-        # Recognising part: judge every joint; modify the familiar ones (eq. 10–14) in one rollout.
-        judged, familiar_to = {}, []
-        for j, joint in enumerate(motion.joint_names):
-            lls = {x: d[0] for x, d in decoded[joint].items()}
-            names = list(lls)
-            best, best_score, familiar = judge(familiarity([lls[x] for x in names], n_obs, c), c)
-            judged[joint] = (lls, float(best_score) if names else None, bool(familiar))
-            if familiar:
-                familiar_to.append((j, joint, names[int(best)]))
-        # D_recog of every familiar joint's λ_recog in one batched Viterbi (``reference="recorded"``),
-        # then eq. 10–14 of them all at once (modify_many)
-        prefill_references([self.knowledge.db_k[joint][recog] for _, joint, recog in familiar_to],
-                           [joint for _, joint, _ in familiar_to], n_obs, c, self.elements, self._d_cache)
-        mods = modify_many([self.knowledge.db_k[joint][recog] for _, joint, recog in familiar_to],
-                           [decoded[joint][recog][1] for _, joint, recog in familiar_to], n_obs,
-                           [joint for _, joint, _ in familiar_to], c, self.elements, self._d_cache,
-                           pos=[pos_obs[:, j] for j, _, _ in familiar_to], duration_s=T * dt)
-        candidates = [(j, joint, recog, xi_mod, steps)
-                      for (j, joint, recog), (xi_mod, steps) in zip(familiar_to, mods, strict=True)]
+        motions = [self._check_motion(m) for m in motions]
+        names = list(names) if names is not None else [None] * len(motions)
+        if len(names) != len(motions):
+            raise ValueError(f"names= needs one name per motion: {len(motions)} motions, {len(names)} names")
+        names = [str(n or m.name) for n, m in zip(names, motions, strict=True)]
+        learn = [set(x) for x in (learn if learn is not None else [()] * len(motions))]
+        if len(learn) != len(motions):
+            raise ValueError(f"learn= needs one collection per motion: {len(motions)} motions, {len(learn)} given")
+        for m, forced in zip(motions, learn, strict=True):
+            unknown = forced - set(m.joint_names)
+            if unknown:
+                raise ValueError(f"learn= names joints the motion does not have: {sorted(unknown)}")
+        if c.verify and len(motions) > 1:
+            return [self.imitate_many([m], [n], learn=[f])[0] for m, n, f in zip(motions, names, learn, strict=True)]
+        n_m = len(motions)
+        observed = [self.observe(m) for m in motions]
+        own = self.primitives(motions)  # ξ_A of every joint: to learn, and for the learned error (Fig. 7)
+        # λ that the earlier motions may learn, in one batch (the later ones are scored under them)
+        early = [(k, j) for k in range(n_m - 1) for j in range(len(motions[k].joint_names))]
+        lam = dict(zip(early, self.learn_symbols([observed[k][1][:, j] for k, j in early],
+                                                 [observed[k][0][:, j] for k, j in early],
+                                                 [motions[k].joint_names[j] for k, j in early]), strict=True))
+        # Recognition (eq. 7, 8): every joint of every motion under every λ it may know by then (the
+        # knowledge's, by label, and the earlier motions', by (x,): used if x learns that joint), one
+        # batched Viterbi per observation length
+        cand = {}
+        for k, m in enumerate(motions):
+            for j, joint in enumerate(m.joint_names):
+                cand[(k, j)] = [(lab, e.symbol) for lab, e in self.knowledge.db_k.get(joint, {}).items()] + \
+                    [((x,), lam[(x, motions[x].joint_names.index(joint))]) for x in range(k)
+                     if joint in motions[x].joint_names]
+        scored = {}
+        by_length: dict = {}
+        for k in range(n_m):
+            by_length.setdefault(len(observed[k][1]), []).append(k)
+        for ks in by_length.values():
+            rows = [(k, j, key, sym) for k in ks for j in range(len(motions[k].joint_names))
+                    for key, sym in cand[(k, j)]]
+            if rows:
+                lp_all, paths_all = decode_many([r[3] for r in rows],
+                                                np.stack([observed[k][1][:, j] for k, j, _, _ in rows]),
+                                                complete_pass=c.complete_pass)
+                for (k, j, key, _), lp, path in zip(rows, lp_all, paths_all, strict=True):
+                    scored[(k, j, key)] = (float(lp), path)
+        # The recognising part (eq. 8 and Th), motion by motion, with the labels the knowledge will give
+        source = {joint: {lab: lab for lab in known} for joint, known in self.knowledge.db_k.items()}
+        learned_label, entries, plans = {}, {}, []
         modified = {}
-        if candidates:
-            trajs = within_range(rollout([x[3] for x in candidates], T, dt, offset_mode=c.offset_mode),
-                                 [x[1] for x in candidates])
-            errs = motion_errors(motion.q[:, [x[0] for x in candidates]], trajs)  # eq. 16 of each
-            for (_, joint, recog, xi_mod, steps), traj, err in zip(candidates, trajs.T, errs, strict=True):
-                modified[joint] = (recog, xi_mod, steps, traj, float(err))
-        learn_now = [j for j, joint in enumerate(motion.joint_names)
-                     if decide(judged[joint][2], c, modified[joint][4] if joint in modified else np.nan,
-                               joint in learn)]
-        # Learning part (eq. 9): λ_A of every joint learned here by one batched Baum-Welch and the
-        # emission model (issue 17: soft elements of Pos_A, one batched soft M-step)
-        symbols = dict(zip(learn_now, self.learn_symbols([O[:, j] for j in learn_now],
-                                                         [pos_obs[:, j] for j in learn_now],
-                                                         [motion.joint_names[j] for j in learn_now]),
-                           strict=True))
-        results = {}
-        learned_errs = motion_errors(motion.q, own_traj)
-        for j, joint in enumerate(motion.joint_names):
-            lls, score, familiar = judged[joint]
-            own_j = own_traj[:, j].copy()  # (the cached trajectory stays as it is)
-            learned_err = float(learned_errs[j])
-            steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
-            mod = modified.get(joint)
-            if j in symbols:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP
-                label = _fresh_label(name, self.knowledge.db_k.get(joint, {}))
-                self.knowledge.learn(joint, label, LearnedMotion(symbols[j], own[j], n_obs, O[:, j].copy()))
-                if mod:
-                    steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}
-                results[joint] = JointResult(joint, Decision(True, label, label), lls, score, own[j], own_j,
+        for k, m in enumerate(motions):
+            n_obs = len(observed[k][1])
+            judged, familiar_to = {}, []
+            for j, joint in enumerate(m.joint_names):
+                known = source.get(joint, {})
+                lls = {lab: scored[(k, j, key)][0] for lab, key in known.items()}
+                best, best_score, familiar = judge(familiarity(list(lls.values()), n_obs, c), c)
+                judged[joint] = (lls, float(best_score) if lls else None, bool(familiar))
+                if familiar:
+                    recog = list(lls)[int(best)]
+                    familiar_to.append((j, joint, recog, known[recog]))
+            if c.verify:  # the decision needs the modified errors: this motion's modifications first
+                modified.update(self._modify_and_roll_out([(k, *f) for f in familiar_to], motions, observed,
+                                                          scored, entries, learned_label))
+            learn_now = [j for j, joint in enumerate(m.joint_names)
+                         if decide(judged[joint][2], c, modified[(k, j)][4] if (k, j) in modified else np.nan,
+                                   joint in learn[k])]
+            for j in learn_now:
+                joint = m.joint_names[j]
+                label = _fresh_label(names[k], source.get(joint, {}))
+                source.setdefault(joint, {})[label] = (k,)
+                learned_label[(k, j)] = label
+            plans.append((judged, familiar_to))
+        # The learning part (eq. 9): λ_A of every joint learned (Baum-Welch and the emission model), one batch
+        todo = list(learned_label)
+        lam.update(zip(todo, self.learn_symbols([observed[k][1][:, j] for k, j in todo],
+                                                [observed[k][0][:, j] for k, j in todo],
+                                                [motions[k].joint_names[j] for k, j in todo]), strict=True))
+        for k, j in todo:
+            entries[(k, j)] = LearnedMotion(lam[(k, j)], own[k][0][j], len(observed[k][1]),
+                                            observed[k][1][:, j].copy())
+        if not c.verify:  # every familiar joint of every motion: modified and rolled out together
+            modified.update(self._modify_and_roll_out([(k, *f) for k, (_, fam) in enumerate(plans) for f in fam],
+                                                      motions, observed, scored, entries, learned_label))
+        # The knowledge and the results, motion by motion
+        results = []
+        for k, m in enumerate(motions):
+            judged, _ = plans[k]
+            pos_obs, O = observed[k]
+            xis, own_traj = own[k]
+            learned_errs = motion_errors(m.q, own_traj)
+            out = {}
+            for j, joint in enumerate(m.joint_names):
+                lls, score, _ = judged[joint]
+                own_j = own_traj[:, j].copy()  # (the cached trajectory stays as it is)
+                learned_err = float(learned_errs[j])
+                steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
+                mod = modified.get((k, j))
+                if (k, j) in learned_label:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP
+                    label = learned_label[(k, j)]
+                    self.knowledge.learn(joint, label, entries[(k, j)])
+                    if mod:
+                        steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}
+                    out[joint] = JointResult(joint, Decision(True, label, label), lls, score, xis[j], own_j,
                                              learned_err, learned_err, steps)
-            else:  # modifying part (eq. 15)
-                recog, xi_mod, steps2, traj, err = mod
-                steps.update(steps2)
-                self.knowledge.add_modifying(ModifyingData(joint, recog, name, xi_mod))
-                results[joint] = JointResult(joint, Decision(False, recog, name), lls, score, xi_mod, traj,
+                else:  # modifying part (eq. 15)
+                    recog, xi_mod, steps2, traj, err = mod
+                    steps.update(steps2)
+                    self.knowledge.add_modifying(ModifyingData(joint, recog, names[k], xi_mod))
+                    out[joint] = JointResult(joint, Decision(False, recog, names[k]), lls, score, xi_mod, traj,
                                              err, learned_err, steps)
-        results = {joint: results[joint] for joint in motion.joint_names}
-        imit = Motion(f"{name}_imitative", motion.t,
-                      np.column_stack([results[j].trajectory for j in motion.joint_names]), motion.joint_names)
-        return ImitationResult(name, results, motion, imit)
+            imit = Motion(f"{names[k]}_imitative", m.t, np.column_stack([out[j].trajectory for j in m.joint_names]),
+                          m.joint_names)
+            results.append(ImitationResult(names[k], out, m, imit))
+        return results
+
+    def _modify_and_roll_out(self, todo, motions, observed, scored, entries, learned_label) -> dict:
+        """The modifying part (eq. 10–14) of familiar joints ``(k, j, joint, recog label, score key)``:
+        those of one observation length and duration in one :func:`modify_many`, then every modified ξ
+        of one length and frame rate in one rollout.  Returns ``(k, j) → (recog, ξ, steps, trajectory,
+        eq. 16 error)``."""
+        c = self.config
+        by_label = {(motions[k].joint_names[j], lab): entries[(k, j)] for (k, j), lab in learned_label.items()
+                    if (k, j) in entries}
+        groups: dict = {}
+        for item in todo:
+            m = motions[item[0]]
+            groups.setdefault((len(observed[item[0]][1]), len(m) / m.rate_hz), []).append(item)
+        mods = {}
+        for (n_obs, duration), items in groups.items():
+            ents = [by_label[(joint, recog)] if (joint, recog) in by_label else self.knowledge.db_k[joint][recog]
+                    for _, _, joint, recog, _ in items]
+            joints = [joint for _, _, joint, _, _ in items]
+            # D_recog of every λ_recog in one batched Viterbi (``reference="recorded"``), then eq. 10–14
+            prefill_references(ents, joints, n_obs, c, self.elements, self._d_cache)
+            out = modify_many(ents, [scored[(k, j, key)][1] for k, j, _, _, key in items], n_obs, joints, c,
+                              self.elements, self._d_cache, pos=[observed[k][0][:, j] for k, j, _, _, _ in items],
+                              duration_s=duration)
+            for (k, j, _, recog, _), (xi_mod, steps) in zip(items, out, strict=True):
+                mods[(k, j)] = (recog, xi_mod, steps)
+        by_rate: dict = {}
+        for k, j in mods:
+            by_rate.setdefault((len(motions[k]), float(motions[k].rate_hz)), []).append((k, j))
+        modified = {}
+        for (T, rate), kj in by_rate.items():
+            trajs = within_range(rollout([mods[x][1] for x in kj], T, 1.0 / rate, offset_mode=c.offset_mode),
+                                 [motions[k].joint_names[j] for k, j in kj])
+            errs = motion_errors(np.column_stack([motions[k].q[:, j] for k, j in kj]), trajs)  # eq. 16 of each
+            for i, (k, j) in enumerate(kj):
+                modified[(k, j)] = (*mods[(k, j)], trajs[:, i], float(errs[i]))
+        return modified
 
 
 def _fresh_label(name: str, known: dict) -> str:
