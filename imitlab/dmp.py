@@ -260,17 +260,23 @@ def _regression_tables(T: int, n_kernels: int):
 
 # -- rolling out -----------------------------------------------------------------------------------
 def _expm(M: np.ndarray) -> np.ndarray:
-    """Matrix exponential of a batch (…, n, n) by scaling and squaring with a Taylor series."""
-    norm = np.abs(M).sum(axis=-1).max()
-    s = max(0, int(np.ceil(np.log2(norm))) + 1) if norm > 0 else 0
-    A = M / (2 ** s)
+    """Matrix exponential of a batch (…, n, n) by scaling and squaring with a Taylor series.
+
+    Each matrix is scaled by its own power of two (not the batch's largest), so that its exponential
+    does not depend on what else is in the batch."""
+    M = np.asarray(M, dtype=float)
+    norm = np.abs(M).sum(axis=-1).max(axis=-1)  # (…,)
+    with np.errstate(divide="ignore"):
+        s = np.where(norm > 0, np.maximum(0, np.ceil(np.log2(np.where(norm > 0, norm, 1.0))) + 1), 0).astype(int)
+    A = M / (2.0 ** s)[..., None, None]
     E = np.broadcast_to(np.eye(M.shape[-1]), M.shape).copy()
     term = E.copy()
     for i in range(1, 14):
         term = term @ A / i
         E = E + term
-    for _ in range(s):
-        E = E @ E
+    for k in range(int(s.max()) if s.size else 0):
+        more = s > k
+        E[more] = E[more] @ E[more]
     return E
 
 

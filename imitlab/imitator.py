@@ -87,8 +87,12 @@ def smooth_periodic(x, width: float) -> np.ndarray:
     w /= w.sum()
     n = x.shape[-1]
     if n <= len(k):
-        return np.repeat(x.mean(axis=-1, keepdims=True), n, axis=-1)
-    return (x[..., (np.arange(n)[:, None] + k) % n] * w).sum(axis=-1)
+        return np.repeat(np.ascontiguousarray(x).mean(axis=-1, keepdims=True), n, axis=-1)
+    out = np.zeros(x.shape)
+    for shift, wk in zip(k, w, strict=True):  # tap by tap: one order of the sum for every row
+        if wk:
+            out += wk * np.roll(x, -shift, axis=-1)
+    return out
 
 
 def median_periodic(x, width: float) -> np.ndarray:
@@ -377,13 +381,16 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
         if config.amplitude == "observed" and seen:
             # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
             # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
-            P = np.column_stack([pos[k] for k in seen])
-            sd_a, sd_r = P.std(axis=0), raw_all[:, seen].std(axis=0)
+            # (every statistic over one joint's row: numpy reduces a row in one order whatever else is
+            # in the batch, a column of a (T, K) array not)
+            P = np.stack([pos[k] for k in seen])  # (K', T_A)
+            R = np.ascontiguousarray(raw_all[:, seen].T)
+            sd_a, sd_r = P.std(axis=1), R.std(axis=1)
             ok = (sd_a > 1e-9) & (sd_r > 1e-9)
             g = np.where(ok, np.clip(sd_a / np.where(ok, sd_r, 1.0), 0.25, 4.0), 1.0)
-            scaled = ym[seen] + g * (raw_all[:, seen] - ym[seen])
-            sh = P.mean(axis=0) - scaled.mean(axis=0)
-            raw_all[:, seen] = scaled + sh
+            scaled = ym[seen, None] + g[:, None] * (R - ym[seen, None])
+            sh = P.mean(axis=1) - scaled.mean(axis=1)
+            raw_all[:, seen] = (scaled + sh[:, None]).T
             for i, k in enumerate(seen):
                 gain[k], shift[k], r0[k] = float(g[i]), float(sh[i]), xis[k].r0 * float(g[i])
         raw = [raw_all[:, k] for k in range(K)]
@@ -405,9 +412,10 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
                 dense = ym[ks] + g * (dense_all - ym[ks]) + sh  # (n_dense, G), as A's amplitude and mean
                 at = (t_obs[None, :] + cands[:, None]).ravel()
                 cand = np.clip(sample_periodic(dense, period, at), lo[ks], hi[ks]).reshape(len(cands), n_obs, len(ks))
-                P = np.column_stack([pos[k] for k in ks])
-                errs = np.mean(np.abs(P[None] - cand), axis=1)  # (candidates, G): eq. 16 of each shift
-                best = cands[np.argmin(errs, axis=0)]
+                P = np.stack([pos[k] for k in ks])  # (G, T_A)
+                dev = np.ascontiguousarray(np.abs(P[:, None, :] - cand.transpose(2, 0, 1)))  # (G, candidates, T_A)
+                errs = dev.mean(axis=2)  # eq. 16 of each shift, each over its own row
+                best = cands[np.argmin(errs, axis=1)]
                 moved = np.flatnonzero(best != 0)
                 if moved.size:
                     shifted = sample_periodic(dense[:, moved], period, t_obs[:, None] + best[moved][None, :])

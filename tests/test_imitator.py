@@ -383,3 +383,29 @@ def test_prefit_changes_nothing_but_the_time(M):
             assert np.array_equal(ea.symbol.emissionprob_, eb.symbol.emissionprob_)
             assert np.array_equal(ea.symbol.transmat_, eb.symbol.transmat_)
             assert np.array_equal(ea.primitive.weights, eb.primitive.weights)
+
+
+@pytest.mark.parametrize("order, params", [("ABCDEFG", {}), ("GBADB", {}), ("CDE", {"n_states": 25, "n_levels": 8}),
+                                           ("ABC", {"threshold": -300.0})])
+def test_imitate_many_is_imitate_one_after_another(M, order, params):
+    """imitate_many (decisions first, then every modification and rollout batched) gives, to the bit,
+    what imitate() of each motion in turn gives: decisions, labels (a repeated motion gets 'B#2'),
+    scores, trajectories, errors, steps and the knowledge — also on top of knowledge learned before."""
+    def compare(a, b, ra, rb):
+        for x, y in zip(ra, rb, strict=True):
+            assert x.name == y.name
+            for j in x.joints:
+                u, v = x.joints[j], y.joints[j]
+                assert u.decision == v.decision and u.log_likelihoods == v.log_likelihoods and u.score == v.score
+                assert np.array_equal(u.trajectory, v.trajectory)
+                assert u.error_deg == v.error_deg and u.learned_error_deg == v.learned_error_deg
+                assert set(u.steps) == set(v.steps)
+        assert {j: list(k) for j, k in a.knowledge.db_k.items()} == {j: list(k) for j, k in b.knowledge.db_k.items()}
+        assert [(d.joint, d.source, d.target) for d in a.knowledge.db_m] == \
+            [(d.joint, d.source, d.target) for d in b.knowledge.db_m]
+
+    a, b = Imitator(**params), Imitator(**params)
+    a.prefit([M[x] for x in dict.fromkeys(order)])
+    compare(a, b, a.imitate_many([M[x] for x in order], list(order)), [b.imitate(M[x], x) for x in order])
+    more = "FA"  # more motions on top of that knowledge
+    compare(a, b, a.imitate_many([M[x] for x in more]), [b.imitate(M[x]) for x in more])
