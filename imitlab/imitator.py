@@ -696,6 +696,8 @@ class Imitator:
             soften_many([hard[i] for i in idx], [seqs[i] for i in idx], list(weights))
             for i in idx:
                 self.fit_cache[keys[i]] = hard[i]
+        fresh = [self.fit_cache[k] for k in dict.fromkeys(keys)]
+        _prepare_logs(fresh)  # the Viterbi's logarithms, once per learned λ (its copies share them)
         return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after learning
 
     def primitives(self, motions) -> list:
@@ -864,14 +866,17 @@ class Imitator:
         for k, m in enumerate(motions):
             n_obs = len(observed[k][1])
             judged, familiar_to = {}, []
+            known = [source.get(joint, {}) for joint in m.joint_names]
+            lls = [{lab: scored[(k, j, key)][0] for lab, key in kn.items()} for j, kn in enumerate(known)]
+            table = np.full((len(known), max([len(x) for x in lls] + [1])), -np.inf)  # every joint at once
+            for j, ll in enumerate(lls):
+                table[j, :len(ll)] = list(ll.values())
+            best, best_score, familiar = judge(familiarity(table, n_obs, c), c)
             for j, joint in enumerate(m.joint_names):
-                known = source.get(joint, {})
-                lls = {lab: scored[(k, j, key)][0] for lab, key in known.items()}
-                best, best_score, familiar = judge(familiarity(list(lls.values()), n_obs, c), c)
-                judged[joint] = (lls, float(best_score) if lls else None, bool(familiar))
-                if familiar:
-                    recog = list(lls)[int(best)]
-                    familiar_to.append((j, joint, recog, known[recog]))
+                judged[joint] = (lls[j], float(best_score[j]) if lls[j] else None, bool(familiar[j]))
+                if familiar[j]:
+                    recog = list(lls[j])[int(best[j])]
+                    familiar_to.append((j, joint, recog, known[j][recog]))
             if c.verify:  # the decision needs the modified errors: this motion's modifications first
                 modified.update(self._modify_and_roll_out([(k, *f) for f in familiar_to], motions, observed,
                                                           scored, entries, learned_label))
@@ -962,6 +967,12 @@ class Imitator:
             for i, (k, j) in enumerate(kj):
                 modified[(k, j)] = (*mods[(k, j)], trajs[:, i], float(errs[i]))
         return modified
+
+
+def _prepare_logs(symbols) -> None:
+    """Make the Viterbi logarithms (:meth:`MotionSymbol._log_params`) of the symbols that lack them,
+    those of one shape in one stack."""
+    MotionSymbol.prepare_logs([s for s in symbols if not s._logs_current()])
 
 
 def _fresh_label(name: str, known: dict) -> str:

@@ -392,14 +392,33 @@ class MotionSymbol:
         if not hasattr(self, "emissionprob_"):
             raise RuntimeError("this MotionSymbol is not fitted; call fit(obs) first")
 
+    @staticmethod
+    def prepare_logs(symbols) -> None:
+        """:meth:`_log_params` of many fitted symbols, those of one shape with one logarithm per array
+        kind (the same numbers as one by one)."""
+        groups: dict = {}
+        for s in symbols:
+            s._fitted()
+            groups.setdefault((np.shape(s.transmat_), np.shape(s.emissionprob_)), []).append(s)
+        for members in groups.values():
+            arrays = [(s.startprob_, s.transmat_, s.emissionprob_) for s in members]
+            A = np.stack([np.asarray(a[1], dtype=float) for a in arrays])
+            logs = (_safe_log(np.stack([np.asarray(a[0], dtype=float) for a in arrays])),
+                    _safe_log(np.diagonal(A, axis1=1, axis2=2)), _safe_log(np.diagonal(A, 1, axis1=1, axis2=2)),
+                    _safe_log(np.stack([np.asarray(a[2], dtype=float) for a in arrays])))
+            for i, (s, arr) in enumerate(zip(members, arrays, strict=True)):
+                s.__dict__["_logs"] = (arr, tuple(np.ascontiguousarray(x[i]) for x in logs))
+
+    def _logs_current(self) -> bool:
+        memo = self.__dict__.get("_logs")
+        return memo is not None and memo[0][0] is self.startprob_ and memo[0][1] is self.transmat_ and \
+            memo[0][2] is self.emissionprob_
+
     def _log_params(self):
         """(log π, log a_ii, log a_i,i+1, log B) for the Viterbi recursion, made once per fitted λ
         (remade when an array is replaced; the arrays of a fitted λ are not changed in place)."""
-        memo = self.__dict__.get("_logs")
-        if memo is not None:
-            pi, A, E = memo[0]
-            if pi is self.startprob_ and A is self.transmat_ and E is self.emissionprob_:
-                return memo[1]
+        if self._logs_current():
+            return self.__dict__["_logs"][1]
         self._fitted()
         arrays = (self.startprob_, self.transmat_, self.emissionprob_)
         pi, A, E = (np.asarray(a, dtype=float) for a in arrays)
