@@ -730,10 +730,10 @@ class Imitator:
         finds them in :attr:`fit_cache`.  Changes no knowledge."""
         motions = [self._check_motion(m) for m in motions]
         self.primitives(motions)
-        observed = [(self.observe(m), m.joint_names) for m in motions]
-        self.learn_symbols([O[:, j] for (_, O), _ in observed for j in range(O.shape[1])],
-                           [pos[:, j] for (pos, _), _ in observed for j in range(pos.shape[1])],
-                           [name for _, names in observed for name in names])
+        observed = [(np.ascontiguousarray(O.T), np.ascontiguousarray(pos.T), m.joint_names)
+                    for (pos, O), m in ((self.observe(m), m) for m in motions)]  # joint by joint
+        self.learn_symbols([o for O, _, _ in observed for o in O], [p for _, P, _ in observed for p in P],
+                           [name for _, _, names in observed for name in names])
 
     def get_params(self) -> dict:
         """The configuration as a JSON-safe dict (:meth:`ImitatorConfig.to_dict`)."""
@@ -831,12 +831,11 @@ class Imitator:
             return [self.imitate_many([m], [n], learn=[f])[0] for m, n, f in zip(motions, names, learn, strict=True)]
         n_m = len(motions)
         observed = [self.observe(m) for m in motions]
+        by_joint = [(np.ascontiguousarray(O.T), np.ascontiguousarray(pos.T)) for pos, O in observed]  # joint by joint
         own = self.primitives(motions)  # ξ_A of every joint: to learn, and for the learned error (Fig. 7)
         # λ that the earlier motions may learn, in one batch (the later ones are scored under them)
         early = [(k, j) for k in range(n_m - 1) for j in range(len(motions[k].joint_names))]
-        lam = dict(zip(early, self.learn_symbols([observed[k][1][:, j] for k, j in early],
-                                                 [observed[k][0][:, j] for k, j in early],
-                                                 [motions[k].joint_names[j] for k, j in early]), strict=True))
+        lam = dict(zip(early, self._learn(early, by_joint, motions), strict=True))
         # Recognition (eq. 7, 8): every joint of every motion under every λ it may know by then (the
         # knowledge's, by label, and the earlier motions', by (x,): used if x learns that joint), one
         # batched Viterbi per observation length
@@ -891,9 +890,7 @@ class Imitator:
             plans.append((judged, familiar_to))
         # The learning part (eq. 9): λ_A of every joint learned (Baum-Welch and the emission model), one batch
         todo = list(learned_label)
-        lam.update(zip(todo, self.learn_symbols([observed[k][1][:, j] for k, j in todo],
-                                                [observed[k][0][:, j] for k, j in todo],
-                                                [motions[k].joint_names[j] for k, j in todo]), strict=True))
+        lam.update(zip(todo, self._learn(todo, by_joint, motions), strict=True))
         for k, j in todo:
             entries[(k, j)] = LearnedMotion(lam[(k, j)], own[k][0][j], len(observed[k][1]),
                                             observed[k][1][:, j].copy())
@@ -931,6 +928,11 @@ class Imitator:
                           m.joint_names)
             results.append(ImitationResult(names[k], out, m, imit))
         return results
+
+    def _learn(self, pairs, by_joint, motions) -> list:
+        """:meth:`learn_symbols` of joints ``(k, j)`` of the motions (``by_joint[k]``: O and Pos_A, a row per joint)."""
+        return self.learn_symbols([by_joint[k][0][j] for k, j in pairs], [by_joint[k][1][j] for k, j in pairs],
+                                  [motions[k].joint_names[j] for k, j in pairs])
 
     def _modify_and_roll_out(self, todo, motions, observed, scored, entries, learned_label) -> dict:
         """The modifying part (eq. 10–14) of familiar joints ``(k, j, joint, recog label, score key)``:
