@@ -76,9 +76,69 @@ def quantised_angles(angles, theta_min, theta_max, n_levels: int) -> np.ndarray:
     return lo + (hi - lo) * k / (n_levels - 1)
 
 
-#: ndtr(z) is exactly 1.0 for z >= this and exactly 0.0 for z <= −_NDTR_ZERO (doubles; checked in the tests).
-_NDTR_ONE, _NDTR_ZERO = 8.5, 38.5
-_NDTR_MID, _NDTR_HALF = (_NDTR_ZERO - _NDTR_ONE) / 2, (_NDTR_ZERO + _NDTR_ONE) / 2  # |z + mid| < half
+#: Where element_weights evaluates the Gaussian CDF: _NDTR_LOW < z < _NDTR_ONE.  ndtr(z) is exactly 1.0
+#: from z = 8.5 on, and below 1e-29 for z <= −11.3, where it is taken as 0: 1e-19 of the emission floor,
+#: it changes no λ (checked in the tests).
+_NDTR_LOW, _NDTR_ONE = -11.3, 8.5
+_NDTR_MID, _NDTR_HALF = (_NDTR_ONE + _NDTR_LOW) / 2, (_NDTR_ONE - _NDTR_LOW) / 2  # |z − mid| < half
+
+
+# The Gaussian CDF, numpy only (scipy.special costs a third of a second to import, more than the
+# command-line experiment may take): Cephes' ndtr (S. L. Moshier), the algorithm of
+# scipy.special.ndtr, with its rational approximations of erf and erfc.
+_ERF_T = (9.60497373987051638749e0, 9.00260197203842689217e1, 2.23200534594684319226e3, 7.00332514112805075473e3,
+          5.55923013010394962768e4)
+_ERF_U = (3.35617141647503099647e1, 5.21357949780152679795e2, 4.59432382970980127987e3, 2.26290000613890934246e4,
+          4.92673942608635921086e4)
+_ERFC_P = (2.46196981473530512524e-10, 5.64189564831068821977e-1, 7.46321056442269912687e0, 4.86371970985681366614e1,
+           1.96520832956077098242e2, 5.26445194995477358631e2, 9.34528527171957607540e2, 1.02755188689515710272e3,
+           5.57535335369399327526e2)
+_ERFC_Q = (1.32281951154744992508e1, 8.67072140885989742329e1, 3.54937778887819891062e2, 9.75708501743205489753e2,
+           1.82390916687909736289e3, 2.24633760818710981792e3, 1.65666309194161350182e3, 5.57535340817727675546e2)
+_ERFC_R = (5.64189583547755073984e-1, 1.27536670759978104416e0, 5.01905042251180477414e0, 6.16021097993053585195e0,
+           7.40974269950448939160e0, 2.97886665372100240670e0)
+_ERFC_S = (2.26052863220117276590e0, 9.39603524938001434673e0, 1.20489539808096656605e1, 1.70814450747565897222e1,
+           9.60896809063285878198e0, 3.36907645100081516050e0)
+
+
+def _polevl(x, coef, monic=False):
+    """Horner's rule: Σ c_i x^(n−i), with a leading coefficient 1 if ``monic`` (Cephes' p1evl)."""
+    y = x + coef[0] if monic else np.full_like(x, coef[0])
+    for c in coef[1:]:
+        y = y * x + c
+    return y
+
+
+def _erf_small(x):
+    """erf(x) for |x| <= 1."""
+    z = x * x
+    return x * _polevl(z, _ERF_T) / _polevl(z, _ERF_U, monic=True)
+
+
+def _ndtr(a) -> np.ndarray:
+    """Φ(a), the standard normal CDF, elementwise: scipy.special.ndtr's values (the same bits on the
+    tests' grid of 2 million points)."""
+    a = np.asarray(a, dtype=float)
+    x = a * np.sqrt(0.5)
+    z = np.abs(x)
+    out = np.empty_like(a)
+    small = z < np.sqrt(0.5)
+    out[small] = 0.5 + 0.5 * _erf_small(x[small])
+    erfc = np.empty(np.count_nonzero(~small))
+    big = np.flatnonzero(~small)
+    zb = z[big]
+    mid = zb < 1.0
+    erfc[mid] = 1.0 - _erf_small(zb[mid])
+    with np.errstate(under="ignore", over="ignore", invalid="ignore"):
+        for lo, hi, P, Q in ((1.0, 8.0, _ERFC_P, _ERFC_Q), (8.0, np.inf, _ERFC_R, _ERFC_S)):
+            part = (zb >= lo) & (zb < hi) if hi < np.inf else zb >= lo
+            if np.any(part):
+                zt = zb[part]
+                y = np.exp(-zt * zt) * _polevl(zt, P) / _polevl(zt, Q, monic=True)
+                erfc[part] = np.where(-zt * zt < -7.09782712893383996843e2, 0.0, y)  # (±inf: 0 and 1)
+    y = 0.5 * erfc
+    out[big] = np.where(x[big] > 0, 1.0 - y, y)
+    return out
 
 
 def element_weights(pos, theta_min: float, theta_max: float, n_levels: int, *, dt: float, blur_deg: float,
@@ -129,8 +189,7 @@ def element_weights_many(pos, theta_min, theta_max, n_levels: int, *, dt: float,
     -------
     ndarray (K, T, n_levels), rows summing to 1.
     """
-    from scipy.special import ndtr
-
+    ndtr = _ndtr
     P = np.asarray(pos, dtype=float)
     if P.ndim != 2 or P.shape[0] == 0:
         raise ValueError(f"pos must be a non-empty (T, K) array of trajectories, got shape {P.shape}")
@@ -167,9 +226,8 @@ def element_weights_many(pos, theta_min, theta_max, n_levels: int, *, dt: float,
             hs = hard[s]
             hard_cdf = z[hs] > 0 if np.any(hs) else None  # eq. 7's cells exactly where there is no blur
             np.divide(z, sigma[s][:, :, None, None], out=z)
-            # P(angle < edge).  ndtr is exactly 1 from z = 8.5 on and exactly 0 below −37.7, so it is
-            # evaluated only in between (−38.5 < z < 8.5): the same values for a fraction of the work
-            near = np.abs(z + _NDTR_MID) < _NDTR_HALF
+            # P(angle < edge), evaluated where it is neither 1 nor below 1e-29 (_NDTR_LOW, _NDTR_ONE)
+            near = np.abs(z - _NDTR_MID) < _NDTR_HALF
             cdf = (z >= _NDTR_ONE).astype(float)
             cdf[near] = ndtr(z[near])
             if hard_cdf is not None:

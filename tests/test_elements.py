@@ -107,12 +107,14 @@ def test_element_weights_many_equals_one_by_one_to_the_bit():
 
 
 def test_ndtr_saturates_where_element_weights_stops_evaluating_it():
-    """element_weights skips ndtr where it is exactly 0 or 1: that must hold for these doubles."""
+    """element_weights' own Gaussian CDF (numpy only: scipy.special takes a third of a second to import)
+    gives scipy.special.ndtr's values to the bit, and is 1 or below 1e-29 where it is not evaluated."""
     from scipy.special import ndtr
 
-    from imitlab.elements import _NDTR_ONE, _NDTR_ZERO
+    from imitlab.elements import _NDTR_LOW, _NDTR_ONE, _ndtr
 
-    z = np.concatenate([np.linspace(_NDTR_ONE, 60, 200001), np.geomspace(60, 1e300, 2000), [np.inf]])
-    assert np.all(ndtr(z) == 1.0)
-    assert np.all(ndtr(-z - (_NDTR_ZERO - _NDTR_ONE)) == 0.0)
-    assert ndtr(_NDTR_ONE - 0.5) < 1.0 and ndtr(-_NDTR_ZERO + 1.5) > 0.0  # the bounds are not loose by much
+    z = np.concatenate([np.linspace(-45, 12, 400001), [-np.inf, np.inf, 0.0, -0.0, 1e-300, -1e-300]])
+    assert np.array_equal(_ndtr(z), ndtr(z))
+    up = np.concatenate([np.linspace(_NDTR_ONE, 60, 200001), np.geomspace(60, 1e300, 2000), [np.inf]])
+    assert np.all(ndtr(up) == 1.0)
+    assert ndtr(_NDTR_LOW) < 1e-29 and ndtr(_NDTR_ONE - 0.5) < 1.0  # the bounds are not loose by much
