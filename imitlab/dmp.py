@@ -520,24 +520,58 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
     return out + np.asarray(y_m_shift, float)
 
 
+#: Kernels per block of the forcing term's banded product (:func:`_phase_band`).
+_BAND_BLOCK = 32
+
+
 @functools.lru_cache(maxsize=64)
 def _phase_band(n_frames: int, dt: float, tau: float, n_kernels: int):
-    """The forcing term's kernels at the phases φ_k = k dt / τ as a sparse (T, 2N) matrix: row k holds
-    ψ_i(φ_k) (cos φ_k, sin φ_k) / Σψ for the kernels of :func:`_kernel_band` (columns 2i and 2i + 1),
-    so that f / r0 = S @ W for W of shape (2N, J).  Kept per (T, dt, τ, N): a rollout's phases depend
-    on nothing else, and every motion of one length, learned or modified with τ unchanged, shares
-    them."""
-    from scipy.sparse import csr_matrix
+    """The forcing term's kernels at the phases φ_k = k dt / τ, laid out for :func:`_forcing`.
 
+    Row k of the (T, 2N) matrix S holds ψ_i(φ_k) (cos φ_k, sin φ_k) / Σψ for the kernels of
+    :func:`_kernel_band` (columns 2i and 2i + 1), so that f / r0 = S W for W of shape (2N, J).  S is
+    banded: the frames whose nearest kernel falls in one block of :data:`_BAND_BLOCK` kernels use only
+    the block and the band around it, so it is kept as dense blocks ``(rows, first kernel, kernels,
+    M (rows, 2 kernels))``.  Kept per (T, dt, τ, N): a rollout's phases depend on nothing else, and
+    every motion of one length, learned or modified with τ unchanged, shares them."""
     phi = np.arange(n_frames) * dt / tau
     idx, psi = _kernel_band(phi, n_kernels)  # the kernels that matter at each phase
     pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]  # (T, K, 2)
     K = idx.shape[1]
-    cols = (2 * idx[:, :, None] + np.arange(2)).reshape(n_frames, 2 * K)
-    order = np.argsort(cols, axis=1, kind="stable")  # each row's columns ascending (a canonical CSR)
-    cols = np.take_along_axis(cols, order, axis=1)
-    vals = np.take_along_axis(pv.reshape(n_frames, 2 * K), order, axis=1)
-    return csr_matrix((vals.ravel(), cols.ravel(), np.arange(n_frames + 1) * 2 * K), shape=(n_frames, 2 * n_kernels))
+    if K >= n_kernels:  # few kernels: one dense block of all of them
+        M = np.zeros((n_frames, n_kernels, 2))
+        np.put_along_axis(M, idx[:, :, None].repeat(2, axis=2), pv, axis=1)
+        M.flags.writeable = False
+        return ((slice(0, n_frames), 0, n_kernels, M.reshape(n_frames, -1)),)
+    half = K // 2
+    start = idx[:, half] // _BAND_BLOCK  # the block of each frame's nearest kernel
+    blocks = []
+    for s in np.unique(start):
+        rows = np.flatnonzero(start == s)
+        lo, width = int(s) * _BAND_BLOCK - half, _BAND_BLOCK + 2 * half
+        M = np.zeros((len(rows), width, 2))
+        np.put_along_axis(M, ((idx[rows] - lo) % n_kernels)[:, :, None].repeat(2, axis=2), pv[rows], axis=1)
+        M.flags.writeable = False
+        contiguous = rows[-1] - rows[0] + 1 == len(rows)
+        blocks.append((slice(int(rows[0]), int(rows[-1]) + 1) if contiguous else rows, lo, width,
+                       M.reshape(len(rows), -1)))
+    return tuple(blocks)
+
+
+def _forcing(blocks, W, n_frames: int) -> np.ndarray:
+    """Σ_i ψ̃_i (w_i1 cos φ + w_i2 sin φ) at every frame for W (N, 2, J): the banded product of
+    :func:`_phase_band`, block by block, in products of one width (:func:`_columns_product`, so that a
+    joint's forcing does not depend on the others)."""
+    N, _, J = W.shape
+    out = np.empty((n_frames, J))
+    W2 = W.reshape(2 * N, J)
+    for rows, lo, width, M in blocks:
+        if lo >= 0 and lo + width <= N:
+            Wk = W2[2 * lo:2 * (lo + width)]
+        else:  # the band wraps around the period
+            Wk = W2[(2 * (np.arange(lo, lo + width) % N)[:, None] + np.arange(2)).ravel()]
+        out[rows] = _columns_product(M, Wk)
+    return out
 
 
 def _linear_scan(Phi, c0, c1):
@@ -584,11 +618,10 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
         groups.setdefault((float(tau[j]), x.n_kernels), []).append(j)
     for (tau_g, n_k), js in groups.items():
         phi = t / tau_g
-        S = _phase_band(n_frames, float(dt), tau_g, n_k)
-        W = np.stack([xis[j].weights for j in js], axis=-1).reshape(2 * n_k, len(js))  # (2N, G)
+        W = np.stack([xis[j].weights for j in js], axis=-1)  # (N, 2, G)
         # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3); eq. 5 with
         # the normalised ψ of the band: f = r0 Σ_k ψ_k (w_k,1 cos φ + w_k,2 sin φ)
-        f[:, js] = amp[js] * (S @ W)
+        f[:, js] = amp[js] * _forcing(_phase_band(n_frames, float(dt), tau_g, n_k), W, n_frames)
         # Y_m spread over one period, linearly interpolated with wrap-around (eq. 13), for all the
         # group's per-frame offsets of one length at once
         seqs: dict = {}
