@@ -387,7 +387,7 @@ N_DENSE = 400
 
 _CYCLE_CACHE: OrderedDict = OrderedDict()
 _CYCLE_LOCK = threading.Lock()
-_CYCLE_CACHE_SIZE = 8192
+_CYCLE_CACHE_SIZE = 2048
 
 
 def _cycle_parts(xis, n_dense: int, substeps: int):

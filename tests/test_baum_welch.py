@@ -192,7 +192,7 @@ def test_table2_run_by_the_imitator_matches_the_pieces(both_pieces):
 
 def test_the_default_fit_imports_neither_hmmlearn_nor_scikit_learn():
     """`python -m imitlab experiment --no-physics` learns 59 joints and imports no scikit-learn
-    (hmmlearn needs it; the batched fit does not)."""
+    (hmmlearn needs it; the batched fit does not), and no scipy.special or scipy.sparse."""
     import subprocess
     import sys
 
@@ -206,6 +206,9 @@ def test_the_default_fit_imports_neither_hmmlearn_nor_scikit_learn():
     imported = {line.split("|")[-1].strip() for line in run.stderr.splitlines() if line.startswith("import time:")}
     assert "imitlab.experiments" in imported
     assert not any(m.split(".")[0] in ("sklearn", "hmmlearn") for m in imported)
+    # nor scipy.special or scipy.sparse (a quarter of a second to import, through scipy._lib): the
+    # rollout's banded product and the Gaussian CDF of the soft elements are numpy
+    assert not any(m.startswith(("scipy.special", "scipy.sparse", "scipy._lib._util")) for m in imported)
 
 
 def _compare_from(sym: MotionSymbol, seqs, B0):
