@@ -32,6 +32,7 @@ joints.  y_m may be a per-frame sequence Y_m = {y_m_i} (eq. 13).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import threading
 from collections import OrderedDict
@@ -144,10 +145,14 @@ class PrimitiveData:
 
     def replace(self, **changes) -> PrimitiveData:
         """A copy with some fields changed (e.g. the modified τ and Y_m of eq. 12)."""
-        d = {k: getattr(self, k) for k in ("weights", "r0", "tau", "y_m", "y0", "z0", "alpha_z", "beta_z", "t0")}
-        d["meta"] = dict(self.meta)
-        d.update(changes)
-        return PrimitiveData(**d)
+        unknown = set(changes) - _PRIMITIVE_FIELDS
+        if unknown:
+            raise TypeError(f"PrimitiveData has no field {sorted(unknown)[0]!r}")
+        new = object.__new__(PrimitiveData)  # (a frozen dataclass: its fields set as __init__ sets them)
+        new.__dict__.update(self.__dict__)
+        new.__dict__["meta"] = dict(self.meta)
+        new.__dict__.update(changes)
+        return new
 
     def to_arrays(self) -> dict:
         return {"weights": np.asarray(self.weights), "r0": np.array(self.r0), "tau": np.array(self.tau),
@@ -162,6 +167,9 @@ class PrimitiveData:
         return cls(np.asarray(a["weights"], dtype=float), float(a["r0"]), float(a["tau"]),
                    float(ym) if ym.ndim == 0 else ym, float(a["y0"]), float(a["z0"]),
                    float(g[0]), float(g[1]), t0, meta=dict(meta or {}))  # a third gain (μ) in old files is unused
+
+
+_PRIMITIVE_FIELDS = frozenset(f.name for f in dataclasses.fields(PrimitiveData))
 
 
 # -- learning --------------------------------------------------------------------------------------
@@ -563,15 +571,21 @@ def _forcing(blocks, W, n_frames: int) -> np.ndarray:
     :func:`_phase_band`, block by block, in products of one width (:func:`_columns_product`, so that a
     joint's forcing does not depend on the others)."""
     N, _, J = W.shape
-    out = np.empty((n_frames, J))
+    w = _PRODUCT_COLUMNS
+    n_chunks = -(-J // w)
+    Wp = np.zeros((n_chunks, 2 * N, w))  # the joints in chunks of one width, zero-padded, each contiguous
     W2 = W.reshape(2 * N, J)
+    for c in range(n_chunks):
+        Wp[c, :, :min(w, J - c * w)] = W2[:, c * w:(c + 1) * w]
+    out = np.empty((n_frames, n_chunks * w))
     for rows, lo, width, M in blocks:
         if lo >= 0 and lo + width <= N:
-            Wk = W2[2 * lo:2 * (lo + width)]
+            take = slice(2 * lo, 2 * (lo + width))
         else:  # the band wraps around the period
-            Wk = W2[(2 * (np.arange(lo, lo + width) % N)[:, None] + np.arange(2)).ravel()]
-        out[rows] = _columns_product(M, Wk)
-    return out
+            take = (2 * (np.arange(lo, lo + width) % N)[:, None] + np.arange(2)).ravel()
+        for c in range(n_chunks):
+            out[rows, c * w:(c + 1) * w] = M @ Wp[c, take]
+    return out[:, :J]
 
 
 def _linear_scan(Phi, c0, c1):

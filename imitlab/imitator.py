@@ -108,6 +108,29 @@ def median_periodic(x, width: float) -> np.ndarray:
     return np.median(x[..., (np.arange(n)[:, None] + np.arange(-half, half + 1)) % n], axis=-1)
 
 
+def interp_periodic(x, xp, fp, period: float) -> np.ndarray:
+    """``np.interp(x[k], xp, fp[k], period=period)`` for every row k at once, to the bit.
+
+    Parameters
+    ----------
+    x : array_like (K, M)
+    xp : array_like (T,), increasing
+    fp : array_like (K, T)
+    """
+    x = np.asarray(x, dtype=float) % period  # what np.interp does with a period, step by step
+    xp = np.asarray(xp, dtype=float) % period
+    order = np.argsort(xp)
+    xp = xp[order]
+    fp = np.asarray(fp, dtype=float)[:, order]
+    xp = np.concatenate((xp[-1:] - period, xp, xp[0:1] + period))
+    fp = np.concatenate((fp[:, -1:], fp, fp[:, 0:1]), axis=1)
+    j = np.clip(np.searchsorted(xp, x, side="right") - 1, 0, len(xp) - 2)  # xp[j] <= x < xp[j + 1]
+    rows = np.arange(fp.shape[0])[:, None]
+    f0, f1 = fp[rows, j], fp[rows, j + 1]
+    slope = (f1 - f0) / (xp[j + 1] - xp[j])
+    return np.where(xp[j] == x, f0, slope * (x - xp[j]) + f0)
+
+
 def within_range(q, joint_names) -> np.ndarray:
     """``q`` (T, J) clipped to the robot's joint ranges: what the robot can perform (and eq. 16 measures)."""
     return np.clip(np.asarray(q, dtype=float), *limit_arrays(joint_names))
@@ -455,15 +478,20 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
     raw_all = np.stack(E) - np.stack(D)  # (K, T_A): every joint's E_A − D_recog, smoothed together
     width = config.offset_window * n_obs / config.n_states
     delta_all = smooth_periodic(median_periodic(raw_all, width) if config.offset_median else raw_all, width)
+    if config.amplitude == "observed":  # the mean is A's observed one (``shift``): E_A − D_recog adds only the shape
+        centred = [k for k in range(K) if pos[k] is not None]
+        delta_all[centred] -= delta_all[centred].mean(axis=1, keepdims=True)
+    by_period: dict = {}
+    for k in range(K):
+        if t0[k] != 0:  # Y_m is read at the primitive's phase, (t + t0) / τ: store delta there
+            by_period.setdefault(xis[k].period * scale[k], []).append(k)
+    for period, ks in by_period.items():
+        phases = np.arange(n_obs) / n_obs * period
+        x = (phases[None, :] - np.array([t0[k] for k in ks])[:, None]) % period
+        delta_all[ks] = interp_periodic(x, np.arange(n_obs) / config.obs_rate_hz, delta_all[ks], period)
     out = []
     for k, xi in enumerate(xis):
         Dk, Ek, raw_off, delta = D[k], E[k], raw_all[k], delta_all[k]
-        if config.amplitude == "observed" and pos[k] is not None:
-            delta = delta - delta.mean()  # the mean is A's observed one (``shift``): E_A − D_recog adds only the shape
-        if t0[k] != 0:  # Y_m is read at the primitive's phase, (t + t0) / τ: store delta there
-            period = xi.period * scale[k]
-            phases = np.arange(n_obs) / n_obs * period
-            delta = np.interp((phases - t0[k]) % period, np.arange(n_obs) / config.obs_rate_hz, delta, period=period)
         y_m = xi.y_m + shift[k] + delta if config.offset == "additive" else delta  # eq. 13
         xi_mod = xi.replace(tau=xi.tau * scale[k], y_m=y_m, r0=r0[k], t0=t0[k])  # eq. 12, 14
         steps[k].update({"states": states[k], "E": Ek, "D": Dk, "offset_raw": raw_off, "offset": delta,

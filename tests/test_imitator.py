@@ -409,3 +409,18 @@ def test_imitate_many_is_imitate_one_after_another(M, order, params):
     compare(a, b, a.imitate_many([M[x] for x in order], list(order)), [b.imitate(M[x], x) for x in order])
     more = "FA"  # more motions on top of that knowledge
     compare(a, b, a.imitate_many([M[x] for x in more]), [b.imitate(M[x]) for x in more])
+
+
+def test_interp_periodic_is_np_interp_row_by_row():
+    from imitlab.imitator import interp_periodic
+
+    rng = np.random.default_rng(0)
+    for trial in range(40):
+        T = int(rng.integers(5, 80))
+        period = float(rng.uniform(1, 10))
+        xp = np.sort(rng.uniform(0, period * 0.999, T)) if trial % 2 else np.arange(T) / 10.0
+        fp = rng.normal(size=(3, T))
+        x = rng.uniform(-20, 20, (3, 50))
+        x[:, :3] = xp[:3]  # exactly on the grid
+        want = np.stack([np.interp(x[k], xp, fp[k], period=period) for k in range(3)])
+        assert np.array_equal(interp_periodic(x, xp, fp, period), want)
