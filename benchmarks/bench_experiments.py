@@ -92,7 +92,7 @@ def bench_experiment(motions):
     return learned
 
 
-def bench_live(motions, learned, rounds: int = 3):
+def bench_live(motions, learned, rounds: int = 5):
     """A full recompute (pieces + Table II + Table III + all 5040 orders) for every (N, N_q) the
     live sliders of notebook 09 offer, each paired with hmmlearn alone fitting Table II's sequences."""
     from imitlab.viz.panels import LiveParametersPanel as P

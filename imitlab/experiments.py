@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import time
 from dataclasses import dataclass
@@ -299,6 +300,71 @@ def evaluate_orders(pieces: Pieces, orders) -> tuple[np.ndarray, np.ndarray]:
         Sum of all joint errors over the motions of the order (Table III's "Error").
     """
     orders = np.asarray(orders)
+    if pieces.scores.shape[1] <= _SUBSET_TABLE_MAX and orders.size:
+        return _evaluate_orders_by_subsets(pieces, orders)
+    return _evaluate_orders_direct(pieces, orders)
+
+
+#: Up to this many motions, evaluate_orders judges from a table over every subset of known motions.
+_SUBSET_TABLE_MAX = 10
+
+
+def _evaluate_orders_by_subsets(pieces: Pieces, orders):
+    """:func:`evaluate_orders` from tables over every set of known motions.
+
+    What eq. 8 and Th decide for joint j of motion a depends only on the set of motions j knows (its
+    best score and whether that is familiar), except which of several motions tied for the best score
+    is λ_recog: the one learned first (:func:`imitlab.imitator.judge`), read from each order at run
+    time.  So the judge runs once per (joint, motion, set), 2^X sets, instead of once per order and
+    position; each position of every order is then a few table look-ups (the same results as
+    :func:`_evaluate_orders_direct`, checked in the tests)."""
+    K, L = orders.shape
+    J, X = pieces.scores.shape[:2]
+    cfg = pieces.config
+    S, Lerr, Merr = pieces.scores, pieces.learned_err, pieces.modified_err  # (J, X, A), (J, A), (J, X, A)
+    member = ((np.arange(1 << X)[:, None] >> np.arange(X)) & 1).astype(bool)  # (sets, X)
+    safe = np.where(np.isnan(S), -np.inf, S).transpose(0, 2, 1)  # (J, A, X)
+    table = np.where(member[None, None], safe[:, :, None, :], -np.inf)  # (J, A, sets, X)
+    _, best_score, familiar = judge(table, cfg)  # (J, A, sets)
+    tied = member[None, None] & (table == best_score[..., None])
+    tie_bits = (tied * (1 << np.arange(X))).sum(axis=-1)  # the motions sharing the best score, as bits
+    lone = np.full(1 << X, -1)
+    lone[1 << np.arange(X)] = np.arange(X)  # the motion of a one-bit set
+    first = np.full((K, X), L)  # where each motion first comes in each order
+    for q in range(L - 1, -1, -1):
+        first[np.arange(K), orders[:, q]] = q
+    A = S.shape[2]
+    familiar, tie_bits, merr = familiar.ravel(), tie_bits.ravel(), Merr.ravel()  # looked up by flat index
+    jj = np.arange(J)[:, None]
+    known = np.zeros((J, K), dtype=np.int64)  # per joint and order, the motions learned so far (bits)
+    cost = np.zeros(K, dtype=int)
+    error = np.zeros(K)
+    for p in range(L):
+        a = orders[:, p]
+        if p:
+            at = (jj * A + a[None, :]) * (1 << X) + known
+            fam = familiar[at]
+            bits = tie_bits[at]
+            src = lone[bits]
+            ties = np.flatnonzero(src < 0)
+            if ties.size:  # several motions tied for the best score: the one learned first
+                k_t = ties % K
+                has = (bits.ravel()[ties][:, None] >> np.arange(X)) & 1
+                src.ravel()[ties] = np.argmin(np.where(has, first[k_t], L + 1), axis=1)
+        else:  # nothing known yet: every joint is learned
+            fam = np.zeros((J, K), dtype=bool)
+            src = np.broadcast_to(a, (J, K))
+        mod_err = merr[(jj * X + src) * A + a[None, :]]
+        learn = decide(fam, cfg, mod_err)
+        cost += learn.sum(axis=0)
+        error += np.where(learn, Lerr[:, a], mod_err).sum(axis=0)
+        known |= learn.astype(np.int64) << a[None, :]
+    return cost, error
+
+
+def _evaluate_orders_direct(pieces: Pieces, orders):
+    """:func:`evaluate_orders` position by position, judging every order's known motions (any number
+    of motions)."""
     K, L = orders.shape
     J = pieces.scores.shape[0]
     cfg = pieces.config
@@ -353,6 +419,14 @@ def order_rules(orders: list[str], universe: str) -> list[str]:
     return rules
 
 
+@functools.lru_cache(maxsize=32)
+def _permutations(universe: tuple, names: tuple) -> tuple:
+    """Every order of ``names`` as indices into ``universe`` (K, L) and as labels, made once."""
+    perms = np.array(list(itertools.permutations([universe.index(c) for c in names])))
+    perms.flags.writeable = False
+    return perms, tuple("".join(universe[i] for i in p) for p in perms.tolist())
+
+
 def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: int = 10, **params) -> dict:
     """Every order of ``names``: cost and summed error, the Pareto front and the best orders.
 
@@ -364,19 +438,17 @@ def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: i
     t0 = time.perf_counter()
     pieces = pieces or precompute(motions, names, **params)
     t1 = time.perf_counter()
-    sub = [pieces.names.index(c) for c in names]
-    perms = np.array(list(itertools.permutations(sub)))
+    perms, labels = _permutations(tuple(pieces.names), tuple(names))
     cost, error = evaluate_orders(pieces, perms)
     t2 = time.perf_counter()
-    labels = ["".join(pieces.names[i] for i in p) for p in perms]
     least = cost.min()
     best = [labels[i] for i in np.flatnonzero(cost == least)]
     front = pareto_front(cost, error)
     rank = np.lexsort((error, cost))[:top]
     return {
         "motions": "".join(names),
-        "orders": [{"order": lab, "cost": int(c), "error": round(float(e), 6)}
-                   for lab, c, e in zip(labels, cost, error, strict=False)],
+        "orders": [{"order": lab, "cost": c, "error": round(e, 6)}
+                   for lab, c, e in zip(labels, cost.tolist(), error.tolist(), strict=True)],
         "pareto": [{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in front],
         "best_cost": best,
         "top": [{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in rank],

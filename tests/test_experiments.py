@@ -312,3 +312,21 @@ def test_table3_costs_depend_on_the_order(pieces):
     best = t["best_cost"]
     assert all(o.index("B") < o.index("A") and o.index("B") < o.index("G") and o.index("D") < o.index("G")
                for o in best), best
+
+
+@pytest.mark.parametrize("threshold", [None, -60.0, -300.0])
+def test_subset_tables_judge_every_order_as_the_direct_loop(M, threshold):
+    """evaluate_orders' tables over every set of known motions give the costs and errors, to the bit,
+    of judging every order position by position: all 5040 orders, a subset's, orders with repeats
+    and ties of equal scores (constant joints), and verified reuse."""
+    import itertools
+
+    from imitlab.experiments import _evaluate_orders_by_subsets, _evaluate_orders_direct, at_threshold
+
+    for params in ({}, {"verify": True}):
+        base = precompute(M, min_threshold=-300, **params)
+        p = base if threshold is None else at_threshold(base, threshold)
+        for orders in (np.array(list(itertools.permutations(range(7)))),
+                       np.array(list(itertools.permutations([0, 1, 3, 6]))), np.array([[0, 1, 0, 2], [1, 1, 1, 1]])):
+            a, b = _evaluate_orders_by_subsets(p, orders), _evaluate_orders_direct(p, orders)
+            assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
