@@ -378,15 +378,7 @@ class MotionSymbol:
         o = np.asarray(obs)
         if o.ndim != 1:
             raise ValueError(f"a motion element vector is 1-D (T,), got shape {o.shape}")
-        if o.size == 0:
-            raise ValueError("empty motion element vector")
-        if not np.issubdtype(o.dtype, np.integer):
-            if not np.all(np.isfinite(o)) or np.any(o != np.round(o)):
-                raise ValueError("motion elements must be integer symbols")
-            o = o.astype(np.int64)
-        if o.min() < 0 or o.max() >= self.n_levels:
-            raise ValueError(f"motion elements must be in 0 … {self.n_levels - 1}, got {o.min()} … {o.max()}")
-        return o.astype(np.int64)
+        return _check_obs_batch(o[None], np.array([self.n_levels]))[0]
 
     def _fitted(self):
         if not hasattr(self, "emissionprob_"):
