@@ -90,9 +90,18 @@ def _warnings(page) -> int:
 
 def _kernel_ready(lab, timeout=120.0):
     """Wait until the page's kernel has started, is connected and idle."""
+    import urllib.error
+
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        live = [k for k in lab.api("GET", "kernels") if k["connections"] > 0]
+        try:
+            kernels = lab.api("GET", "kernels")
+        except urllib.error.HTTPError as e:  # jupyter_server can answer 500 while a kernel is still starting
+            if e.code < 500:
+                raise
+            time.sleep(0.5)
+            continue
+        live = [k for k in kernels if k["connections"] > 0]
         if live and all(k["execution_state"] == "idle" for k in live):
             return
         time.sleep(0.5)
