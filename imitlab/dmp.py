@@ -231,23 +231,30 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
 _PRODUCT_COLUMNS = 16
 
 
-def _columns_product(A, B) -> np.ndarray:
-    """A @ B, B's columns taken :data:`_PRODUCT_COLUMNS` at a time (the last group padded with zeros).
+def _column_chunks(B) -> np.ndarray:
+    """B (T, J) as its columns taken :data:`_PRODUCT_COLUMNS` at a time, the last chunk padded with
+    zeros: (chunks, T, width), each chunk contiguous.
 
     BLAS sums a column of a product in another order when it falls in a matrix's last, narrower block
     of columns, so a joint's ξ would depend on how many joints were fitted with it; products of one
-    width give every column the same arithmetic (a motion fitted alone or with every other one gets
-    the same ξ, to the bit)."""
+    width (:func:`_chunked_product`) give every column the same arithmetic (a motion fitted alone or
+    with every other one gets the same ξ, to the bit)."""
     T, J = B.shape
     w = _PRODUCT_COLUMNS
-    out = np.empty((A.shape[0], J))
-    block = np.zeros((T, w))
-    for s in range(0, J, w):
-        n = min(w, J - s)
-        block[:, :n] = B[:, s:s + n]
-        block[:, n:] = 0.0
-        out[:, s:s + n] = (A @ block)[:, :n]
-    return out
+    chunks = np.zeros((-(-J // w), T, w))
+    for c in range(len(chunks)):
+        chunks[c, :, :min(w, J - c * w)] = B[:, c * w:(c + 1) * w]
+    return chunks
+
+
+def _chunked_product(A, chunks, take=slice(None)) -> np.ndarray:
+    """A @ B[take] from B's :func:`_column_chunks`, one product per chunk: (A's rows, chunks × width)."""
+    return np.concatenate([A @ chunk[take] for chunk in chunks], axis=1)
+
+
+def _columns_product(A, B) -> np.ndarray:
+    """A @ B in products of one width (:func:`_column_chunks`)."""
+    return _chunked_product(A, _column_chunks(B))[:, :B.shape[1]]
 
 
 @functools.lru_cache(maxsize=16)
@@ -568,23 +575,17 @@ def _phase_band(n_frames: int, dt: float, tau: float, n_kernels: int):
 
 def _forcing(blocks, W, n_frames: int) -> np.ndarray:
     """Σ_i ψ̃_i (w_i1 cos φ + w_i2 sin φ) at every frame for W (N, 2, J): the banded product of
-    :func:`_phase_band`, block by block, in products of one width (:func:`_columns_product`, so that a
+    :func:`_phase_band`, block by block, in products of one width (:func:`_column_chunks`, so that a
     joint's forcing does not depend on the others)."""
     N, _, J = W.shape
-    w = _PRODUCT_COLUMNS
-    n_chunks = -(-J // w)
-    Wp = np.zeros((n_chunks, 2 * N, w))  # the joints in chunks of one width, zero-padded, each contiguous
-    W2 = W.reshape(2 * N, J)
-    for c in range(n_chunks):
-        Wp[c, :, :min(w, J - c * w)] = W2[:, c * w:(c + 1) * w]
-    out = np.empty((n_frames, n_chunks * w))
+    chunks = _column_chunks(W.reshape(2 * N, J))  # the joints in chunks of one width, each contiguous
+    out = np.empty((n_frames, chunks.shape[0] * chunks.shape[2]))
     for rows, lo, width, M in blocks:
         if lo >= 0 and lo + width <= N:
             take = slice(2 * lo, 2 * (lo + width))
         else:  # the band wraps around the period
             take = (2 * (np.arange(lo, lo + width) % N)[:, None] + np.arange(2)).ravel()
-        for c in range(n_chunks):
-            out[rows, c * w:(c + 1) * w] = M @ Wp[c, take]
+        out[rows] = _chunked_product(M, chunks, take)
     return out[:, :J]
 
 
