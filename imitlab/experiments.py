@@ -42,6 +42,7 @@ from .imitator import (
 from .joints import JOINT_NAMES
 from .paper import MOTIONS, PAPER, table2_grid
 from .symbols import decode_many
+from .ties import DEG_TIE, LOG_P_TIE, rank_stable, tied_with
 
 __all__ = ["table2", "table3", "precompute", "Pieces", "recompute", "at_threshold", "evaluate_orders",
            "decisions_at", "fig6", "all_orders", "pareto_front",
@@ -326,7 +327,7 @@ def _evaluate_orders_by_subsets(pieces: Pieces, orders):
     safe = np.where(np.isnan(S), -np.inf, S).transpose(0, 2, 1)  # (J, A, X)
     table = np.where(member[None, None], safe[:, :, None, :], -np.inf)  # (J, A, sets, X)
     _, best_score, familiar = judge(table, cfg)  # (J, A, sets)
-    tied = member[None, None] & (table == best_score[..., None])
+    tied = member[None, None] & tied_with(table, best_score[..., None], LOG_P_TIE)  # as judge ties them
     tie_bits = (tied * (1 << np.arange(X))).sum(axis=-1)  # the motions sharing the best score, as bits
     lone = np.full(1 << X, -1)
     lone[1 << np.arange(X)] = np.arange(X)  # the motion of a one-bit set
@@ -393,18 +394,18 @@ def pareto_front(cost, error) -> np.ndarray:
 
     An order is on the front when no other order has a lower-or-equal cost and a lower-or-equal
     error, one of them strictly lower.  **Ties:** orders with the same cost and the same error
-    (within 1e-12) are one point of the front, and the first of them in the input stands for it, so
-    the front has one order per point.  The indices come in order of increasing cost (and
+    (within :data:`imitlab.ties.DEG_TIE`) are one point of the front, and the first of them in the
+    input stands for it, so the front has one order per point.  The indices come in order of increasing cost (and
     decreasing error).  This is the one definition: ``all_orders`` and notebook 09's exercise
     (:func:`imitlab.course.nb09.check_pareto`) use it.
     """
     cost, error = np.asarray(cost), np.asarray(error, dtype=float)
-    # sort by cost, then by error rounded to the tie tolerance: lexsort is stable, so among tied orders
-    # the first in the input comes first (a last-digit difference of a float sum does not reorder them)
-    idx = np.lexsort((np.round(error / 1e-12) * 1e-12, cost))
+    # by cost, then by error, errors within the tie tolerance in input order (imitlab.ties): a last-digit
+    # difference of a float sum does not reorder tied orders
+    idx = rank_stable(cost, error, DEG_TIE)
     front, best = [], np.inf
     for i in idx:
-        if error[i] < best - 1e-12:
+        if error[i] < best - DEG_TIE:
             front.append(int(i))
             best = error[i]
     return np.array(front, dtype=int)
@@ -444,7 +445,7 @@ def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: i
     least = cost.min()
     best = [labels[i] for i in np.flatnonzero(cost == least)]
     front = pareto_front(cost, error)
-    rank = np.lexsort((error, cost))[:top]
+    rank = rank_stable(cost, error, DEG_TIE)[:top]
     return {
         "motions": "".join(names),
         "orders": [{"order": lab, "cost": c, "error": round(e, 6)}

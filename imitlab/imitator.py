@@ -65,6 +65,7 @@ from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .motion import Motion
 from .symbols import MotionSymbol, decode_many, fit_symbols, soften_many
+from .ties import DEG_TIE, LOG_P_TIE, first_max, first_min
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
            "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "modify_many", "prefill_references",
@@ -225,9 +226,10 @@ def judge(scores, config: ImitatorConfig):
     Returns
     -------
     best : ndarray (...) of int
-        Index of λ_recog.  Ties go to the lowest index, the motion learned first.
+        Index of λ_recog.  Scores within :data:`imitlab.ties.LOG_P_TIE` of the best are tied, and
+        ties go to the lowest index, the motion learned first.
     best_score : ndarray (...)
-        Its score (−inf when nothing is known).
+        The best score (−inf when nothing is known).
     familiar : ndarray (...) of bool
         ``best_score >= Th_familiar`` (§III-A: otherwise the joint goes to the learning part).
     """
@@ -236,8 +238,8 @@ def judge(scores, config: ImitatorConfig):
         shape = scores.shape[:-1]
         return np.zeros(shape, dtype=int), np.full(shape, -np.inf), np.zeros(shape, dtype=bool)
     safe = np.where(np.isnan(scores), -np.inf, scores)
-    best = np.argmax(safe, axis=-1)  # first maximum: the earliest learned motion
-    best_score = np.take_along_axis(safe, best[..., None], axis=-1)[..., 0]
+    best = first_max(safe, LOG_P_TIE)  # the earliest learned of the motions tied for the best (imitlab.ties)
+    best_score = np.max(safe, axis=-1)  # the best score itself, whichever of the tied it belongs to
     return best, best_score, best_score >= config.threshold
 
 
@@ -438,7 +440,7 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
                 P = np.stack([pos[k] for k in ks])  # (G, T_A)
                 dev = np.ascontiguousarray(np.abs(P[:, None, :] - cand.transpose(2, 0, 1)))  # (G, candidates, T_A)
                 errs = dev.mean(axis=2)  # eq. 16 of each shift, each over its own row
-                best = cands[np.argmin(errs, axis=1)]
+                best = cands[first_min(errs, DEG_TIE, axis=1)]  # ties: the earliest candidate (imitlab.ties)
                 moved = np.flatnonzero(best != 0)
                 if moved.size:
                     shifted = sample_periodic(dense[:, moved], period, t_obs[:, None] + best[moved][None, :])

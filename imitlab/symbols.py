@@ -40,6 +40,7 @@ import numpy as np
 
 from .baum_welch import fit_left_to_right
 from .config import EMISSION_FLOOR, TRANSITION_FLOOR, ImitatorConfig, validated
+from .ties import LOG_P_TIE, first_max
 
 __all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch", "decode_many", "expected_elements",
            "fit_symbols", "apply_floors", "FIT_BACKEND", "FIT_BACKENDS", "posteriors", "soften_many"]
@@ -185,7 +186,13 @@ def viterbi_batch(obs, startprob, transmat, emissionprob, *, complete_pass: bool
 
 
 def _viterbi_logs(o, log_pi, log_stay, log_next, log_emission, *, complete_pass: bool):
-    """:func:`viterbi_batch` from the logarithms: π (B, N), a_ii (B, N), a_i,i+1 (B, N − 1), B (B, N, N_q)."""
+    """:func:`viterbi_batch` from the logarithms: π (B, N), a_ii (B, N), a_i,i+1 (B, N − 1), B (B, N, N_q).
+
+    Each state's back pointer **stays unless coming from the previous state is better by more than**
+    :data:`imitlab.ties.LOG_P_TIE`, and a path that may end anywhere ends in the first state within it
+    of the best: two equally likely predecessors give the same path on every machine
+    (:mod:`imitlab.ties`).  log P is the exact maximum either way.
+    """
     B, T = o.shape
     N = log_pi.shape[-1]
     # state-major layout (…, N, B): every slice of the recursion is contiguous
@@ -195,16 +202,18 @@ def _viterbi_logs(o, log_pi, log_stay, log_next, log_emission, *, complete_pass:
     delta = log_pi.T + logB[0]  # (N, B)
     back = np.zeros((T, N, B), dtype=bool)  # True: came from the previous state
     stay = np.empty((N, B))
+    stay_tied = np.empty((N, B))
     move = np.full((N, B), -np.inf)
     for t in range(1, T):
         np.add(delta, log_stay, out=stay)
         np.add(delta[:-1], log_next, out=move[1:])
-        np.greater(move, stay, out=back[t])  # ties stay
+        np.add(stay, LOG_P_TIE, out=stay_tied)
+        np.greater(move, stay_tied, out=back[t])  # ties (within LOG_P_TIE) stay
         np.maximum(move, stay, out=delta)
         delta += logB[t]
     rows = np.arange(B)
-    end = np.full(B, N - 1) if complete_pass else np.argmax(delta, axis=0)
-    log_prob = delta[end, rows]
+    end = np.full(B, N - 1) if complete_pass else first_max(delta, LOG_P_TIE, axis=0)
+    log_prob = delta[end, rows] if complete_pass else np.max(delta, axis=0)
     states = np.empty((B, T), dtype=np.int64)
     s = end.copy()
     for t in range(T - 1, -1, -1):

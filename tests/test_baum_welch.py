@@ -8,7 +8,10 @@ import pytest
 from imitlab.baum_welch import fit_left_to_right, left_to_right_diagonals
 from imitlab.symbols import MotionSymbol, apply_floors, fit_symbols, left_to_right_transmat
 
+from .tolerances import assert_same_decisions, assert_same_path_or_tie
+
 pytest.importorskip("hmmlearn")
+pytestmark = pytest.mark.precision
 
 REL = 1e-9
 
@@ -42,7 +45,7 @@ def _compare(sym, seqs):
         assert res.converged[b] == ref.monitor_.converged
         np.testing.assert_allclose(res.transmat[b], ref.transmat_, rtol=0, atol=REL)
         np.testing.assert_allclose(res.emissionprob[b], ref.emissionprob_, rtol=0, atol=REL)
-        np.testing.assert_array_equal(res.startprob[b], ref.startprob_)
+        np.testing.assert_allclose(res.startprob[b], ref.startprob_, rtol=0, atol=REL)
     return res
 
 
@@ -109,7 +112,7 @@ def test_motion_symbol_backends_give_the_same_symbol(table2_sequences):
         lx, px = x.decode(seqs[0])
         ly, py = y.decode(seqs[0])
         assert abs(lx - ly) <= REL * abs(ly)
-        np.testing.assert_array_equal(px, py)
+        assert_same_path_or_tie(y, seqs[0], px, py)
 
 
 def test_initial_emissions_are_the_even_split_histograms():
@@ -119,7 +122,7 @@ def test_initial_emissions_are_the_even_split_histograms():
     ref = np.full((4, 5), 1e-3)
     for k in range(4):
         ref[k] += np.bincount(o[bounds[k]:bounds[k + 1]], minlength=5)
-    np.testing.assert_array_equal(sym.initial_params(o)[2], ref / ref.sum(axis=1, keepdims=True))
+    np.testing.assert_allclose(sym.initial_params(o)[2], ref / ref.sum(axis=1, keepdims=True), rtol=1e-15, atol=0)
 
 
 def test_bad_input_is_refused():
@@ -134,8 +137,8 @@ def test_bad_input_is_refused():
     with pytest.raises(ValueError, match="backend"):
         fit_symbols([MotionSymbol()], [np.zeros(30, int)], backend="cuda")
     stay, nxt = left_to_right_diagonals(A)
-    np.testing.assert_array_equal(stay, [0.5, 0.5, 1.0])
-    np.testing.assert_array_equal(nxt, [0.5, 0.5])
+    np.testing.assert_allclose(stay, [0.5, 0.5, 1.0], rtol=1e-15, atol=0)
+    np.testing.assert_allclose(nxt, [0.5, 0.5], rtol=1e-15, atol=0)
 
 
 def test_underflow_is_an_error_as_in_hmmlearn():
@@ -178,7 +181,7 @@ def test_table2_table3_and_every_order_decide_the_same(both_pieces):
         orders = np.array(list(itertools.permutations(idx)))
         ca, ea = evaluate_orders(a, orders)
         cb, eb = evaluate_orders(b, orders)
-        np.testing.assert_array_equal(ca, cb)
+        assert_same_decisions(ca, cb)
         np.testing.assert_allclose(ea, eb, rtol=1e-9)
 
 

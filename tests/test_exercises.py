@@ -237,6 +237,7 @@ def test_unanswered_exercises_say_so():
     assert "function itself" in ex.check_phase(3.0).message
 
 
+@pytest.mark.precision
 def test_the_underflow_case_really_underflows_without_rescaling():
     """The forward check's long sequence: P(O | λ) is below the smallest double, so an unscaled α is 0."""
     start, A, B, O = nb04._model(800)

@@ -290,7 +290,7 @@ def test_variants_hold_on_another_draw_of_the_sensor_noise(tmp_path):
     report = make_all(tmp_path, seed_offset=100)
     assert all(r["upright"] for r in report.values())
     M2 = load_gymnastics(tmp_path)
-    assert not np.array_equal(M2["B"].q, load_gymnastics()["B"].q)  # another draw of the noise
+    assert np.abs(M2["B"].q - load_gymnastics()["B"].q).max() > 0.05  # another draw of the noise (σ = 0.1°)
     _check_variants(reuse_variants(M2), M2)
 
 

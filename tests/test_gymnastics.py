@@ -110,13 +110,24 @@ def test_performed_upright_in_physics(M, s):
 
 
 @pytest.mark.slow
+@pytest.mark.precision
 def test_regenerating_gives_identical_bytes(tmp_path):
+    """Two regenerations on this machine give the same bytes; against the committed files (made on
+    another machine, whose vector units may change the last bits of a sine or a product) every angle
+    agrees within two units of the last written digit (0.001°)."""
+    from imitlab.motion import load_motion
+
     for run in ("first", "second"):
         report = make_all(tmp_path / run)
         for s in EXERCISES:
-            assert filecmp.cmp(tmp_path / run / f"{s}.csv", data_dir() / "radio_gymnastics" / f"{s}.csv",
-                               shallow=False), (run, s)
             assert report[s]["upright"], (run, s)
+    for s in EXERCISES:
+        assert filecmp.cmp(tmp_path / "first" / f"{s}.csv", tmp_path / "second" / f"{s}.csv", shallow=False), s
+        made = load_motion(tmp_path / "first" / f"{s}.csv")
+        kept = load_motion(data_dir() / "radio_gymnastics" / f"{s}.csv")
+        assert made.q.shape == kept.q.shape and made.joint_names == kept.joint_names, s
+        np.testing.assert_allclose(made.t, kept.t, rtol=0, atol=1e-9, err_msg=s)
+        np.testing.assert_allclose(made.q, kept.q, rtol=0, atol=0.002, err_msg=s)
 
 
 @pytest.fixture(scope="module")
@@ -127,6 +138,7 @@ def faithful_table2(M):
 
 
 @pytest.mark.slow
+@pytest.mark.precision
 def test_table2_pattern_under_faithful_recognition(faithful_table2):
     t = faithful_table2
     assert t["learning_cost"]["A"] == 17
@@ -142,6 +154,7 @@ def test_table2_pattern_under_faithful_recognition(faithful_table2):
 
 
 @pytest.mark.slow
+@pytest.mark.precision
 def test_modified_driving_joints_within_fig7s_bound(faithful_table2):
     modified = [f for f in faithful_table2["fig7"] if f["modified"]]
     assert modified
@@ -198,6 +211,7 @@ def test_reused_moving_joints_are_similar_motions_not_copies(M, faithful_table2)
     assert not copies, copies
 
 
+@pytest.mark.precision
 def test_pchip_targets_equal_scipys_pchip():
     """gymnastics' own PCHIP (so that the CLI need not import scipy.interpolate) is scipy's, with
     the end slopes at rest, on C's keyframes and on random ones with flat stretches."""
