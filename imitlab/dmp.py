@@ -121,6 +121,11 @@ class PrimitiveData:
         Phase shift in seconds: a rollout at time t shows the limit cycle at time t + t0 (0 when
         learned; the modifying part aligns a modified primitive's phase with the instructed motion
         within a quarter of an observation frame, see :func:`imitlab.imitator.modify`).
+    warp : ndarray or None
+        A phase that follows the instruction (beyond the paper): a per-frame phase shift in seconds
+        spread over one period like a per-frame Y_m, so that a rollout at time t shows the limit cycle
+        at t + t0 + warp(t) — a tempo that changes within the motion (:mod:`imitlab.alignment`).
+        None: the constant tempo of eq. 3, φ = t / τ.
     """
 
     weights: np.ndarray
@@ -132,6 +137,7 @@ class PrimitiveData:
     alpha_z: float = ALPHA_Z
     beta_z: float = BETA_Z
     t0: float = 0.0
+    warp: np.ndarray | None = field(default=None, compare=False)
     meta: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -155,18 +161,22 @@ class PrimitiveData:
         return new
 
     def to_arrays(self) -> dict:
-        return {"weights": np.asarray(self.weights), "r0": np.array(self.r0), "tau": np.array(self.tau),
-                "y_m": np.asarray(self.y_m, dtype=float), "y0": np.array(self.y0), "z0": np.array(self.z0),
-                "gains": np.array([self.alpha_z, self.beta_z]), "t0": np.array(self.t0)}
+        out = {"weights": np.asarray(self.weights), "r0": np.array(self.r0), "tau": np.array(self.tau),
+               "y_m": np.asarray(self.y_m, dtype=float), "y0": np.array(self.y0), "z0": np.array(self.z0),
+               "gains": np.array([self.alpha_z, self.beta_z]), "t0": np.array(self.t0)}
+        if self.warp is not None:
+            out["warp"] = np.asarray(self.warp, dtype=float)
+        return out
 
     @classmethod
     def from_arrays(cls, a: dict, meta=None) -> PrimitiveData:
         ym = np.asarray(a["y_m"], dtype=float)
         g = np.asarray(a["gains"], dtype=float)
-        t0 = float(a["t0"]) if "t0" in a else 0.0  # files before issue 17 have no phase shift
+        t0 = float(a["t0"]) if "t0" in a else 0.0  # older files have no phase shift
+        warp = np.asarray(a["warp"], dtype=float) if "warp" in a else None
         return cls(np.asarray(a["weights"], dtype=float), float(a["r0"]), float(a["tau"]),
                    float(ym) if ym.ndim == 0 else ym, float(a["y0"]), float(a["z0"]),
-                   float(g[0]), float(g[1]), t0, meta=dict(meta or {}))  # a third gain (μ) in old files is unused
+                   float(g[0]), float(g[1]), t0, warp, meta=dict(meta or {}))  # a third gain (μ) in old files is unused
 
 
 _PRIMITIVE_FIELDS = frozenset(f.name for f in dataclasses.fields(PrimitiveData))
@@ -353,7 +363,7 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
         raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
     substeps = int(substeps)
     xis = list(xis)
-    if any(x.t0 != 0 for x in xis):
+    if any(x.t0 != 0 or x.warp is not None for x in xis):
         return _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, substeps)
     if substeps > 1 and n_frames > 1:
         n_fine = (n_frames - 1) * substeps + 1
@@ -491,24 +501,31 @@ def period_table(xis, *, r0=None, y_m=None, y_start=None, z_start=None, n_dense:
 def _ym_many(xs, t, period) -> np.ndarray:
     """The offsets of several ξ at times ``t`` (M,) or (M, G): each one's y_m, or its per-frame Y_m
     spread over one period (eq. 13), those of one length interpolated together; (M, G)."""
+    return _per_frame_many([x.y_m for x in xs], t, period)
+
+
+def _per_frame_many(values, t, period) -> np.ndarray:
+    """Several per-frame quantities at times ``t`` (M,) or (M, G): each a constant, or a sequence spread
+    over one period and read with wrap-around, those of one length interpolated together; (M, G)."""
     t = np.asarray(t, dtype=float)
-    out = np.empty((t.shape[0], len(xs)))
+    out = np.empty((t.shape[0], len(values)))
     by_length: dict = {}
-    for g, x in enumerate(xs):
-        if np.ndim(x.y_m) == 0:
-            out[:, g] = float(x.y_m)
+    for g, v in enumerate(values):
+        if np.ndim(v) == 0:
+            out[:, g] = float(v)
         else:
-            by_length.setdefault(len(x.y_m), []).append(g)
+            by_length.setdefault(len(v), []).append(g)
     for L, gs in by_length.items():
-        seqs = np.stack([np.asarray(xs[g].y_m, dtype=float) for g in gs], axis=1)  # (L, G')
+        seqs = np.stack([np.asarray(values[g], dtype=float) for g in gs], axis=1)  # (L, G')
         tg = t if t.ndim == 1 else t[:, gs]
         out[:, gs] = sample_periodic(seqs, L, (tg / period) % 1.0 * L)
     return out
 
 
 def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, substeps):
-    """:func:`rollout` when some ξ have a phase shift t0: those are rolled out over one period
-    densely from their start on the limit cycle and read at t + t0; the offset acts on the output."""
+    """:func:`rollout` when some ξ have a phase shift t0 or a warp: those are rolled out over one period
+    densely from their start on the limit cycle and read at t + t0 (+ warp(t)); the offset acts on the
+    output, read at the same phase."""
     if offset_mode != "output":
         raise ValueError("a phase-shifted primitive (t0 != 0) needs offset_mode='output'")
     J = len(xis)
@@ -516,13 +533,13 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
     amp = None if r0 is None else np.broadcast_to(np.asarray(r0, float), (J,))
     xis = [x.replace(tau=x.tau * ts[k], r0=x.r0 if amp is None else float(amp[k])) for k, x in enumerate(xis)]
     out = np.empty((n_frames, J))
-    plain = [k for k, x in enumerate(xis) if x.t0 == 0]
+    plain = [k for k, x in enumerate(xis) if x.t0 == 0 and x.warp is None]
     if plain:
         out[:, plain] = rollout([xis[k] for k in plain], n_frames, dt, offset_mode=offset_mode, substeps=substeps)
     t = np.arange(n_frames) * dt
     by_period: dict = {}
     for k, x in enumerate(xis):
-        if x.t0 != 0:
+        if x.t0 != 0 or x.warp is not None:
             by_period.setdefault(float(x.period), []).append(k)
     for period, ks in by_period.items():  # one table per period (a motion's joints share it)
         group = [xis[k] for k in ks]
@@ -531,6 +548,9 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
         dense = period_table(group, y_m=np.zeros(len(ks)), y_start=np.array([x.y0 for x in group]) - ym0,
                              substeps=substeps)
         ts_k = t[:, None] + np.array([x.t0 for x in group])[None, :]  # (T, G): each read at t + t0
+        warped = [g for g, x in enumerate(group) if x.warp is not None]
+        if warped:  # + warp(t), the per-frame phase shift spread over one period
+            ts_k[:, warped] += _per_frame_many([group[g].warp for g in warped], t, period)
         out[:, ks] = sample_periodic(dense, period, ts_k) + _ym_many(group, ts_k, period)
     return out + np.asarray(y_m_shift, float)
 

@@ -615,37 +615,10 @@ DRIVING_MIN_DEG = 10.0
 
 
 def variant_motion(motion, tempo: float = 1.0, amplitude: float = 1.0, name: str | None = None):
-    """A faster or slower, larger or smaller performance of ``motion``.
+    """A faster or slower, larger or smaller performance of ``motion``: :func:`imitlab.variation.tempo_amplitude`."""
+    from .variation import tempo_amplitude
 
-    Parameters
-    ----------
-    motion : Motion
-        One period.
-    tempo : float
-        > 1 is faster: the variant lasts 1 / tempo as long (``round(T / tempo)`` frames at the same
-        rate, linearly interpolated).
-    amplitude : float
-        Every joint scaled about its own mean by this factor, then clipped to the joint's range.
-    name : str, optional
-        Default ``motion.name + "v"``.
-
-    Raises
-    ------
-    ValueError
-        For a factor that is not a positive finite number, naming it.
-    """
-    from .motion import Motion
-
-    for what, v in (("tempo", tempo), ("amplitude", amplitude)):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
-            raise ValueError(f"the {what} factor must be a positive number, got {v!r}")
-    k = 1.0 / float(tempo)  # duration factor
-    t2 = np.arange(int(round(len(motion.t) * k))) / motion.rate_hz
-    if len(t2) < 4:
-        raise ValueError(f"tempo ×{tempo:g} leaves {len(t2)} frames of {motion.name!r}; too few")
-    q2 = np.column_stack([np.interp(t2 / k, motion.t - motion.t[0], motion.q[:, j]) for j in range(motion.q.shape[1])])
-    mean = q2.mean(axis=0)
-    return Motion(name or motion.name + "v", t2, mean + float(amplitude) * (q2 - mean), motion.joint_names, clip=True)
+    return tempo_amplitude(motion, tempo, amplitude, name)
 
 
 def reuse_variants(motions=None, variants=DEFAULT_VARIANTS, order=MOTIONS, config=None, **params) -> dict:

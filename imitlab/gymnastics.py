@@ -38,7 +38,8 @@ from .motion import Motion
 from .paper import MOTIONS
 from .paths import data_dir
 
-__all__ = ["TEMPO_BPM", "EXERCISES", "Exercise", "targets", "driving_joints", "make_motion", "make_all",
+__all__ = ["TEMPO_BPM", "EXERCISES", "Exercise", "targets", "jittered_keyframes", "driving_joints", "make_motion",
+           "make_all",
            "load_gymnastics", "RATE_HZ", "NOISE_DEG", "SEEDS"]
 
 #: Radio Taiso No. 1 is played at about 90–100 beats a minute; one count is one beat.
@@ -226,18 +227,38 @@ EXERCISES = {
 }
 
 
-def targets(symbol: str, rate_hz: float = 200.0, tempo_bpm: float = TEMPO_BPM) -> Motion:
+def jittered_keyframes(symbol: str, seed: int, pose: float = 0.1, counts: float = 0.1) -> tuple:
+    """The keyframes of one exercise as a person (or the robot) performs it again: every angle of
+    every keyframe scaled by U(1 − ``pose``, 1 + ``pose``) and every keyframe moved by
+    U(−``counts``, ``counts``) counts (the first and the last stay), from
+    ``numpy.random.default_rng(seed)``; angles kept within the joints' ranges."""
+    from .joints import limit_arrays
+
+    rng = np.random.default_rng(seed)
+    lo, hi = limit_arrays(JOINT_NAMES)
+    lim = {n: (a + 0.01, b - 0.01) for n, a, b in zip(JOINT_NAMES, lo, hi, strict=True)}
+    keys = EXERCISES[symbol].keyframes
+    out = []
+    for i, (c, p) in enumerate(keys):
+        c2 = c if i in (0, len(keys) - 1) else c + rng.uniform(-counts, counts)
+        out.append((c2, {k: float(np.clip(v * rng.uniform(1 - pose, 1 + pose), *lim[k])) for k, v in p.items()}))
+    return tuple(sorted(out, key=lambda kf: kf[0]))
+
+
+def targets(symbol: str, rate_hz: float = 200.0, tempo_bpm: float = TEMPO_BPM, keyframes=None) -> Motion:
     """The choreographed servo targets of one exercise.
 
     ``easing="cosine"``: every joint eases along a half cosine from one keyframe to the next and
     stops at each (a pose on every beat).  ``easing="pchip"``: a shape-preserving cubic through
     the keyframes (scipy's PCHIP), which stops only where a joint turns and passes through the
     keyframes of a continuous swing (an arm circle, arms raised through a middle pose).
+    ``keyframes`` replaces the exercise's own (e.g. :func:`jittered_keyframes`).
     """
     ex = EXERCISES[symbol]
+    keyframes = ex.keyframes if keyframes is None else keyframes
     beat = 60.0 / tempo_bpm
-    key_t = np.array([c * beat for c, _ in ex.keyframes])
-    key_q = np.array([[pose.get(n, 0.0) for n in JOINT_NAMES] for _, pose in ex.keyframes])
+    key_t = np.array([c * beat for c, _ in keyframes])
+    key_q = np.array([[pose.get(n, 0.0) for n in JOINT_NAMES] for _, pose in keyframes])
     t = np.arange(int(np.floor(key_t[-1] * rate_hz + 1e-9)) + 1) / rate_hz
     if ex.easing == "pchip":
         return Motion(f"{symbol}_targets", t, _pchip_at_rest(key_t, key_q, t))
@@ -285,14 +306,16 @@ def _driving_joints(symbol: str, min_range_deg: float) -> tuple:
     return tuple(n for i, n in enumerate(m.joint_names) if np.ptp(m.q[:, i]) >= min_range_deg)
 
 
-def make_motion(symbol: str, *, rate_hz: float = RATE_HZ, noise_deg: float = NOISE_DEG, seed_offset: int = 0):
+def make_motion(symbol: str, *, rate_hz: float = RATE_HZ, noise_deg: float = NOISE_DEG, seed_offset: int = 0,
+                jitter: int | None = None):
     """Perform one exercise in physics and record it.  Returns ``(Motion, SimResult)``.
 
     ``seed_offset`` shifts the sensor-noise seed (:data:`SEEDS`): another recording of the same
-    performance, for checking that a result does not hang on one draw of the noise."""
+    performance, for checking that a result does not hang on one draw of the noise.  ``jitter``
+    (a seed) performs it again as a person would: :func:`jittered_keyframes` with its defaults."""
     from .sim import perform
 
-    tgt = targets(symbol)
+    tgt = targets(symbol, keyframes=None if jitter is None else jittered_keyframes(symbol, jitter))
     res = perform(tgt.t, tgt.q, record_hz=rate_hz, noise_deg=noise_deg, seed=SEEDS[symbol] + int(seed_offset))
     q = np.round(res.q, 3) + 0.0  # potentiometer readings, to a thousandth of a degree (no -0.0)
     t = np.round(res.t, 6)

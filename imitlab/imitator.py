@@ -59,77 +59,27 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
-from .dmp import PrimitiveData, fit_primitives, period_table, rollout, sample_periodic
+from .dmp import PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
 from .joints import limit_arrays
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
+from .modifying import (
+    PHASE_ALIGN_FRAMES,
+    interp_periodic,
+    median_periodic,
+    modify,
+    modify_many,
+    prefill_references,
+    smooth_periodic,
+)
 from .motion import Motion
 from .symbols import MotionSymbol, decode_many, fit_symbols, soften_many
-from .ties import DEG_TIE, LOG_P_TIE, first_max, first_min
+from .ties import LOG_P_TIE, first_max
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
            "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "modify_many", "prefill_references",
-           "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES"]
-
-
-#: How far the modifying part may shift a primitive's phase (``phase_align``), in observation frames.
-PHASE_ALIGN_FRAMES = 0.25
-
-
-def smooth_periodic(x, width: float) -> np.ndarray:
-    """Centred moving average over ``width`` frames (fractional widths allowed), wrapping around
-    the period (the last axis: ``x`` may hold several sequences of one length, one a row)."""
-    x = np.asarray(x, dtype=float)
-    if width <= 1:
-        return x.copy()
-    half = width / 2
-    k = np.arange(-int(np.ceil(half)), int(np.ceil(half)) + 1)
-    w = np.clip(half + 0.5 - np.abs(k), 0, 1)
-    w /= w.sum()
-    n = x.shape[-1]
-    if n <= len(k):
-        return np.repeat(np.ascontiguousarray(x).mean(axis=-1, keepdims=True), n, axis=-1)
-    out = np.zeros(x.shape)
-    for shift, wk in zip(k, w, strict=True):  # tap by tap: one order of the sum for every row
-        if wk:
-            out += wk * np.roll(x, -shift, axis=-1)
-    return out
-
-
-def median_periodic(x, width: float) -> np.ndarray:
-    """Centred running median over the odd number of frames nearest ``width`` (at least 3), wrapping
-    around the period (the last axis, as :func:`smooth_periodic`): a difference that lasts less than
-    half the window is dropped."""
-    x = np.asarray(x, dtype=float)
-    k = max(3, int(round(width)) // 2 * 2 + 1)
-    n = x.shape[-1]
-    if n < k or width <= 1:
-        return x.copy()
-    half = k // 2
-    return np.median(x[..., (np.arange(n)[:, None] + np.arange(-half, half + 1)) % n], axis=-1)
-
-
-def interp_periodic(x, xp, fp, period: float) -> np.ndarray:
-    """``np.interp(x[k], xp, fp[k], period=period)`` for every row k at once, to the bit.
-
-    Parameters
-    ----------
-    x : array_like (K, M)
-    xp : array_like (T,), increasing
-    fp : array_like (K, T)
-    """
-    x = np.asarray(x, dtype=float) % period  # what np.interp does with a period, step by step
-    xp = np.asarray(xp, dtype=float) % period
-    order = np.argsort(xp)
-    xp = xp[order]
-    fp = np.asarray(fp, dtype=float)[:, order]
-    xp = np.concatenate((xp[-1:] - period, xp, xp[0:1] + period))
-    fp = np.concatenate((fp[:, -1:], fp, fp[:, 0:1]), axis=1)
-    j = np.clip(np.searchsorted(xp, x, side="right") - 1, 0, len(xp) - 2)  # xp[j] <= x < xp[j + 1]
-    rows = np.arange(fp.shape[0])[:, None]
-    f0, f1 = fp[rows, j], fp[rows, j + 1]
-    slope = (f1 - f0) / (xp[j + 1] - xp[j])
-    return np.where(xp[j] == x, f0, slope * (x - xp[j]) + f0)
+           "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES", "PHASE_ALIGN_FRAMES", "smooth_periodic",
+           "median_periodic", "interp_periodic"]
 
 
 def within_range(q, joint_names) -> np.ndarray:
@@ -313,211 +263,6 @@ class Decision:
 
     def __str__(self):
         return self.notation
-
-
-# -- the modifying part (§III-C): eq. 10–14 --------------------------------------------------------
-def modify(entry: LearnedMotion, states, n_obs: int, joint: str, config: ImitatorConfig,
-           elements: MotionElements, cache: dict | None = None, *, pos=None, duration_s: float | None = None):
-    """ξ_recog → ξ_recog→A for one joint (eq. 10–14).
-
-    Parameters
-    ----------
-    entry : LearnedMotion
-        (λ_recog, ξ_recog) and recog's observation.
-    states : array_like (T_A,)
-        Q_A^recog, the Viterbi path of O_A under λ_recog (eq. 8).
-    n_obs : int
-        T_A, frames of A at the observation rate.
-    joint : str
-    config : ImitatorConfig
-    elements : MotionElements
-        The quantisation (eq. 1) of this joint.
-    cache : dict, optional
-        Reused D_recog per (entry, T_A) for ``reference="recorded"`` (D_recog then depends on nothing else).
-    pos : array_like (T_A,), optional
-        Pos_A at the observation rate (what :func:`observe` returns for this joint).  Needed by
-        ``amplitude="observed"``; without it r0 and the mean are kept.
-    duration_s : float, optional
-        A's duration in seconds (``len(motion) / rate_hz``).  With ``tau_from="seconds"`` (default)
-        eq. 14 is T_A / T_recog in seconds: τ_recog · duration_s / (2π τ_recog); without it, or with
-        ``tau_from="frames"``, the ratio of observation frames n_obs / T_recog.
-
-    Returns
-    -------
-    xi : PrimitiveData
-        ξ_recog→A: W of recog (eq. 12), τ scaled by T_A / T_recog (eq. 14), r0 and the constant part of
-        Y_m from A's observed spread and mean (``amplitude="observed"``, beyond eq. 12), and the per-frame
-        Y_m from E_A − D_recog (eq. 13).
-    steps : dict
-        ``states``, ``E`` (eq. 10), ``D`` (eq. 11), ``offset_raw``, ``offset``, ``tau_scale``,
-        ``amplitude_gain``, ``mean_shift`` and, for the readings that generate recog, ``pos_recog``
-        (Pos_recog^imit as modified by τ, r0 and the mean, at the observation rate).
-    """
-    out = modify_many([entry], [states], n_obs, [joint], config, elements, cache, pos=[pos], duration_s=duration_s)
-    return out[0]
-
-
-def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, elements: MotionElements,
-                cache: dict | None = None, *, pos=None, duration_s: float | None = None) -> list:
-    """:func:`modify` of many joints observed with the same T_A (the familiar joints of one motion, or
-    every familiar pair of :func:`imitlab.experiments.precompute`), batched: the rollouts of
-    Pos_recog^imit in one :func:`~imitlab.dmp.rollout` (the dense ones one per period), the phase
-    alignment's candidates at once, and the D_recog decodes (``reference="expected"``) in one
-    :func:`~imitlab.symbols.decode_many`.  The same results as :func:`modify` one by one.
-
-    Parameters
-    ----------
-    entries, states, joints : sequences of equal length
-        Per joint: (λ_recog, ξ_recog), Q_A^recog and the joint's name, as :func:`modify` takes them.
-    pos : sequence of (array_like (T_A,) or None), optional
-        Per joint, Pos_A at the observation rate.
-    duration_s : float, optional
-        A's duration in seconds (one motion: the same for every joint).
-
-    Returns
-    -------
-    list of (xi, steps)
-        :func:`modify`'s result for each joint, in order.
-    """
-    entries, states, joints = list(entries), list(states), list(joints)
-    K = len(entries)
-    if not (len(states) == len(joints) == K):
-        raise ValueError(f"modify_many needs one path and one joint per entry: {K} entries, "
-                         f"{len(states)} paths, {len(joints)} joints")
-    pos = [None] * K if pos is None else [None if p is None else np.asarray(p, dtype=float) for p in pos]
-    if not K:
-        return []
-    xis = [e.primitive for e in entries]
-    levels = [elements.angles(j) for j in joints]
-    E = [e.symbol.expected_elements(s, lv) for e, s, lv in zip(entries, states, levels, strict=True)]  # eq. 10
-    if config.tau_from == "seconds" and duration_s is not None:
-        scale = [float(duration_s) / xi.period for xi in xis]  # eq. 14: T_A / T_recog, both in seconds
-    else:
-        scale = [n_obs / e.n_obs for e in entries]  # eq. 14 in observation frames (rounded durations)
-    steps = [{} for _ in range(K)]
-    r0 = [xi.r0 for xi in xis]
-    gain, shift, t0 = [1.0] * K, [0.0] * K, [0.0] * K
-    pos_recog = [None] * K
-    if config.reference != "recorded" or config.amplitude == "observed":
-        # Pos_recog^imit (eq. 11) with the modified τ, sampled where A was observed: one rollout
-        raw_all = rollout(xis, n_obs, 1.0 / config.obs_rate_hz, tau_scale=np.array(scale))  # (T_A, K)
-        ym = np.array([float(xi.y_m) for xi in xis])  # learned ξ: one offset each
-        seen = [k for k in range(K) if pos[k] is not None]
-        if config.amplitude == "observed" and seen:
-            # Beyond eq. 12: A's amplitude about its mean, against recog's.  r0 scales the oscillation
-            # about y_m (dmp: the system is linear in y − y_m, z and f), the mean follows with Y_m.
-            # (every statistic over one joint's row: numpy reduces a row in one order whatever else is
-            # in the batch, a column of a (T, K) array not)
-            P = np.stack([pos[k] for k in seen])  # (K', T_A)
-            R = np.ascontiguousarray(raw_all[:, seen].T)
-            sd_a, sd_r = P.std(axis=1), R.std(axis=1)
-            ok = (sd_a > 1e-9) & (sd_r > 1e-9)
-            g = np.where(ok, np.clip(sd_a / np.where(ok, sd_r, 1.0), 0.25, 4.0), 1.0)
-            scaled = ym[seen, None] + g[:, None] * (R - ym[seen, None])
-            sh = P.mean(axis=1) - scaled.mean(axis=1)
-            raw_all[:, seen] = (scaled + sh[:, None]).T
-            for i, k in enumerate(seen):
-                gain[k], shift[k], r0[k] = float(g[i]), float(sh[i]), xis[k].r0 * float(g[i])
-        raw = [raw_all[:, k] for k in range(K)]
-        align = seen if config.phase_align and config.offset_mode == "output" else []
-        if align:
-            # The observation knows A's phase to within half a frame: align recog's within it
-            # (beyond the paper; the rollout is periodic, so the shift is a phase shift t0).
-            # The dense periods, one rollout per period (a motion's joints share it), 11 candidates at once.
-            t_obs = np.arange(n_obs) / config.obs_rate_hz
-            half = PHASE_ALIGN_FRAMES / config.obs_rate_hz
-            cands = np.linspace(-half, half, 11)
-            lo, hi = limit_arrays(joints)
-            by_period: dict = {}
-            for k in align:
-                by_period.setdefault(xis[k].period * scale[k], []).append(k)
-            for period, ks in by_period.items():
-                dense_all = period_table([xis[k] for k in ks])  # one period of each, in phase (any τ)
-                g, sh = np.array([gain[k] for k in ks]), np.array([shift[k] for k in ks])
-                dense = ym[ks] + g * (dense_all - ym[ks]) + sh  # (n_dense, G), as A's amplitude and mean
-                at = (t_obs[None, :] + cands[:, None]).ravel()
-                cand = np.clip(sample_periodic(dense, period, at), lo[ks], hi[ks]).reshape(len(cands), n_obs, len(ks))
-                P = np.stack([pos[k] for k in ks])  # (G, T_A)
-                dev = np.ascontiguousarray(np.abs(P[:, None, :] - cand.transpose(2, 0, 1)))  # (G, candidates, T_A)
-                errs = dev.mean(axis=2)  # eq. 16 of each shift, each over its own row
-                best = cands[first_min(errs, DEG_TIE, axis=1)]  # ties: the earliest candidate (imitlab.ties)
-                moved = np.flatnonzero(best != 0)
-                if moved.size:
-                    shifted = sample_periodic(dense[:, moved], period, t_obs[:, None] + best[moved][None, :])
-                    for c, i in enumerate(moved):
-                        raw[ks[i]] = shifted[:, c]
-                for i, k in enumerate(ks):
-                    t0[k] = float(best[i])
-        lo, hi = limit_arrays(joints)
-        for k in range(K):
-            pos_recog[k] = np.clip(raw[k], lo[k], hi[k])
-            steps[k]["pos_recog"] = pos_recog[k]
-    D = [None] * K
-    if config.reference == "nearest":  # eq. 11 as printed: the nearest elements of Pos_recog^imit
-        D = [elements.quantised_angles(pos_recog[k][:, None], [joints[k]])[:, 0] for k in range(K)]
-    elif config.reference == "expected":  # Pos_recog^imit observed and decoded as A is (eq. 7, 8, 10), one batch
-        O_r = elements.quantise(np.column_stack(pos_recog), joints).T
-        _, paths = decode_many([e.symbol for e in entries], O_r, complete_pass=config.complete_pass)
-        D = [e.symbol.expected_elements(path, lv) for e, path, lv in zip(entries, paths, levels, strict=True)]
-    else:  # "recorded": the element vector λ_recog was trained on, stretched to T_A frames, decoded
-        for k, (entry, lv) in enumerate(zip(entries, levels, strict=True)):
-            key = (id(entry), n_obs, config.complete_pass)
-            hit = cache.get(key) if cache is not None else None
-            if hit is None or hit[0] is not entry:
-                idx = np.minimum((np.arange(n_obs) / (n_obs / entry.n_obs)).astype(int),
-                                 len(entry.observations) - 1)
-                _, path_recog = entry.symbol.decode(entry.observations[idx], complete_pass=config.complete_pass)
-                hit = (entry, entry.symbol.expected_elements(path_recog, lv))
-                if cache is not None:
-                    cache[key] = hit
-            D[k] = hit[1]
-    for k, xi in enumerate(xis):
-        if config.amplitude == "spread":  # the amplitude follows E_A's spread against D_recog's
-            sd, se = float(np.std(D[k])), float(np.std(E[k]))
-            gain[k] = float(np.clip(se / sd, 0.25, 4.0)) if sd > 1e-9 and se > 1e-9 else 1.0
-            D[k] = D[k].mean() + gain[k] * (D[k] - D[k].mean())  # recog as it will be generated with the new r0
-            r0[k] = xi.r0 * gain[k]
-    raw_all = np.stack(E) - np.stack(D)  # (K, T_A): every joint's E_A − D_recog, smoothed together
-    width = config.offset_window * n_obs / config.n_states
-    delta_all = smooth_periodic(median_periodic(raw_all, width) if config.offset_median else raw_all, width)
-    if config.amplitude == "observed":  # the mean is A's observed one (``shift``): E_A − D_recog adds only the shape
-        centred = [k for k in range(K) if pos[k] is not None]
-        delta_all[centred] -= delta_all[centred].mean(axis=1, keepdims=True)
-    by_period: dict = {}
-    for k in range(K):
-        if t0[k] != 0:  # Y_m is read at the primitive's phase, (t + t0) / τ: store delta there
-            by_period.setdefault(xis[k].period * scale[k], []).append(k)
-    for period, ks in by_period.items():
-        phases = np.arange(n_obs) / n_obs * period
-        x = (phases[None, :] - np.array([t0[k] for k in ks])[:, None]) % period
-        delta_all[ks] = interp_periodic(x, np.arange(n_obs) / config.obs_rate_hz, delta_all[ks], period)
-    out = []
-    for k, xi in enumerate(xis):
-        Dk, Ek, raw_off, delta = D[k], E[k], raw_all[k], delta_all[k]
-        y_m = xi.y_m + shift[k] + delta if config.offset == "additive" else delta  # eq. 13
-        xi_mod = xi.replace(tau=xi.tau * scale[k], y_m=y_m, r0=r0[k], t0=t0[k])  # eq. 12, 14
-        steps[k].update({"states": states[k], "E": Ek, "D": Dk, "offset_raw": raw_off, "offset": delta,
-                         "tau_scale": scale[k], "amplitude_gain": gain[k], "mean_shift": shift[k],
-                         "phase_shift_s": t0[k]})
-        out.append((xi_mod, steps[k]))
-    return out
-
-
-def prefill_references(entries, joints, n_obs: int, config: ImitatorConfig, elements: MotionElements,
-                       cache: dict) -> None:
-    """D_recog of :func:`modify` (``reference="recorded"``) for many learned motions at once: one
-    batched Viterbi instead of one per entry.  Fills ``cache`` as :func:`modify` would."""
-    if config.reference != "recorded":  # the other readings decode Pos_recog^imit as A is observed
-        return
-    todo = [(e, jn) for e, jn in zip(entries, joints, strict=True)
-            if (id(e), n_obs, config.complete_pass) not in cache]
-    if not todo:
-        return
-    obs = np.stack([e.observations[np.minimum((np.arange(n_obs) / (n_obs / e.n_obs)).astype(int),
-                                              len(e.observations) - 1)] for e, _ in todo])
-    _, paths = decode_many([e.symbol for e, _ in todo], obs, complete_pass=config.complete_pass)
-    for (e, jn), path in zip(todo, paths, strict=True):
-        cache[(id(e), n_obs, config.complete_pass)] = (e, e.symbol.expected_elements(path, elements.angles(jn)))
 
 
 @dataclass

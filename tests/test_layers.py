@@ -10,8 +10,8 @@ import pytest
 from imitlab.paths import REPO_ROOT
 
 PKG = REPO_ROOT / "imitlab"
-CORE = ["errors", "config", "paper", "ties", "elements", "baum_welch", "symbols", "dmp", "knowledge", "imitator",
-        "retarget"]
+CORE = ["errors", "config", "paper", "ties", "elements", "baum_welch", "symbols", "dmp", "knowledge", "alignment",
+        "modifying", "imitator", "retarget"]
 THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}
 MUJOCO_OK = {"robot", "sim", "gymnastics", "joints", "balance"}

@@ -1,0 +1,259 @@
+"""Which part of a learned motion each moment of an instructed one matches: the phase map.
+
+Beyond the paper.  The modifying part of the paper (eq. 12–14) plays a learned motion with one
+constant tempo, τ^recog→A = T_A / T_recog, so that a performance that starts late, keeps an uneven
+tempo or pauses is reproduced out of step.  But the recognising part already aligned the two: the
+Viterbi path Q_A^recog of eq. 8 puts every observed frame of A in a state of λ_recog, and the same
+λ's path of recog's own observation says which stretch of recog each state stands for.  So:
+
+1. :func:`state_map` — the recogniser's alignment as a map from A's time to recog's time: the
+   start of each state in A maps onto its start in recog, linearly in between (a frame or so of
+   resolution: a state lasts about T / N).
+2. :func:`refine` — that map refined on the angles themselves, within a band around it, by dynamic
+   time warping (:func:`banded_dtw`) at the recording rate, then smoothed: the phase map.
+3. :func:`aligned_residual` — how much of A's motion the best affine copy of recog, played along
+   the phase map, leaves unexplained (the recognising part's shape check).
+
+A rhythmic motion has no privileged start: :func:`cyclic_lag` finds by circular cross-correlation
+where in its cycle an instructed motion starts against a learned one, and the recognising part
+scores the observation started there as well (``imitlab.imitator``).
+
+Everything here is numpy, batched over rows (joints): row k of every argument belongs together.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["state_bounds", "state_map", "cyclic_lag", "banded_dtw", "refine", "aligned_residual",
+           "moving_average", "ALIGN_RATE_HZ", "BAND_S", "SMOOTH_S", "MAX_STEP"]
+
+#: The rate the phase map is refined at, frames per second (the recordings' and the DMP's rate).
+ALIGN_RATE_HZ = 50.0
+#: Half-width of the band around the recogniser's map that the refinement searches, seconds: a state
+#: of λ lasts about 0.28 s (5.6 s over 20 states), and the map is right to within a frame or two.
+BAND_S = 0.25
+#: The recogniser's map is smoothed over this long before the band is laid around it, and the refined
+#: map over a tenth of it, seconds.
+SMOOTH_S = 0.3
+#: The refined map advances recog by at most this many frames per frame of A (and at least 0): A may
+#: be up to this much faster than recog locally, or pause.
+MAX_STEP = 3
+
+
+def state_bounds(paths, n_states: int) -> np.ndarray:
+    """Where each state of a left-to-right path begins: (K, N + 1) frame indices, the last being T.
+
+    A state the path never visits (possible only where the path may skip) begins where the next one does."""
+    paths = np.atleast_2d(np.asarray(paths, dtype=np.int64))
+    K, T = paths.shape
+    out = np.full((K, n_states + 1), T, dtype=float)
+    for s in range(n_states - 1, -1, -1):
+        hit = paths == s
+        first = np.where(hit.any(axis=1), hit.argmax(axis=1), -1)
+        out[:, s] = np.where(first >= 0, first, out[:, s + 1])
+    return out
+
+
+def state_map(path_a, path_r, n_states: int, t_a):
+    """The recogniser's alignment as a map of A's time onto recog's, in frames of each.
+
+    Parameters
+    ----------
+    path_a : array_like (K, T_A)
+        Q_A^recog, the Viterbi path of A's observation under λ_recog (eq. 8).
+    path_r : array_like (K, T_r)
+        The Viterbi path of recog's own observation under λ_recog.
+    t_a : array_like (M,)
+        A's times, in A's observation frames (may be fractional).
+
+    Returns
+    -------
+    ndarray (K, M)
+        recog's time, in recog's observation frames, for each time of ``t_a``: state s's first frame in
+        A maps onto its first frame in recog, linearly in between.
+    """
+    a = state_bounds(path_a, n_states)
+    r = state_bounds(path_r, n_states)
+    t_a = np.asarray(t_a, dtype=float)
+    return np.stack([np.interp(t_a, a[k], r[k]) for k in range(len(a))])
+
+
+def moving_average(x, width: int, axis: int = -1) -> np.ndarray:
+    """Centred moving average over ``width`` samples (odd), the ends continued by reflection about
+    the end value (a straight line stays straight)."""
+    x = np.asarray(x, dtype=float)
+    width = int(width) | 1
+    if width <= 1:
+        return x.copy()
+    half = width // 2
+    x = np.moveaxis(x, axis, -1)
+    lo = 2 * x[..., :1] - x[..., 1:half + 1][..., ::-1]
+    hi = 2 * x[..., -1:] - x[..., -half - 1:-1][..., ::-1]
+    ext = np.concatenate([lo, x, hi], axis=-1)
+    c = np.cumsum(np.concatenate([np.zeros(ext.shape[:-1] + (1,)), ext], axis=-1), axis=-1)
+    out = (c[..., width:] - c[..., :-width]) / width
+    return np.moveaxis(out, -1, axis)
+
+
+def cyclic_lag(a, r) -> np.ndarray:
+    """Where in its cycle ``a`` starts against ``r``: the lag k (frames, 0 … T − 1) that maximises
+    the circular cross-correlation Σ_t (a_t − ā)(r_(t+k) − r̄), row by row.
+
+    ``a`` and ``r`` are (K, T), one period each, sampled at the same number of frames."""
+    a = np.atleast_2d(np.asarray(a, dtype=float))
+    r = np.atleast_2d(np.asarray(r, dtype=float))
+    fa = np.fft.rfft(a - a.mean(axis=1, keepdims=True), axis=1)
+    fr = np.fft.rfft(r - r.mean(axis=1, keepdims=True), axis=1)
+    xc = np.fft.irfft(np.conj(fa) * fr, n=a.shape[1], axis=1)
+    return np.argmax(np.round(xc, 9), axis=1)  # rounded: a lag that wins by a last bit is no lag
+
+
+def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP) -> np.ndarray:
+    """Dynamic time warping of each row of ``a`` onto the cyclic ``r`` within a band.
+
+    Parameters
+    ----------
+    a : array_like (K, T)
+        The instructed angles.
+    r : array_like (K, R)
+        One period of the learned angles (indices wrap around).
+    centre : array_like (K, T)
+        For every frame of ``a``, where in ``r`` the band is centred (unwrapped, may exceed R).
+    half : int
+        The band: ``round(centre) ± half``.
+    max_step : int
+        The path advances in ``r`` by 0 … ``max_step`` frames per frame of ``a``.
+
+    Returns
+    -------
+    ndarray (K, T)
+        The index in ``r`` (unwrapped) that each frame of ``a`` is matched with, minimising the summed
+        |a − r| along the path.  Where no path stays in the band, the band's centre.
+    """
+    a = np.atleast_2d(np.asarray(a, dtype=float))
+    r = np.atleast_2d(np.asarray(r, dtype=float))
+    K, T = a.shape
+    R = r.shape[1]
+    base = np.rint(np.atleast_2d(centre)).astype(np.int64)  # (K, T)
+    offs = np.arange(-half, half + 1)
+    W = len(offs)
+    rows = np.arange(K)[:, None]
+
+    def cost(i):
+        return np.abs(a[:, i:i + 1] - r[rows, (base[:, i:i + 1] + offs) % R])
+
+    D = cost(0)
+    back = np.zeros((T, K, W), dtype=np.int8)
+    cols = np.arange(W)[None, :]
+    for i in range(1, T):
+        shift = (base[:, i] - base[:, i - 1])[:, None]  # column c at i is column c + shift − step at i − 1
+        best = np.full((K, W), np.inf)
+        arg = np.zeros((K, W), dtype=np.int8)
+        for step in range(max_step + 1):
+            c = cols + shift - step
+            ok = (c >= 0) & (c < W)
+            cand = np.where(ok, np.take_along_axis(D, np.clip(c, 0, W - 1), axis=1), np.inf)
+            better = cand < best  # ties: the smallest step
+            best = np.where(better, cand, best)
+            arg = np.where(better, step, arg)
+        D = best + cost(i)
+        back[i] = arg
+    out = base.astype(float)
+    found = np.isfinite(D).any(axis=1)
+    k = np.argmin(np.where(np.isfinite(D), D, np.inf), axis=1)
+    path = np.empty((K, T), dtype=np.int64)
+    for i in range(T - 1, -1, -1):
+        path[:, i] = base[:, i] + offs[k]
+        if i:
+            k = k + (base[:, i] - base[:, i - 1]) - back[i, np.arange(K), k]
+            k = np.clip(k, 0, W - 1)
+    out[found] = path[found]
+    return out
+
+
+def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smooth_s: float = SMOOTH_S,
+           gain=None, shift=None) -> np.ndarray:
+    """The phase map: the recogniser's coarse map refined on the angles.
+
+    Parameters
+    ----------
+    a : array_like (K, T)
+        The instructed angles at ``rate_hz``.
+    r_period : array_like (K, R)
+        One period of each learned motion's angles, sampled at R = T frames (recog played at A's
+        duration).
+    coarse : array_like (K, T)
+        The recogniser's map (:func:`state_map`) in frames of ``r_period`` (unwrapped).
+    gain, shift : array_like (K,), optional
+        The affine change of recog's angles (amplitude about recog's mean, and A's mean) under which the
+        two are compared; default the spreads' and the means' ratio along ``coarse``.
+
+    Returns
+    -------
+    ndarray (K, T)
+        For every frame of A, the (fractional, unwrapped) frame of ``r_period`` it shows.
+    """
+    a = np.atleast_2d(np.asarray(a, dtype=float))
+    r = np.atleast_2d(np.asarray(r_period, dtype=float))
+    K, T = a.shape
+    centre = moving_average(np.atleast_2d(coarse), int(round(smooth_s * rate_hz)))
+    along = _sample_cyclic(r, centre)
+    if gain is None:
+        gain = _spread_ratio(a, along)
+    gain = np.asarray(gain, dtype=float).reshape(K, 1)
+    rmean = r.mean(axis=1, keepdims=True)
+    if shift is None:
+        shift = a.mean(axis=1, keepdims=True) - (rmean + gain * (along.mean(axis=1, keepdims=True) - rmean))
+    shift = np.asarray(shift, dtype=float).reshape(K, 1)
+    target = rmean + gain * (r - rmean) + shift
+    path = banded_dtw(a, target, centre, max(1, int(round(band_s * rate_hz))))
+    return moving_average(path, max(1, int(round(smooth_s * rate_hz / 10))))
+
+
+def aligned_residual(a, r_period, phase) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """How much of A the best affine copy of recog along the phase map leaves unexplained.
+
+    The copy is ``mean_A + g (R(φ) − mean R(φ))`` with g the ratio of the spreads (as the modifying
+    part scales r0); the residual is its mean absolute difference from A (eq. 16) divided by A's mean
+    absolute deviation from its mean, at least :data:`RESIDUAL_FLOOR_DEG` (a still joint is not
+    divided by its noise).
+
+    Returns
+    -------
+    residual : ndarray (K,)
+        0: A is recog, time-warped and scaled; 1: the copy explains no more than A's mean does.
+    error_deg : ndarray (K,)
+        The copy's eq. 16 error, degrees.
+    gain : ndarray (K,)
+    """
+    a = np.atleast_2d(np.asarray(a, dtype=float))
+    along = _sample_cyclic(np.atleast_2d(r_period), np.atleast_2d(phase))
+    g = _spread_ratio(a, along)
+    copy = a.mean(axis=1, keepdims=True) + g[:, None] * (along - along.mean(axis=1, keepdims=True))
+    err = np.abs(copy - a).mean(axis=1)
+    mad = np.abs(a - a.mean(axis=1, keepdims=True)).mean(axis=1)
+    return err / np.maximum(mad, RESIDUAL_FLOOR_DEG), err, g
+
+
+#: The least spread :func:`aligned_residual` divides by, degrees: the potentiometer noise of a still
+#: joint (0.1°) and the tremor of a held pose are far below it, a driving joint's swing far above.
+RESIDUAL_FLOOR_DEG = 2.0
+#: The amplitude change the modifying part makes at most (r0 scaled within [1/4, 4]).
+MAX_GAIN = 4.0
+
+
+def _spread_ratio(a, b) -> np.ndarray:
+    sa, sb = a.std(axis=1), b.std(axis=1)
+    ok = (sa > 1e-9) & (sb > 1e-9)
+    return np.where(ok, np.clip(sa / np.where(ok, sb, 1.0), 1 / MAX_GAIN, MAX_GAIN), 1.0)
+
+
+def _sample_cyclic(r, x) -> np.ndarray:
+    """Row k of ``r`` (K, R), periodic, linearly interpolated at the fractional indices ``x[k]``."""
+    R = r.shape[1]
+    i0 = np.floor(x).astype(np.int64)
+    f = x - i0
+    rows = np.arange(r.shape[0])[:, None]
+    lo, hi = r[rows, i0 % R], r[rows, (i0 + 1) % R]
+    return lo + (hi - lo) * f
