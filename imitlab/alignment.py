@@ -30,6 +30,9 @@ __all__ = ["state_bounds", "state_map", "cyclic_lag", "banded_dtw", "refine", "a
 
 #: The rate the phase map is refined at, frames per second (the recordings' and the DMP's rate).
 ALIGN_RATE_HZ = 50.0
+#: The shape check compares A averaged over this long, seconds (a tenth of a second: sensor noise
+#: averages out, a motion of the exercises' pace does not).
+NOISE_SMOOTH_S = 0.1
 #: Half-width of the band around the recogniser's map that the refinement searches, seconds: a state
 #: of λ lasts about 0.28 s (5.6 s over 20 states), and the map is right to within a frame or two.
 BAND_S = 0.25
@@ -211,13 +214,14 @@ def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smoot
     return moving_average(path, max(1, int(round(smooth_s * rate_hz / 10))))
 
 
-def aligned_residual(a, r_period, phase) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def aligned_residual(a, r_period, phase, smooth: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """How much of A the best affine copy of recog along the phase map leaves unexplained.
 
     The copy is ``mean_A + g (R(φ) − mean R(φ))`` with g the ratio of the spreads (as the modifying
     part scales r0); the residual is its mean absolute difference from A (eq. 16) divided by A's mean
     absolute deviation from its mean, at least :data:`RESIDUAL_FLOOR_DEG` (a still joint is not
-    divided by its noise).
+    divided by its noise).  ``smooth`` > 1 first averages A over that many frames (wrapping around),
+    so that sensor noise does not count as a difference of shape.
 
     Returns
     -------
@@ -228,6 +232,8 @@ def aligned_residual(a, r_period, phase) -> tuple[np.ndarray, np.ndarray, np.nda
     gain : ndarray (K,)
     """
     a = np.atleast_2d(np.asarray(a, dtype=float))
+    if smooth:  # the shape, not the sensor noise: A over a tenth of a second
+        a = _smooth_cyclic(a, smooth)
     along = _sample_cyclic(np.atleast_2d(r_period), np.atleast_2d(phase))
     g = _spread_ratio(a, along)
     copy = a.mean(axis=1, keepdims=True) + g[:, None] * (along - along.mean(axis=1, keepdims=True))
@@ -241,6 +247,15 @@ def aligned_residual(a, r_period, phase) -> tuple[np.ndarray, np.ndarray, np.nda
 RESIDUAL_FLOOR_DEG = 2.0
 #: The amplitude change the modifying part makes at most (r0 scaled within [1/4, 4]).
 MAX_GAIN = 4.0
+
+
+def _smooth_cyclic(x, width: int) -> np.ndarray:
+    """Centred moving average of each row over ``width`` samples (odd), wrapping around the period."""
+    width = int(width) | 1
+    half = width // 2
+    ext = np.concatenate([x[:, -half:], x, x[:, :half]], axis=1) if half else x
+    c = np.cumsum(np.concatenate([np.zeros((x.shape[0], 1)), ext], axis=1), axis=1)
+    return (c[:, width:] - c[:, :-width]) / width
 
 
 def _spread_ratio(a, b) -> np.ndarray:

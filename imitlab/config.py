@@ -27,7 +27,7 @@ from .paper import FIG7_MAX_MODIFIED_DEG, N_LEVELS, N_STATES, PAPER_DEFAULTS, TH
 
 __all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
            "EMISSION_FLOOR", "EMISSION_BLUR_DEG", "EMISSION_SWEEP", "TRANSITION_FLOOR", "N_KERNELS",
-           "KNOWLEDGE_FIELDS", "LEGACY_READINGS",
+           "KNOWLEDGE_FIELDS", "LEGACY_READINGS", "PAPER_READINGS", "PAPER_PRESET", "SHAPE_TOLERANCE",
            "HUMAN_EMISSION_FLOOR", "HUMAN_READINGS"]
 
 #: Default observation rate of the HMMs, frames per second (docs/results.md: why 10 Hz).
@@ -41,11 +41,17 @@ EMISSION_FLOOR = 1e-10
 #: Default emission blur: the standard deviation, in degrees, of how far two performances of one
 #: motion differ at the same phase (imitlab.elements.element_weights; docs/readings.md measures it).
 EMISSION_BLUR_DEG = 0.5
+#: Default relative emission blur: a further blur of this share of each angle's distance from the
+#: joint's mean (a performance larger or smaller by a tenth moves an angle that far; docs/readings.md).
+EMISSION_BLUR_REL = 0.1
 #: Default emission sweep: the share of the angles a frame sweeps through (pos ± |v| Δt / 2) that a
 #: state's emissions cover (imitlab.elements.element_weights; docs/readings.md measures it).
 EMISSION_SWEEP = 0.5
 #: The emission floor of imitlab before it read the paper's model faithfully (``legacy`` readings).
 LEGACY_EMISSION_FLOOR = 1e-3
+#: Default shape tolerance of recognition: a reuse must explain at least 80 % of the motion (the aligned
+#: copy's mean absolute residual at most a fifth of A's mean absolute deviation; docs/readings.md).
+SHAPE_TOLERANCE = 0.2
 #: Default transition floor: the least probability of staying in a state and of moving on.
 TRANSITION_FLOOR = 0.1
 #: Default number of DMP kernels per joint.
@@ -128,6 +134,23 @@ class ImitatorConfig:
     tau_from : {"seconds", "frames"}
         Eq. 14's T_A / T_recog from the two motions' durations in seconds (default), or from their
         frame counts at the observation rate (rounded: 56/45 = 1.244 for a true 1.249).
+    cyclic_start : bool
+        Beyond the paper: a rhythmic motion has no privileged start, so O_A is also scored as if it
+        started where λ's cycle does (found by circular cross-correlation), and the better score is
+        kept (:mod:`imitlab.recognising`).
+    free_amplitude : bool
+        Beyond the paper: O_A is also scored as observed at λ's own amplitude and mean (A's angles moved
+        to λ's mean and scaled to its spread within [1/4, 4], as the modifying part may change r0 and Y_m),
+        together with the start of ``cyclic_start``; the better score is kept.
+    shape_tolerance : float
+        Beyond the paper, the shape check of recognition: a joint is familiar only if the best affine
+        copy of recog along λ_recog's alignment leaves at most this share of A's motion unexplained
+        (mean absolute residual over A's mean absolute deviation, :func:`imitlab.alignment.aligned_residual`).
+        0: off (the paper's Th alone).
+    phase : {"alignment", "tempo"}
+        How the modified primitive's phase runs: along λ_recog's alignment refined on the angles
+        (``"alignment"``, beyond the paper: a late start, a pause or an uneven tempo are followed), or
+        with the constant tempo of eq. 14 (``"tempo"``, the paper).
     verify : bool
         Verified reuse (beyond the paper): a modified joint whose imitative trajectory is more than
         ``tolerance_deg`` from the observation (eq. 16) is learned instead.
@@ -154,12 +177,12 @@ class ImitatorConfig:
     transition_floor: float = field(default=TRANSITION_FLOOR, metadata=_doc("least transition probability",
                                                                              knowledge=True))
     emission_blur_deg: float = field(default=EMISSION_BLUR_DEG, metadata=_doc("emission blur, deg", knowledge=True))
-    emission_blur_rel: float = field(default=0.0, metadata=_doc("emission blur per degree from the mean",
-                                                                 knowledge=True))
+    emission_blur_rel: float = field(default=EMISSION_BLUR_REL, metadata=_doc("emission blur per degree from the mean",
+                                                                               knowledge=True))
     emission_sweep: float = field(default=EMISSION_SWEEP, metadata=_doc("share of a frame's sweep the emissions cover",
                                                               knowledge=True))
     complete_pass: bool = field(default=True, metadata=_doc("Viterbi path ends in S_N"))
-    normalized_threshold: bool = field(default=False, metadata=_doc("length-normalised Th"))
+    normalized_threshold: bool = field(default=True, metadata=_doc("length-normalised Th"))
     reference_frames: int = field(default=REFERENCE_FRAMES, metadata=_doc("frames the normalised Th refers to"))
     offset: str = field(default="additive", metadata=_doc("reading of eq. 13", choices=("additive", "literal")))
     offset_window: float = field(default=2.5, metadata=_doc("offset average, in states"))
@@ -171,8 +194,14 @@ class ImitatorConfig:
                                                              choices=("expected", "nearest", "recorded")))
     amplitude: str = field(default="observed", metadata=_doc("r0 of eq. 12", choices=("observed", "keep", "spread")))
     tau_from: str = field(default="seconds", metadata=_doc("T_A / T_recog of eq. 14", choices=("seconds", "frames")))
-    verify: bool = field(default=False, metadata=_doc("verified reuse: learn a modified joint beyond the tolerance",
-                                                      cli="verify"))
+    cyclic_start: bool = field(default=True, metadata=_doc("score O_A from where λ's cycle starts as well"))
+    free_amplitude: bool = field(default=False, metadata=_doc("score O_A at λ's amplitude and mean as well"))
+    shape_tolerance: float = field(default=SHAPE_TOLERANCE, metadata=_doc(
+        "shape check: largest share of A's motion the aligned copy of recog may leave unexplained (0: off)"))
+    phase: str = field(default="alignment", metadata=_doc("phase of the modified primitive",
+                                                          choices=("alignment", "tempo")))
+    verify: bool = field(default=True, metadata=_doc("verified reuse: learn a modified joint beyond the tolerance",
+                                                     cli="verify"))
     tolerance_deg: float = field(default=FIG7_MAX_MODIFIED_DEG,
                                  metadata=_doc("per-joint tolerance of --verify, deg", cli="tolerance"))
     limits: tuple | None = field(default=None, metadata=_doc("θ_min, θ_max per joint (None: the model's)",
@@ -211,10 +240,12 @@ class ImitatorConfig:
         integer("reference_frames", 1, 10**6)
         number("offset_window", lambda v: v >= 0, "a number >= 0 (states)")
         number("tolerance_deg", lambda v: v > 0, "a positive number of degrees")
+        number("shape_tolerance", lambda v: 0 <= v <= 10, "a share in [0, 10] (0: off)")
         for f in fields(self):
             if f.metadata.get("choices") and getattr(self, f.name) not in f.metadata["choices"]:
                 bad(f.name, " or ".join(repr(c) for c in f.metadata["choices"]))
-        for name in ("complete_pass", "normalized_threshold", "verify", "offset_median", "phase_align"):
+        for name in ("complete_pass", "normalized_threshold", "verify", "offset_median", "phase_align", "cyclic_start",
+                     "free_amplitude"):
             if not isinstance(getattr(self, name), (bool, int)) or getattr(self, name) not in (0, 1):
                 bad(name, "True or False")
             object.__setattr__(self, name, bool(getattr(self, name)))
@@ -266,10 +297,32 @@ class ImitatorConfig:
         return None if self.limits is None else {j: (lo, hi) for j, lo, hi in self.limits}
 
     @classmethod
+    def paper(cls, **overrides) -> ImitatorConfig:
+        """The paper's method as printed: N = 20, N_q = 10, Th = −100, the plain left-to-right HMM
+        (Baum-Welch's emissions, no sweep or blur), eq. 11's nearest elements for D_recog, eq. 12's r0
+        kept, eq. 13's E_A − D_recog raw, eq. 14's τ from frame counts, the constant tempo, no start
+        search, no shape check, no verification — plus :data:`PAPER_READINGS`, imitlab's readings of
+        what the paper leaves open (docs/readings.md)."""
+        return cls(**{**PAPER_PRESET, **overrides})
+
+    @classmethod
     def describe(cls) -> dict:
         """Field → one-line meaning (for help texts and docs)."""
         return {f.name: f.metadata["doc"] for f in fields(cls)}
 
+
+#: What the paper leaves open, as the paper preset reads it: the Viterbi path ends in S_N (Fig. 1's
+#: left-to-right traversal), emissions floored at 1e-10 and transitions at 0.1 (numerical guards that
+#: keep the model elastic), HMMs at 10 Hz (Th = −100 needs a rate), eq. 13 added to y_m (replacing it
+#: moves every joint to 0°), Y_m acting on the output.
+PAPER_READINGS = {"complete_pass": True, "emission_floor": EMISSION_FLOOR, "transition_floor": TRANSITION_FLOOR,
+                  "obs_rate_hz": OBS_RATE_HZ, "offset": "additive", "offset_mode": "output"}
+#: The equations as printed (with :data:`PAPER_READINGS`): ``ImitatorConfig.paper()``.
+PAPER_PRESET = {**PAPER_READINGS, "normalized_threshold": False, "emission_blur_deg": 0.0, "emission_sweep": 0.0, "emission_blur_rel": 0.0,
+                "reference": "nearest", "amplitude": "keep", "offset_window": 0.0, "offset_median": False,
+                "phase_align": False, "tau_from": "frames", "cyclic_start": False, "free_amplitude": False,
+                "shape_tolerance": 0.0,
+                "phase": "tempo", "verify": False}
 
 #: imitlab's readings before issue 10 (path may end in any state, emission floor 1e-3), for comparison:
 #: ``ImitatorConfig(**LEGACY_READINGS)``.

@@ -175,11 +175,11 @@ _D = [(0.0, REST)] + _repeat([
 # stand still (Table II reuses E's legs from A): the lean is the arms'.
 _HIP = right_arm(pitch=40, roll=35, elbow=-70)
 _E = [(0.0, REST)] + _repeat([
-    (1.0, combine(left_arm(pitch=3, roll=150), _HIP)),
-    (1.5, combine(left_arm(pitch=4, roll=182, elbow=-45), _HIP)),
-    (2.0, combine(left_arm(pitch=3, roll=158), _HIP)),
-    (2.5, combine(left_arm(pitch=4, roll=182, elbow=-45), _HIP)),
-    (3.0, combine(left_arm(pitch=3, roll=150), _HIP)),
+    (1.0, combine(left_arm(pitch=12, roll=150), _HIP)),
+    (1.5, combine(left_arm(pitch=15, roll=182, elbow=-45), _HIP)),
+    (2.0, combine(left_arm(pitch=12, roll=158), _HIP)),
+    (2.5, combine(left_arm(pitch=15, roll=182, elbow=-45), _HIP)),
+    (3.0, combine(left_arm(pitch=12, roll=150), _HIP)),
     (4.0, REST),
 ], 2, 4.0, start=0.0) + [(9.0, REST)]
 
@@ -192,17 +192,17 @@ def _mirror_pose(pose):
 _F = [(c, _mirror_pose(p)) for c, p in _E]
 
 # G 腕を上下にのばす運動: hands to the shoulders, arms up overhead, back to the shoulders, down;
-# 4 counts, twice, starting on the phrase's second beat so that the shoulder roll swings 0-95° on
-# B's counts (Table II reuses G's shoulder roll from B); "up" is by shoulder pitch, to 172° (A's
-# stretch goes to 186°, and G's pitch is learned in Table II).  The feet open and close as in D.
+# 4 counts, twice, from the phrase's first beat as every exercise.  "Hands to the shoulders" raises
+# the upper arms sideways (roll 88° the first time, 93° the second, elbow 90°) and "up" goes by
+# shoulder pitch to vertical (180°).  The feet open with the first count and close at the end, as in D.
 _SHOULDERS = arms(pitch=30, roll=88, elbow=90)
 _SHOULDERS_2 = arms(pitch=30, roll=93, elbow=90)
-_G = [(0.0, REST), (1.0, spread(SPREAD_G_DEG))] + _repeat([
+_G = [(0.0, REST)] + _repeat([
     (1.0, combine(_SHOULDERS, spread(SPREAD_G_DEG))),
-    (2.0, combine(arms(pitch=165), spread(SPREAD_G_DEG))),
+    (2.0, combine(arms(pitch=180), spread(SPREAD_G_DEG))),
     (3.0, combine(_SHOULDERS_2, spread(SPREAD_G_DEG))),
     (4.0, spread(SPREAD_G_DEG)),
-], 2, 4.0, start=1.0)[:-1] + [(9.0, REST)]
+], 2, 4.0, start=0.0) + [(9.0, REST)]
 
 EXERCISES = {
     "A": Exercise("A", "背伸びの運動", "overstretch oneself",

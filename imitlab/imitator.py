@@ -73,6 +73,7 @@ from .modifying import (
     smooth_periodic,
 )
 from .motion import Motion
+from .recognising import align_rate_angles, at_learned_amplitude, decode_best, learned_spread, phase_maps, start_lags
 from .symbols import MotionSymbol, decode_many, fit_symbols, soften_many
 from .ties import LOG_P_TIE, first_max
 
@@ -602,7 +603,7 @@ class Imitator:
             unknown = forced - set(m.joint_names)
             if unknown:
                 raise ValueError(f"learn= names joints the motion does not have: {sorted(unknown)}")
-        if c.verify and len(motions) > 1:
+        if (c.verify or _aligns(c)) and len(motions) > 1:  # decisions that need this motion's own work first
             return [self.imitate_many([m], [n], learn=[f])[0] for m, n, f in zip(motions, names, learn, strict=True)]
         n_m = len(motions)
         observed = [self.observe(m) for m in motions]
@@ -628,15 +629,23 @@ class Imitator:
             rows = [(k, j, key, sym) for k in ks for j in range(len(motions[k].joint_names))
                     for key, sym in cand[(k, j)]]
             if rows:
-                lp_all, paths_all = decode_many([r[3] for r in rows],
-                                                np.stack([observed[k][1][:, j] for k, j, _, _ in rows]),
-                                                complete_pass=c.complete_pass)
-                for (k, j, key, _), lp, path in zip(rows, lp_all, paths_all, strict=True):
-                    scored[(k, j, key)] = (float(lp), path)
+                obs = np.stack([observed[k][1][:, j] for k, j, _, _ in rows])
+                if c.cyclic_start or c.free_amplitude:  # (one motion at a time: every candidate is known)
+                    alt, lags, rescale = self._other_reading(rows, motions, observed)
+                    lp_all, paths_all, used = decode_best([r[3] for r in rows], obs, alt,
+                                                          complete_pass=c.complete_pass)
+                else:
+                    lp_all, paths_all = decode_many([r[3] for r in rows], obs, complete_pass=c.complete_pass)
+                    used, lags, rescale = np.zeros(len(rows), dtype=bool), np.zeros(len(rows), int), [None] * len(rows)
+                for i, ((k, j, key, _), lp, path) in enumerate(zip(rows, lp_all, paths_all, strict=True)):
+                    lag = int(lags[i]) if used[i] else 0
+                    # (log P, Q_A^recog in A's frame order, the start lag, the path as scored, λ's amplitude)
+                    scored[(k, j, key)] = (float(lp), np.roll(path, -lag) if lag else path, lag, path,
+                                           rescale[i] if used[i] else None)
         # The recognising part (eq. 8 and Th), motion by motion, with the labels the knowledge will give
         source = {joint: {lab: lab for lab in known} for joint, known in self.knowledge.db_k.items()}
         learned_label, entries, plans = {}, {}, []
-        modified = {}
+        modified, aligned = {}, {}
         for k, m in enumerate(motions):
             n_obs = len(observed[k][1])
             judged, familiar_to = {}, []
@@ -651,9 +660,11 @@ class Imitator:
                 if familiar[j]:
                     recog = list(lls[j])[int(best[j])]
                     familiar_to.append((j, joint, recog, known[j][recog]))
+            if _aligns(c) and familiar_to:  # λ_recog's alignment on the angles: the shape check, the phase map
+                familiar_to = self._align(k, m, familiar_to, observed, scored, judged, aligned)
             if c.verify:  # the decision needs the modified errors: this motion's modifications first
                 modified.update(self._modify_and_roll_out([(k, *f) for f in familiar_to], motions, observed,
-                                                          scored, entries, learned_label))
+                                                          scored, entries, learned_label, aligned))
             learn_now = [j for j, joint in enumerate(m.joint_names)
                          if decide(judged[joint][2], c, modified[(k, j)][4] if (k, j) in modified else np.nan,
                                    joint in learn[k])]
@@ -671,7 +682,7 @@ class Imitator:
                                             observed[k][1][:, j].copy())
         if not c.verify:  # every familiar joint of every motion: modified and rolled out together
             modified.update(self._modify_and_roll_out([(k, *f) for k, (_, fam) in enumerate(plans) for f in fam],
-                                                      motions, observed, scored, entries, learned_label))
+                                                      motions, observed, scored, entries, learned_label, aligned))
         # The knowledge and the results, motion by motion
         results = []
         for k, m in enumerate(motions):
@@ -685,6 +696,9 @@ class Imitator:
                 own_j = own_traj[:, j].copy()  # (the cached trajectory stays as it is)
                 learned_err = float(learned_errs[j])
                 steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
+                if (k, j) in aligned:
+                    steps.update({"shape_residual": aligned[(k, j)][1], "start_lag": aligned[(k, j)][2],
+                                  "shape_source": aligned[(k, j)][3]})
                 mod = modified.get((k, j))
                 if (k, j) in learned_label:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP
                     label = learned_label[(k, j)]
@@ -709,7 +723,49 @@ class Imitator:
         return self.learn_symbols([by_joint[k][0][j] for k, j in pairs], [by_joint[k][1][j] for k, j in pairs],
                                   [motions[k].joint_names[j] for k, j in pairs])
 
-    def _modify_and_roll_out(self, todo, motions, observed, scored, entries, learned_label) -> dict:
+    def _other_reading(self, rows, motions, observed):
+        """The observation of each candidate row as it reads from where λ's cycle starts
+        (``cyclic_start``) and at λ's amplitude and mean (``free_amplitude``): ``(O (K, T), lags (K,),
+        rescale)``, rescale per row ``(gain, A's mean, λ's mean)`` or None (:mod:`imitlab.recognising`)."""
+        c = self.config
+        joints = [motions[k].joint_names[j] for k, j, _, _ in rows]
+        ents = [self.knowledge.db_k[joint][key] for joint, (_, _, key, _) in zip(joints, rows, strict=True)]
+        pos = np.stack([observed[k][0][:, j] for k, j, _, _ in rows])
+        lags = (start_lags(pos, ents, [self.elements.angles(jn) for jn in joints]) if c.cyclic_start
+                else np.zeros(len(rows), dtype=np.int64))
+        rescale = [None] * len(rows)
+        if c.free_amplitude:
+            mean_x, sd_x = learned_spread(ents)
+            at, gain = at_learned_amplitude(pos, mean_x, sd_x)
+            m_a = pos.mean(axis=1)
+            rescale = [(float(g), float(a), float(x)) for g, a, x in zip(gain, m_a, mean_x, strict=True)]
+            pos = at
+        alt = self.elements.quantise(pos.T, joints).T
+        return np.stack([np.roll(o, lag) for o, lag in zip(alt, lags, strict=True)]), lags, rescale
+
+    def _align(self, k, m, familiar_to, observed, scored, judged, aligned) -> list:
+        """The familiar joints of motion ``k`` after λ_recog's alignment on the angles
+        (:func:`imitlab.recognising.phase_maps`): with a shape tolerance, those whose aligned copy of
+        recog explains the motion (the others become unfamiliar in ``judged``); fills ``aligned``
+        with each joint's ``(phase map, residual, start lag, recog)``."""
+        c = self.config
+        ents = [self.knowledge.db_k[joint][key] for _, joint, _, key in familiar_to]
+        rows = [scored[(k, j, key)] for j, _, _, key in familiar_to]
+        phase, residual = phase_maps(ents, [r[3] for r in rows], [r[2] for r in rows],
+                                     align_rate_angles(m, [j for j, _, _, _ in familiar_to]), len(observed[k][1]),
+                                     c.n_states, complete_pass=c.complete_pass)
+        kept = []
+        for i, f in enumerate(familiar_to):
+            j, joint, recog, _ = f
+            aligned[(k, j)] = (phase[i], float(residual[i]), rows[i][2], recog)
+            if c.shape_tolerance > 0 and not residual[i] <= c.shape_tolerance:
+                lls, score, _ = judged[joint]
+                judged[joint] = (lls, score, False)  # unfamiliar: the learning part
+            else:
+                kept.append(f)
+        return kept
+
+    def _modify_and_roll_out(self, todo, motions, observed, scored, entries, learned_label, aligned=None) -> dict:
         """The modifying part (eq. 10–14) of familiar joints ``(k, j, joint, recog label, score key)``:
         those of one observation length and duration in one :func:`modify_many`, then every modified ξ
         of one length and frame rate in one rollout.  Returns ``(k, j) → (recog, ξ, steps, trajectory,
@@ -728,9 +784,13 @@ class Imitator:
             joints = [joint for _, _, joint, _, _ in items]
             # D_recog of every λ_recog in one batched Viterbi (``reference="recorded"``), then eq. 10–14
             prefill_references(ents, joints, n_obs, c, self.elements, self._d_cache)
+            aligned = aligned or {}
             out = modify_many(ents, [scored[(k, j, key)][1] for k, j, _, _, key in items], n_obs, joints, c,
                               self.elements, self._d_cache, pos=[observed[k][0][:, j] for k, j, _, _, _ in items],
-                              duration_s=duration)
+                              duration_s=duration, lags=[scored[(k, j, key)][2] for k, j, _, _, key in items],
+                              rescales=[scored[(k, j, key)][4] for k, j, _, _, key in items],
+                              phases=[aligned[(k, j)][0] if c.phase == "alignment" and (k, j) in aligned else None
+                                      for k, j, _, _, _ in items])
             for (k, j, _, recog, _), (xi_mod, steps) in zip(items, out, strict=True):
                 mods[(k, j)] = (recog, xi_mod, steps)
         by_rate: dict = {}
@@ -744,6 +804,12 @@ class Imitator:
             for i, (k, j) in enumerate(kj):
                 modified[(k, j)] = (*mods[(k, j)], trajs[:, i], float(errs[i]))
         return modified
+
+
+def _aligns(config: ImitatorConfig) -> bool:
+    """Whether recognition or modification reads λ_recog's alignment beyond the paper (a start search,
+    the shape check, a phase along the alignment): then a motion's decisions need its own work first."""
+    return config.cyclic_start or config.free_amplitude or config.shape_tolerance > 0 or config.phase == "alignment"
 
 
 def _prepare_logs(symbols) -> None:

@@ -179,7 +179,7 @@ def warp_from_phase(phase_frames, period: float) -> np.ndarray:
 
 
 def reference_elements(entries, joints, pos_recog, n_obs: int, config: ImitatorConfig,
-                       elements: MotionElements, levels, cache: dict | None = None) -> list:
+                       elements: MotionElements, levels, cache: dict | None = None, lags=None) -> list:
     """Eq. 11: D_recog of each joint, under the reading ``config.reference``.
 
     ``"nearest"``: eq. 11 as printed, the nearest element angles of Pos_recog^imit.  ``"expected"``:
@@ -190,8 +190,11 @@ def reference_elements(entries, joints, pos_recog, n_obs: int, config: ImitatorC
     if config.reference == "nearest":
         return [elements.quantised_angles(pos_recog[k][:, None], [joints[k]])[:, 0] for k in range(K)]
     if config.reference == "expected":
+        lags = [0] * K if lags is None else lags
         O_r = elements.quantise(np.column_stack(pos_recog), joints).T
+        O_r = np.stack([np.roll(o, lag) for o, lag in zip(O_r, lags, strict=True)])  # decoded from recog's start
         _, paths = decode_many([e.symbol for e in entries], O_r, complete_pass=config.complete_pass)
+        paths = [np.roll(p, -lag) for p, lag in zip(paths, lags, strict=True)]  # back in A's frame order
         return [e.symbol.expected_elements(path, lv) for e, path, lv in zip(entries, paths, levels, strict=True)]
     out = []
     for entry, lv in zip(entries, levels, strict=True):
@@ -266,9 +269,13 @@ def modify(entry, states, n_obs: int, joint: str, config: ImitatorConfig, elemen
 
 
 def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, elements: MotionElements,
-                cache: dict | None = None, *, pos=None, duration_s: float | None = None, phases=None) -> list:
+                cache: dict | None = None, *, pos=None, duration_s: float | None = None, phases=None,
+                lags=None, rescales=None) -> list:
     """:func:`modify` of many joints observed with the same T_A, batched; the same results as
-    :func:`modify` one by one.  ``pos`` and ``phases`` are per joint (each may be None).
+    :func:`modify` one by one.  ``pos`` and ``phases`` are per joint (each may be None); ``lags`` per
+    joint: where in recog's cycle A starts (:func:`imitlab.recognising.decode_from_start`), 0 by default;
+    ``rescales`` per joint: None, or ``(gain, A's mean, recog's mean)`` where recognition read A at
+    recog's amplitude (then eq. 11 reads Pos_recog^imit the same way, and E_A − D_recog is scaled back).
 
     Returns a list of ``(xi, steps)``, one per joint, in order."""
     entries, states, joints = list(entries), list(states), list(joints)
@@ -278,6 +285,8 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
                          f"{len(states)} paths, {len(joints)} joints")
     pos = [None] * K if pos is None else [None if p is None else np.asarray(p, dtype=float) for p in pos]
     phases = [None] * K if phases is None else list(phases)
+    lags = [0] * K if lags is None else [int(x) for x in lags]
+    rescales = [None] * K if rescales is None else list(rescales)
     if not K:
         return []
     xis = [e.primitive for e in entries]
@@ -285,12 +294,14 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
     E = expected_elements(entries, states, levels)  # eq. 10
     scale = tau_scale(entries, n_obs, config, duration_s)  # eq. 14
     r0 = [xi.r0 for xi in xis]
-    gain, shift, t0 = [1.0] * K, [0.0] * K, [0.0] * K
+    gain, shift = [1.0] * K, [0.0] * K
+    # A's frame t shows recog's frame t + lag: with the constant tempo, the primitive starts lag frames in
+    t0 = [lag / config.obs_rate_hz if phases[k] is None else 0.0 for k, lag in enumerate(lags)]
     warps = [None] * K
     pos_recog = [None] * K
     steps = [{} for _ in range(K)]
     if config.reference != "recorded" or config.amplitude == "observed":
-        raw = _generated(xis, scale, n_obs, config, phases, warps)  # Pos_recog^imit, as A is observed
+        raw = _generated(xis, scale, n_obs, config, phases, warps, t0)  # Pos_recog^imit, as A is observed
         ym = np.array([float(xi.y_m) for xi in xis])
         seen = [k for k in range(K) if pos[k] is not None]
         if config.amplitude == "observed" and seen:
@@ -299,7 +310,8 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
             for i, k in enumerate(seen):
                 raw[k] = scaled[i]
                 gain[k], shift[k], r0[k] = float(g[i]), float(sh[i]), xis[k].r0 * float(g[i])
-        align = [k for k in seen if phases[k] is None] if config.phase_align and config.offset_mode == "output" else []
+        align = ([k for k in seen if phases[k] is None and not lags[k]]
+                 if config.phase_align and config.offset_mode == "output" else [])
         by_period: dict = {}
         for k in align:
             by_period.setdefault(xis[k].period * scale[k], []).append(k)
@@ -316,7 +328,8 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
         for k in range(K):
             pos_recog[k] = np.clip(raw[k], lo[k], hi[k])
             steps[k]["pos_recog"] = pos_recog[k]
-    D = reference_elements(entries, joints, pos_recog, n_obs, config, elements, levels, cache)  # eq. 11
+    read = [p if r is None or p is None else r[2] + r[0] * (p - r[1]) for p, r in zip(pos_recog, rescales, strict=True)]
+    D = reference_elements(entries, joints, read, n_obs, config, elements, levels, cache, lags)  # eq. 11
     for k, xi in enumerate(xis):
         if config.amplitude == "spread":  # the amplitude follows E_A's spread against D_recog's
             sd, se = float(np.std(D[k])), float(np.std(E[k]))
@@ -325,6 +338,10 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
             r0[k] = xi.r0 * gain[k]
     centred = [k for k in range(K) if pos[k] is not None] if config.amplitude == "observed" else []
     raw_all, delta_all = offsets(E, D, n_obs, config, centred)  # eq. 13
+    for k, r in enumerate(rescales):
+        if r is not None:  # E_A and D_recog read at recog's amplitude: their difference back at A's
+            raw_all[k] /= r[0]
+            delta_all[k] /= r[0]
     _to_primitive_phase(delta_all, xis, scale, t0, warps, n_obs, config.obs_rate_hz)
     out = []
     for k, xi in enumerate(xis):
@@ -336,16 +353,18 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
     return out
 
 
-def _generated(xis, scale, n_obs, config, phases, warps) -> list:
+def _generated(xis, scale, n_obs, config, phases, warps, t0) -> list:
     """Pos_recog^imit of every joint with the modified τ, sampled where A was observed: one rollout for
-    the constant tempo; along its phase map (filling ``warps``) for a joint that has one."""
+    the constant tempo (from ``t0`` where A starts elsewhere in recog's cycle); along its phase map
+    (filling ``warps``) for a joint that has one."""
     raw_all = rollout(xis, n_obs, 1.0 / config.obs_rate_hz, tau_scale=np.array(scale))  # (T_A, K)
     raw = [raw_all[:, k] for k in range(len(xis))]
     for k, ph in enumerate(phases):
-        if ph is None:
+        if ph is None and not t0[k]:
             continue
-        warps[k] = warp_from_phase(ph, xis[k].period * scale[k])[0]
-        shifted = xis[k].replace(tau=xis[k].tau * scale[k], warp=warps[k])
+        if ph is not None:
+            warps[k] = warp_from_phase(ph, xis[k].period * scale[k])[0]
+        shifted = xis[k].replace(tau=xis[k].tau * scale[k], warp=warps[k], t0=t0[k])
         raw[k] = rollout([shifted], n_obs, 1.0 / config.obs_rate_hz)[:, 0]
     return raw
 
