@@ -56,18 +56,21 @@ def _number(text: str, what: str) -> float:
 
 
 def _params(a, skip=()) -> dict:
-    """The config fields given on the command line (``--states`` …, see ``config.CLI_OPTIONS``),
-    validated by :class:`~imitlab.config.ImitatorConfig`; a bad value names its option."""
+    """The configuration the command line asks for: ``--preset`` (imitlab's defaults, or the paper's
+    method as printed, :meth:`~imitlab.config.ImitatorConfig.paper`), then the fields given (``--states``
+    …, see ``config.CLI_OPTIONS``), validated by :class:`~imitlab.config.ImitatorConfig`; a bad value
+    names its option.  Returns every field."""
     from dataclasses import fields
 
     from .config import CLI_OPTIONS, ImitatorConfig
 
+    base = ImitatorConfig.paper() if getattr(a, "preset", "defaults") == "paper" else ImitatorConfig()
     kinds = {f.name: type(f.default) for f in fields(ImitatorConfig)}
-    out = {}
+    out = base.to_dict()
     for opt, name in CLI_OPTIONS.items():
-        if opt in skip:
+        text = getattr(a, opt.replace("-", "_"), None)
+        if opt in skip or text is None:
             continue
-        text = getattr(a, opt)
         if kinds[name] is bool:
             out[name] = bool(text)
             continue
@@ -81,6 +84,10 @@ def _params(a, skip=()) -> dict:
         except ValueError as exc:
             raise CLIError(f"--{opt}: {exc}") from None
         out[name] = v
+    try:
+        ImitatorConfig.from_dict(out)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
     return out
 
 
@@ -89,13 +96,16 @@ def _model_args(p):
 
     from .config import CLI_OPTIONS, ImitatorConfig
 
+    p.add_argument("--preset", choices=("defaults", "paper"), default="defaults",
+                   help="imitlab's defaults, or the paper's method as printed (ImitatorConfig.paper())")
     by_name = {f.name: f for f in fields(ImitatorConfig)}
     for opt, name in CLI_OPTIONS.items():
         f = by_name[name]
         if isinstance(f.default, bool):
-            p.add_argument(f"--{opt}", action="store_true", help=f.metadata["doc"])
+            p.add_argument(f"--{opt}", action=argparse.BooleanOptionalAction, default=None,
+                           help=f"{f.metadata['doc']} (default: the preset's)")
         else:
-            p.add_argument(f"--{opt}", default=str(f.default), help=f"{f.metadata['doc']} ({f.default:g})")
+            p.add_argument(f"--{opt}", default=None, help=f"{f.metadata['doc']} (defaults {f.default:g})")
 
 
 def _print_table2(t):
@@ -480,6 +490,10 @@ def cmd_variants(a):
     from . import experiments
 
     params = _params(a)
+    if a.natural:
+        if a.tempo is not None or a.amplitude is not None:
+            raise CLIError("--natural runs its own variants; give it without --tempo and --amplitude")
+        return _natural(experiments.natural_variants(**params), a.json)
     tempos = _factors(a.tempo, "--tempo") if a.tempo is not None else None
     amps = _factors(a.amplitude, "--amplitude") if a.amplitude is not None else None
     if tempos is None and amps is None:
@@ -496,6 +510,25 @@ def cmd_variants(a):
         print(f"  {v['label']:<34} familiar {v['familiar']:>2}/{v['driving']:<2} "
               f"max {v['max_error_deg']:5.2f} deg  median {v['median_error_deg']:5.2f}  over 4: {v['over_4']}"
               + ("   worst: " + ", ".join(f"{k} {e:.2f} (from {v['sources'][k]})" for k, e in worst) if worst else ""))
+
+
+def _natural(res, as_json: bool):
+    if as_json:
+        print(json.dumps(res, sort_keys=True))
+        return
+    print(f"Natural variation after learning {res['order']}: driving joints recognised (familiar), reused "
+          "(kept after the check) and the largest reused error (eq. 16, deg)")
+    for v in res["variants"] + [{"label": f"{len(res['random']['seeds'])} random motions (should be unfamiliar)",
+                                 **res["random"]}]:
+        print(f"  {v['label']:<38} familiar {v['familiar']:>3}/{v['driving']:<3} reused {v['reused']:>3} "
+              f"({v['reused_fraction']:6.1%})  max {v['max_reused_error_deg']:5.2f}  relearned by the check "
+              f"{v['rejected']}")
+    t = res["totals"]
+    print(f"  all variants: familiar {t['familiar_fraction']:.1%}, reused {t['reused_fraction']:.1%}, largest reused "
+          f"error {t['max_reused_error_deg']:.2f} deg; random motions familiar {t['random_familiar_fraction']:.1%}")
+    for s, v in res["leave_one_out"].items():
+        print(f"  {s} after the others: familiar {v['familiar']}/{v['driving']}, reused {v['reused']}, "
+              f"largest modified error {v['max_modified_error_deg']:.2f} deg")
 
 
 def cmd_export_rcb(a):
@@ -581,6 +614,9 @@ def build_parser():
     va = sub.add_parser("variants", help="faster, slower, larger, smaller A-G: still familiar, and how close?")
     va.add_argument("--tempo", help="comma-separated tempo factors (>1 faster), e.g. 0.8,1.25")
     va.add_argument("--amplitude", help="comma-separated amplitude factors about each joint's mean, e.g. 0.9,1.1")
+    va.add_argument("--natural", action="store_true",
+                    help="natural variation: late starts, cyclic shifts, uneven tempo, performances again, noise; "
+                         "random motions; each motion against knowledge that lacks it")
     _model_args(va)
     va.add_argument("--json", action="store_true")
     va.set_defaults(fn=cmd_variants)

@@ -318,7 +318,8 @@ class ImitatorConfig:
 PAPER_READINGS = {"complete_pass": True, "emission_floor": EMISSION_FLOOR, "transition_floor": TRANSITION_FLOOR,
                   "obs_rate_hz": OBS_RATE_HZ, "offset": "additive", "offset_mode": "output"}
 #: The equations as printed (with :data:`PAPER_READINGS`): ``ImitatorConfig.paper()``.
-PAPER_PRESET = {**PAPER_READINGS, "normalized_threshold": False, "emission_blur_deg": 0.0, "emission_sweep": 0.0, "emission_blur_rel": 0.0,
+PAPER_PRESET = {**PAPER_READINGS, "normalized_threshold": False, "emission_blur_deg": 0.0, "emission_sweep": 0.0,
+                "emission_blur_rel": 0.0,
                 "reference": "nearest", "amplitude": "keep", "offset_window": 0.0, "offset_median": False,
                 "phase_align": False, "tau_from": "frames", "cyclic_start": False, "free_amplitude": False,
                 "shape_tolerance": 0.0,

@@ -683,3 +683,151 @@ def reuse_variants(motions=None, variants=DEFAULT_VARIANTS, order=MOTIONS, confi
 def _variant_label(tempo, amp) -> str:
     parts = ([f"tempo ×{tempo:g}"] if tempo != 1 else []) + ([f"amplitude ×{amp:g}"] if amp != 1 else [])
     return ", ".join(parts) or "the motion itself"
+
+
+# -- natural variation: real performances, and motions that resemble none ------------------------
+#: The natural variants of A–G: (label, function of :mod:`imitlab.variation` or "performed", parameters).
+NATURAL_VARIANTS = (
+    ("rest before 0.1 s", "rest_before", {"seconds": 0.1}),
+    ("rest before 0.2 s", "rest_before", {"seconds": 0.2}),
+    ("rest after 0.2 s", "rest_after", {"seconds": 0.2}),
+    ("a quarter later (cyclic shift)", "cyclic_shift", {"fraction": 0.25}),
+    ("half a cycle later (cyclic shift)", "cyclic_shift", {"fraction": 0.5}),
+    ("uneven tempo 0.01·T", "uneven_tempo", {"depth": 0.01}),
+    ("uneven tempo 0.05·T", "uneven_tempo", {"depth": 0.05}),
+    ("amplitude ×0.8", "tempo_amplitude", {"amplitude": 0.8}),
+    ("amplitude ×1.2", "tempo_amplitude", {"amplitude": 1.2}),
+    ("tempo ×0.7", "tempo_amplitude", {"tempo": 0.7}),
+    ("tempo ×1.6", "tempo_amplitude", {"tempo": 1.6}),
+    ("offset +5°", "offset", {"degrees": 5.0}),
+    ("sensor noise 1°", "sensor_noise", {"sd_deg": 1.0, "seed": 1}),
+    ("recorded at 25 Hz", "resample", {"rate_hz": 25.0}),
+    ("recorded at 200 Hz", "resample", {"rate_hz": 200.0}),
+    ("performed again, seed 1", "performed", {"jitter": 1}),
+    ("performed again, seed 2", "performed", {"jitter": 2}),
+    ("performed again, seed 3", "performed", {"jitter": 3}),
+)
+#: Random motions shown after A–G (seeds 0 … n − 1 of :func:`imitlab.variation.random_motion`).
+N_RANDOM_MOTIONS = 20
+
+
+def _natural_motion(kind: str, params: dict, motion, symbol: str):
+    from . import variation
+    from .gymnastics import make_motion
+
+    if kind == "performed":  # in physics again: jittered keyframes, another draw of the sensor noise
+        return make_motion(symbol, jitter=params["jitter"], seed_offset=1000 + params["jitter"])[0]
+    return getattr(variation, kind)(motion, **params)
+
+
+def _imitate_rows(im, base, shown) -> dict:
+    """Imitate each ``(key, instructed, reference)`` on a copy of ``base``; per driving joint of the
+    reference: what recognition and the check decided, and the modified error."""
+    rec = {"driving": 0, "familiar": 0, "reused": 0, "rejected": 0, "missed": 0, "modified_errors_deg": {},
+           "reused_errors_deg": {}, "sources": {}, "scores": {}, "shape_residuals": {}}
+    for key, motion, ref in shown:
+        im.knowledge = base.copy()
+        r = im.imitate(motion, key + "v")
+        for j in ref.joint_names:
+            if np.ptp(ref.column(j)) < DRIVING_MIN_DEG:
+                continue
+            jr, name = r.joints[j], f"{key} {j}"
+            rec["driving"] += 1
+            rec["scores"][name] = jr.score
+            if "shape_residual" in jr.steps:
+                rec["shape_residuals"][name] = round(float(jr.steps["shape_residual"]), 6)
+            elif jr.log_likelihoods and im.config.shape_tolerance > 0:  # unfamiliar by Th: its shape all the same
+                best = max(jr.log_likelihoods, key=jr.log_likelihoods.get)
+                rec["shape_residuals"][name] = round(im.alignment(motion, j, best)["shape_residual"], 6)
+            rejected = jr.steps.get("rejected_modification")
+            if not jr.learned:
+                rec["familiar"] += 1
+                rec["reused"] += 1
+                rec["sources"][name] = jr.source
+                rec["modified_errors_deg"][name] = rec["reused_errors_deg"][name] = round(float(jr.error_deg), 6)
+            elif rejected:
+                rec["familiar"] += 1
+                rec["rejected"] += 1
+                rec["sources"][name] = rejected["source"]
+                rec["modified_errors_deg"][name] = round(float(rejected["error_deg"]), 6)
+            else:
+                rec["missed"] += 1
+                rec["sources"][name] = "learned"
+    e = np.array(list(rec["reused_errors_deg"].values()))
+    m = np.array(list(rec["modified_errors_deg"].values()))
+    d = max(rec["driving"], 1)
+    rec.update({"familiar_fraction": rec["familiar"] / d, "reused_fraction": rec["reused"] / d,
+                "max_reused_error_deg": float(e.max()) if len(e) else 0.0,
+                "max_modified_error_deg": float(m.max()) if len(m) else 0.0,
+                "modified_over_4": int((m > PAPER["fig7_max_modified_deg"]).sum())})
+    return rec
+
+
+def natural_variants(motions=None, order=MOTIONS, config=None, *, variants=NATURAL_VARIANTS,
+                     n_random: int = N_RANDOM_MOTIONS, leave_one_out: bool = True, **params) -> dict:
+    """Learn ``order`` (Table II), then show the imitator natural variants of every motion, random
+    motions and (``leave_one_out``) each motion against knowledge that lacks it.
+
+    Returns ``order``, ``params``, ``variants`` (one row per entry of ``variants``: ``label``, ``kind``,
+    ``parameters``, ``driving`` (the original's driving joints, ≥ 10°), ``familiar`` (recognised),
+    ``reused`` (familiar and kept after the check), ``rejected`` (familiar, relearned by the check),
+    ``missed`` (unfamiliar), their fractions, ``modified_errors_deg`` ("motion joint" → eq. 16 of the
+    modified trajectory, before the check), ``reused_errors_deg``, ``max_reused_error_deg``,
+    ``modified_over_4``, ``sources``, ``scores`` (the value compared with Th)), ``random`` (the same for
+    ``n_random`` random motions: there ``familiar`` counts joints familiar when they should not be),
+    ``leave_one_out`` (motion → the same, imitated after the others), ``totals`` and ``seconds``.
+    """
+    t0 = time.perf_counter()
+    motions = _motions(motions)
+    im = Imitator(config, **params)
+    for s in order:
+        im.imitate(motions[s], s)
+    base = im.knowledge.copy()
+    rows = []
+    for label, kind, p in variants:
+        shown = [(s, _natural_motion(kind, p, motions[s], s), motions[s]) for s in order]
+        rows.append({"label": label, "kind": kind, "parameters": dict(p), **_imitate_rows(im, base, shown)})
+    from .variation import random_motion
+    randoms = [random_motion(k) for k in range(n_random)]
+    random = {"seeds": list(range(n_random)), **_imitate_rows(im, base, [(r.name, r, r) for r in randoms])}
+    loo = {}
+    if leave_one_out:
+        for s in order:
+            other = Imitator(im.config)
+            for x in order:
+                if x != s:
+                    other.imitate(motions[x], x)
+            loo[s] = _imitate_rows(other, other.knowledge.copy(), [(s, motions[s], motions[s])])
+    drv = sum(r["driving"] for r in rows)
+    totals = {"driving": drv, "familiar": sum(r["familiar"] for r in rows), "reused": sum(r["reused"] for r in rows),
+              "familiar_fraction": sum(r["familiar"] for r in rows) / max(drv, 1),
+              "reused_fraction": sum(r["reused"] for r in rows) / max(drv, 1),
+              "max_reused_error_deg": max([r["max_reused_error_deg"] for r in rows] + [0.0]),
+              "random_familiar_fraction": random["familiar_fraction"],
+              "random_reused_over_4": int(sum(e > PAPER["fig7_max_modified_deg"]
+                                              for e in random["reused_errors_deg"].values()))}
+    im.knowledge = base
+    return {"order": order, "params": im.get_params(), "variants": rows, "random": random, "leave_one_out": loo,
+            "totals": totals, "seconds": time.perf_counter() - t0}
+
+
+def threshold_curve(report: dict, thresholds) -> list[dict]:
+    """Over Th: the share of the natural variants' driving joints whose score reaches Th and the share
+    of the random motions' (familiar when they should not be), from :func:`natural_variants`' scores.
+
+    The knowledge is the one learned at the report's own Th; beyond Th, the imitator's other checks
+    (the shape check) are applied as they were: a joint counts where its score reaches Th and it was not
+    refused by the shape check.  Returns one ``{threshold, variants, random}`` per threshold."""
+    tol = report["params"].get("shape_tolerance", 0.0)
+
+    def share(rows, th):
+        n = hit = 0
+        for rec in rows:
+            for name, sc in rec["scores"].items():
+                n += 1
+                shape_ok = not tol or rec["shape_residuals"].get(name, np.inf) <= tol
+                hit += sc is not None and sc >= th and shape_ok
+        return hit / max(n, 1)
+
+    return [{"threshold": float(th), "variants": share(report["variants"], th), "random": share([report["random"]], th)}
+            for th in thresholds]

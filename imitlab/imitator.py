@@ -547,6 +547,26 @@ class Imitator:
                             [joint])[:, 0]
         return lp, xi_mod, steps, traj
 
+    def alignment(self, motion: Motion, joint: str, source: str) -> dict:
+        """λ_source's alignment of one joint of ``motion`` on the angles, whatever Th says: ``log_p`` (eq.
+        8, from the better start with ``cyclic_start``), ``lag``, ``phase`` (the phase map) and
+        ``shape_residual`` (:func:`imitlab.recognising.phase_maps`).  Changes nothing."""
+        c = self.config
+        entry = self.knowledge.db_k[joint][source]
+        pos, O = self.observe(motion)
+        j = motion.joint_names.index(joint)
+        row = [(0, j, source, entry.symbol)]
+        if c.cyclic_start or c.free_amplitude:
+            alt, lags, _ = self._other_reading(row, [motion], [(pos, O)])
+            lp, paths, used = decode_best([entry.symbol], O[:, j][None], alt, complete_pass=c.complete_pass)
+            lag = int(lags[0]) if used[0] else 0
+        else:
+            lp, paths = decode_many([entry.symbol], O[:, j][None], complete_pass=c.complete_pass)
+            lag = 0
+        phase, residual = phase_maps([entry], paths, [lag], align_rate_angles(motion, [j]), len(O), c.n_states,
+                                     complete_pass=c.complete_pass)
+        return {"log_p": float(lp[0]), "lag": lag, "phase": phase[0], "shape_residual": float(residual[0])}
+
     # -- the system ------------------------------------------------------------------------------
     def imitate(self, motion: Motion, name: str | None = None, *, learn: tuple | set = ()) -> ImitationResult:
         """Imitate one instructed motion and update the knowledge (Fig. 2).
