@@ -29,6 +29,7 @@ from .gymnastics import driving_joints, load_gymnastics
 from .imitator import (
     Decision,
     Imitator,
+    aligns,
     decide,
     familiarity,
     judge,
@@ -41,6 +42,7 @@ from .imitator import (
 )
 from .joints import JOINT_NAMES
 from .paper import MOTIONS, PAPER, table2_grid
+from .recognising import align_rate_angles, decode_best, other_reading, phase_maps
 from .symbols import decode_many
 from .ties import DEG_TIE, LOG_P_TIE, rank_stable, tied_with
 
@@ -195,7 +197,6 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
     elements = solo[names[0]].elements
     lowest = cfg.threshold if min_threshold is None else min(min_threshold, cfg.threshold)
     cache = {}
-    at_lowest = cfg.replace(threshold=lowest)
     entries = [[solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]] for j in range(J)] for x in range(n)]
     pairs = [(x, j) for x in range(n) for j in range(J)]
     observed = [observe(motions[name], cfg, elements) for name in names]
@@ -203,32 +204,64 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
     by_length: dict = {}
     for a, (_, O) in enumerate(observed):
         by_length.setdefault(len(O), []).append(a)
+    joint_of = [JOINT_NAMES[j] for _, j in pairs]
     for group in by_length.values():  # every joint of every A under every λ_X at once (eq. 8)
-        lp, paths = decode_many([entries[x][j].symbol for _ in group for x, j in pairs],
-                                np.concatenate([observed[a][1].T[[j for _, j in pairs]] for a in group]),
-                                complete_pass=cfg.complete_pass)
+        syms = [entries[x][j].symbol for _ in group for x, j in pairs]
+        obs = np.concatenate([observed[a][1].T[[j for _, j in pairs]] for a in group])
+        if cfg.cyclic_start or cfg.free_amplitude:  # A read from where λ_X's cycle starts as well
+            alt, lags, rescale = other_reading(np.concatenate([observed[a][0].T[[j for _, j in pairs]] for a in group]),
+                                               [entries[x][j] for _ in group for x, j in pairs], joint_of * len(group),
+                                               elements, cfg)
+            lp, paths, used = decode_best(syms, obs, alt, complete_pass=cfg.complete_pass)
+            lags = np.where(used, lags, 0)
+            rescale = [r if u else None for r, u in zip(rescale, used, strict=True)]
+        else:
+            lp, paths = decode_many(syms, obs, complete_pass=cfg.complete_pass)
+            lags, rescale = np.zeros(len(syms), dtype=np.int64), [None] * len(syms)
+        P = len(pairs)
         for i, a in enumerate(group):
-            decoded[a] = (lp[i * len(pairs):(i + 1) * len(pairs)], paths[i * len(pairs):(i + 1) * len(pairs)])
+            sl = slice(i * P, (i + 1) * P)
+            decoded[a] = (lp[sl], paths[sl], lags[sl], rescale[sl])
     for a, name in enumerate(names):
         m = motions[name]
         pos_obs, O = observed[a]
         n_obs, dt = len(O), 1.0 / m.rate_hz
-        lp, paths = decoded[a]
-        scores[:, :, a] = familiarity(lp, n_obs, cfg).reshape(n, J).T
+        lp, paths, lags, rescale = decoded[a]
+        sc = familiarity(lp, n_obs, cfg)  # in the order of pairs
+        todo = [p for p, f in zip(range(len(pairs)), sc >= lowest, strict=True) if f]
+        phases = {}
+        if aligns(cfg) and todo:  # the shape check of every pair Th may accept, and its phase map
+            ph, residual = phase_maps([entries[pairs[i][0]][pairs[i][1]] for i in todo], [paths[i] for i in todo],
+                                      [lags[i] for i in todo], align_rate_angles(m, [pairs[i][1] for i in todo]),
+                                      n_obs, cfg.n_states, complete_pass=cfg.complete_pass)
+            for t, i in enumerate(todo):
+                phases[i] = ph[t]
+            if cfg.shape_tolerance > 0:
+                refused = [i for t, i in enumerate(todo) if not residual[t] <= cfg.shape_tolerance]
+                sc[refused] = -np.inf
+                todo = [i for i in todo if i not in set(refused)]
+        scores[:, :, a] = sc.reshape(n, J).T
         # every modified X→A that some threshold >= lowest can ask for, rolled out together
-        familiar = judge(scores[:, :, a].T.reshape(-1, 1), at_lowest)[2]  # in the order of pairs
-        todo = [p for p, f in zip(pairs, familiar, strict=True) if f]
-        prefill_references([entries[x][j] for x, j in todo], [JOINT_NAMES[j] for _, j in todo], n_obs, cfg,
+        sel = [pairs[i] for i in todo]
+        prefill_references([entries[x][j] for x, j in sel], [JOINT_NAMES[j] for _, j in sel], n_obs, cfg,
                            elements, cache)
-        xis = [xi for xi, _ in modify_many([entries[x][j] for x, j in todo], [paths[x * J + j] for x, j in todo],
-                                           n_obs, [JOINT_NAMES[j] for _, j in todo], cfg, elements, cache,
-                                           pos=[pos_obs[:, j] for _, j in todo], duration_s=len(m) / m.rate_hz)]
+        ph = [phases.get(i) if cfg.phase == "alignment" else None for i in todo]
+        xis = [xi for xi, _ in modify_many([entries[x][j] for x, j in sel], [_in_frame_order(paths[i], lags[i])
+                                                                           for i in todo],
+                                           n_obs, [JOINT_NAMES[j] for _, j in sel], cfg, elements, cache,
+                                           pos=[pos_obs[:, j] for _, j in sel], duration_s=len(m) / m.rate_hz,
+                                           phases=ph, lags=[lags[i] for i in todo], rescales=[rescale[i] for i in todo])]
         if xis:
             traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
-                                [JOINT_NAMES[j] for _, j in todo])
-            xs, js = np.array([x for x, _ in todo]), np.array([j for _, j in todo])
+                                [JOINT_NAMES[j] for _, j in sel])
+            xs, js = np.array([x for x, _ in sel]), np.array([j for _, j in sel])
             modified[js, xs, a] = motion_errors(m.q[:, js], traj)  # eq. 16 of every pair
     return Pieces(names, scores, learned, modified, cfg, lowest)
+
+
+def _in_frame_order(path, lag):
+    """Q_A^recog of an observation scored from λ's start (rolled by ``lag``), back in A's frame order."""
+    return np.roll(path, -int(lag)) if lag else path
 
 
 def decisions_at(pieces: Pieces, order: str, threshold: float | None = None) -> dict:

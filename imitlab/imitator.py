@@ -73,14 +73,14 @@ from .modifying import (
     smooth_periodic,
 )
 from .motion import Motion
-from .recognising import align_rate_angles, at_learned_amplitude, decode_best, learned_spread, phase_maps, start_lags
+from .recognising import align_rate_angles, decode_best, other_reading, phase_maps
 from .symbols import MotionSymbol, decode_many, fit_symbols, soften_many
 from .ties import LOG_P_TIE, first_max
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
            "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "modify_many", "prefill_references",
            "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES", "PHASE_ALIGN_FRAMES", "smooth_periodic",
-           "median_periodic", "interp_periodic"]
+           "median_periodic", "interp_periodic", "aligns"]
 
 
 def within_range(q, joint_names) -> np.ndarray:
@@ -623,7 +623,7 @@ class Imitator:
             unknown = forced - set(m.joint_names)
             if unknown:
                 raise ValueError(f"learn= names joints the motion does not have: {sorted(unknown)}")
-        if (c.verify or _aligns(c)) and len(motions) > 1:  # decisions that need this motion's own work first
+        if (c.verify or aligns(c)) and len(motions) > 1:  # decisions that need this motion's own work first
             return [self.imitate_many([m], [n], learn=[f])[0] for m, n, f in zip(motions, names, learn, strict=True)]
         n_m = len(motions)
         observed = [self.observe(m) for m in motions]
@@ -674,14 +674,19 @@ class Imitator:
             table = np.full((len(known), max([len(x) for x in lls] + [1])), -np.inf)  # every joint at once
             for j, ll in enumerate(lls):
                 table[j, :len(ll)] = list(ll.values())
-            best, best_score, familiar = judge(familiarity(table, n_obs, c), c)
+            scores = familiarity(table, n_obs, c)
+            if aligns(c):  # the alignment on the angles of every λ that Th accepts: the shape check
+                checked = self._shape_check(k, m, known, lls, scores, observed, scored)
+            best, best_score, familiar = judge(scores, c)
             for j, joint in enumerate(m.joint_names):
                 judged[joint] = (lls[j], float(best_score[j]) if lls[j] else None, bool(familiar[j]))
                 if familiar[j]:
                     recog = list(lls[j])[int(best[j])]
                     familiar_to.append((j, joint, recog, known[j][recog]))
-            if _aligns(c) and familiar_to:  # λ_recog's alignment on the angles: the shape check, the phase map
-                familiar_to = self._align(k, m, familiar_to, observed, scored, judged, aligned)
+                if aligns(c):  # the phase map of λ_recog (or the shape of the best λ Th accepted)
+                    shown = [x for x in checked.get(j, []) if not familiar[j] or x[3] == recog]
+                    if shown:
+                        aligned[(k, j)] = shown[0]
             if c.verify:  # the decision needs the modified errors: this motion's modifications first
                 modified.update(self._modify_and_roll_out([(k, *f) for f in familiar_to], motions, observed,
                                                           scored, entries, learned_label, aligned))
@@ -744,46 +749,33 @@ class Imitator:
                                   [motions[k].joint_names[j] for k, j in pairs])
 
     def _other_reading(self, rows, motions, observed):
-        """The observation of each candidate row as it reads from where λ's cycle starts
-        (``cyclic_start``) and at λ's amplitude and mean (``free_amplitude``): ``(O (K, T), lags (K,),
-        rescale)``, rescale per row ``(gain, A's mean, λ's mean)`` or None (:mod:`imitlab.recognising`)."""
-        c = self.config
+        """:func:`imitlab.recognising.other_reading` of candidate rows ``(k, j, label, λ)``."""
         joints = [motions[k].joint_names[j] for k, j, _, _ in rows]
         ents = [self.knowledge.db_k[joint][key] for joint, (_, _, key, _) in zip(joints, rows, strict=True)]
         pos = np.stack([observed[k][0][:, j] for k, j, _, _ in rows])
-        lags = (start_lags(pos, ents, [self.elements.angles(jn) for jn in joints]) if c.cyclic_start
-                else np.zeros(len(rows), dtype=np.int64))
-        rescale = [None] * len(rows)
-        if c.free_amplitude:
-            mean_x, sd_x = learned_spread(ents)
-            at, gain = at_learned_amplitude(pos, mean_x, sd_x)
-            m_a = pos.mean(axis=1)
-            rescale = [(float(g), float(a), float(x)) for g, a, x in zip(gain, m_a, mean_x, strict=True)]
-            pos = at
-        alt = self.elements.quantise(pos.T, joints).T
-        return np.stack([np.roll(o, lag) for o, lag in zip(alt, lags, strict=True)]), lags, rescale
+        return other_reading(pos, ents, joints, self.elements, self.config)
 
-    def _align(self, k, m, familiar_to, observed, scored, judged, aligned) -> list:
-        """The familiar joints of motion ``k`` after λ_recog's alignment on the angles
-        (:func:`imitlab.recognising.phase_maps`): with a shape tolerance, those whose aligned copy of
-        recog explains the motion (the others become unfamiliar in ``judged``); fills ``aligned``
-        with each joint's ``(phase map, residual, start lag, recog)``."""
+    def _shape_check(self, k, m, known, lls, scores, observed, scored) -> dict:
+        """The shape check (:func:`imitlab.recognising.phase_maps`) of every (joint, λ) of motion ``k``
+        whose score reaches Th; with a shape tolerance, a λ whose aligned copy leaves more of the motion
+        unexplained is refused (its entry of ``scores`` set to −inf, in place).  Returns joint index →
+        ``[(phase map, residual, start lag, label), ...]``, best score first."""
         c = self.config
-        ents = [self.knowledge.db_k[joint][key] for _, joint, _, key in familiar_to]
-        rows = [scored[(k, j, key)] for j, _, _, key in familiar_to]
+        cands = [(j, i, lab) for j, ll in enumerate(lls) for i, lab in enumerate(ll) if scores[j, i] >= c.threshold]
+        if not cands:
+            return {}
+        joints = [m.joint_names[j] for j, _, _ in cands]
+        ents = [self.knowledge.db_k[jn][known[j][lab]] for jn, (j, _, lab) in zip(joints, cands, strict=True)]
+        rows = [scored[(k, j, known[j][lab])] for j, _, lab in cands]
         phase, residual = phase_maps(ents, [r[3] for r in rows], [r[2] for r in rows],
-                                     align_rate_angles(m, [j for j, _, _, _ in familiar_to]), len(observed[k][1]),
+                                     align_rate_angles(m, [j for j, _, _ in cands]), len(observed[k][1]),
                                      c.n_states, complete_pass=c.complete_pass)
-        kept = []
-        for i, f in enumerate(familiar_to):
-            j, joint, recog, _ = f
-            aligned[(k, j)] = (phase[i], float(residual[i]), rows[i][2], recog)
-            if c.shape_tolerance > 0 and not residual[i] <= c.shape_tolerance:
-                lls, score, _ = judged[joint]
-                judged[joint] = (lls, score, False)  # unfamiliar: the learning part
-            else:
-                kept.append(f)
-        return kept
+        out: dict = {}
+        for x, (j, i, lab) in enumerate(cands):
+            out.setdefault(j, []).append((phase[x], float(residual[x]), rows[x][2], lab, float(scores[j, i])))
+            if c.shape_tolerance > 0 and not residual[x] <= c.shape_tolerance:
+                scores[j, i] = -np.inf  # refused by the shape check
+        return {j: [x[:4] for x in sorted(v, key=lambda x: -x[4])] for j, v in out.items()}
 
     def _modify_and_roll_out(self, todo, motions, observed, scored, entries, learned_label, aligned=None) -> dict:
         """The modifying part (eq. 10–14) of familiar joints ``(k, j, joint, recog label, score key)``:
@@ -826,7 +818,7 @@ class Imitator:
         return modified
 
 
-def _aligns(config: ImitatorConfig) -> bool:
+def aligns(config: ImitatorConfig) -> bool:
     """Whether recognition or modification reads λ_recog's alignment beyond the paper (a start search,
     the shape check, a phase along the alignment): then a motion's decisions need its own work first."""
     return config.cyclic_start or config.free_amplitude or config.shape_tolerance > 0 or config.phase == "alignment"

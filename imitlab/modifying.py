@@ -273,7 +273,7 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
                 lags=None, rescales=None) -> list:
     """:func:`modify` of many joints observed with the same T_A, batched; the same results as
     :func:`modify` one by one.  ``pos`` and ``phases`` are per joint (each may be None); ``lags`` per
-    joint: where in recog's cycle A starts (:func:`imitlab.recognising.decode_from_start`), 0 by default;
+    joint: where in recog's cycle A starts (:func:`imitlab.recognising.decode_best`), 0 by default;
     ``rescales`` per joint: None, or ``(gain, A's mean, recog's mean)`` where recognition read A at
     recog's amplitude (then eq. 11 reads Pos_recog^imit the same way, and E_A − D_recog is scaled back).
 

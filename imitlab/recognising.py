@@ -8,7 +8,7 @@ the best score with Th_familiar.  imitlab's defaults add two readings (``docs/re
   left-to-right λ is traversed from S_1 to S_N, so a motion recorded from another point of its cycle
   (a quarter later, or from the middle of its rest) scores as another motion.  :func:`start_lags`
   finds, by circular cross-correlation of the observed angles against λ's own training observation,
-  where in λ's cycle A starts; :func:`decode_from_start` scores O_A both as observed and started there,
+  where in λ's cycle A starts; the reading :func:`decode_best` kept scores O_A both as observed and started there,
   and keeps the better (each pair's ``lag``).
 * **The shape check** (``config.shape_tolerance``): the HMM sees angles through elements 20° and
   more wide, so a small motion inside one element, or any motion that visits the same elements in the
@@ -26,7 +26,7 @@ from .alignment import ALIGN_RATE_HZ, NOISE_SMOOTH_S, aligned_residual, cyclic_l
 from .dmp import period_table, sample_periodic
 from .symbols import decode_many
 
-__all__ = ["start_lags", "decode_from_start", "decode_best", "own_paths", "align_rate_angles", "phase_maps",
+__all__ = ["start_lags", "decode_best", "other_reading", "own_paths", "align_rate_angles", "phase_maps",
            "learned_spread", "at_learned_amplitude", "STILL_SD_DEG", "MAX_RESCALE"]
 
 
@@ -74,27 +74,6 @@ def at_learned_amplitude(pos_obs, mean_x, sd_x) -> tuple[np.ndarray, np.ndarray]
     return np.asarray(mean_x)[:, None] + g[:, None] * (P - m_a[:, None]), g
 
 
-def decode_from_start(symbols, obs, lags, *, complete_pass: bool):
-    """Eq. 8 of each row of ``obs`` (K, T) under its λ, as observed and rolled so that it starts where
-    λ's cycle does (A at frame t shows λ's frame t + lag: the rolled observation's frame i is A's
-    frame i − lag), keeping the better; a tie keeps the observation as it is.
-
-    Returns ``(log P (K,), paths (K, T) of the observation as scored, lags used (K,))``."""
-    obs = np.atleast_2d(np.asarray(obs, dtype=np.int64))
-    lags = np.asarray(lags, dtype=np.int64)
-    lp, paths = decode_many(symbols, obs, complete_pass=complete_pass)
-    moved = np.flatnonzero(lags % obs.shape[1] != 0)
-    used = np.zeros(len(obs), dtype=np.int64)
-    if moved.size:
-        rolled = np.stack([np.roll(obs[k], lags[k]) for k in moved])
-        lp2, paths2 = decode_many([symbols[k] for k in moved], rolled, complete_pass=complete_pass)
-        better = lp2 > lp[moved]
-        for i in np.flatnonzero(better):
-            k = moved[i]
-            lp[k], paths[k], used[k] = lp2[i], paths2[i], lags[k]
-    return lp, paths, used
-
-
 def decode_best(symbols, obs, alt, *, complete_pass: bool):
     """Eq. 8 of each row of ``obs`` (K, T) and of ``alt`` (another reading of the same frames: started
     where λ's cycle starts, at λ's amplitude) under its λ, keeping the better; a tie keeps ``obs``.
@@ -111,6 +90,37 @@ def decode_best(symbols, obs, alt, *, complete_pass: bool):
             k = differ[i]
             lp[k], paths[k], used[k] = lp2[i], paths2[i], True
     return lp, paths, used
+
+
+def other_reading(pos_obs, entries, joints, elements, config):
+    """The observation of each row as it reads from where its λ's cycle starts (``config.cyclic_start``)
+    and at λ's amplitude and mean (``config.free_amplitude``), for :func:`decode_best`.
+
+    Parameters
+    ----------
+    pos_obs : (K, T_A)
+        A's angles at the observation rate, one row per (joint, λ).
+    entries : list of LearnedMotion
+    joints : list of str
+    elements : MotionElements
+
+    Returns
+    -------
+    obs : ndarray (K, T_A) of int
+    lags : ndarray (K,)
+    rescale : list of ``(gain, A's mean, λ's mean)`` or None per row
+    """
+    pos = np.atleast_2d(np.asarray(pos_obs, dtype=float))
+    lags = (start_lags(pos, entries, [elements.angles(j) for j in joints]) if config.cyclic_start
+            else np.zeros(len(pos), dtype=np.int64))
+    rescale = [None] * len(pos)
+    if config.free_amplitude:
+        mean_x, sd_x = learned_spread(entries)
+        at, gain = at_learned_amplitude(pos, mean_x, sd_x)
+        rescale = [(float(g), float(a), float(x)) for g, a, x in zip(gain, pos.mean(axis=1), mean_x, strict=True)]
+        pos = at
+    alt = elements.quantise(pos.T, joints).T
+    return np.stack([np.roll(o, lag) for o, lag in zip(alt, lags, strict=True)]), lags, rescale
 
 
 def own_paths(entries, *, complete_pass: bool) -> np.ndarray:
@@ -145,7 +155,7 @@ def phase_maps(entries, paths, lags, pos_align, n_obs: int, n_states: int, *, co
     paths : (K, T_A)
         Q_A^recog of the observation as scored (started ``lags`` frames later).
     lags : (K,)
-        :func:`decode_from_start`'s lags.
+        the reading :func:`decode_best` kept's lags.
     pos_align : (K, L)
         A's angles over one period at :data:`~imitlab.alignment.ALIGN_RATE_HZ` (:func:`align_rate_angles`).
     n_obs : int
