@@ -175,9 +175,12 @@ def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP) -> np.ndarray:
     return out
 
 
-def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smooth_s: float = SMOOTH_S,
-           gain=None, shift=None) -> np.ndarray:
+def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smooth_s: float = SMOOTH_S) -> np.ndarray:
     """The phase map: the recogniser's coarse map refined on the angles.
+
+    The two are compared as shapes: each row of A and of recog about its own mean, divided by its own
+    spread (at least :data:`RESIDUAL_FLOOR_DEG`), so that a smaller or larger copy is aligned as the
+    original is and the warp cannot make up for a change of amplitude.
 
     Parameters
     ----------
@@ -188,9 +191,6 @@ def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smoot
         duration).
     coarse : array_like (K, T)
         The recogniser's map (:func:`state_map`) in frames of ``r_period`` (unwrapped).
-    gain, shift : array_like (K,), optional
-        The affine change of recog's angles (amplitude about recog's mean, and A's mean) under which the
-        two are compared; default the spreads' and the means' ratio along ``coarse``.
 
     Returns
     -------
@@ -199,19 +199,14 @@ def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smoot
     """
     a = np.atleast_2d(np.asarray(a, dtype=float))
     r = np.atleast_2d(np.asarray(r_period, dtype=float))
-    K, T = a.shape
     centre = moving_average(np.atleast_2d(coarse), int(round(smooth_s * rate_hz)))
-    along = _sample_cyclic(r, centre)
-    if gain is None:
-        gain = _spread_ratio(a, along)
-    gain = np.asarray(gain, dtype=float).reshape(K, 1)
-    rmean = r.mean(axis=1, keepdims=True)
-    if shift is None:
-        shift = a.mean(axis=1, keepdims=True) - (rmean + gain * (along.mean(axis=1, keepdims=True) - rmean))
-    shift = np.asarray(shift, dtype=float).reshape(K, 1)
-    target = rmean + gain * (r - rmean) + shift
-    path = banded_dtw(a, target, centre, max(1, int(round(band_s * rate_hz))))
+    path = banded_dtw(_standard(a), _standard(r), centre, max(1, int(round(band_s * rate_hz))))
     return moving_average(path, max(1, int(round(smooth_s * rate_hz / 10))))
+
+
+def _standard(x) -> np.ndarray:
+    """Each row about its mean over its standard deviation (at least :data:`RESIDUAL_FLOOR_DEG`)."""
+    return (x - x.mean(axis=1, keepdims=True)) / np.maximum(x.std(axis=1, keepdims=True), RESIDUAL_FLOOR_DEG)
 
 
 def aligned_residual(a, r_period, phase, smooth: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

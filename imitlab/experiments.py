@@ -250,7 +250,8 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
                                                                            for i in todo],
                                            n_obs, [JOINT_NAMES[j] for _, j in sel], cfg, elements, cache,
                                            pos=[pos_obs[:, j] for _, j in sel], duration_s=len(m) / m.rate_hz,
-                                           phases=ph, lags=[lags[i] for i in todo], rescales=[rescale[i] for i in todo])]
+                                           phases=ph, lags=[lags[i] for i in todo],
+                                           rescales=[rescale[i] for i in todo])]
         if xis:
             traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
                                 [JOINT_NAMES[j] for _, j in sel])

@@ -11,7 +11,7 @@ from imitlab.paths import REPO_ROOT
 
 PKG = REPO_ROOT / "imitlab"
 CORE = ["errors", "config", "paper", "ties", "elements", "baum_welch", "symbols", "dmp", "knowledge", "alignment",
-        "modifying", "imitator", "retarget"]
+        "modifying", "recognising", "imitator", "retarget"]
 THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}
 MUJOCO_OK = {"robot", "sim", "gymnastics", "joints", "balance"}
