@@ -139,12 +139,16 @@ def cmd_experiment(a):
     order = _order(a.order)
     params = _params(a)
     t0 = time.perf_counter()
-    t = experiments.table2(order=order, **params)
+    stand = bool(a.stand)
+    if stand and not params.get("verify"):
+        raise CLIError("--stand relearns modified joints until the motion stands: it needs the check (--verify)")
+    t = experiments.table2(order=order, stand=stand, **params)
     out = {k: t[k] for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg",
                              "driving", "paper_table", "paper_agreement")}
     if params.get("verify"):
         plain = experiments.table2(order=order, **{**params, "verify": False})
-        out["verification"] = t["verification"]
+        if stand:
+            out["verification"] = t["verification"]
         out["unverified_cost"] = plain["total_cost"]
         out["extra_cost"] = t["total_cost"] - plain["total_cost"]
         out["max_modified_error_deg"] = max((r.errors_deg[j] for r in t["results"] for j in r.joints
@@ -561,6 +565,9 @@ def build_parser():
     e.add_argument("--order", default=MOTIONS)
     _model_args(e)
     e.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")
+    e.add_argument("--stand", action="store_true",
+                   help="with the check: perform each imitative motion in physics and relearn its modified joints, "
+                        "largest error first, until it stands")
     e.add_argument("--json", action="store_true")
     e.set_defaults(fn=cmd_experiment)
     o = sub.add_parser("orders", help="every learning order: cost, error, Pareto front")

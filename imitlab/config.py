@@ -253,6 +253,10 @@ class ImitatorConfig:
                 or not 0 <= self.random_state <= 2**32 - 1):
             bad("random_state", "an integer from 0 to 2**32 - 1")
         object.__setattr__(self, "limits", _limits(self.limits))
+        if self.offset_mode == "attractor" and (self.phase == "alignment" or self.cyclic_start):
+            raise ConfigError("offset_mode='attractor' feeds Y_m through eq. 4 at the constant tempo: it needs "
+                              "phase='tempo' and cyclic_start=False (a phase map or another start reads the "
+                              "limit cycle at shifted times, which only offset_mode='output' does)")
 
     # -- construction and serialisation -----------------------------------------------------------
     def replace(self, **changes) -> ImitatorConfig:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import CLI_OPTIONS, LEGACY_READINGS, ImitatorConfig
+from .config import CLI_OPTIONS, LEGACY_READINGS, PAPER_PRESET, ImitatorConfig
 from .dmp import rollout
 from .gymnastics import driving_joints, load_gymnastics
 from .imitator import (
@@ -57,15 +57,15 @@ def _motions(motions):
     return load_gymnastics() if motions is None else motions
 
 
-def run_order(order, motions=None, config=None, **params) -> list:
+def run_order(order, motions=None, config=None, *, stand: bool = False, **params) -> list:
     """Imitate the motions in ``order`` from scratch; returns the ImitationResults.
 
-    With ``config.verify`` every imitative motion is also performed in physics and made to stand
-    (:func:`imitate_verified`); the physics reports are in each result's ``verification``."""
+    With ``stand`` (and ``config.verify``) every imitative motion is also performed in physics and made
+    to stand (:func:`imitate_verified`); the physics reports are in each result's ``verification``."""
     motions = _motions(motions)
     im = Imitator(config, **params)
     im.prefit([motions[m] for m in dict.fromkeys(order)])  # every λ one order could learn, in one batch
-    if im.config.verify:
+    if stand and im.config.verify:
         return [imitate_verified(im, motions[m], m) for m in order]
     return im.imitate_many([motions[m] for m in order], list(order))  # one after another, batched
 
@@ -99,7 +99,7 @@ def imitate_verified(im: Imitator, motion, name: str):
         forced.append(modified[0])
 
 
-def table2(motions=None, order=MOTIONS, config=None, **params) -> dict:
+def table2(motions=None, order=MOTIONS, config=None, *, stand: bool = False, **params) -> dict:
     """Table II and Fig. 7 for one learning order.
 
     Returns a dict with ``order``, ``params`` (the configuration), ``joints``, ``table`` (motion → 17
@@ -112,7 +112,7 @@ def table2(motions=None, order=MOTIONS, config=None, **params) -> dict:
     motions = _motions(motions)
     t0 = time.perf_counter()
     cfg = ImitatorConfig.make(config, **params)
-    results = run_order(order, motions, cfg)
+    results = run_order(order, motions, cfg, stand=stand)
     out = {"order": order, "params": cfg.to_dict(), "joints": list(JOINT_NAMES)}
     out["decisions"] = {r.name: [r.decisions[j] for j in JOINT_NAMES] for r in results}
     out["table"] = {m: [d.notation for d in ds] for m, ds in out["decisions"].items()}
@@ -133,7 +133,7 @@ def table2(motions=None, order=MOTIONS, config=None, **params) -> dict:
     out["paper_table"] = table2_grid(order)
     out["paper_agreement"] = sum(a == b for m in order for a, b in zip(out["table"][m], out["paper_table"][m],
                                                                          strict=True))
-    if cfg.verify:
+    if stand and cfg.verify:
         out["verification"] = {r.name: r.verification for r in results}
     out["seconds"] = time.perf_counter() - t0
     out["results"] = results
@@ -494,12 +494,36 @@ def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: i
 
 
 def table3(motions=None, pieces: Pieces | None = None, **params) -> dict:
-    """Table III: the 24 orders of A, B, D and G."""
+    """Table III: the 24 orders of A, B, D and G, beside the paper's.
+
+    Adds to :func:`all_orders` ``rows`` (the paper's patterns 1–24 in its order, each with ``paper_cost``),
+    ``rank_correlation`` (Spearman's ρ between our costs and the paper's over the 24 patterns; None
+    where either is constant) and ``paper_rules`` (each of the paper's rules, "B before A" …, → whether
+    every least-cost order obeys it)."""
+    from .paper import TABLE3, TABLE3_RULES
+
     res = all_orders(motions, "ABDG", pieces=pieces, top=24, **params)
-    paper_order = ["".join(p) for p in itertools.permutations("ABDG")]
     by = {o["order"]: o for o in res["orders"]}
-    res["rows"] = [{"pattern": k + 1, **by[o]} for k, o in enumerate(paper_order)]
+    res["rows"] = [{"pattern": k, **by[o], "paper_cost": c} for k, (o, c, _) in sorted(TABLE3.items())]
+    ours = np.array([r["cost"] for r in res["rows"]], dtype=float)
+    theirs = np.array([r["paper_cost"] for r in res["rows"]], dtype=float)
+    res["rank_correlation"] = _spearman(ours, theirs)
+    res["paper_rules"] = {rule: rule in res["rules"] for rule in TABLE3_RULES}
     return res
+
+
+def _spearman(x, y) -> float | None:
+    """Spearman's rank correlation (average ranks for ties); None when either is constant."""
+    def ranks(v):
+        order = np.argsort(v, kind="stable")
+        r = np.empty(len(v))
+        r[order] = np.arange(len(v), dtype=float)
+        for u in np.unique(v):  # ties share their mean rank
+            r[v == u] = r[v == u].mean()
+        return r
+    if np.ptp(x) == 0 or np.ptp(y) == 0:
+        return None
+    return float(np.corrcoef(ranks(x), ranks(y))[0, 1])
 
 
 def at_threshold(pieces: Pieces, threshold: float) -> Pieces:
@@ -554,19 +578,28 @@ def recompute(motions=None, config=None, *, threshold: float | None = None, min_
 
 # -- options and sweeps ------------------------------------------------------------------------
 #: Table II under each reading of what the paper leaves open, and the steps beyond it (docs/readings.md).
+#: Each reading is measured on top of the defaults without the check (verified reuse would relearn the
+#: joints a reading gets wrong, and hide the reading's errors); the first three rows are the presets.
 VARIANTS = {
-    "imitlab defaults (faithful readings)": {},
-    "path may end in any state": {"complete_pass": False},
-    "emission floor 1e-3": {"emission_floor": LEGACY_READINGS["emission_floor"]},
-    "legacy readings (both of the above)": dict(LEGACY_READINGS),
-    "length-normalised Th": {"normalized_threshold": True},
-    "eq. 11 nearest D_recog": {"reference": "nearest"},
-    "eq. 13 literal": {"offset": "literal"},
-    "Y_m through eq. 4's attractor": {"offset_mode": "attractor"},
-    "one 50 Hz rate (HMM and DMP)": {"obs_rate_hz": 50.0},
-    "30 kernels (paper-like learned error)": {"n_kernels": 30},
-    "amplitude from the spread (beyond eq. 12)": {"amplitude": "spread"},
-    "verified reuse (beyond the paper)": {"verify": True},
+    "imitlab defaults": {},
+    "the paper's method (ImitatorConfig.paper())": dict(PAPER_PRESET),
+    "defaults without the check (verify off)": {"verify": False},
+    "path may end in any state": {"complete_pass": False, "verify": False},
+    "emission floor 1e-3": {"emission_floor": LEGACY_READINGS["emission_floor"], "verify": False},
+    "legacy readings (both of the above)": {**LEGACY_READINGS, "verify": False},
+    "Th not length-normalised": {"normalized_threshold": False, "verify": False},
+    "eq. 11 nearest D_recog": {"reference": "nearest", "verify": False},
+    "eq. 13 literal": {"offset": "literal", "verify": False},
+    "Y_m through eq. 4's attractor (constant tempo)": {"offset_mode": "attractor", "phase": "tempo",
+                                                        "cyclic_start": False, "verify": False},
+    "one 50 Hz rate (HMM and DMP)": {"obs_rate_hz": 50.0, "verify": False},
+    "30 kernels (paper-like learned error)": {"n_kernels": 30, "verify": False},
+    "amplitude from the spread (beyond eq. 12)": {"amplitude": "spread", "verify": False},
+    "constant tempo (eq. 14, no phase map)": {"phase": "tempo", "verify": False},
+    "no start search": {"cyclic_start": False, "verify": False},
+    "no shape check": {"shape_tolerance": 0.0, "verify": False},
+    "plain HMM emissions (no sweep or blur)": {"emission_sweep": 0.0, "emission_blur_deg": 0.0,
+                                               "emission_blur_rel": 0.0, "verify": False},
 }
 
 

@@ -109,16 +109,20 @@ def test_import_rcb_cli(tmp_path, capsys, shared):
 
 
 def test_experiment_verify_reports_the_extra_cost(capsys):
-    assert main(["experiment", "--verify", "--tolerance", "1", "--no-physics", "--json"]) == 0
+    assert main(["experiment", "--verify", "--tolerance", "0.25", "--stand", "--no-physics", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["params"]["verify"] is True and d["params"]["tolerance_deg"] == 1.0
+    assert d["params"]["verify"] is True and d["params"]["tolerance_deg"] == 0.25
     assert d["extra_cost"] == d["total_cost"] - d["unverified_cost"] > 0
-    assert d["max_modified_error_deg"] <= 1.0
+    assert d["max_modified_error_deg"] <= 0.25
     assert d["upright"] == dict.fromkeys("ABCDEFG")  # --no-physics: the key is there, the check was not run
-    assert all(v["stands"] for v in d["verification"].values())  # the physics step of --verify always runs
-    assert main(["experiment", "--verify", "--tolerance", "1"]) == 0
+    assert all(v["stands"] for v in d["verification"].values())  # --stand: the physics step ran
+    assert main(["experiment", "--tolerance", "0.25"]) == 0  # the check is on by default
     out = capsys.readouterr().out
-    assert "verified reuse (tolerance 1 deg)" in out and f"{d['extra_cost']} more than without" in out
+    assert "verified reuse (tolerance 0.25 deg)" in out and f"{d['extra_cost']} more than without" in out
+    assert main(["experiment", "--no-verify", "--stand", "--no-physics"]) == 2  # --stand needs the check
+    assert main(["experiment", "--preset", "paper", "--no-physics", "--json"]) == 0
+    p = json.loads(capsys.readouterr().out)
+    assert p["params"]["verify"] is False and p["params"]["shape_tolerance"] == 0 and "extra_cost" not in p
 
 
 def test_variants_json_is_issue_17s_table(capsys):

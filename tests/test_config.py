@@ -31,11 +31,15 @@ CASES = {
     "offset_window": ([-1.0, math.nan, math.inf], [0.0, 1e6]),
     "offset_median": ([2, "yes", None], [False]),
     "phase_align": ([2, "no", None], [False]),
-    "offset_mode": (["x", ""], ["attractor"]),
+    "offset_mode": (["x", "", "attractor"], []),  # attractor needs phase="tempo", cyclic_start=False (below)
     "reference": (["x"], ["nearest", "recorded"]),
     "amplitude": (["x"], ["spread", "keep"]),
     "tau_from": (["x", "minutes", None], ["frames"]),
-    "verify": ([2, "True"], [True]),
+    "verify": ([2, "True"], [False]),
+    "cyclic_start": ([2, "yes", None], [False]),
+    "free_amplitude": ([2, "no", None], [True]),
+    "shape_tolerance": ([-0.1, math.nan, math.inf, "x", 11], [0.0, 0.5]),
+    "phase": (["x", None, ""], ["tempo"]),
     "tolerance_deg": ([0, -1.0, math.nan], [1e-9, 1e9]),
     "limits": ([5, "neck", {"foo": (0, 1)}, {"neck_yaw": (1, 0)}, {"neck_yaw": (0, math.inf)},
                 {"neck_yaw": (None, 1)}], [{"neck_yaw": (-10.0, 10.0)}]),
@@ -99,3 +103,12 @@ def test_cli_prints_the_config_message(opt, capsys):
         assert main(["experiment", "--no-physics", "--order", "A", f"--{opt}", repr(v)]) == 2
         err = capsys.readouterr().err.strip()
         assert err.count("\n") == 0 and str(cfg_err.value) in err, err
+
+
+def test_attractor_offsets_need_the_constant_tempo():
+    """Y_m through eq. 4's attractor is integrated at the constant tempo: with a phase map or a start
+    search it is refused in one line; with both off it imitates."""
+    with pytest.raises(ValueError, match="attractor.*phase='tempo'"):
+        ImitatorConfig(offset_mode="attractor")
+    r = Imitator(offset_mode="attractor", phase="tempo", cyclic_start=False).imitate(load_gymnastics()["A"])
+    assert r.learning_cost == 17 and np.all(np.isfinite(r.motion.q))

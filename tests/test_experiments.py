@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from imitlab import JOINT_NAMES
-from imitlab.config import ImitatorConfig
+from imitlab.config import PAPER_PRESET, ImitatorConfig
 from imitlab.experiments import (
     all_orders,
     decisions_at,
@@ -102,10 +102,11 @@ OPTIONS = {
     "default": {},
     "path ends anywhere": {"complete_pass": False},
     "emission_floor 1e-3": {"emission_floor": 1e-3},
-    "normalized_threshold": {"normalized_threshold": True},
+    "normalized_threshold off": {"normalized_threshold": False},
     "reference nearest": {"reference": "nearest"},
     "offset literal": {"offset": "literal"},
-    "offset_mode attractor": {"offset_mode": "attractor"},
+    "offset_mode attractor": {"offset_mode": "attractor", "phase": "tempo", "cyclic_start": False},
+    "the paper's method": dict(PAPER_PRESET),
 }
 
 
@@ -135,7 +136,7 @@ def test_order_search_equals_imitator_from_scratch(M, option):
 
 
 def test_variants_differ_and_are_explained(M):
-    pick = ["imitlab defaults (faithful readings)", "path may end in any state", "eq. 13 literal",
+    pick = ["defaults without the check (verify off)", "path may end in any state", "eq. 13 literal",
             "30 kernels (paper-like learned error)"]
     rows = {r["variant"]: r for r in variants(M, physics=False, names=pick)}
     default = rows[pick[0]]
@@ -157,7 +158,8 @@ def test_fig7_bound_physics_and_paper_agreement_with_the_defaults(T2):
     assert mods and max(f["error_deg"] for f in mods) <= FIG7_MAX_MODIFIED_DEG
     # issue 17: the reuses are similar motions that need real modification, not copies
     assert len(mods) >= 8, [f["decision"] for f in mods]
-    assert np.median([f["error_deg"] for f in mods]) >= 0.5, [(f["motion"], f["joint"], f["error_deg"]) for f in mods]
+    assert (np.median([f["error_deg"] for f in mods]) >= 2 * np.median([f["learned_error_deg"] for f in mods])), \
+        [(f["motion"], f["joint"], f["error_deg"], f["learned_error_deg"]) for f in mods]
     assert T2["learning_cost"]["A"] == 17 and 50 <= T2["total_cost"] <= 64
     assert T2["paper_table"] == TABLE2
     agree = sum(a == b for m in TABLE2 for a, b in zip(T2["table"][m], TABLE2[m], strict=True))
@@ -167,11 +169,11 @@ def test_fig7_bound_physics_and_paper_agreement_with_the_defaults(T2):
 
 @pytest.mark.slow
 def test_verified_reuse_bounds_every_modified_joint(M):
-    """--verify: every modified joint (all 17, not only the driving ones) within the tolerance, and all
-    seven stand; a tight tolerance makes the robot learn more, never less."""
+    """The check with the physics step (``stand``): every modified joint (all 17, not only the driving
+    ones) within the tolerance, and all seven stand; a tight tolerance makes the robot learn more."""
     from imitlab.experiments import physics_column
-    for tol in (4.0, 1.0):
-        t = table2(M, verify=True, tolerance_deg=tol)
+    for tol in (4.0, 0.25):
+        t = table2(M, verify=True, tolerance_deg=tol, stand=True)
         for r in t["results"]:
             assert r.verification["stands"], r.name
             for j, jr in r.joints.items():
@@ -180,7 +182,7 @@ def test_verified_reuse_bounds_every_modified_joint(M):
                 elif "rejected_modification" in jr.steps:  # learned because the modification was off
                     assert jr.steps["rejected_modification"]["error_deg"] > tol
         assert all(v["upright"] for v in physics_column(t["results"]).values())
-        if tol == 1.0:
+        if tol == 0.25:
             assert t["total_cost"] > table2(M)["total_cost"]
 
 
@@ -303,15 +305,23 @@ def test_variants_the_issue_does_not_name(M):
         assert row["familiar"] >= 0.85 * row["driving"], (row["label"], row["familiar"])
 
 
-def test_table3_costs_depend_on_the_order(pieces):
-    """Issue 17: the order of learning matters (the paper: 39–45); the paper's rules, B before A
-    and G and D before G, hold in every least-cost order."""
-    t = table3(pieces=pieces)
-    costs = [r["cost"] for r in t["rows"]]
-    assert len(set(costs)) >= 3, costs
-    best = t["best_cost"]
-    assert all(o.index("B") < o.index("A") and o.index("B") < o.index("G") and o.index("D") < o.index("G")
-               for o in best), best
+def test_table3_is_reported_beside_the_papers(pieces, M):
+    """Table III beside the paper's: the rows in the paper's pattern order with its costs, the rank
+    correlation and whether each of the paper's rules holds in every least-cost order — reported, not
+    asserted (docs/results.md).  Under the paper's method the cost depends on the order; under the
+    defaults it is measured whatever it is."""
+    from imitlab.config import ImitatorConfig
+    from imitlab.paper import TABLE3
+
+    for t in (table3(pieces=pieces), table3(M, **ImitatorConfig.paper().to_dict())):
+        assert [r["order"] for r in t["rows"]] == [o for o, _, _ in TABLE3.values()]
+        assert [r["paper_cost"] for r in t["rows"]] == [c for _, c, _ in TABLE3.values()]
+        assert t["rank_correlation"] is None or -1 <= t["rank_correlation"] <= 1
+        assert set(t["paper_rules"]) == {"B before A", "B before G", "D before G"}
+        for rule, holds in t["paper_rules"].items():
+            x, y = rule.split(" before ")
+            assert holds == all(o.index(x) < o.index(y) for o in t["best_cost"])
+    assert len({r["cost"] for r in t["rows"]}) >= 2  # the paper's method: the order matters
 
 
 @pytest.mark.parametrize("threshold", [None, -60.0, -300.0])

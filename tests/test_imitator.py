@@ -42,7 +42,7 @@ def test_learned_joints_recognise_their_own_motion(M):
 def test_judge_breaks_ties_by_learning_order():
     from imitlab.config import ImitatorConfig
     from imitlab.imitator import decide, judge
-    c = ImitatorConfig(threshold=-100)
+    c = ImitatorConfig.paper(threshold=-100)
     best, score, familiar = judge([[-50.0, -20.0, -20.0], [-150.0, -101.0, -np.inf], [np.nan, -100.0, -99.0]], c)
     assert best.tolist() == [1, 1, 2] and familiar.tolist() == [True, False, True]
     assert score.tolist() == [-20.0, -101.0, -99.0]
@@ -62,13 +62,28 @@ def test_same_motion_twice_costs_nothing(M, s):
         assert second.errors_deg[j] <= first.errors_deg[j] + 1.0, j
 
 
-def test_unrelated_motion_then_driving_joints_learned(M):
-    im = Imitator()
-    im.imitate(M["G"])
-    r = im.imitate(M["A"])
-    for j in ("l_shoulder_pitch", "r_shoulder_pitch"):
+@pytest.mark.parametrize("preset", ["defaults", "paper"])
+def test_unrelated_motion_then_driving_joints_learned(M, preset):
+    """C's arm circles after A's stretch are learned; and, at the defaults, a made-up exercise after A–G
+    (its driving joints resemble none).  The paper's HMM alone calls a small wiggle of a joint familiar to
+    a still one (one element wide): the shape check is what refuses it."""
+    from imitlab.config import ImitatorConfig
+    from imitlab.variation import random_motion
+
+    im = Imitator(ImitatorConfig.paper() if preset == "paper" else ImitatorConfig())
+    for s in "ABCDEFG":
+        im.imitate(M[s])
+    for seed in (3, 4) if preset == "defaults" else ():
+        m = random_motion(seed)
+        r = im.imitate(m)
+        driving = [j for j in m.joint_names if np.ptp(m.column(j)) >= 10]
+        assert len(driving) >= 5
+        assert all(r.joints[j].learned for j in driving), [(j, r.joints[j].score) for j in driving]
+    im = Imitator(ImitatorConfig.paper() if preset == "paper" else ImitatorConfig())
+    im.imitate(M["A"])
+    r = im.imitate(M["C"])
+    for j in ("l_shoulder_pitch", "r_shoulder_pitch", "l_shoulder_roll", "r_shoulder_roll"):
         assert r.joints[j].learned, (j, r.log_likelihoods[j])
-        assert r.log_likelihoods[j]["G"] < -100
 
 
 def test_stretched_scaled_copy_is_recognised_and_modified(M):
@@ -268,7 +283,7 @@ def test_out_of_range_angles_need_clipping():
 def test_literal_offset_reading_is_worse(M):
     errs = {}
     for mode in ("additive", "literal"):
-        im = Imitator(offset=mode)
+        im = Imitator(offset=mode, verify=False)  # (the check would relearn the literal reading's joints)
         im.imitate(M["B"])
         r = im.imitate(stretched(M["B"]))
         mod = [j for j in JOINT_NAMES if not r.joints[j].learned]

@@ -12,8 +12,8 @@ def check_decision(fn) -> Feedback:
     from ..config import ImitatorConfig
     from ..imitator import decide, judge
 
-    def rule(lp, th):  # the system's own rule, written once in imitlab.imitator
-        cfg = ImitatorConfig(threshold=th)
+    def rule(lp, th):  # the paper's rule after eq. 8, written once in imitlab.imitator
+        cfg = ImitatorConfig.paper(threshold=th)
         return "learn" if bool(decide(judge([lp], cfg)[2], cfg)) else "modify"
 
     cases = [(-250.0, -100.0), (-40.0, -100.0), (-100.0, -100.0), (-100.5, -100.0), (-30.0, -20.0),
