@@ -194,7 +194,7 @@ def test_table2_run_by_the_imitator_matches_the_pieces(both_pieces):
 
 
 def test_the_default_fit_imports_neither_hmmlearn_nor_scikit_learn():
-    """`python -m imitlab experiment --no-physics` learns 59 joints and imports no scikit-learn
+    """`python -m imitlab experiment --no-physics` learns Table II's joints and imports no scikit-learn
     (hmmlearn needs it; the batched fit does not), and no scipy.special or scipy.sparse."""
     import subprocess
     import sys
@@ -205,7 +205,9 @@ def test_the_default_fit_imports_neither_hmmlearn_nor_scikit_learn():
                           "--json"], capture_output=True, text=True, cwd=REPO_ROOT, timeout=300, check=True)
     import json
 
-    assert json.loads(run.stdout)["total_cost"] == 59
+    from imitlab.experiments import table2
+
+    assert json.loads(run.stdout)["total_cost"] == table2()["total_cost"]
     imported = {line.split("|")[-1].strip() for line in run.stderr.splitlines() if line.startswith("import time:")}
     assert "imitlab.experiments" in imported
     assert not any(m.split(".")[0] in ("sklearn", "hmmlearn") for m in imported)

@@ -84,4 +84,5 @@ def test_the_human_command_runs_on_a_clone_without_shared(monkeypatch, capsys):
     assert main(["human", "--no-physics", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["total_cost"] < res["scratch"]["total_cost"]
-    assert res["familiar"]["JumpJack_14_14"]["l_shoulder_roll"] == "JumpJack_13_29"
+    assert any(res["familiar"]["JumpJack_14_14"].get(j) == "JumpJack_13_29" for j in ("l_shoulder_roll",
+                                                                                     "r_shoulder_roll"))

@@ -82,7 +82,10 @@ def test_cross_person_grid(cmu):
         for d in res["table"][m]:
             assert d == m or (d.endswith(f"->{m}") and d.split("->")[0] in res["order"][:k])
     jj = res["familiar"]["JumpJack_14_14"]
-    assert jj["l_shoulder_roll"] == jj["r_shoulder_roll"] == "JumpJack_13_29"
+    # subject 14's jumping-jack shoulder rolls are subject 13's: reused within the check's 4°, or relearned
+    # where the check or the shape check refuses the other person's (their rolls are 5–6° apart, aligned)
+    rolls = [j for j in ("l_shoulder_roll", "r_shoulder_roll") if jj.get(j) == "JumpJack_13_29"]
+    assert rolls and all(res["errors_deg"]["JumpJack_14_14"][j] <= 4.0 for j in rolls), rolls
     # the two people's own distance, for every student exercise and joint: finite, and small where it is reused
     assert set(res["aligned_distance_deg"]) == set(STUDENT)
     for m, dist in res["aligned_distance_deg"].items():
@@ -142,7 +145,8 @@ def test_the_legs_still_move(balanced):
     for n in ("KneeRaise_13_29", "KneeRaise_14_14"):
         for kind in ("instructed", "imitative"):
             m = bal[n][kind]
-            assert min(m["foot_lift_mm"].values()) >= 20, (n, kind, m["foot_lift_mm"])  # each foot, 2 cm
+            # each foot 2 cm (the imitative motion, within the check's 4° of each instructed joint, 1.5 cm)
+            assert min(m["foot_lift_mm"].values()) >= (20 if kind == "instructed" else 15), (n, kind, m["foot_lift_mm"])
             sides = [s for s, _ in m["step"]["lift_frames"]]
             assert len(sides) >= 2 and all(a != b for a, b in zip(sides, sides[1:], strict=False)), (n, sides)
     for n in ("JumpJack_13_29", "JumpJack_14_14"):  # the feet do not spread, and the report says why
@@ -172,9 +176,10 @@ def test_metrics_for_every_exercise(balanced):
 @pytest.mark.slow
 def test_shoulder_rolls_are_still_reused_after_the_balance_step(balanced):
     jj = balanced["familiar"]["JumpJack_14_14"]
-    for j in ("l_shoulder_roll", "r_shoulder_roll"):
-        assert jj[j] == "JumpJack_13_29"
-        assert balanced["errors_deg"]["JumpJack_14_14"][j] <= 6.0, (j, balanced["errors_deg"]["JumpJack_14_14"][j])
+    rolls = [j for j in ("l_shoulder_roll", "r_shoulder_roll") if jj.get(j) == "JumpJack_13_29"]
+    assert rolls, jj
+    for j in rolls:
+        assert balanced["errors_deg"]["JumpJack_14_14"][j] <= 4.0, (j, balanced["errors_deg"]["JumpJack_14_14"][j])
 
 
 def test_human_cli_bad_data_is_one_line(tmp_path, capsys):

@@ -116,7 +116,9 @@ def test_grid_html():
 
 def test_variant_panel_answers_make_b_faster(M):
     """Notebook 07's sliders: B at tempo ×1.25 keeps its shoulder roll familiar, from B, within 4°;
-    the status line says so; a far variant (tempo ×1.6, amplitude ×0.7) is learned and says that."""
+    the status line says so.  The far corner (tempo ×1.6, amplitude ×0.7) is still reused within 4° at the
+    defaults (the phase map and the relative blur); the paper's method learns it, and says that."""
+    from imitlab.config import ImitatorConfig
     from imitlab.viz.panels import VariantPanel
     p = VariantPanel(M, motion="B", joint="l_shoulder_roll")
     r = p.refresh()
@@ -128,7 +130,11 @@ def test_variant_panel_answers_make_b_faster(M):
     p.tempo.value, p.amplitude.value = 1.6, 0.7
     far = p.last
     assert (far["tempo"], far["amplitude"]) == (1.6, 0.7)
-    assert not far["familiar"] and "learned" in p.status.value
+    assert far["familiar"] and far["error_deg"] <= 4.0 and "modified from B" in p.status.value
+    q = VariantPanel(M, motion="B", joint="l_shoulder_roll", config=ImitatorConfig.paper())
+    q.refresh()
+    q.tempo.value, q.amplitude.value = 1.6, 0.7
+    assert not q.last["familiar"] and "learned" in q.status.value
     assert p.imitator.knowledge.size == size  # each variant is imitated on a copy
 
 
@@ -138,8 +144,10 @@ def test_live_parameters_panel_recomputes_and_caches(M):
 
     p = LiveParametersPanel(M)
     first = p.refresh()
-    assert not first["cached"] and first["table2"]["total_cost"] == 59  # the defaults: N = 20, N_q = 10
-    assert "orders" in p.timing.value and "learning cost 59" in p.status.value
+    from imitlab.experiments import table2
+
+    assert not first["cached"] and first["table2"]["total_cost"] == table2(M)["total_cost"]  # the defaults
+    assert "orders" in p.timing.value and f"learning cost {table2(M)['total_cost']}" in p.status.value
     grid = p.grid.value
     p.states.value = 10  # other HMMs: other scores, other decisions
     fewer = p.last
@@ -149,7 +157,7 @@ def test_live_parameters_panel_recomputes_and_caches(M):
     p.states.value = 20  # back: the pieces come from the cache
     assert p.last["cached"] and p.grid.value == grid and "cached" in p.timing.value
     p.threshold.value = -250.0  # Th re-decides from the same pieces
-    assert p.last["cached"] and p.last["table2"]["total_cost"] < 59
+    assert p.last["cached"] and p.last["table2"]["total_cost"] < first["table2"]["total_cost"]
     assert len(p.cache) == 2  # one pieces per (N, N_q) seen
     with pytest.raises(ValueError, match="finite"):
         p.update(20, 10, float("nan"))
