@@ -25,11 +25,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from .ties import first_min
+
 __all__ = ["state_bounds", "state_map", "cyclic_lag", "banded_dtw", "refine", "aligned_residual",
            "moving_average", "ALIGN_RATE_HZ", "BAND_S", "SMOOTH_S", "MAX_STEP"]
 
 #: The rate the phase map is refined at, frames per second (the recordings' and the DMP's rate).
 ALIGN_RATE_HZ = 50.0
+#: Two warping paths whose summed costs (in units of each signal's spread) differ by less than this are
+#: tied, and the one with the smaller steps is kept (:mod:`imitlab.ties`).
+PATH_TIE = 1e-9
 #: The shape check compares A averaged over this long, seconds (a tenth of a second: sensor noise
 #: averages out, a motion of the exercises' pace does not).
 NOISE_SMOOTH_S = 0.1
@@ -109,7 +114,8 @@ def cyclic_lag(a, r) -> np.ndarray:
     fa = np.fft.rfft(a - a.mean(axis=1, keepdims=True), axis=1)
     fr = np.fft.rfft(r - r.mean(axis=1, keepdims=True), axis=1)
     xc = np.fft.irfft(np.conj(fa) * fr, n=a.shape[1], axis=1)
-    return np.argmax(np.round(xc, 9), axis=1)  # rounded: a lag that wins by a last bit is no lag
+    # the first of the lags within a relative 1e-9 of the best (a lag that wins by a last bit is no lag)
+    return np.argmax(xc >= xc.max(axis=1, keepdims=True) - 1e-9 * np.abs(xc).max(axis=1, keepdims=True), axis=1)
 
 
 def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP) -> np.ndarray:
@@ -157,14 +163,14 @@ def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP) -> np.ndarray:
             c = cols + shift - step
             ok = (c >= 0) & (c < W)
             cand = np.where(ok, np.take_along_axis(D, np.clip(c, 0, W - 1), axis=1), np.inf)
-            better = cand < best  # ties: the smallest step
+            better = cand < best - PATH_TIE  # ties (imitlab.ties): the smallest step
             best = np.where(better, cand, best)
             arg = np.where(better, step, arg)
         D = best + cost(i)
         back[i] = arg
     out = base.astype(float)
     found = np.isfinite(D).any(axis=1)
-    k = np.argmin(np.where(np.isfinite(D), D, np.inf), axis=1)
+    k = first_min(np.where(np.isfinite(D), D, np.inf), PATH_TIE, axis=1)
     path = np.empty((K, T), dtype=np.int64)
     for i in range(T - 1, -1, -1):
         path[:, i] = base[:, i] + offs[k]

@@ -124,8 +124,8 @@ class PrimitiveData:
     warp : ndarray or None
         A phase that follows the instruction (beyond the paper): a per-frame phase shift in seconds
         spread over one period like a per-frame Y_m, so that a rollout at time t shows the limit cycle
-        at t + t0 + warp(t) — a tempo that changes within the motion (:mod:`imitlab.alignment`).
-        None: the constant tempo of eq. 3, φ = t / τ.
+        at t + t0 + warp(t) — a tempo that changes within the motion (:mod:`imitlab.alignment`); a
+        per-frame Y_m is still read at t + t0.  None: the constant tempo of eq. 3, φ = t / τ.
     """
 
     weights: np.ndarray
@@ -548,10 +548,11 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
         dense = period_table(group, y_m=np.zeros(len(ks)), y_start=np.array([x.y0 for x in group]) - ym0,
                              substeps=substeps)
         ts_k = t[:, None] + np.array([x.t0 for x in group])[None, :]  # (T, G): each read at t + t0
+        ts_y = ts_k.copy()  # Y_m is read there too: a warp moves the limit cycle, not the offsets
         warped = [g for g, x in enumerate(group) if x.warp is not None]
         if warped:  # + warp(t), the per-frame phase shift spread over one period
             ts_k[:, warped] += _per_frame_many([group[g].warp for g in warped], t, period)
-        out[:, ks] = sample_periodic(dense, period, ts_k) + _ym_many(group, ts_k, period)
+        out[:, ks] = sample_periodic(dense, period, ts_k) + _ym_many(group, ts_y, period)
     return out + np.asarray(y_m_shift, float)
 
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from .config import validated
 from .joints import JOINT_LIMITS_DEG
+from .ties import DEG_TIE
 
 __all__ = ["element_angles", "quantise", "quantised_angles", "element_weights", "element_weights_many",
            "MotionElements"]
@@ -48,8 +49,10 @@ def element_angles(theta_min: float, theta_max: float, n_levels: int) -> np.ndar
 def quantise(angles, theta_min, theta_max, n_levels: int) -> np.ndarray:
     """Eq. 7: the index of the nearest motion element for each angle.
 
-    Angles outside the range map to the end elements.  Ties (an angle exactly half-way) go to the
-    lower element.  Broadcasts: ``angles`` of shape (T, J) with per-joint ``theta_min``/``max`` of
+    Angles outside the range map to the end elements.  Ties (an angle half-way, or above it by at most
+    :data:`imitlab.ties.DEG_TIE`) go to the lower element, so that an angle on an element's edge — a
+    still joint's 0° often is — gets one element on every machine, whatever the last bits of the
+    computation that made it.  Broadcasts: ``angles`` of shape (T, J) with per-joint ``theta_min``/``max`` of
     shape (J,).
 
     Returns
@@ -64,7 +67,7 @@ def quantise(angles, theta_min, theta_max, n_levels: int) -> np.ndarray:
     hi = np.asarray(theta_max, dtype=float)
     step = (hi - lo) / (n_levels - 1)
     x = (a - lo) / step
-    idx = np.ceil(x - 0.5)  # nearest; exact half-way rounds down
+    idx = np.ceil(x - 0.5 - DEG_TIE / step)  # nearest; half-way (within the tie tolerance) rounds down
     return np.clip(idx, 0, n_levels - 1).astype(np.int64)
 
 

@@ -370,27 +370,16 @@ def _generated(xis, scale, n_obs, config, phases, warps, t0) -> list:
 
 
 def _to_primitive_phase(delta_all, xis, scale, t0, warps, n_obs, obs_rate_hz) -> None:
-    """Y_m is read at the primitive's phase (t + t0 + warp(t)); E_A − D_recog is known at A's frames:
-    move each shifted joint's row there (in place)."""
+    """Y_m is read at t + t0 (:func:`imitlab.dmp.rollout`); E_A − D_recog is known at A's frames: move
+    each phase-shifted joint's row there (in place).  A warp moves the limit cycle only, not Y_m."""
     by_period: dict = {}
     for k in range(len(xis)):
-        if t0[k] != 0 and warps[k] is None:
+        if t0[k] != 0:
             by_period.setdefault(xis[k].period * scale[k], []).append(k)
     for period, ks in by_period.items():
         phases = np.arange(n_obs) / n_obs * period
         x = (phases[None, :] - np.array([t0[k] for k in ks])[:, None]) % period
         delta_all[ks] = interp_periodic(x, np.arange(n_obs) / obs_rate_hz, delta_all[ks], period)
-    for k in range(len(xis)):
-        if warps[k] is None:
-            continue
-        period = xis[k].period * scale[k]
-        t_a = np.arange(n_obs) / obs_rate_hz  # A's frames …
-        L = len(warps[k])
-        shown = t_a + t0[k] + np.interp(t_a, np.arange(L) / L * period, warps[k], period=period)  # … show these
-        grid = np.arange(n_obs) / n_obs * period
-        # the phase map is monotone: read E_A − D_recog back at evenly spaced phases
-        order = np.argsort(shown % period, kind="stable")
-        delta_all[k] = np.interp(grid, (shown % period)[order], delta_all[k][order], period=period)
 
 
 def prefill_references(entries, joints, n_obs: int, config: ImitatorConfig, elements: MotionElements,

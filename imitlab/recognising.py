@@ -25,6 +25,7 @@ import numpy as np
 from .alignment import ALIGN_RATE_HZ, NOISE_SMOOTH_S, aligned_residual, cyclic_lag, refine, state_map
 from .dmp import period_table, sample_periodic
 from .symbols import decode_many
+from .ties import LOG_P_TIE
 
 __all__ = ["start_lags", "decode_best", "other_reading", "own_paths", "align_rate_angles", "phase_maps",
            "learned_spread", "at_learned_amplitude", "STILL_SD_DEG", "MAX_RESCALE"]
@@ -86,7 +87,7 @@ def decode_best(symbols, obs, alt, *, complete_pass: bool):
     used = np.zeros(len(obs), dtype=bool)
     if differ.size:
         lp2, paths2 = decode_many([symbols[k] for k in differ], alt[differ], complete_pass=complete_pass)
-        for i in np.flatnonzero(lp2 > lp[differ]):
+        for i in np.flatnonzero(lp2 > lp[differ] + LOG_P_TIE):  # ties keep the observation as it is
             k = differ[i]
             lp[k], paths[k], used[k] = lp2[i], paths2[i], True
     return lp, paths, used
