@@ -19,10 +19,16 @@ TEST_JOBS ?= 2
 setup: $(STAMP)
 
 # --no-compile: Python compiles what it imports on first use, a small part of what pip would compile.
+# mediapipe (the video extra) is installed with --no-deps: its metadata asks for jax, sounddevice and
+# opencv-contrib-python, which its pose models do not use (environment.txt); pip skips it on Python 3.13.
+NO_DEPS   := mediapipe
 $(STAMP): environment.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet --no-compile -r environment.txt
+	grep -v -E '^($(NO_DEPS))==' environment.txt > $(VENV)/requirements.txt
+	$(PY) -m pip install --quiet --no-compile -r $(VENV)/requirements.txt
+	grep -E '^($(NO_DEPS))==' environment.txt > $(VENV)/requirements-no-deps.txt
+	$(PY) -m pip install --quiet --no-compile --no-deps -r $(VENV)/requirements-no-deps.txt
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 

@@ -17,11 +17,11 @@ from imitlab.paths import REPO_ROOT
 def pins() -> dict:
     out = {}
     for line in (REPO_ROOT / "environment.txt").read_text().splitlines():
-        line = line.split("#")[0].strip()
+        line = line.split("#")[0].split(";")[0].strip()  # a pin may carry an environment marker
         if line:
             name, _, version = line.partition("==")
             assert version, f"environment.txt: {line!r} is not an exact pin"
-            out[name.lower()] = version
+            out[name.strip().lower()] = version.strip()
     return out
 
 
@@ -29,7 +29,7 @@ def test_pyproject_requirements_are_pinned_in_environment_txt():
     project = tomllib.loads((REPO_ROOT / "pyproject.toml").read_text())["project"]
     p = pins()
     groups = {"runtime": project["dependencies"], **project["optional-dependencies"]}
-    assert set(groups) == {"runtime", "lab", "test"}
+    assert set(groups) == {"runtime", "lab", "test", "video"}
     for group, reqs in groups.items():
         for text in reqs:
             r = Requirement(text)
@@ -37,6 +37,25 @@ def test_pyproject_requirements_are_pinned_in_environment_txt():
             assert r.specifier.contains(p[r.name.lower()]), f"{r.name}=={p[r.name.lower()]} is outside {text!r}"
     runtime = {Requirement(t).name.lower() for t in project["dependencies"]}
     assert not runtime & {"pytest", "playwright", "ruff", "jupyterlab", "nbval"}, "tools are not runtime needs"
+    assert not runtime & {"mediapipe", "opencv-python-headless"}, "the video extra is not a runtime need"
+
+
+def test_video_extra_is_installed_the_way_its_pins_say():
+    """mediapipe carries a marker for the Pythons its wheels exist for, in pyproject and in
+    environment.txt alike, and the Makefile installs it alone with --no-deps (its metadata asks for
+    jax and opencv-contrib-python, which the pose path does not use)."""
+    project = tomllib.loads((REPO_ROOT / "pyproject.toml").read_text())["project"]
+    video = {Requirement(t).name.lower(): Requirement(t) for t in project["optional-dependencies"]["video"]}
+    env_lines = [ln for ln in (REPO_ROOT / "environment.txt").read_text().splitlines() if ln.startswith("mediapipe==")]
+    assert len(env_lines) == 1
+    pinned = Requirement(env_lines[0])
+    for r in (video["mediapipe"], pinned):
+        assert r.marker is not None and r.marker.evaluate({"python_version": "3.12"})
+        assert not r.marker.evaluate({"python_version": "3.13"})
+    assert str(video["mediapipe"].specifier) == str(pinned.specifier) == "==0.10.14"
+    make = (REPO_ROOT / "Makefile").read_text()
+    assert "NO_DEPS   := mediapipe" in make and "--no-deps -r $(VENV)/requirements-no-deps.txt" in make
+    assert "grep -v -E '^($(NO_DEPS))==' environment.txt" in make
 
 
 @pytest.mark.slow
