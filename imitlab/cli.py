@@ -1,6 +1,6 @@
 """Command line: ``python -m imitlab COMMAND``.
 
-Commands: ``make-motions``, ``import-rcb``, ``export-rcb``, ``import-mocap``, ``human``, ``imitate``,
+Commands: ``make-motions``, ``import-rcb``, ``export-rcb``, ``import-mocap``, ``import-video``, ``human``, ``imitate``,
 ``experiment``, ``orders``, ``sweep``, ``variants``.  Tables by default, one JSON object with ``--json``.
 A bad option prints one line to stderr and exits with code 2.
 """
@@ -379,6 +379,58 @@ def cmd_import_mocap(a):
         _print_balance({m.name: bal})
 
 
+def cmd_import_video(a):
+    """``import-video``: a video of a person exercising → landmarks → the robot's rhythmic motion, balanced
+    and performed, then imitated on top of the CMU excerpt's knowledge; writes the balanced motion CSV."""
+    import os
+
+    from .io.video import VideoError
+    from .retarget import RetargetError
+    from .video_instructor import imitate_video
+
+    seg = None
+    if a.segment_seconds:
+        seg = tuple(_number(x, "--segment-seconds") for x in a.segment_seconds)
+        if not 0 <= seg[0] < seg[1]:
+            raise CLIError(f"--segment-seconds {a.segment_seconds[0]} {a.segment_seconds[1]}: needs 0 <= A < B")
+    out = Path(a.out) if a.out else Path(f"{Path(a.file).stem}.csv")
+    _check_writable(out, "--out")
+    from tqdm.auto import tqdm
+
+    stream = os.fdopen(os.dup(sys.stderr.fileno()), "w")  # the real stderr: the reader quiets file descriptor 2
+    with stream, tqdm(total=None, desc="landmarks", unit="frame", file=stream, disable=None, leave=False) as bar:
+        def progress(done, total):
+            bar.total = total
+            bar.update(done - bar.n)
+
+        try:
+            res = imitate_video(a.file, segment=seg, progress=progress)
+        except (VideoError, RetargetError) as exc:
+            raise CLIError(str(exc)) from None
+    objs = res.pop("objects")
+    try:
+        objs["shown"].save_csv(out)
+    except OSError as exc:
+        raise CLIError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    res["out"] = str(out)
+    if a.json:
+        print(json.dumps(res, sort_keys=True))
+        return
+    v, f, ins = res["video"], res["following"], res["instructed"]
+    print(f"{a.file} -> {out}: {res['frames']} frames at {res['rate_hz']:g} Hz, {res['cycles']} cycles of "
+          f"{res['period_s']:.3f} s (video {v['frames']} frames, a pose in {100 * v['pose_found_share']:.0f}%, "
+          f"every landmark seen in {100 * v['landmarks_seen_share']:.0f}%)")
+    print("retargeted: within the joint limits; slowed to the servo's speed: "
+          + (", ".join(f"{j} {n} frames" for j, n in res["retargeted"]["slowed_frames"].items()) or "none"))
+    print(f"balanced: {'stands' if ins['upright'] else 'FELL'} (retargeted only: "
+          f"{'stands' if ins['upright_retargeted'] else 'falls'}); follows the person: "
+          + ("yes" if f["follows"] else "NO, " + "; ".join(f["why"])) + f" (worst {f['worst']} {f['worst_mm']} mm)")
+    print(f"imitated after learning {len(res['knowledge'])} CMU exercises: learning cost {res['learning_cost']} of "
+          f"{len(JOINT_NAMES)}; familiar: " + (", ".join(f"{j} <- {s}" for j, s in res["familiar"].items()) or "none"))
+    print(f"imitative motion {'stands' if res['imitative']['upright'] else 'FELL'}; "
+          f"{res['seconds']['total']:.1f} s ({res['seconds']['pose']:.1f} s for the landmarks)")
+
+
 def _balance_import(clip, m, info):
     """The balance step on an imported motion, performed in MuJoCo: (the balanced Motion, its report)."""
     from . import human
@@ -573,6 +625,12 @@ def build_parser():
     mc.add_argument("--cutoff", default="8", help="low-pass cut-off, Hz (8); below half the capture rate")
     mc.add_argument("--json", action="store_true")
     mc.set_defaults(fn=cmd_import_mocap)
+    iv = sub.add_parser("import-video", help="a video of one person exercising -> the robot imitates it (CPU, offline)")
+    iv.add_argument("file", help="FILE.mp4, .mov, .webm or .avi")
+    iv.add_argument("--segment-seconds", nargs=2, metavar=("A", "B"), help="read only seconds A to B of the video")
+    iv.add_argument("--out", help="the balanced motion CSV (default ./<name>.csv)")
+    iv.add_argument("--json", action="store_true")
+    iv.set_defaults(fn=cmd_import_video)
     hu = sub.add_parser("human", help="reuse across people: learn subject 13's exercises, imitate subject 14's")
     hu.add_argument("--data", help="CMU folder (default ../shared/mocap/cmu, else the excerpt in data/mocap/cmu)")
     hu.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")

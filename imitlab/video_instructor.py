@@ -71,7 +71,7 @@ def limit_speed(q, rate_hz: float, *, periodic: bool = True) -> tuple[np.ndarray
     within the speed is unchanged.  Returns the angles and joint → frames slowed."""
     from .joints import servo_max_speed_deg_s
 
-    step = servo_max_speed_deg_s() / rate_hz
+    step = servo_max_speed_deg_s() / rate_hz * (1.0 - 1e-9)  # strictly within: the report's check is q' > limit
     x = np.array(q, dtype=float)
     slowed = np.zeros(x.shape, bool)
     for _ in range(2 if periodic else 1):

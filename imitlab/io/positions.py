@@ -191,7 +191,7 @@ def limb_errors_deg(points, truth) -> dict:
     a, b = limb_directions(points), limb_directions(truth)
     out = {}
     for limb in LIMBS:
-        cos = np.clip(np.sum(a[limb] * b[limb], axis=-1), -1.0, 1.0)
-        err = np.degrees(np.arccos(cos))
+        err = np.degrees(np.arctan2(np.linalg.norm(np.cross(a[limb], b[limb]), axis=-1),
+                                    np.sum(a[limb] * b[limb], axis=-1)))  # accurate near 0 and 180°
         out[limb] = {"mean": float(err.mean()), "p90": float(np.percentile(err, 90)), "max": float(err.max())}
     return out

@@ -54,7 +54,8 @@ from .mocap import MAX_MOCAP_BYTES
 from .positions import POINTS, clip_from_positions
 
 __all__ = ["VIDEO_SUFFIXES", "MODEL_COMPLEXITY", "LANDMARKS", "VISIBILITY_MIN", "MAX_GAP_S", "MAX_PIXELS",
-           "SECOND_PERSON_SHARE", "DETECTOR_STRIDE_S", "UPRIGHT_MAX_DEG", "VARIABLE_RATE", "LANDMARK_CUTOFF_HZ", "VideoError",
+           "SECOND_PERSON_SHARE", "DETECTOR_STRIDE_S", "UPRIGHT_MAX_DEG", "VARIABLE_RATE", "LANDMARK_CUTOFF_HZ",
+           "TRUNCATED_SHARE", "VideoError",
            "VideoFormatError", "VideoDataError", "VideoUnavailableError", "video_available", "require_video",
            "probe", "read_pose", "VideoPose"]
 
@@ -90,6 +91,8 @@ UPRIGHT_MAX_DEG = 45.0
 LANDMARK_CUTOFF_HZ = 3.0
 #: Frame intervals that differ from their median by more than this share make a variable rate.
 VARIABLE_RATE = 0.02
+#: A file that decodes fewer than this share of the frames it declares is truncated.
+TRUNCATED_SHARE = 0.9
 #: The torso's landmarks: a frame without them seen is absent.
 TORSO = ("l_shoulder", "r_shoulder", "l_hip", "r_hip")
 _INDEX = {n: i for i, n in enumerate(LANDMARKS)}
@@ -286,7 +289,8 @@ class VideoPose:
                                    grounded=True)
 
 
-def read_pose(path, *, segment=None, progress=None, thumbnails: int | None = None, name: str | None = None) -> VideoPose:
+def read_pose(path, *, segment=None, progress=None, thumbnails: int | None = None,
+              name: str | None = None) -> VideoPose:
     """Read a video of one person and return their pose (the checks of the module's docstring).
 
     Parameters
@@ -331,7 +335,8 @@ def _segment(segment, info, path):
     if not (math.isfinite(a) and math.isfinite(b) and 0 <= a < b):
         raise _err(VideoFormatError, f"segment {a:g}-{b:g} s: needs 0 <= start < end", path)
     if a >= info.duration_s:
-        raise _err(VideoFormatError, f"segment {a:g}-{b:g} s starts after the video ends ({info.duration_s:.2f} s)", path)
+        raise _err(VideoFormatError, f"segment {a:g}-{b:g} s starts after the video ends ({info.duration_s:.2f} s)",
+                   path)
     return a, b
 
 
@@ -351,7 +356,8 @@ def _run_model(path, info, a, b, progress, thumbnails):
     """Decode the frames in [a, b] s and run the pose model on each, the detector on some."""
     cv2, mp_pose = _modules()
     total = info.n_frames if math.isinf(b) else max(1, int(round((min(b, info.duration_s) - a) * info.rate_hz)) + 1)
-    out = {"t": [], "world": [], "image": [], "vis": [], "found": [], "counts": [], "thumbs": [] if thumbnails else None}
+    out = {"t": [], "world": [], "image": [], "vis": [], "found": [], "counts": [],
+           "thumbs": [] if thumbnails else None}
     stride = max(DETECTOR_STRIDE_S, info.duration_s / MAX_COUNTS if math.isfinite(info.duration_s) else 0.0)
     next_count = a
     with _quiet(), warnings.catch_warnings():
@@ -421,6 +427,9 @@ def _checked_pose(raw, info, path, name, segment):
     if len(t) < 2:
         raise _err(VideoFormatError, f"only {len(t)} frame{'s' if len(t) != 1 else ''} to read"
                    + (f" in the segment {segment[0]:g}-{segment[1]:g} s" if segment else ""), path)
+    if segment is None and info.n_frames > 0 and len(t) < TRUNCATED_SHARE * info.n_frames:
+        raise _err(VideoFormatError, f"truncated or corrupt: the file declares {info.n_frames} frames, "
+                   f"{len(t)} decode", path)
     found = np.asarray(raw["found"], bool)
     world, image, vis = np.stack(raw["world"]), np.stack(raw["image"]), np.stack(raw["vis"])
     counts = np.asarray(raw["counts"], int)
@@ -438,9 +447,9 @@ def _checked_pose(raw, info, path, name, segment):
     longest = int(math.floor(MAX_GAP_S / step + 1e-9))  # the most frames a gap may hold
     for s, e in _runs(absent):
         if e - s > longest or (s == 0 and e == len(t)):
-            raise _err(VideoDataError, f"the person is out of the frame (or not found) from {t[s]:.2f} to {t[e - 1]:.2f} s "
-                       f"({e - s} frames); imitlab follows a person who stays in view: cut the clip to where they are "
-                       "(--segment-seconds)", path)
+            raise _err(VideoDataError, f"the person is out of the frame (or not found) from {t[s]:.2f} to "
+                       f"{t[e - 1]:.2f} s ({e - s} frames); imitlab follows a person who stays in view: cut the "
+                       "clip to where they are (--segment-seconds)", path)
     lead, trail = int(np.argmax(~absent)), int(np.argmax(~absent[::-1]))
     keep = np.arange(lead, len(t) - trail)
     seen_share = float(np.mean(np.all(seen[:, _NEEDED], axis=1)))
