@@ -117,10 +117,38 @@ def _feedback_check(name):
         "knee_angle": ex.check_knee_angle,
         "period": lambda a: ex.check_period(a, JOG, JOG_RATE),
         "squat_pose": ex.check_squat_pose,
+        "person_axes": ex.check_person_axes,
+        "fill_gap": ex.check_fill_gap,
     }[name]
 
 
 rk = JOINT_NAMES.index("r_knee")
+def _axes(p, image_up=False, square=True, sign=1.0, side=1.0):
+    """Notebook 11: the person's forward, left, up from their points (and typical slips)."""
+    up = np.array([0.0, -1.0, 0.0]) if image_up else (p["l_shoulder"] + p["r_shoulder"] - p["l_ankle"] - p["r_ankle"])
+    up = up / np.linalg.norm(up)
+    left = side * (p["l_hip"] - p["r_hip"])
+    left = left - (np.dot(left, up) * up if square else 0.0)
+    left = left / np.linalg.norm(left)
+    fwd = sign * np.cross(left, up)
+    return fwd / np.linalg.norm(fwd), left, up
+
+
+def _fill(t, x, seen, over=None):
+    y = np.array(x, float)
+    k = t if over is None else over
+    y[~seen] = np.interp(k[~seen], k[seen], y[seen])
+    return y
+
+
+def _hold(t, x, seen):
+    y = np.array(x, float)
+    for i in range(len(y)):
+        if not seen[i]:
+            y[i] = y[i - 1]
+    return y
+
+
 #: exercise -> (right answer, [(typical wrong answer, phrase its feedback names), ...])
 CASES = {
     "learning_cost": (3, [(2, "modified joints"), (5, "every joint"), (2.5, "whole number")]),
@@ -186,6 +214,14 @@ CASES = {
     "squat_pose": (lambda k: (k / 2, k / 2), [(lambda k: (0.0, 0.0), "leans back"), (lambda k: (k, 0.0), "behind"),
                                               (lambda k: (0.0, k), "in front of"),
                                               (lambda k: (np.radians(k / 2), np.radians(k / 2)), "radians")]),
+    # notebook 11: a video's person's own axes, and a landmark's gap filled in time
+    "person_axes": (_axes, [(lambda p: _axes(p, image_up=True), "image's up"), (lambda p: _axes(p, square=False),
+                                                                                "not square"),
+                            (lambda p: _axes(p, sign=-1.0), "behind the person"),
+                            (lambda p: _axes(p, side=-1.0), "person's right")]),
+    "fill_gap": (_fill, [(lambda t, x, s: _fill(t, x, s, over=np.arange(len(t), dtype=float)), "frame number"),
+                         (_hold, "holds the last seen value"), (lambda t, x, s: np.interp(t, t[s], np.asarray(x)[s])
+                                                                 + 0.01, "changed frames that were seen")]),
 }
 
 #: The exercises the course notebooks call, each listed above.

@@ -1,4 +1,4 @@
-"""Notebooks 00-10 as a course unit: learning goals, enough prose, exercises with checks, solutions a
+"""Notebooks 00-11 as a course unit: learning goals, enough prose, exercises with checks, solutions a
 learner opens on purpose (Run All does not run them), a summary, the library call before each panel,
 and code cells without the plumbing (fast-mode switch, widget guards, hand-parsed notation).
 
@@ -47,8 +47,8 @@ def _solutions(cells):
     return out
 
 
-def test_the_course_has_eleven_notebooks():
-    assert [p.name[:2] for p in COURSE] == [f"{k:02d}" for k in range(11)]
+def test_the_course_has_twelve_notebooks():
+    assert [p.name[:2] for p in COURSE] == [f"{k:02d}" for k in range(12)]
 
 
 @pytest.mark.parametrize("path", COURSE, ids=lambda p: p.stem)

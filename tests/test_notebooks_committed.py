@@ -1,4 +1,4 @@
-"""The teaching notebooks: all ten exist, one concept each, and are committed without outputs."""
+"""The teaching notebooks: all twelve exist, one concept each, and are committed without outputs."""
 
 import json
 import re
@@ -8,7 +8,8 @@ import pytest
 from imitlab.paths import REPO_ROOT
 
 EXPECTED = ["00_tour", "01_robot", "02_motions", "03_motion_elements", "04_motion_symbols", "05_recognition",
-            "06_dmp", "07_modifying", "08_experiment", "09_learning_order", "10_human_instructor"]
+            "06_dmp", "07_modifying", "08_experiment", "09_learning_order", "10_human_instructor",
+            "11_you_as_instructor"]
 NOTEBOOKS = sorted((REPO_ROOT / "notebooks").glob("*.ipynb"))
 
 

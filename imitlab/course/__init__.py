@@ -1,6 +1,6 @@
 """The course wing: what the teaching notebooks call that is not the imitation system itself.
 
-One module per notebook (``nb00`` … ``nb10``) holds that notebook's exercise checks and the helpers
+One module per notebook (``nb00`` … ``nb11``) holds that notebook's exercise checks and the helpers
 its cells would otherwise have to spell out (fast mode, frame bookkeeping, table layout).  A check
 takes the learner's answer (a number, an array or a function), works out the right answer from
 the imitlab core, and returns a :class:`Feedback` that says what is right, or what looks wrong and
@@ -25,10 +25,11 @@ from .nb07 import check_expected_elements, check_offset, check_tau_scale, check_
 from .nb08 import check_motion_error
 from .nb09 import check_n_orders, check_pareto
 from .nb10 import check_knee_angle, check_period, check_squat_pose
+from .nb11 import check_fill_gap, check_person_axes
 
 __all__ = ["Feedback", "fast_mode", "check_learning_cost", "check_total_cost", "check_joint_column", "check_t_pose",
            "check_duration", "check_range_of_motion", "check_element_angles", "check_quantise",
            "check_left_to_right", "check_log_likelihood", "check_decision", "check_threshold_cost",
            "check_phase", "check_amplitude", "check_tau_scale", "check_expected_elements", "check_offset",
            "check_variant", "check_motion_error", "check_n_orders", "check_pareto", "check_knee_angle",
-           "check_period", "check_squat_pose"]
+           "check_period", "check_squat_pose", "check_person_axes", "check_fill_gap"]

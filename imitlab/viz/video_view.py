@@ -1,0 +1,116 @@
+"""A video beside the robot: the film's frame, the landmarks' skeleton and the KHR-2HV, scrubbed together,
+and an upload box for a clip of one's own.
+
+:class:`VideoPlayer` is a :class:`~imitlab.viz.widgets.FramePlayer` whose segments are (motion,
+skeleton starts, ends, JPEG frames), one entry per robot frame; :class:`UploadPanel` saves an
+uploaded file to a private temporary folder and hands its path to a callback, whose message (or
+error, one line) it shows.
+"""
+
+from __future__ import annotations
+
+import re
+import tempfile
+from pathlib import Path
+
+import ipywidgets as W
+import numpy as np
+
+from ..joints import JOINT_NAMES
+from .widgets import FramePlayer, guarded, show_error, show_ok
+
+__all__ = ["VideoPlayer", "UploadPanel"]
+
+
+class VideoPlayer(FramePlayer):
+    """The video's frame, the skeleton and the robot at the same instant: dropdown, play, frame slider.
+
+    Parameters
+    ----------
+    segments : dict of str to (Motion, starts, ends, frames)
+        The robot's motion, the skeleton's bones (T, B, 3) and a JPEG (bytes) per motion frame.
+    viewer : RobotViewer or None
+    skeleton : SkeletonView or None
+    width : int
+        The frame's width on the page (pixels).
+    """
+
+    def __init__(self, segments: dict, viewer=None, skeleton=None, *, width: int = 320, fps: float = 25.0):
+        self.viewer, self.skeleton = viewer, skeleton
+        self.image = W.Image(format="jpeg", layout=W.Layout(width=f"{width}px"))
+        super().__init__(segments, kind="clip", fps=fps)
+        self.widget = W.VBox([self.image, self.widget])
+
+    def add(self, name: str, segment) -> None:
+        """A new segment in the dropdown, shown at once."""
+        self.segments[name] = segment
+        self.dropdown.options = list(self.segments)
+        self.dropdown.value = name
+
+    def load(self, segment) -> int:
+        motion, starts, ends, frames = segment
+        if not (len(motion) == len(starts) == len(ends) == len(frames)):
+            raise ValueError(f"{len(motion)} robot frames, {len(starts)} skeleton frames and {len(frames)} video "
+                             "frames: one of each per robot frame")
+        if self.skeleton is not None:
+            self.skeleton.set_data(starts, ends)
+        return len(motion)
+
+    def show(self, k: int) -> dict:
+        """Pose the robot and the skeleton and show the film at frame ``k``; returns the robot's pose (deg)."""
+        motion, _, _, frames = self.segments[self.name]
+        k = int(np.clip(k, 0, len(motion) - 1))
+        q = motion.full()[k]
+        if self.viewer is not None:
+            self.viewer.set_pose(q)
+        if self.skeleton is not None:
+            self.skeleton.set_frame(k)
+        self.image.value = frames[k]
+        show_ok(self.status, f"{self.name}: t = {motion.t[k]:.2f} s (frame {k} of {len(motion)})")
+        return dict(zip(JOINT_NAMES, q, strict=True))
+
+
+class UploadPanel:
+    """An upload box for a video file; ``on_file(path)`` gets the saved copy and returns a message.
+
+    Parameters
+    ----------
+    on_file : callable (Path) -> str
+    accept : str
+        The suffixes the box offers.
+    max_bytes : int
+        Larger uploads are refused before they are written.
+    """
+
+    def __init__(self, on_file, *, accept: str = ".mp4,.mov,.webm,.avi", max_bytes: int = 256 * 1024 * 1024):
+        self.on_file, self.max_bytes = on_file, max_bytes
+        self.upload = W.FileUpload(accept=accept, multiple=False, description="your clip")
+        self.status = W.HTML("choose a short video of one person exercising (mp4, mov, webm or avi)")
+        self._dir = tempfile.TemporaryDirectory(prefix="imitlab-upload-")
+        self.upload.observe(guarded(self.status)(self._changed), names="value")
+        self.widget = W.VBox([self.upload, self.status])
+
+    def _changed(self, change) -> None:
+        files = change["new"]
+        if files:
+            f = files[0]
+            self.receive(f["name"], f["content"])
+
+    def receive(self, name: str, content) -> str:
+        """Save an upload and run the callback; the message (or the error) goes to the status line."""
+        data = bytes(content)
+        if len(data) > self.max_bytes:
+            raise ValueError(f"{name}: {len(data)} bytes: larger than the {self.max_bytes} a motion file may have")
+        safe = re.sub(r"[^A-Za-z0-9_.-]", "_", Path(str(name)).name) or "clip"
+        path = Path(self._dir.name) / safe
+        path.write_bytes(data)
+        show_ok(self.status, f"{safe}: reading the video ...")
+        try:
+            msg = self.on_file(path)
+        except Exception as exc:  # noqa: BLE001 - one line in the panel, never a traceback
+            show_error(self.status, exc)
+            return str(exc)
+        finally:
+            path.unlink(missing_ok=True)
+        show_ok(self.status, msg)
+        return msg
