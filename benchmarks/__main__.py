@@ -1,12 +1,13 @@
-"""``python -m benchmarks [imitation] [experiments] [balance]``: print every figure (all by default)."""
+"""``python -m benchmarks [imitation] [experiments] [balance] [video]``: print every figure (all by default)."""
 
 import os
 import platform
 import sys
 
-from . import bench_balance, bench_experiments, bench_imitation
+from . import bench_balance, bench_experiments, bench_imitation, bench_video
 
-SUITES = {"imitation": bench_imitation.main, "experiments": bench_experiments.main, "balance": bench_balance.main}
+SUITES = {"imitation": bench_imitation.main, "experiments": bench_experiments.main, "balance": bench_balance.main,
+          "video": bench_video.main}
 
 
 def main(argv):
