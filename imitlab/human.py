@@ -31,8 +31,8 @@ from .motion import Motion
 from .paths import shared_dir
 from .retarget import RetargetError, retarget, rhythmic_motion
 
-__all__ = ["RHYTHMIC", "TRIALS", "TEACHER", "STUDENT", "mocap_dir", "load_exercises", "aligned_distance",
-           "cross_person", "balance_summary", "balance_limits", "HumanDataError"]
+__all__ = ["RHYTHMIC", "TRIALS", "TEACHER", "STUDENT", "mocap_dir", "load_exercises", "load_excerpt",
+           "aligned_distance", "cross_person", "balance_summary", "balance_limits", "HumanDataError"]
 
 #: The rhythmic exercises the robot can perform (no waist: twists and toe touches are left out).
 RHYTHMIC = ("JumpJack", "KneeRaise", "Squat", "Jog")
@@ -178,6 +178,12 @@ def _load_excerpt(trials, exercises, *, cache: bool = True):
     if cache:
         _CACHE[key] = out
     return out
+
+
+def load_excerpt(trials=TRIALS, exercises=RHYTHMIC, *, cache: bool = True):
+    """:func:`load_exercises` from the shipped excerpt, whether ``../shared`` is present or not (the
+    same knowledge on every machine)."""
+    return _load_excerpt(trials, exercises, cache=cache)
 
 
 def aligned_distance(a, b, joint: str) -> float:

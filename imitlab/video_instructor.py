@@ -107,14 +107,15 @@ def video_motion(path, *, segment=None, progress=None, thumbnails=None, name=Non
     return VideoMotion(pose, clip, ret, motion, info, person)
 
 
-def knowledge_base(names=KNOWLEDGE, *, data=None, **params):
-    """The imitator after learning the CMU excerpt's exercises, each balanced and performed as
-    :func:`imitlab.human.cross_person` does: ``(imitator, results)``."""
+def knowledge_base(names=KNOWLEDGE, **params):
+    """The imitator after learning the CMU excerpt's exercises (the excerpt that ships, with or without
+    ``../shared``), each balanced and performed as :func:`imitlab.human.cross_person` does:
+    ``(imitator, results)``."""
     from .balance import balance_and_perform
-    from .human import load_exercises
+    from .human import load_excerpt
     from .imitator import Imitator
 
-    motions, infos, _, _ = load_exercises(data)
+    motions, infos, _, _ = load_excerpt()
     names = [n for n in names if n in motions]
     runs = balance_and_perform([(motions[n].t, motions[n].q, infos[n]["person"]) for n in names])
     im = Imitator(**params)

@@ -374,6 +374,8 @@ def test_avi_and_mov_and_a_segment_are_read(tmp_path):
         assert len(p.t) >= 28 and p.report["pose_found_share"] == 1.0
     seg = video.read_pose(SAMPLE, segment=(2.0, 3.0))
     assert 1.9 < seg.t0 < 2.1 and 0.9 < seg.report["duration_s"] < 1.1 and seg.report["segment"] == [2.0, 3.0]
+    again = video.read_pose(SAMPLE, segment=(2.0, 3.0))  # the same file twice: the same landmarks
+    assert np.allclose(again.world, seg.world, rtol=0, atol=1e-9) and again.report == seg.report
     with pytest.raises(video.VideoFormatError, match="starts after the video ends"):
         video.read_pose(SAMPLE, segment=(7.0, 8.0))
 
