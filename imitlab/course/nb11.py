@@ -99,21 +99,14 @@ def player_segments(res, offset, *, label: str = "sample") -> dict:
 
 def video_player(res, viewer, offset):
     """The player of film, skeleton and robot for ``res`` (or a line saying there is nothing to play)."""
-    import ipywidgets as W
-
     from ..viz.skeleton import SkeletonView
-    from ..viz.video_view import VideoPlayer
+    from ..viz.video_view import Message, VideoPlayer
 
     if res is None:
-        return _Missing(W.HTML(html.escape(video_status())))
+        return Message(video_status())
     segs = player_segments(res, offset)
     _, starts, ends, _ = next(iter(segs.values()))
     return VideoPlayer(segs, viewer, SkeletonView(viewer, starts, ends))
-
-
-class _Missing:
-    def __init__(self, widget):
-        self.widget = widget
 
 
 def reuse_table(res) -> str:

@@ -144,8 +144,9 @@ def _modules():
         except ImportError as exc:
             where = ("mediapipe 0.10.14 has no wheel for this Python " + py + ": use Python 3.10-3.12"
                      if sys.version_info >= (3, 13) else "run `make setup` (it installs the extra imitlab[video])")
-            raise VideoUnavailableError(f"reading a video needs mediapipe 0.10.14 and OpenCV ({exc.name or exc} is "
-                                        f"missing): {where}") from None
+            missing = (exc.name or "mediapipe").split(".")[0]
+            raise VideoUnavailableError(f"reading a video needs mediapipe 0.10.14 and OpenCV ({missing} is missing): "
+                                        f"{where}") from None
         _MODULES.update(cv2=cv2, pose=pose)
     return _MODULES["cv2"], _MODULES["pose"]
 

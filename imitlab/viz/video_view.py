@@ -9,6 +9,7 @@ error, one line) it shows.
 
 from __future__ import annotations
 
+import html
 import re
 import tempfile
 from pathlib import Path
@@ -19,7 +20,14 @@ import numpy as np
 from ..joints import JOINT_NAMES
 from .widgets import FramePlayer, guarded, show_error, show_ok
 
-__all__ = ["VideoPlayer", "UploadPanel"]
+__all__ = ["VideoPlayer", "UploadPanel", "Message"]
+
+
+class Message:
+    """A line in place of a panel that cannot be shown (no video here): ``widget`` to display."""
+
+    def __init__(self, text: str):
+        self.widget = W.HTML(html.escape(text))
 
 
 class VideoPlayer(FramePlayer):
