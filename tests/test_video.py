@@ -6,6 +6,7 @@ import math
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -401,3 +402,67 @@ def test_landmarks_against_a_filmed_known_motion(tmp_path):
     z = np.load(truth)
     errs = limb_errors_deg(pose.points(None), {k: z[k][pose.frame_index] for k in POINTS})
     assert max(e["mean"] for e in errs.values()) < 25.0, errs
+
+
+# -- the notebook's player and upload box ---------------------------------------------------------------------
+def test_video_player_shows_film_skeleton_and_robot_at_one_instant():
+    from imitlab.motion import Motion
+    from imitlab.viz.video_view import VideoPlayer
+
+    t = np.arange(5) / 50.0
+    q = np.zeros((5, len(JOINT_NAMES)))
+    q[:, JOINT_NAMES.index("l_knee")] = -10.0 * np.arange(5)
+    starts, ends = np.zeros((5, 3, 3)), np.ones((5, 3, 3)) * np.arange(5)[:, None, None]
+    frames = [bytes([k]) * 10 for k in range(5)]
+    p = VideoPlayer({"a": (Motion("a", t, q), starts, ends, frames)})
+    pose = p.show(3)
+    assert pose["l_knee"] == -30.0 and p.image.value == frames[3] and "frame 3 of 5" in p.status.value
+    p.add("b", (Motion("b", t, -q), starts, ends, frames[::-1]))
+    assert p.dropdown.options == ("a", "b") and p.name == "b" and p.image.value == frames[4]
+    with pytest.raises(ValueError, match="one of each per robot frame"):
+        p.load((Motion("c", t, q), starts, ends, frames[:3]))
+
+
+def test_upload_panel_saves_hands_over_and_reports_one_line(tmp_path):
+    from imitlab.viz.video_view import UploadPanel
+
+    seen = []
+
+    def on_file(path):
+        seen.append((path.name, path.read_bytes()))
+        if path.suffix == ".gif":
+            raise video.VideoFormatError("unknown video format '.gif'", source=path)
+        return "read"
+
+    panel = UploadPanel(on_file, max_bytes=100)
+    assert panel.receive("my clip (1).mp4", b"abc") == "read" and "read" in panel.status.value
+    assert seen[-1] == ("my_clip__1_.mp4", b"abc")
+    assert not list(Path(panel._dir.name).iterdir())  # the copy is gone once read
+    assert "unknown video format" in panel.receive("x.gif", b"abc") and "&#9888;" in panel.status.value
+    with pytest.raises(ValueError, match="larger than the 100"):
+        panel.receive("big.mp4", b"x" * 101)
+    assert len(seen) == 2
+
+
+@needs_video
+@pytest.mark.slow
+def test_an_uploaded_clip_is_imitated_on_the_same_knowledge_and_added_to_the_player():
+    import ipywidgets as W
+
+    from imitlab.course import nb11
+    from imitlab.viz.video_view import VideoPlayer
+
+    kb = nb11.knowledge()
+    before = kb[0].knowledge.size
+    res = nb11.imitate_clip(SAMPLE, kb, fast=True)
+    player = VideoPlayer(nb11.player_segments(res, (0.0, 0.3, 0.0)))
+    table = W.HTML()
+    panel = nb11.upload_panel(player, kb, (0.0, 0.3, 0.0), table)
+    clip = Path(str(_write(Path(panel._dir.name) / "src.mp4", _frames(4.0))))
+    msg = panel.receive("me squatting.mp4", clip.read_bytes())
+    assert "joints reused" in msg, msg
+    assert len(player.dropdown.options) == 4 and player.name.startswith("me_squatting")
+    assert "learning cost" in table.value
+    assert kb[0].knowledge.size == before == sum(r.learning_cost for r in kb[1])  # each clip meets the same knowledge
+    assert "no person" in panel.receive("empty.mp4", Path(_write(Path(panel._dir.name) / "e.mp4", [
+        np.full((120, 160, 3), 100, np.uint8)] * 30)).read_bytes())
