@@ -1,13 +1,14 @@
-"""``python -m benchmarks [imitation] [experiments] [balance] [margins]``: print every figure (all by default)."""
+"""``python -m benchmarks [imitation] [experiments] [balance] [video] [natural] [margins]``: print every figure
+(all by default)."""
 
 import os
 import platform
 import sys
 
-from . import bench_balance, bench_experiments, bench_imitation, margins
+from . import bench_balance, bench_experiments, bench_imitation, bench_natural, bench_video, margins
 
 SUITES = {"imitation": bench_imitation.main, "experiments": bench_experiments.main, "balance": bench_balance.main,
-          "margins": margins.main}
+          "video": bench_video.main, "natural": bench_natural.main, "margins": margins.main}
 
 
 def main(argv):
