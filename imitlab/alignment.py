@@ -35,6 +35,11 @@ ALIGN_RATE_HZ = 50.0
 #: Two warping paths whose summed costs (in units of each signal's spread) differ by less than this are
 #: tied, and the one with the smaller steps is kept (:mod:`imitlab.ties`).
 PATH_TIE = 1e-9
+#: What a frame of a warp away from the steady tempo costs in :func:`banded_dtw`, degrees: far below any
+#: difference of angles that matters, far above the sensor noise's effect on a joint at rest.
+STEP_COST_DEG = 0.05
+#: Rounds of :func:`refine`: the affine fit along the map, then the warp, in turn.
+REFINE_ROUNDS = 2
 #: The shape check compares A averaged over this long, seconds (a tenth of a second: sensor noise
 #: averages out, a motion of the exercises' pace does not).
 NOISE_SMOOTH_S = 0.1
@@ -46,7 +51,7 @@ BAND_S = 0.25
 SMOOTH_S = 0.3
 #: The refined map advances recog by at most this many frames per frame of A (and at least 0): A may
 #: be up to this much faster than recog locally, or pause.
-MAX_STEP = 3
+MAX_STEP = 2
 
 
 def state_bounds(paths, n_states: int) -> np.ndarray:
@@ -118,7 +123,7 @@ def cyclic_lag(a, r) -> np.ndarray:
     return np.argmax(xc >= xc.max(axis=1, keepdims=True) - 1e-9 * np.abs(xc).max(axis=1, keepdims=True), axis=1)
 
 
-def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP) -> np.ndarray:
+def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP, step_cost: float = STEP_COST_DEG) -> np.ndarray:
     """Dynamic time warping of each row of ``a`` onto the cyclic ``r`` within a band.
 
     Parameters
@@ -133,6 +138,9 @@ def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP) -> np.ndarray:
         The band: ``round(centre) ± half``.
     max_step : int
         The path advances in ``r`` by 0 … ``max_step`` frames per frame of ``a``.
+    step_cost : float
+        Added for every frame the path advances more or less than one: where the angles do not tell
+        (a joint at rest) the path keeps a steady tempo.
 
     Returns
     -------
@@ -163,6 +171,7 @@ def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP) -> np.ndarray:
             c = cols + shift - step
             ok = (c >= 0) & (c < W)
             cand = np.where(ok, np.take_along_axis(D, np.clip(c, 0, W - 1), axis=1), np.inf)
+            cand = cand + step_cost * abs(step - 1)  # the steady tempo unless the angles say otherwise
             better = cand < best - PATH_TIE  # ties (imitlab.ties): the smallest step
             best = np.where(better, cand, best)
             arg = np.where(better, step, arg)
@@ -181,12 +190,14 @@ def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP) -> np.ndarray:
     return out
 
 
-def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smooth_s: float = SMOOTH_S) -> np.ndarray:
+def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smooth_s: float = SMOOTH_S,
+           rounds: int = REFINE_ROUNDS) -> np.ndarray:
     """The phase map: the recogniser's coarse map refined on the angles.
 
-    The two are compared as shapes: each row of A and of recog about its own mean, divided by its own
-    spread (at least :data:`RESIDUAL_FLOOR_DEG`), so that a smaller or larger copy is aligned as the
-    original is and the warp cannot make up for a change of amplitude.
+    recog is compared with A under the affine change (gain about recog's mean, and a shift) that fits A
+    best along the current map (least squares, the gain within [1/4, 4] as r0's), so that a smaller or
+    larger, moved copy is aligned as the original is; the fit and the warp are found in turn,
+    ``rounds`` times, within a band of ``band_s`` around the (smoothed) recogniser's map.
 
     Parameters
     ----------
@@ -206,13 +217,24 @@ def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smoot
     a = np.atleast_2d(np.asarray(a, dtype=float))
     r = np.atleast_2d(np.asarray(r_period, dtype=float))
     centre = moving_average(np.atleast_2d(coarse), int(round(smooth_s * rate_hz)))
-    path = banded_dtw(_standard(a), _standard(r), centre, max(1, int(round(band_s * rate_hz))))
-    return moving_average(path, max(1, int(round(smooth_s * rate_hz / 10))))
+    phase = centre
+    half = max(1, int(round(band_s * rate_hz)))
+    for _ in range(max(1, int(rounds))):
+        g, sh = affine_fit(a, _sample_cyclic(r, phase))
+        path = banded_dtw(a, sh[:, None] + g[:, None] * r, centre, half)
+        phase = moving_average(path, max(1, int(round(smooth_s * rate_hz / 3))))
+    return phase
 
 
-def _standard(x) -> np.ndarray:
-    """Each row about its mean over its standard deviation (at least :data:`RESIDUAL_FLOOR_DEG`)."""
-    return (x - x.mean(axis=1, keepdims=True)) / np.maximum(x.std(axis=1, keepdims=True), RESIDUAL_FLOOR_DEG)
+def affine_fit(a, b) -> tuple[np.ndarray, np.ndarray]:
+    """Per row, the gain g (least squares, within [1/4, 4]; 1 where b does not move) and shift s with
+    a ≈ s + g b."""
+    am, bm = a.mean(axis=1, keepdims=True), b.mean(axis=1, keepdims=True)
+    var = ((b - bm) ** 2).mean(axis=1)
+    cov = ((a - am) * (b - bm)).mean(axis=1)
+    ok = var > 1e-9
+    g = np.where(ok, np.clip(cov / np.where(ok, var, 1.0), 1 / MAX_GAIN, MAX_GAIN), 1.0)
+    return g, am[:, 0] - g * bm[:, 0]
 
 
 def aligned_residual(a, r_period, phase, smooth: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

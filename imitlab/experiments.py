@@ -37,8 +37,8 @@ from .imitator import (
     motion_error,
     motion_errors,
     observe,
+    performed,
     prefill_references,
-    within_range,
 )
 from .joints import JOINT_NAMES
 from .paper import MOTIONS, PAPER, table2_grid
@@ -253,8 +253,8 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
                                            phases=ph, lags=[lags[i] for i in todo],
                                            rescales=[rescale[i] for i in todo])]
         if xis:
-            traj = within_range(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode),
-                                [JOINT_NAMES[j] for _, j in sel])
+            traj = performed(rollout(xis, len(m), dt, offset_mode=cfg.offset_mode), [JOINT_NAMES[j] for _, j in sel],
+                             m.rate_hz)
             xs, js = np.array([x for x, _ in sel]), np.array([j for _, j in sel])
             modified[js, xs, a] = motion_errors(m.q[:, js], traj)  # eq. 16 of every pair
     return Pieces(names, scores, learned, modified, cfg, lowest)

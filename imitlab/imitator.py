@@ -61,7 +61,7 @@ import numpy as np
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
 from .dmp import PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
-from .joints import limit_arrays
+from .joints import limit_arrays, servo_max_speed_deg_s
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .modifying import (
     PHASE_ALIGN_FRAMES,
@@ -80,12 +80,29 @@ from .ties import LOG_P_TIE, first_max
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
            "observe", "fit_symbol", "familiarity", "judge", "decide", "modify", "modify_many", "prefill_references",
            "within_range", "OBS_RATE_HZ", "REFERENCE_FRAMES", "PHASE_ALIGN_FRAMES", "smooth_periodic",
-           "median_periodic", "interp_periodic", "aligns"]
+           "median_periodic", "interp_periodic", "aligns", "performed"]
 
 
 def within_range(q, joint_names) -> np.ndarray:
     """``q`` (T, J) clipped to the robot's joint ranges: what the robot can perform (and eq. 16 measures)."""
     return np.clip(np.asarray(q, dtype=float), *limit_arrays(joint_names))
+
+
+def performed(q, joint_names, rate_hz: float) -> np.ndarray:
+    """What the robot performs of a modified trajectory ``q`` (T, J): within its joint ranges, and no
+    faster than its servos (:func:`imitlab.joints.servo_max_speed_deg_s`): each frame moves at most that far
+    from the one before, from the first frame on, as a rate-limited servo follows its target.  A
+    phase that follows the instruction (``config.phase="alignment"``) can read a learned motion faster
+    than it was learned; eq. 16 measures what the robot can do."""
+    q = within_range(q, joint_names)
+    step = servo_max_speed_deg_s() / float(rate_hz) * (1 - 1e-9)  # (strictly within, whatever the rounding)
+    d = np.diff(q, axis=0)
+    if not len(d) or np.abs(d).max() <= step:
+        return q
+    out = q.copy()
+    for t in range(1, len(q)):
+        out[t] = out[t - 1] + np.clip(q[t] - out[t - 1], -step, step)
+    return out
 
 
 def motion_error(instructed, imitative) -> float:
@@ -543,8 +560,8 @@ class Imitator:
         lp, states = entry.symbol.decode(O[:, j], complete_pass=self.config.complete_pass)
         xi_mod, steps = modify(entry, states, len(O), joint, self.config, self.elements, self._d_cache,
                                pos=pos[:, j], duration_s=len(motion) / motion.rate_hz)
-        traj = within_range(rollout([xi_mod], len(motion), 1.0 / motion.rate_hz, offset_mode=self.config.offset_mode),
-                            [joint])[:, 0]
+        traj = performed(rollout([xi_mod], len(motion), 1.0 / motion.rate_hz, offset_mode=self.config.offset_mode),
+                         [joint], motion.rate_hz)[:, 0]
         return lp, xi_mod, steps, traj
 
     def alignment(self, motion: Motion, joint: str, source: str) -> dict:
@@ -810,8 +827,8 @@ class Imitator:
             by_rate.setdefault((len(motions[k]), float(motions[k].rate_hz)), []).append((k, j))
         modified = {}
         for (T, rate), kj in by_rate.items():
-            trajs = within_range(rollout([mods[x][1] for x in kj], T, 1.0 / rate, offset_mode=c.offset_mode),
-                                 [motions[k].joint_names[j] for k, j in kj])
+            trajs = performed(rollout([mods[x][1] for x in kj], T, 1.0 / rate, offset_mode=c.offset_mode),
+                              [motions[k].joint_names[j] for k, j in kj], rate)
             errs = motion_errors(np.column_stack([motions[k].q[:, j] for k, j in kj]), trajs)  # eq. 16 of each
             for i, (k, j) in enumerate(kj):
                 modified[(k, j)] = (*mods[(k, j)], trajs[:, i], float(errs[i]))
