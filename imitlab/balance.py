@@ -143,7 +143,7 @@ def person_from_clip(clip, t_clip, *, axes=None, contact_height: float = 0.035) 
 
 
 def rhythmic_clip_times(info, n_frames: int) -> np.ndarray:
-    """The capture time of each frame of a rhythmic cut (:func:`imitlab.retarget.rhythmic_motion`'s info)."""
+    """The capture time of each frame of a rhythmic cut (:func:`imitlab.cycles.rhythmic_motion`'s info)."""
     L = info["t1"] - info["t0"]
     return info["t0"] + ((np.arange(n_frames) + info["phase_shift_frames"]) % n_frames) * L / n_frames
 

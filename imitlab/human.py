@@ -2,7 +2,7 @@
 
 The paper's instructor is a robot.  Here it is a person: the CMU calisthenics trials (``../shared
 /mocap/cmu``, read by :mod:`imitlab.io.mocap`) are retargeted onto the KHR-2HV
-(:func:`imitlab.retarget.retarget`), cut to whole cycles (:func:`imitlab.retarget.rhythmic_motion`)
+(:func:`imitlab.retarget.retarget`), cut to whole cycles (:func:`imitlab.cycles.rhythmic_motion`)
 and given to the :class:`imitlab.imitator.Imitator` with its default parameters: the same recognition
 model as for the robot instructor (one emission model for every instructor, docs/readings.md).
 
@@ -29,7 +29,8 @@ from .io.mocap import label_segments, read_amc, read_asf, read_labels
 from .joints import JOINT_NAMES
 from .motion import Motion
 from .paths import shared_dir
-from .retarget import RetargetError, retarget, rhythmic_motion
+from .cycles import rhythmic_motion
+from .retarget import RetargetError, retarget
 
 __all__ = ["RHYTHMIC", "TRIALS", "TEACHER", "STUDENT", "mocap_dir", "load_exercises", "aligned_distance",
            "cross_person", "balance_summary", "balance_limits", "HumanDataError"]
@@ -77,7 +78,7 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
     motions : dict of str to Motion
         ``"<Exercise>_<trial>"`` → the rhythmic motion (17 joints, 50 Hz).
     infos : dict of str to dict
-        The same keys → :func:`imitlab.retarget.rhythmic_motion`'s info, plus ``segment`` (label
+        The same keys → :func:`imitlab.cycles.rhythmic_motion`'s info, plus ``segment`` (label
         times), ``trial``, ``t_clip`` (the capture time of each frame) and ``person`` (the
         person's hand and foot vectors and foot contacts, :class:`imitlab.balance.Person`).
     skipped : dict of str to str

@@ -28,7 +28,7 @@ The robot copies the *directions* of the human's limbs, not their positions:
    resampling to ``rate_hz`` (50 Hz), clipping at :data:`imitlab.JOINT_LIMITS_DEG`.  Joint values
    follow the model's axes (docs/conventions.md): angle about +x or +y times the axis' sign.
 
-:func:`rhythmic_motion` then cuts a labelled exercise to a whole number of cycles for the rhythmic
+:func:`imitlab.cycles.rhythmic_motion` then cuts a labelled exercise to a whole number of cycles for the rhythmic
 DMP (period by autocorrelation, at least 2 s, the loop closed), giving an :class:`imitlab.Motion`.
 Degrees everywhere; arrays time-major (T, 17).
 """
@@ -43,10 +43,14 @@ import numpy as np
 from .errors import RetargetError
 from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, limit_arrays, mirror_partner, servo_max_speed_deg_s
 from .motion import Motion
+from .rotations import angle_between as _angle_between
+from .rotations import axis_rotation
+from .rotations import unit as _unit
+from .rotations import wrap as _wrap
 
-__all__ = ["RetargetError", "Retargeted", "retarget", "rhythmic_motion", "find_period", "motion_report",
+__all__ = ["RetargetError", "Retargeted", "retarget", "motion_report",
            "bent_against", "CMU_TO_ROBOT", "MIN_DURATION_S", "BEND_CHECK_DEG",
-           "MAX_STRETCH", "CLOSURE_DEG"]
+           "axis_rotation"]
 
 #: CMU world axes (x = subject's left, y up, z forward) → robot axes (x forward, y left, z up).
 CMU_TO_ROBOT = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -63,35 +67,6 @@ def _sign(joint: str, base) -> float:
     if abs(abs(s) - 1.0) > 1e-9:
         raise ValueError(f"{joint}'s axis {JOINT_AXES[joint]} is not along {base}")
     return s
-
-
-def axis_rotation(axis: str, angle_rad) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) about the x, y or z axis by ``angle_rad`` (any shape)."""
-    a = np.asarray(angle_rad, float)
-    c, s = np.cos(a), np.sin(a)
-    m = np.zeros(a.shape + (3, 3))
-    i = "xyz".index(axis)
-    j, k = (i + 1) % 3, (i + 2) % 3
-    m[..., i, i] = 1
-    m[..., j, j] = c
-    m[..., k, k] = c
-    m[..., j, k] = -s
-    m[..., k, j] = s
-    return m
-
-
-def _unit(v):
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return v / np.where(n > 0, n, 1.0)
-
-
-def _angle_between(a, b):
-    """Angle between unit vectors, radians, accurate near 0 and π."""
-    return np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, axis=-1))
-
-
-def _wrap(x):
-    return (x + np.pi) % (2 * np.pi) - np.pi
 
 
 def whittaker(y, w, lam: float) -> np.ndarray:
@@ -611,221 +586,14 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
                       {"cutoff_hz": cutoff_hz, "source": clip.source})
 
 
-# -- rhythmic segments ---------------------------------------------------------------------------
-def find_period(q, rate_hz: float, *, min_s: float = 0.4, max_s: float = 4.0) -> tuple[float, float]:
-    """The period of a multi-joint rhythmic signal by autocorrelation.
-
-    r(k) = Σ_j Σ_t x_tj x_(t+k)j / sqrt(Σ x_tj² · Σ x_(t+k)j²) over the overlap, x = q − mean; the
-    period is the first local maximum of r that reaches 85 % of the highest one, refined by a
-    parabola through its neighbours.  Lags run from ``min_s`` to ``max_s`` and at most 2/3 of the
-    signal.
-
-    Returns
-    -------
-    period_s : float
-    strength : float
-        r at that lag (1 for a perfectly periodic signal).
-    """
-    x = np.asarray(q, float)
-    x = x - x.mean(axis=0)
-    n = len(x)
-    k0 = max(1, int(math.floor(min_s * rate_hz)))
-    k1 = min(int(math.ceil(max_s * rate_hz)), int(2 * n / 3))
-    if k1 <= k0 + 2:
-        raise RetargetError(f"{n / rate_hz:.2f} s is too short to find a period between {min_s} and {max_s} s")
-    lags = np.arange(k0 - 1, k1 + 2)
-    r = np.empty(len(lags))
-    for i, k in enumerate(lags):
-        a, b = x[: n - k], x[k:]
-        den = math.sqrt(float(np.sum(a * a)) * float(np.sum(b * b)))
-        r[i] = float(np.sum(a * b)) / den if den > 0 else 0.0
-    peaks = [i for i in range(1, len(r) - 1) if r[i] >= r[i - 1] and r[i] > r[i + 1]]
-    if not peaks:
-        raise RetargetError(f"no period between {min_s} and {max_s} s (no autocorrelation peak)")
-    best = max(r[i] for i in peaks)
-    if best <= 0.1:
-        raise RetargetError(f"no clear period between {min_s} and {max_s} s (autocorrelation peaks ≤ {best:.2f})")
-    i = next(i for i in peaks if r[i] >= 0.85 * best)
-    y0, y1, y2 = r[i - 1], r[i], r[i + 1]
-    den = y0 - 2 * y1 + y2
-    off = 0.5 * (y0 - y2) / den if den != 0 else 0.0
-    return float((lags[i] + np.clip(off, -0.5, 0.5)) / rate_hz), float(y1)
+# -- rhythmic segments live in imitlab.cycles; the old names still import from here
+_CYCLES = ("rhythmic_motion", "find_period", "MAX_STRETCH", "CLOSURE_DEG")
 
 
-#: The largest time stretch ``rhythmic_motion`` applies to whole cycles that fall just short of 2 s.
-MAX_STRETCH = 0.10
-#: A cut's loop "closes" when its end meets its start within this (deg, every joint).
-CLOSURE_DEG = 15.0
+def __getattr__(name):
+    if name in _CYCLES:
+        from .cycles import CLOSURE_DEG, MAX_STRETCH, find_period, rhythmic_motion
 
-
-def _one_cycle(t, q, min_duration: float, rate_hz: float, min_range_deg: float = 20.0, max_cycle_s: float = 8.0):
-    """A slow exercise's single cycle: the window of ``min_duration`` to ``max_cycle_s`` whose end best
-    meets its start (angles and one-output-frame velocities), if its loop closes (angles within
-    :data:`CLOSURE_DEG`, velocities within a quarter of the window's fastest, or 1° per frame) and it
-    moves (some joint ranges over ``min_range_deg``).  Returns (start time, length) or None."""
-    n = len(t)
-    if n < 3:
-        return None
-    fr = (n - 1) / (t[-1] - t[0])
-    k_min = int(math.ceil(min_duration * fr - 1e-9))
-    if k_min > n - 2:
-        return None
-    v = np.diff(q, axis=0) * (fr / rate_hz)  # per output frame
-    best = (np.inf, None, None)
-    for k in range(k_min, min(n - 1, int(max_cycle_s * fr) + 1)):
-        d0 = q[k:n - 1] - q[: n - 1 - k]
-        dv = v[k:] - v[: n - 1 - k]
-        cost = np.sum(d0 ** 2, axis=1) + 4.0 * np.sum(dv ** 2, axis=1)
-        i = int(np.argmin(cost))
-        if cost[i] < best[0]:
-            best = (float(cost[i]), i, k)
-    _, i, k = best
-    closure = float(np.max(np.abs(q[i + k] - q[i])))
-    # the loop closes in angle and in velocity: no kink at the seam (a sine's half-cycle meets in angle)
-    kink = float(np.max(np.abs(v[i + k] - v[i])))
-    if closure > CLOSURE_DEG or kink > max(1.0, 0.25 * float(np.abs(v[i:i + k]).max())):
-        return None
-    if float(np.max(np.ptp(q[i:i + k + 1], axis=0))) < min_range_deg:
-        return None
-    return float(t[i]), k / fr
-
-
-def _reference_joint(q) -> int:
-    """The left joint of the mirror pair that moves most (largest summed range); the neck if none."""
-    rng = np.ptp(q, axis=0)
-    best, score = JOINT_NAMES.index("neck_yaw"), rng[JOINT_NAMES.index("neck_yaw")]
-    for k, n in enumerate(JOINT_NAMES):
-        if n.startswith("l_"):
-            s = rng[k] + rng[JOINT_NAMES.index(mirror_partner(n))]
-            if s > score:
-                best, score = k, s
-    return best
-
-
-def rhythmic_motion(ret: Retargeted, t0: float, t1: float, *, name: str | None = None,
-                    min_duration: float = MIN_DURATION_S, period: float | None = None,
-                    period_range=(0.4, 4.0)) -> tuple[Motion, dict]:
-    """Cut a rhythmic exercise to whole cycles and close the loop: a Motion for the rhythmic DMP.
-
-    1. The period P by autocorrelation (:func:`find_period`) of the filtered angles in [t0, t1].
-    2. n = the most whole cycles that fit; n · P must reach ``min_duration`` (2 s: the HMM's
-       N = 20 frames at 10 Hz), or fall short of it by at most :data:`MAX_STRETCH` (10 %), and then
-       the n cycles are stretched in time to last ``min_duration`` (two cycles of 0.998 s are not
-       refused).  Among the windows of n · P inside [t0, t1], the one whose end best meets its start
-       (angles and velocities); the most cycles whose loop closes within :data:`CLOSURE_DEG`.  If none
-       closes (or no period is found: a slow exercise whose one cycle lasts over 2 s has no second
-       autocorrelation peak), one cycle: the window of at least ``min_duration`` that closes best
-       (:func:`_one_cycle`), if it closes within :data:`CLOSURE_DEG`; else the best-closing cycles.
-    3. Sampled at ``rate_hz`` with N_f = round(n · P · rate) frames over exactly n · P (a time
-       stretch below half a frame), the end-start mismatch δ is removed by the ramp δ · k / N_f,
-       so the motion repeats without a jump; then clipped at the joint limits.
-    4. Rolled (it is periodic) to start where the most-moving joint pair's left joint is at the
-       extreme of its fundamental nearest the zero pose (arms down, legs straight …), so that two
-       people's performances start at the same phase.
-
-    Returns
-    -------
-    motion : Motion
-        17 joints at ``ret.rate_hz``, times from 0.
-    info : dict
-        ``period_s``, ``cycles``, ``stretch`` (output time / capture time, 1 but for the stretch),
-        ``t0``, ``t1`` (window in the trial), ``strength`` (nan for a one-cycle cut),
-        ``closure_deg`` (largest |δ|), ``reference_joint`` and the :func:`motion_report` of the cut.
-
-    Raises
-    ------
-    RetargetError
-        If [t0, t1] is shorter than ``min_duration``, or no whole number of cycles reaching it fits.
-    """
-    name = name or ret.name
-    dur = t1 - t0
-    if dur < min_duration - 1e-9:
-        raise RetargetError(f"{name}: the segment {t0:.1f}–{t1:.1f} s lasts only {dur:.1f} s, shorter than the "
-                            f"{min_duration:.1f} s an observation needs (N = 20 HMM states at 10 Hz)",
-                            source=ret.info.get("source"))
-    rate = ret.rate_hz
-    tf, qf = ret.t_fine, ret.q_fine
-    fine_rate = (len(tf) - 1) / (tf[-1] - tf[0])
-    sel = (tf >= t0 - 1e-9) & (tf <= t1 + 1e-9)
-    no_period = None
-    if period is None:
-        try:
-            P, strength = find_period(qf[sel], fine_rate, min_s=period_range[0], max_s=min(period_range[1], dur))
-        except RetargetError as exc:
-            P, strength, no_period = None, float("nan"), str(exc)
-    else:
-        P, strength = float(period), float("nan")
-
-    def sample(s0, L, nf):
-        tt = s0 + np.arange(nf + 1) * (L / nf)
-        return np.column_stack([np.interp(tt, tf, qf[:, k]) for k in range(qf.shape[1])])
-
-    def window(n, L, nf):
-        """The window of L s (n cycles, nf frames) whose end meets its start best (angle and one-frame
-        velocity)."""
-        starts = t0 + np.arange(int(math.floor((dur - L) * rate + 1e-9)) + 1) / rate
-        best = (np.inf, None, None)
-        for s0 in starts:
-            x = sample(s0, L, nf)
-            d0 = x[-1] - x[0]
-            dv = (x[-1] - x[-2]) - (x[1] - x[0])
-            cost = float(np.sum(d0 ** 2) + np.sum(dv ** 2) * 4.0)
-            if cost < best[0]:
-                best = (cost, s0, x)
-        return n, L, nf, best[1], best[2], float(np.max(np.abs(best[2][-1] - best[2][0])))
-
-    # the most whole cycles reaching min_duration; if they fall just short of it, n_max cycles stretched
-    # in time by at most MAX_STRETCH (two cycles of 0.998 s last 2 s); the most cycles whose loop closes
-    # within CLOSURE_DEG, else a slow exercise's one cycle that closes, else the best-closing cycles
-    wins, refusal = [], no_period
-    if P is not None:
-        n_max = int(math.floor(dur / P + 1e-9))
-        n_min = max(1, int(math.ceil(min_duration / P - 1e-9)))
-        if n_max >= n_min:
-            wins = [window(n, n * P, int(round(n * P * rate))) for n in range(n_max, n_min - 1, -1)]
-        elif n_max >= 1 and min_duration / (n_max * P) <= 1.0 + MAX_STRETCH:
-            wins = [window(n_max, n_max * P, int(math.ceil(min_duration * rate - 1e-9)))]
-        else:
-            refusal = (f"only {n_max} whole cycle{'s' if n_max != 1 else ''} of {P:.2f} s fit in {dur:.1f} s; "
-                       f"a rhythmic motion needs at least {min_duration:.1f} s (a time stretch of at most "
-                       f"{100 * MAX_STRETCH:g}% is allowed)")
-    good = [w for w in wins if w[5] <= CLOSURE_DEG]
-    if good:
-        chosen = good[0]
-    else:
-        one = _one_cycle(tf[sel], qf[sel], min_duration, rate)
-        if one is not None:
-            s0, L = one
-            nf = int(round(L * rate))
-            x = sample(s0, L, nf)
-            chosen = (1, L, nf, s0, x, float(np.max(np.abs(x[-1] - x[0]))))
-            P, strength = L, float("nan")
-        elif wins:
-            chosen = min(wins, key=lambda w: w[5])
-        else:
-            raise RetargetError(f"{name}: {refusal}; nor does one cycle of at least {min_duration:.1f} s close its "
-                                f"loop within {CLOSURE_DEG:g}°", source=ret.info.get("source"))
-    n, L, nf, best, best_q, _ = chosen
-    delta = best_q[-1] - best_q[0]
-    q = best_q[:-1] - np.outer(np.arange(nf) / nf, delta)
-    lo, hi = limit_arrays(JOINT_NAMES)
-    q_raw = q
-    q = np.clip(q_raw, lo, hi)
-    # canonical phase: the reference joint's fundamental (n cycles per window) at its rest-most extreme
-    ref = _reference_joint(q)
-    k = np.arange(nf)
-    c = np.sum((q[:, ref] - q[:, ref].mean()) * np.exp(-2j * np.pi * n * k / nf))
-    phi = float(np.angle(c))  # q ≈ mean + A cos(2π n k / nf + φ)
-    mean, amp = float(q[:, ref].mean()), 2 * abs(c) / nf
-    want = np.pi if abs(mean - amp) <= abs(mean + amp) else 0.0  # nearer zero: the minimum, or the maximum
-    shift = int(round(((want - phi) / (2 * np.pi * n)) % (1.0 / n) * nf)) % nf
-    q, q_raw = np.roll(q, -shift, axis=0), np.roll(q_raw, -shift, axis=0)
-    t = np.arange(nf) / rate
-    motion = Motion(name, t, q, JOINT_NAMES)
-    rep = motion_report(np.append(t, nf / rate), np.vstack([q, q[:1]]), np.vstack([q_raw, q_raw[:1]]))
-    rep["frames"], rep["rate_hz"], rep["duration_s"] = nf, float(rate), nf / rate
-    info = {"period_s": nf / rate / n, "period_autocorr_s": P, "cycles": n, "stretch": nf / rate / L,
-            "t0": float(best), "t1": float(best + L),
-            "strength": strength, "closure_deg": float(np.max(np.abs(delta))), "reference_joint": JOINT_NAMES[ref],
-            "phase_shift_frames": shift, "report": rep}
-    return motion, info
+        return {"rhythmic_motion": rhythmic_motion, "find_period": find_period, "MAX_STRETCH": MAX_STRETCH,
+                "CLOSURE_DEG": CLOSURE_DEG}[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -10,7 +10,8 @@ import pytest
 from imitlab.paths import REPO_ROOT
 
 PKG = REPO_ROOT / "imitlab"
-CORE = ["errors", "config", "paper", "elements", "baum_welch", "symbols", "dmp", "knowledge", "imitator", "retarget"]
+CORE = ["errors", "config", "paper", "elements", "baum_welch", "symbols", "dmp", "knowledge", "imitator", "retarget",
+        "rotations", "cycles"]
 THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}
 MUJOCO_OK = {"robot", "sim", "gymnastics", "joints", "balance"}
