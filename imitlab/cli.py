@@ -307,8 +307,8 @@ def _check_writable(path, option):
 def cmd_import_mocap(a):
     """``import-mocap``: retarget human motion capture (AMC with ``--asf``, or BVH) onto the robot and
     write a motion CSV; with ``--labels`` and ``--segment``, the labelled exercise as a rhythmic motion."""
-    from .io.mocap import LABEL_NAMES, MocapFormatError, SkeletonMap, label_segments, load_mocap, read_labels
     from .cycles import rhythmic_motion
+    from .io.mocap import LABEL_NAMES, MocapFormatError, SkeletonMap, label_segments, load_mocap, read_labels
     from .retarget import RetargetError, retarget
 
     suffix = Path(a.file).suffix.lower()

@@ -23,13 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .cycles import rhythmic_motion
 from .errors import DataError
 from .imitator import Imitator
 from .io.mocap import label_segments, read_amc, read_asf, read_labels
 from .joints import JOINT_NAMES
 from .motion import Motion
 from .paths import shared_dir
-from .cycles import rhythmic_motion
 from .retarget import RetargetError, retarget
 
 __all__ = ["RHYTHMIC", "TRIALS", "TEACHER", "STUDENT", "mocap_dir", "load_exercises", "aligned_distance",

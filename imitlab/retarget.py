@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import RetargetError
-from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, limit_arrays, mirror_partner, servo_max_speed_deg_s
+from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, limit_arrays, servo_max_speed_deg_s
 from .motion import Motion
 from .rotations import angle_between as _angle_between
 from .rotations import axis_rotation
