@@ -82,9 +82,9 @@ class Person:
         return ~(self.contact["l"] | self.contact["r"])
 
 
-def _heading(R_pelvis_robot):
-    """Yaw-only frames (T, 3, 3) from pelvis rotations in robot axes (x forward)."""
-    fwd = R_pelvis_robot[:, :, 0].copy()
+def _heading(forward):
+    """Yaw-only frames (T, 3, 3) from the pelvis's facing (T, 3) in robot axes (z up)."""
+    fwd = np.array(forward, float)
     fwd[:, 2] = 0.0
     n = np.linalg.norm(fwd, axis=1, keepdims=True)
     fwd = fwd / np.where(n > 1e-9, n, 1.0)
@@ -95,7 +95,7 @@ def _heading(R_pelvis_robot):
     return H
 
 
-def person_from_clip(clip, t_clip, *, axes=None, contact_height: float = 0.035) -> Person:
+def person_from_clip(clip, t_clip, *, frame=None, contact_height: float | None = None) -> Person:
     """The person's hand and foot vectors and foot contacts at capture times ``t_clip``.
 
     Parameters
@@ -104,42 +104,43 @@ def person_from_clip(clip, t_clip, *, axes=None, contact_height: float = 0.035) 
         With ``roles`` for pelvis and each limb's bones.
     t_clip : array_like (T,)
         The capture time of each motion frame (a rhythmic cut: ``info["t_clip"]``).
-    axes : ndarray (3, 3)
-        Capture axes → robot axes (default :data:`imitlab.retarget.CMU_TO_ROBOT`).
-    contact_height : float
-        A foot is on the ground while its lowest point is within this share of the leg's length
-        (hip to ankle) of its floor level (the 2nd percentile of that point over the frames): 2.9 cm
-        for CMU's subjects (0.82 m legs), in any unit.
+    frame : imitlab.bodyframe.PersonFrame, optional
+        The person's frame (default: found from the clip, :func:`imitlab.bodyframe.person_frame`):
+        positions are read in its world frame (the vertical up), the heading is the pelvis's facing.
+    contact_height : float, optional
+        A foot is on the ground within this share of the leg's length of its floor level, or within
+        :data:`imitlab.contacts.CONTACT_HEIGHT_SLOW` and slow (:func:`imitlab.contacts.foot_contact`).
     """
-    from .retarget import CMU_TO_ROBOT
+    from .bodyframe import person_frame
+    from .contacts import CONTACT_HEIGHT, foot_contact
 
-    P = np.asarray(CMU_TO_ROBOT if axes is None else axes, float)
+    fr = frame or person_frame(clip)
+    W, f_rest = fr.world, fr.rest[0]
+    contact_height = CONTACT_HEIGHT if contact_height is None else contact_height
     unit = clip.unit_m or 1.0
     k = np.clip(np.round(np.asarray(t_clip, float) * clip.rate_hz).astype(int), 0, clip.n_frames - 1)
     r = clip.roles
 
-    def at(part, end):
+    def at(part, end, frames=k):
         i = clip.index(r[part])
-        return (clip.ends if end else clip.starts)[k, i] @ P.T * unit
+        return (clip.ends if end else clip.starts)[frames, i] @ W.T * unit
 
-    Rp = P @ clip.rotations[k, clip.index(r["pelvis"])] @ P.T
-    H = _heading(Rp)
+    H = _heading(np.einsum("ij,tjk,k->ti", W, clip.rotations[k, clip.index(r["pelvis"])], f_rest))
 
     def local(v):
         return np.einsum("tji,tj->ti", H, v)
 
     hand, foot, height, contact = {}, {}, {}, {}
+    every = slice(None)
     for s in _SIDES:
         arm = sum(clip.lengths[clip.index(r[f"{s}_{p}"])] for p in ("upper_arm", "forearm")) * unit
         leg = sum(clip.lengths[clip.index(r[f"{s}_{p}"])] for p in ("thigh", "shank")) * unit
         hand[s] = local(at(f"{s}_forearm", True) - at(f"{s}_upper_arm", False)) / arm
         foot[s] = local(at(f"{s}_shank", True) - at(f"{s}_thigh", False)) / leg
-        low = np.minimum(at(f"{s}_shank", True)[:, 2], at(f"{s}_foot", True)[:, 2])
-        # the floor: the 2nd percentile of the foot's lowest point (a lone frame, such as a BVH's T-pose
-        # frame 0 with the feet lower than in the capture, does not lift every other frame into the air)
-        height[s] = (low - np.percentile(low, 2.0)) / leg
-        contact[s] = height[s] < contact_height
-    return Person(hand, foot, height, contact, np.asarray(t_clip, float), {"contact_height": contact_height})
+        height[s], contact[s] = foot_contact(at(f"{s}_shank", True, every), at(f"{s}_foot", True, every), leg,
+                                             clip.rate_hz, k, height=contact_height)
+    return Person(hand, foot, height, contact, np.asarray(t_clip, float),
+                  {"contact_height": contact_height, "frame": fr.to_dict()})
 
 
 def rhythmic_clip_times(info, n_frames: int) -> np.ndarray:

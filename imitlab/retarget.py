@@ -40,8 +40,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import RetargetError
-from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, limit_arrays, servo_max_speed_deg_s
+from .bodyframe import person_frame
+from .errors import ConfigError, RetargetError
+from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, ModelError, limit_arrays, servo_max_speed_deg_s
 from .motion import Motion
 from .rotations import angle_between as _angle_between
 from .rotations import axis_rotation
@@ -65,7 +66,7 @@ def _sign(joint: str, base) -> float:
     """+1 or −1: the joint's axis along ``base`` (the model's axes are all ± x, y or z)."""
     s = float(np.dot(JOINT_AXES[joint], base))
     if abs(abs(s) - 1.0) > 1e-9:
-        raise ValueError(f"{joint}'s axis {JOINT_AXES[joint]} is not along {base}")
+        raise ModelError(f"{joint}'s axis {JOINT_AXES[joint]} is not along {base}")
     return s
 
 
@@ -452,8 +453,7 @@ def _bones(clip):
     return out
 
 
-def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO_ROBOT,
-             ) -> Retargeted:
+def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=None, frame=None) -> Retargeted:
     """Map a human motion-capture clip onto the KHR-2HV's 17 joints.
 
     Parameters
@@ -465,17 +465,20 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
         Output rate (50 Hz).
     cutoff_hz : float
         Cut-off of the zero-phase 4th-order Butterworth low-pass applied to the joint angles.
-    axes : ndarray (3, 3)
-        The capture's world axes → robot axes (default CMU's y-up, facing +z).
+    axes : ndarray (3, 3), optional
+        The skeleton's rest axes → robot axes, if known (CMU's: :data:`CMU_TO_ROBOT`).
+    frame : imitlab.bodyframe.PersonFrame, optional
+        The person's frame; default :func:`imitlab.bodyframe.person_frame` of the clip (found from the
+        data).  Its ``rest`` gives the axes; it is kept in ``info["frame"]``.
 
     Returns
     -------
     Retargeted
     """
     if not (rate_hz > 0 and cutoff_hz > 0):
-        raise ValueError(f"rate_hz and cutoff_hz must be positive, got {rate_hz}, {cutoff_hz}")
+        raise ConfigError(f"rate_hz and cutoff_hz must be positive, got {rate_hz}, {cutoff_hz}")
     if cutoff_hz >= rate_hz / 2:
-        raise ValueError(f"cutoff_hz {cutoff_hz:g} must be below half the output rate {rate_hz:g} Hz")
+        raise ConfigError(f"cutoff_hz {cutoff_hz:g} must be below half the output rate {rate_hz:g} Hz")
     if cutoff_hz >= clip.rate_hz / 2:
         raise RetargetError(f"{clip.name}: captured at {clip.rate_hz:g} Hz, too slow for the {cutoff_hz:g} Hz "
                             f"low-pass (it needs more than {2 * cutoff_hz:g} Hz); pass a cut-off below "
@@ -483,6 +486,9 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
     if clip.n_frames < 2:
         raise RetargetError(f"{clip.name}: {clip.n_frames} frame; a motion needs at least 2", source=clip.source)
     b = _bones(clip)
+    if axes is None:
+        frame = frame or person_frame(clip)
+        axes = frame.rest
     P = np.asarray(axes, float)
     T = clip.n_frames
     Rw = clip.rotations
@@ -583,7 +589,7 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
         "arm_near_singularity_share": {s: extra[f"{s}_arm_singular_share"] for s in "lr"},
     }
     return Retargeted(clip.name, t, q, q_raw, t_src, q_fine, hum, rep, float(rate_hz),
-                      {"cutoff_hz": cutoff_hz, "source": clip.source})
+                      {"cutoff_hz": cutoff_hz, "source": clip.source, "frame": frame})
 
 
 # -- rhythmic segments live in imitlab.cycles; the old names still import from here

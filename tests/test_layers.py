@@ -11,7 +11,7 @@ from imitlab.paths import REPO_ROOT
 
 PKG = REPO_ROOT / "imitlab"
 CORE = ["errors", "config", "paper", "elements", "baum_welch", "symbols", "dmp", "knowledge", "imitator", "retarget",
-        "rotations", "cycles"]
+        "rotations", "cycles", "bodyframe", "contacts"]
 THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}
 MUJOCO_OK = {"robot", "sim", "gymnastics", "joints", "balance"}

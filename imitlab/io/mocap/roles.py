@@ -210,7 +210,7 @@ def choose_roles(bone_names, skeleton_map: SkeletonMap | str | Path | None = Non
     With ``skeleton_map`` None the built-in maps are tried (a ``mixamorig`` prefix puts Mixamo's
     first) and the first that finds every role is taken; if none does, the one that finds most.  With
     a built-in map and ``parents`` (the tree), the chest is the bone both upper arms hang from (their
-    nearest common ancestor: CMU's Spine1, Mixamo's Spine2, MocapBank's Chest2).
+    nearest common ancestor: CMU's Spine1, Mixamo's Spine2, MocapBank's Chest2), whatever it is named.
     """
     if skeleton_map is not None:
         m = skeleton_map if isinstance(skeleton_map, SkeletonMap) else SkeletonMap.load(skeleton_map)
@@ -222,12 +222,12 @@ def choose_roles(bone_names, skeleton_map: SkeletonMap | str | Path | None = Non
         order.insert(0, "mixamo")
     best = None
     for name in order:
-        roles = builtin_map(name).roles_for(bone_names)
+        roles = _chest_from_arms(builtin_map(name).roles_for(bone_names), bone_names, parents)
         if len(roles) == len(ROLES):
-            return _chest_from_arms(roles, bone_names, parents), name
+            return roles, name
         if best is None or len(roles) > len(best[0]):
             best = (roles, name)
-    return _chest_from_arms(best[0], bone_names, parents), best[1]
+    return best
 
 
 def _ancestors(i, parents) -> list:
@@ -240,7 +240,7 @@ def _ancestors(i, parents) -> list:
 
 def _chest_from_arms(roles, bone_names, parents) -> dict:
     names = list(bone_names)
-    if parents is None or not all(r in roles for r in ("chest", "l_upper_arm", "r_upper_arm", "pelvis")):
+    if parents is None or not all(r in roles for r in ("l_upper_arm", "r_upper_arm", "pelvis")):
         return roles
     la = _ancestors(parents[names.index(roles["l_upper_arm"])], parents)
     ra = set(_ancestors(parents[names.index(roles["r_upper_arm"])], parents))
