@@ -16,6 +16,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from .errors import ImitlabError
 from .joints import JOINT_NAMES
 from .paper import MOTIONS
@@ -304,12 +306,10 @@ def _check_writable(path, option):
         raise CLIError(f"{option} {path}: cannot write into {folder}: {exc.strerror or exc}") from None
 
 
-def cmd_import_mocap(a):
-    """``import-mocap``: retarget human motion capture (AMC with ``--asf``, or BVH) onto the robot and
-    write a motion CSV; with ``--labels`` and ``--segment``, the labelled exercise as a rhythmic motion."""
-    from .cycles import rhythmic_motion
-    from .io.mocap import LABEL_NAMES, MocapFormatError, SkeletonMap, label_segments, load_mocap, read_labels
-    from .retarget import RetargetError, retarget
+def _mocap_options(a):
+    """import-mocap's options, checked before anything is read: (cutoff, up, forward)."""
+    from .bodyframe import parse_axis
+    from .io.mocap import LABEL_NAMES
 
     suffix = Path(a.file).suffix.lower()
     if suffix == ".amc" and not a.asf:
@@ -325,47 +325,94 @@ def cmd_import_mocap(a):
         raise CLIError(f"--cutoff must be in (0, 25) Hz (below half the 50 Hz output), got {a.cutoff!r}")
     if a.skeleton_map and not Path(a.skeleton_map).is_file():
         raise CLIError(f"--skeleton-map {a.skeleton_map}: no such file")
+    try:
+        up = parse_axis(a.up, signed=False, option="--up") if a.up else None
+        forward = parse_axis(a.forward, signed=True, option="--forward") if a.forward else None
+    except ImitlabError as exc:
+        raise CLIError(str(exc)) from None
+    return cutoff, up, forward
+
+
+def _segment(a, clip):
+    """The longest run of ``--segment`` inside the motion, or None without ``--labels``."""
+    from .io.mocap import label_segments, read_labels
+
+    if not a.segment:
+        return None
+    segs = [s for s in label_segments(read_labels(a.labels)) if s["name"] == a.segment]
+    inside = [{**s, "t1": min(s["t1"], clip.duration)} for s in segs if s["t0"] < clip.duration]
+    if not inside:
+        runs = "its run starts" if len(segs) == 1 else f"its {len(segs)} runs start"
+        where = f"; {runs} after the motion ends ({clip.duration:.1f} s)" if segs else ""
+        raise CLIError(f"{a.labels}: no {a.segment} segment inside the motion{where}")
+    return max(inside, key=lambda s: s["t1"] - s["t0"])
+
+
+def _read_person(a, cutoff, up, forward):
+    """Read, find the person's frame, drop the calibration frames, retarget and cut:
+    (clip, frame, dropped, retargeted, motion, report, info)."""
+    from .bodyframe import person_frame
+    from .calibration import calibration_frames
+    from .cycles import rhythmic_motion
+    from .io.mocap import SkeletonMap, load_mocap
+    from .retarget import retarget
+
+    smap = SkeletonMap.load(a.skeleton_map) if a.skeleton_map else None
+    clip = load_mocap(a.file, a.asf, skeleton_map=smap)
+    if clip.missing_roles() is None:
+        frame = person_frame(clip, up=up, forward=forward)
+        dropped = calibration_frames(clip, frame)
+        clip = clip.frames(dropped) if dropped else clip
+    else:
+        frame, dropped = None, 0  # retarget names the missing roles
+    seg = _segment(a, clip)
+    ret = retarget(clip, cutoff_hz=cutoff, frame=frame)
+    if seg is None:
+        return clip, ret.info["frame"], dropped, ret, ret.motion, ret.report, None
+    m, info = rhythmic_motion(ret, seg["t0"], seg["t1"], name=f"{clip.name}_{a.segment}")
+    return clip, ret.info["frame"], dropped, ret, m, info["report"], info
+
+
+def cmd_import_mocap(a):
+    """``import-mocap``: retarget human motion capture (AMC with ``--asf``, or BVH) onto the robot and
+    write a motion CSV; with ``--labels`` and ``--segment``, the labelled exercise as a rhythmic motion.
+    A motion the robot does not follow is refused (``--accept-poor-following`` keeps it)."""
+    cutoff, up, forward = _mocap_options(a)
     name = Path(a.file).stem + (f"_{a.segment}" if a.segment else "")
     out = Path(a.out) if a.out else Path(f"{name}.csv")
     _check_writable(out, "--out")
     try:
-        smap = SkeletonMap.load(a.skeleton_map) if a.skeleton_map else None
-        clip = load_mocap(a.file, a.asf, skeleton_map=smap)
-        period, cycles = None, None
-        seg = None
-        if a.segment:
-            segs = [s for s in label_segments(read_labels(a.labels)) if s["name"] == a.segment]
-            inside = [{**s, "t1": min(s["t1"], clip.duration)} for s in segs if s["t0"] < clip.duration]
-            if not inside:
-                runs = "its run starts" if len(segs) == 1 else f"its {len(segs)} runs start"
-                where = f"; {runs} after the motion ends ({clip.duration:.1f} s)" if segs else ""
-                raise CLIError(f"{a.labels}: no {a.segment} segment inside the motion{where}")
-            seg = max(inside, key=lambda s: s["t1"] - s["t0"])  # the longest inside the motion
-        ret = retarget(clip, cutoff_hz=cutoff)
-        if seg is not None:
-            m, info = rhythmic_motion(ret, seg["t0"], seg["t1"], name=f"{clip.name}_{a.segment}")
-            rep, period, cycles = info["report"], info["period_s"], info["cycles"]
-        else:
-            m, rep = ret.motion, ret.report
-    except (MocapFormatError, RetargetError) as exc:
+        clip, frame, dropped, ret, m, rep, info = _read_person(a, cutoff, up, forward)
+    except ImitlabError as exc:
         raise CLIError(str(exc)) from None
-    bal = None
-    if not a.no_balance:
-        m, bal = _balance_import(clip, m, info if a.segment else None)
+    m, bal, verdict = _balance_import(clip, m, info, frame, balanced=not a.no_balance)
+    if not verdict["follows"] and not a.accept_poor_following:
+        from .following import refusal
+
+        raise CLIError(refusal(str(a.file), verdict))
     try:
         m.save_csv(out)
     except OSError as exc:
         raise CLIError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
-    against = ret.report["bent_against"]
-    report = {"frames": len(m), "rate_hz": float(m.rate_hz), "period_s": period, "cycles": cycles,
-              "skeleton_map": clip.skeleton_map,
-              "clipped": rep["clipped"], "max_speed_deg_s": rep["max_speed_deg_s"], "max_jump_deg": rep["max_jump_deg"],
-              "bent_against": against, "out": str(out), "balance": bal}
+    report = {"frames": len(m), "rate_hz": float(m.rate_hz), "period_s": info and info["period_s"],
+              "cycles": info and info["cycles"], "skeleton_map": clip.skeleton_map, "clipped": rep["clipped"],
+              "max_speed_deg_s": rep["max_speed_deg_s"], "max_jump_deg": rep["max_jump_deg"],
+              "bent_against": ret.report["bent_against"], "out": str(out), "balance": bal,
+              "frame": frame.to_dict(), "calibration_frames": dropped, "following": verdict}
     if a.json:
         print(json.dumps(report, sort_keys=True))
         return
+    _print_import(a, out, m, info, rep, ret.report["bent_against"], bal, report)
+
+
+def _print_import(a, out, m, info, rep, against, bal, report):
+    cycles = info and info["cycles"]
     print(f"{a.file} -> {out}: {len(m)} frames at {m.rate_hz:.4g} Hz ({m.duration:.2f} s)"
-          + (f", {cycles} cycles of {period:.3f} s" if cycles else ""))
+          + (f", {cycles} cycles of {info['period_s']:.3f} s" if cycles else ""))
+    fr = report["frame"]
+    print(f"the person's frame: up {fr['up']} ({fr['up_from']}), facing {fr['forward']} at rest ({fr['forward_from']}), "
+          f"upright in {100 * fr['upright_share']:.0f}% of the frames; calibration frames dropped: "
+          f"{report['calibration_frames']}")
     clipped = {j: v for j, v in rep["clipped"].items() if v > 0}
     print("clipped at the limits: " + (", ".join(f"{j} {100 * v:.0f}%" for j, v in clipped.items()) or "none"))
     fast = [j for j, v in rep["max_speed_deg_s"].items() if v > rep["servo_max_speed_deg_s"]]
@@ -374,29 +421,40 @@ def cmd_import_mocap(a):
     bent = {j: v for j, v in against.items() if v > 0}
     print("bent against the person's side (the robot has no upper-arm rotation): "
           + (", ".join(f"{j} {100 * v:.1f}%" for j, v in bent.items()) or "none"))
+    v = report["following"]
+    print(f"following: {'yes' if v['follows'] else 'NO'} (worst {v['worst']} {v['worst_error_mm']:.0f} mm; bounds "
+          f"hands {v['bounds']['hand_mm']:.0f} mm, feet {v['bounds']['foot_mm']:.0f} mm, tilt "
+          f"{v['bounds']['tilt_deg']:.0f} deg)")
     if bal:
         print(f"retargeted only: {'upright' if bal['upright_retargeted'] else 'FELL'} "
               f"(tilt {bal['max_tilt_retargeted_deg']:.0f} deg); balanced (the CSV):")
         _print_balance({m.name: bal})
 
 
-def _balance_import(clip, m, info):
-    """The balance step on an imported motion, performed in MuJoCo: (the balanced Motion, its report)."""
+def _balance_import(clip, m, info, frame, *, balanced=True):
+    """The balance step on an imported motion, performed in MuJoCo, and the following verdict:
+    (the balanced Motion, its report, the verdict).  Without the balance step the verdict is on the
+    retargeted angles' kinematics (the torso upright)."""
     from . import human
-    from .balance import balance_and_perform, person_from_clip, rhythmic_clip_times
+    from .balance import Robot, balance_and_perform, metrics, person_from_clip, rhythmic_clip_times
+    from .following import following
     from .motion import Motion
     from .sim import perform_many
 
     periodic = info is not None
     t_clip = rhythmic_clip_times(info, len(m)) if periodic else m.t
-    person = person_from_clip(clip, t_clip)
-    (b, s), = balance_and_perform([(m.t, m.q, person)], periodic=periodic)
+    person = person_from_clip(clip, t_clip, frame=frame)
+    rob = Robot()
+    if not balanced:
+        upright = np.tile([0.0, 0.0, rob.sole_height, 1.0, 0.0, 0.0, 0.0], (len(m.q), 1))
+        return m, None, following(metrics(m.q, upright, person, robot=rob), rob.arm_len["l"], rob.leg_len["l"])
+    (b, s), = balance_and_perform([(m.t, m.q, person)], robot=rob, periodic=periodic)
     plain = perform_many([(m.t, m.q)], record_hz=m.rate_hz)[0]
     summary = human.balance_summary(m, (b, s), (b, s), person)
     out = {"upright_retargeted": bool(plain.upright), "max_tilt_retargeted_deg": round(float(plain.tilt_deg.max()), 3),
            "instructed": summary["instructed"], "retargeted_knee_range_deg": summary["retargeted_knee_range_deg"],
-           "limits": summary["limits"]}
-    return Motion(m.name, m.t, b.q, m.joint_names), out
+           "limits": summary["limits"], "gait": summary["gait"]}
+    return Motion(m.name, m.t, b.q, m.joint_names), out, summary["following"]
 
 
 def cmd_human(a):
@@ -572,6 +630,10 @@ def build_parser():
     mc.add_argument("--skeleton-map", help="JSON bone name -> role map (default: the built-in CMU, Mixamo and "
                     "Hips/Chest/LeftShoulder/... maps, chosen automatically; docs/mocap.md)")
     mc.add_argument("--cutoff", default="8", help="low-pass cut-off, Hz (8); below half the capture rate")
+    mc.add_argument("--up", help="the file's vertical axis, x, y or z (default: found from the person)")
+    mc.add_argument("--forward", help="where the person faces in the rest pose, +x, -y, ... (default: from the feet)")
+    mc.add_argument("--accept-poor-following", action="store_true",
+                    help="write the motion even where the robot does not follow the person (docs/mocap.md)")
     mc.add_argument("--json", action="store_true")
     mc.set_defaults(fn=cmd_import_mocap)
     hu = sub.add_parser("human", help="reuse across people: learn subject 13's exercises, imitate subject 14's")

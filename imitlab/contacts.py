@@ -2,7 +2,7 @@
 
 A foot is on the ground where its lowest point (ankle or toes) is within :data:`CONTACT_HEIGHT` of its
 floor level, or within :data:`CONTACT_HEIGHT_SLOW` and the lower of the ankle and the toes moves slower
-than :data:`CONTACT_SPEED` across the floor (a heel planted while the toes rise, toes planted while
+than :data:`CONTACT_SPEED` (a heel planted while the toes rise, toes planted while
 the heel rises: a walk's stance).  Heights and speeds are in the person's world frame
 (:mod:`imitlab.bodyframe`), in leg lengths (hip to ankle), so any unit and any build read alike.  The
 floor level is each foot's 2nd percentile of its lowest point (a lone frame lower than the rest does
@@ -16,13 +16,16 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CONTACT_HEIGHT", "CONTACT_HEIGHT_SLOW", "CONTACT_SPEED", "foot_contact"]
+__all__ = ["CONTACT_HEIGHT", "CONTACT_HEIGHT_SLOW", "CONTACT_SPEED", "WALK_FLIGHT", "foot_contact"]
 
+#: A capture whose feet are both off the floor in more of the frames than this jumps or runs; a walk's
+#: double supports leave no flight (measured 1.7–2.3% on a captured walk: contact reading at the seams).
+WALK_FLIGHT = 0.05
 #: A foot this close to its floor (share of the leg's length; 2.9 cm of CMU's 0.82 m legs) is down.
 CONTACT_HEIGHT = 0.035
 #: A foot this close to its floor and slower than :data:`CONTACT_SPEED` is down (6.6 cm of 0.82 m).
 CONTACT_HEIGHT_SLOW = 0.08
-#: Leg lengths per second across the floor (0.41 m/s for 0.82 m legs; a walk's swing foot moves at 3–4 m/s).
+#: Leg lengths per second (0.41 m/s for 0.82 m legs; a walk's swing foot moves at 3–4 m/s).
 CONTACT_SPEED = 0.5
 
 

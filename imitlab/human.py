@@ -240,7 +240,7 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
     missing = [n for n in order if n not in motions]
     if missing:
         if source is None:
-            raise KeyError(f"no motions {missing}; have {sorted(motions)}")
+            raise HumanDataError(f"no motions {missing}; have {sorted(motions)}")
         why = [skipped[n].split(": ", 1)[-1] if n in skipped else
                f"no {_exercise(n)} segment in {n.split('_', 1)[1]}_labels10fps.txt" for n in missing]
         raise HumanDataError(f"cannot run the experiment without {', '.join(missing)}: {'; '.join(why)}",
@@ -306,7 +306,7 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
 
             for r in results:
                 if len(r.motion) != len(motions[r.name]):
-                    raise ValueError(f"{r.name}: the imitative motion has {len(r.motion)} frames, "
+                    raise DataError(f"{r.name}: the imitative motion has {len(r.motion)} frames, "
                                      f"the instructed {len(motions[r.name])}")
             bal_out = dict(zip(order, balance_and_perform([(r.motion.t, r.motion.q, person[r.name])
                                                           for r in results]), strict=True))
@@ -356,8 +356,32 @@ def balance_summary(retargeted, instructed, imitative, person) -> dict:
         upright = np.tile([0.0, 0.0, 0.2089, 1.0, 0.0, 0.0, 0.0], (len(retargeted.q), 1))
         ee = metrics(retargeted.q, upright, person)["end_effector_error_mm"]
         out["retargeted_end_effector_error_mm"] = {k: round(v, 3) for k, v in ee.items()}
+    out["gait"] = gait(instructed[0].report, person)
     out["limits"] = balance_limits(instructed[0].report, out, person)
+    if person is not None:
+        from .balance import Robot
+        from .following import following
+
+        rob = Robot()
+        out["following"] = following(out["instructed"], rob.arm_len["l"], rob.leg_len["l"])
+        out["following_imitative"] = following(out["imitative"], rob.arm_len["l"], rob.leg_len["l"])
     return out
+
+
+def gait(report, person) -> dict:
+    """What the person's feet do and what the robot's do: ``person`` ``"steps"`` (each foot leaves the
+    floor, flight at most :data:`imitlab.contacts.WALK_FLIGHT`: a walk, a march, knee raises), ``"jumps
+    or runs"`` (more flight) or ``"stands"``; ``robot`` ``"steps"`` (its feet lift and land in turn) or
+    ``"in place"`` (both feet down: a walk in place where the person steps)."""
+    from .contacts import WALK_FLIGHT
+
+    robot = "steps" if all(report["lifts"][s] > 0 for s in ("l", "r")) else "in place"
+    if person is None:
+        return {"person": None, "flight_share": None, "robot": robot}
+    fl = float(report["flight_share"])
+    lifts = all((~person.contact[s]).any() for s in ("l", "r"))
+    kind = "jumps or runs" if fl > WALK_FLIGHT else ("steps" if lifts else "stands")
+    return {"person": kind, "flight_share": round(fl, 4), "robot": robot}
 
 
 def balance_limits(report, summary, person) -> list:
@@ -366,8 +390,13 @@ def balance_limits(report, summary, person) -> list:
     if person is None:
         notes.append("no capture of the person: the feet stay down, only the angles and the CoM are followed")
         return notes
+    from .contacts import WALK_FLIGHT
+
     fl = report["flight_share"]
-    if fl >= 0.15:
+    if summary.get("gait", {}).get("person") == "steps" and summary["gait"]["robot"] == "in place":
+        notes.append("the person steps; the robot walks in place (both feet down): with a lifted foot it fell, "
+                     "or the single supports were too short to move its weight across")
+    if fl > WALK_FLIGHT:
         notes.append(f"both of the person's feet are off the floor in {100 * fl:.0f}% of the frames (a jump or a "
                      "run): the robot cannot jump (position servos, 1.6 kg), so it keeps both feet down there "
                      "and in the steps that begin or end in the air")
