@@ -410,7 +410,8 @@ def _print_import(a, out, m, info, rep, against, bal, report):
     print(f"{a.file} -> {out}: {len(m)} frames at {m.rate_hz:.4g} Hz ({m.duration:.2f} s)"
           + (f", {cycles} cycles of {info['period_s']:.3f} s" if cycles else ""))
     fr = report["frame"]
-    print(f"the person's frame: up {fr['up']} ({fr['up_from']}), facing {fr['forward']} at rest ({fr['forward_from']}), "
+    print(f"the person's frame: up {fr['up']} ({fr['up_from']}), facing {fr['forward']} at rest "
+          f"({fr['forward_from']}), "
           f"upright in {100 * fr['upright_share']:.0f}% of the frames; calibration frames dropped: "
           f"{report['calibration_frames']}")
     clipped = {j: v for j, v in rep["clipped"].items() if v > 0}
@@ -655,7 +656,7 @@ def build_parser():
     return p
 
 
-_NEGATIVE = re.compile(r"-(?:[0-9]|\.[0-9]|inf|nan)", re.IGNORECASE)
+_NEGATIVE = re.compile(r"-(?:[0-9]|\.[0-9]|inf|nan|[xyz]$)", re.IGNORECASE)
 
 
 def _join_negative(argv):

@@ -247,7 +247,7 @@ def bvh_skeleton(clip):
 
 
 def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", root_order=None, zero_end_sites=(),
-              position_channels_last=False, root_positions=True, newline="\n"):
+              position_channels_last=False, root_positions=True, newline="\n", digits=6):
     """Write a BVH: ``local`` (T, B, 3, 3) rotations, ``root_pos`` (T, 3).
 
     ``names`` renames the joints (a dict or a function); ``orders`` gives each joint's rotation
@@ -270,7 +270,7 @@ def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", r
         lines.append(f"{ind}{'ROOT' if depth == 0 else 'JOINT'} {rename(sk['names'][i])}")
         lines.append(f"{ind}{{")
         o = sk["offsets"][i]
-        lines.append(f"{ind}\tOFFSET {o[0]:.6f} {o[1]:.6f} {o[2]:.6f}")
+        lines.append(f"{ind}\tOFFSET {o[0]:.{digits}f} {o[1]:.{digits}f} {o[2]:.{digits}f}")
         rot = [f"{a}rotation" for a in order[i]]
         if depth == 0 and root_positions:
             pos = ["Xposition", "Yposition", "Zposition"]
@@ -282,7 +282,7 @@ def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", r
             emit(j, depth + 1)
         if i in sk["end_sites"]:
             e = np.zeros(3) if sk["names"][i] in zero_end_sites else sk["end_sites"][i]
-            lines.extend([f"{ind}\tEnd Site", f"{ind}\t{{", f"{ind}\t\tOFFSET {e[0]:.6f} {e[1]:.6f} {e[2]:.6f}",
+            lines.extend([f"{ind}\tEnd Site", f"{ind}\t{{", f"{ind}\t\tOFFSET {e[0]:.{digits}f} {e[1]:.{digits}f} {e[2]:.{digits}f}",
                       f"{ind}\t}}"])
         lines.append(f"{ind}}}")
 
@@ -297,7 +297,7 @@ def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", r
         else:
             cols.append(ang)
     data = np.hstack(cols)
-    lines += [" ".join(f"{v:.6f}" for v in row) for row in data]
+    lines += [" ".join(f"{v:.{digits}f}" for v in row) for row in data]
     Path(path).write_text(newline.join(lines) + newline, encoding="utf-8", newline="")
     return Path(path)
 
