@@ -108,7 +108,7 @@ class PersonFrame:
 def _points(clip, part, frames=None):
     """The start of a role's bone: rest pose (3,) or the frames (T, 3)."""
     i = clip.index(clip.roles[part])
-    return clip.rest_starts[i] if frames is None else clip.starts[:, i]
+    return clip.rest_points()[i] if frames is None else clip.starts[:, i]
 
 
 def _rest_up(clip) -> np.ndarray:

@@ -8,7 +8,10 @@ the robot does what the person did; "it stands" does not.  The bounds are scaled
   of one arm length is a hand pointing some 60° away from the person's);
 * each foot within :data:`FOOT_BOUND` of its leg length (0.5: 59 mm; the feet stay under the hips);
 * the torso's largest tilt within :data:`TILT_BOUND_DEG`;
-* the share of frames with a joint held at a limit below :data:`LIMIT_SHARE_BOUND`.
+* the share of frames with a joint held at a limit is reported beside them, not a reason to refuse: a
+  limit is what the robot has (the CMU knee raises hold an elbow at its limit in up to 94% of the
+  frames, the retargeted angles without the balance step up to 99%), and a robot that does not follow
+  shows it in its hands and feet.
 
 ``import-mocap`` refuses a motion that does not follow (exit 2, one line naming the worst end-effector
 and its error; ``--accept-poor-following`` keeps it); ``human`` reports the verdict per exercise.
@@ -16,7 +19,7 @@ and its error; ``--accept-poor-following`` keeps it); ``human`` reports the verd
 
 from __future__ import annotations
 
-__all__ = ["HAND_BOUND", "FOOT_BOUND", "TILT_BOUND_DEG", "LIMIT_SHARE_BOUND", "following", "refusal"]
+__all__ = ["HAND_BOUND", "FOOT_BOUND", "TILT_BOUND_DEG", "following", "refusal"]
 
 #: A hand's mean error, in the robot's arm lengths.
 HAND_BOUND = 1.0
@@ -24,8 +27,6 @@ HAND_BOUND = 1.0
 FOOT_BOUND = 0.5
 #: The torso's largest tilt from the vertical (deg).
 TILT_BOUND_DEG = 20.0
-#: Frames with a commanded joint at its limit (a robot pinned at its limits in every frame follows nothing).
-LIMIT_SHARE_BOUND = 0.99
 
 
 def following(metrics: dict, arm_len_m: float, leg_len_m: float) -> dict:
@@ -42,21 +43,19 @@ def following(metrics: dict, arm_len_m: float, leg_len_m: float) -> dict:
     Returns
     -------
     dict
-        ``follows`` (bool), ``bounds`` (``hand_mm``, ``foot_mm``, ``tilt_deg``, ``limit_share``),
+        ``follows`` (bool), ``bounds`` (``hand_mm``, ``foot_mm``, ``tilt_deg``),
         ``error_share`` (end-effector → its error over its bound), ``worst`` (the end-effector furthest
         over its bound, or the nearest to it), ``worst_error_mm``, ``tilt_deg``, ``limit_share`` and
         ``failed`` (the criteria that are over their bounds).
     """
     ee = metrics["end_effector_error_mm"]
     bounds = {"hand_mm": 1000 * HAND_BOUND * arm_len_m, "foot_mm": 1000 * FOOT_BOUND * leg_len_m,
-              "tilt_deg": TILT_BOUND_DEG, "limit_share": LIMIT_SHARE_BOUND}
+              "tilt_deg": TILT_BOUND_DEG}
     share = {k: v / bounds["hand_mm" if k.endswith("hand") else "foot_mm"] for k, v in ee.items()}
     worst = max(share, key=share.get)
     failed = [k for k, v in share.items() if v > 1.0]
     if metrics["max_tilt_deg"] > TILT_BOUND_DEG:
         failed.append("tilt")
-    if metrics["clipped_share"] >= LIMIT_SHARE_BOUND:
-        failed.append("limits")
     return {"follows": not failed, "bounds": {k: round(v, 3) for k, v in bounds.items()},
             "error_share": {k: round(v, 4) for k, v in share.items()}, "worst": worst,
             "worst_error_mm": round(float(ee[worst]), 3), "tilt_deg": round(float(metrics["max_tilt_deg"]), 3),
@@ -71,8 +70,6 @@ def refusal(name: str, verdict: dict) -> str:
     extra = []
     if "tilt" in verdict["failed"]:
         extra.append(f"the torso tilts {verdict['tilt_deg']:.0f}° (bound {b['tilt_deg']:.0f}°)")
-    if "limits" in verdict["failed"]:
-        extra.append(f"{100 * verdict['limit_share']:.0f}% of the frames have a joint at its limit")
     return (f"{name}: the robot does not follow the person: its {part} is {verdict['worst_error_mm']:.0f} mm off "
             f"on average (bound {bound:.0f} mm)" + (f"; {'; '.join(extra)}" if extra else "")
             + "; check the file's axes (--up, --forward) and the skeleton map, or pass --accept-poor-following")

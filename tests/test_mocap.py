@@ -437,7 +437,7 @@ def test_missing_roles_are_named_with_the_closest_bones(tmp_path, capsys):
     assert main(["import-mocap", str(p), "--out", str(tmp_path / "o.csv")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "odd.bvh" in err, err
-    assert "no bones for the roles chest, l_forearm, r_forearm" in err
+    assert "no bones for the roles l_forearm, r_forearm" in err  # the chest: Torso, where both arms hang
     assert "l_forearm ~ LeftLowArm" in err and "--skeleton-map" in err, err
     # a map of one's own names them
     import json

@@ -52,8 +52,10 @@ def stick_clip(pose_fn, T=240, rate=120.0):
             local[:, b] = np.swapaxes(R[:, p], 1, 2) @ R[:, b]
     dirs = np.array([REST[n] for n in BONES], float)
     lens = np.ones(B)
-    z = np.zeros((T, B, 3))
-    return MocapClip("stick", "<stick>", rate, BONES, PARENTS, dirs, lens, local, R, z, z, None, dict(ROLES))
+    from imitlab.io.mocap import forward_kinematics
+
+    _, starts, ends = forward_kinematics(local, PARENTS, dirs, lens, np.zeros((T, 3)))
+    return MocapClip("stick", "<stick>", rate, BONES, PARENTS, dirs, lens, local, R, starts, ends, None, dict(ROLES))
 
 
 DOWN = (0, 0, -1)

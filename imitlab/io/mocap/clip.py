@@ -110,6 +110,17 @@ class MocapClip:
                          self.unit_m, dict(self.roles), self.skeleton_map, self.rest_starts,
                          self.start_frame + range(self.n_frames)[sl].start if self.n_frames else self.start_frame)
 
+    def rest_points(self) -> np.ndarray:
+        """Where each bone starts in the rest pose (B, 3): :attr:`rest_starts`, or for a clip made without
+        it, each bone starting at its parent's end (the ASF rule)."""
+        if self.rest_starts is not None:
+            return self.rest_starts
+        out = np.zeros((len(self.bones), 3))
+        for i, p in enumerate(self.parents):
+            if p >= 0:
+                out[i] = out[p] + self.lengths[p] * self.directions[p]
+        return out
+
     def missing_roles(self, need=ROLES) -> str | None:
         """None if a bone plays every role in ``need``, else the one-line reason (the missing roles,
         the nearest bone names, ``--skeleton-map``)."""

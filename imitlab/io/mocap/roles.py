@@ -273,7 +273,7 @@ def missing_roles_message(clip, missing) -> str:
 
 
 def _height(clip) -> float:
-    p = clip.rest_starts if clip.rest_starts is not None else clip.starts[0]
+    p = clip.rest_points()
     ends = p + clip.lengths[:, None] * clip.directions
     pts = np.vstack([p, ends])
     return float(np.max(np.ptp(pts, axis=0)))
