@@ -463,7 +463,10 @@ def balance(t, q_deg, person: Person | None = None, *, robot: Robot | None = Non
     if contacts is None:
         contacts = person.contact if person is not None else {s: np.ones(T, bool) for s in _SIDES}
     want, flight_share = _plan_contacts(contacts, T, dt, min_single_s)
-    if keep_feet_down or person is None:
+    from .contacts import WALK_FLIGHT
+
+    # a person who jumps or runs steps at a cadence the robot cannot shift its weight in: feet down
+    if keep_feet_down or person is None or flight_share > WALK_FLIGHT:
         want = {s: np.ones(T, bool) for s in _SIDES}
 
     conf = mink.Configuration(m)

@@ -23,7 +23,7 @@ __all__ = ["CONTACT_HEIGHT", "CONTACT_HEIGHT_SLOW", "CONTACT_SPEED", "WALK_FLIGH
 WALK_FLIGHT = 0.05
 #: A foot this close to its floor (share of the leg's length; 2.9 cm of CMU's 0.82 m legs) is down.
 CONTACT_HEIGHT = 0.035
-#: A foot this close to its floor and slower than :data:`CONTACT_SPEED` is down (8.2 cm of 0.82 m: a foot at rest on its heel or toes).
+#: A foot this close to its floor and slower than :data:`CONTACT_SPEED` is down (8.2 cm of 0.82 m).
 CONTACT_HEIGHT_SLOW = 0.10
 #: Leg lengths per second (0.41 m/s for 0.82 m legs; a walk's swing foot moves at 3–4 m/s).
 CONTACT_SPEED = 0.5

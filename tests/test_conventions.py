@@ -227,7 +227,8 @@ def test_two_roles_on_one_bone_a_finger_a_duplicate_joint(tmp_path, person, caps
     (tmp_path / "d.bvh").write_text(text)
     with pytest.raises(MocapFormatError, match=r"d\.bvh, line \d+: joint 'LeftArm' is defined twice"):
         read_bvh(tmp_path / "d.bvh")
-    text = p.read_text().replace("CHANNELS 3 Zrotation Yrotation Xrotation", "CHANNELS 3 Zrotation Zrotation Xrotation", 1)
+    text = p.read_text().replace("CHANNELS 3 Zrotation Yrotation Xrotation",
+                                 "CHANNELS 3 Zrotation Zrotation Xrotation", 1)
     (tmp_path / "c.bvh").write_text(text)
     with pytest.raises(MocapFormatError, match="rotation channels x, z, z"):
         read_bvh(tmp_path / "c.bvh")

@@ -282,8 +282,8 @@ def write_bvh(path, sk, local, root_pos, rate_hz, *, names=None, orders="ZYX", r
             emit(j, depth + 1)
         if i in sk["end_sites"]:
             e = np.zeros(3) if sk["names"][i] in zero_end_sites else sk["end_sites"][i]
-            lines.extend([f"{ind}\tEnd Site", f"{ind}\t{{", f"{ind}\t\tOFFSET {e[0]:.{digits}f} {e[1]:.{digits}f} {e[2]:.{digits}f}",
-                      f"{ind}\t}}"])
+            off = " ".join(f"{x:.{digits}f}" for x in e)
+            lines.extend([f"{ind}\tEnd Site", f"{ind}\t{{", f"{ind}\t\tOFFSET {off}", f"{ind}\t}}"])
         lines.append(f"{ind}}}")
 
     emit(0, 0)
