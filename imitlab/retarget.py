@@ -281,7 +281,7 @@ def _leg(t, s, lt, ls, F):
     The knee takes the person's angle ∠(thigh, shank), never negative: its side comes from the
     leg plane (:func:`_leg_plane`), which follows the person's knee axis, not from a sign of the
     in-plane flexion (that sign flipped, and np.unwrap added 360°, once the thigh rose past
-    horizontal with the ankle above the hip: issue 21).
+    horizontal with the ankle above the hip).
     """
     a = t * lt + s * ls
     a1 = _leg_plane(t, s, a)
