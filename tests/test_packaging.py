@@ -1,7 +1,9 @@
 """The package installs: a wheel in a fresh virtualenv outside the checkout imports, loads the model
 and imitates A; pyproject's requirements agree with environment.txt's pins."""
 
+import json
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -11,6 +13,7 @@ import pytest
 import tomllib
 from packaging.requirements import Requirement
 
+from imitlab.io.mocap import BUILTIN_MAPS
 from imitlab.paths import REPO_ROOT
 
 
@@ -39,11 +42,26 @@ def test_pyproject_requirements_are_pinned_in_environment_txt():
     assert not runtime & {"pytest", "playwright", "ruff", "jupyterlab", "nbval"}, "tools are not runtime needs"
 
 
+def clean_source(tmp_path) -> Path:
+    """The files the wheel is built from, copied without a checkout's leftovers: a stale ``build/``
+    (setuptools copies into it and never cleans it) would put modules and data files into the wheel
+    that the package list and package-data no longer name."""
+    src = tmp_path / "src"
+    keep = ["pyproject.toml", "MANIFEST.in", "README.md", "LICENSE", "environment.txt"]
+    src.mkdir()
+    for name in keep:
+        shutil.copy2(REPO_ROOT / name, src / name)
+    junk = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
+    for name in ("imitlab", "models", "data"):
+        shutil.copytree(REPO_ROOT / name, src / name, ignore=junk)
+    return src
+
+
 @pytest.mark.slow
 def test_wheel_installs_and_imitates_outside_the_checkout(tmp_path):
     env = {k: v for k, v in os.environ.items() if not k.startswith(("IMITLAB_", "PYTHON", "VIRTUAL_ENV"))}
     dist = tmp_path / "dist"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(REPO_ROOT)],
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(clean_source(tmp_path))],
                    check=True, capture_output=True, cwd=tmp_path, env=env, timeout=600)
     wheel = next(dist.glob("imitlab-*.whl"))
     venv = tmp_path / "venv"
@@ -80,3 +98,24 @@ print(P.model_dir(), r.learning_cost)
     cli = subprocess.run([str(venv / "bin" / "imitlab"), "experiment", "--no-physics", "--json"],
                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
     assert cli.returncode == 0 and '"total_cost"' in cli.stdout, cli.stderr[-2000:]
+    # motion capture from the wheel: the mocap package and its built-in skeleton maps are inside it (a
+    # MocapBank file needs the `common` map, found by itself only if the maps' JSON files shipped)
+    code = """
+import json, imitlab.io.mocap as M, imitlab.io.mocap.roles as R
+assert 'site-packages' in M.__file__, M.__file__
+assert R._MAP_DIR.is_dir() and 'site-packages' in str(R._MAP_DIR), R._MAP_DIR
+print(json.dumps(sorted(p.stem for p in R._MAP_DIR.glob('*.json'))))
+print(M.read_bvh(%r).skeleton_map)
+""" % str(REPO_ROOT / "tests" / "data" / "mocapbank.bvh")
+    run = subprocess.run([str(py), "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    maps, found = run.stdout.split("\n")[:2]
+    assert json.loads(maps) == sorted(BUILTIN_MAPS), maps
+    assert found == "common", run.stdout
+    out_csv = tmp_path / "mb.csv"
+    cli = subprocess.run([str(venv / "bin" / "imitlab"), "import-mocap", str(REPO_ROOT / "tests" / "data" / "mocapbank.bvh"),
+                          "--no-balance", "--json", "--out", str(out_csv)],
+                         capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
+    assert cli.returncode == 0, cli.stderr[-2000:]
+    assert json.loads(cli.stdout)["skeleton_map"] == "common" and out_csv.is_file()
+
