@@ -119,6 +119,14 @@ def check_joint_names(names, path, expected=EXPECTED_JOINTS) -> None:
 
 #: Joint names in the paper's order: the order of every (T, 17) array in imitlab.
 JOINT_NAMES: tuple[str, ...] = EXPECTED_JOINTS
+#: The prefixes of the left and the right joints (``l_knee``, ``r_knee``), the robot's sides in the order
+#: every per-side table uses.
+SIDES: tuple[str, str] = ("l", "r")
+
+
+def other_side(side: str) -> str:
+    """``"r"`` for ``"l"`` and ``"l"`` for ``"r"``."""
+    return "r" if side == "l" else "l"
 
 _MODEL: dict = {}
 

@@ -214,3 +214,68 @@ def test_balance_player_toggles_between_retargeted_and_balanced():
     assert "falls" in player.status.value and "outside" in player.status.value
     player._select("nope")  # a bad choice shows in the status line, no traceback
     assert "unknown exercise" in player.status.value
+
+
+def test_settings_are_one_frozen_type_and_the_rungs_are_its_values(robot, knee_raise):
+    import dataclasses
+
+    from imitlab.balance import RUNGS, BalanceSettings
+    from imitlab.errors import ConfigError
+
+    t, q, person, b, _ = knee_raise
+    st = BalanceSettings(periodic=False, warmup_s=0.2)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        st.margin = 0.0
+    # the same settings given as a value or by name give the same motion
+    again = balance(t, q, person, robot=robot, settings=st)
+    assert np.array_equal(again.q, b.q) and again.report == b.report
+    assert st.changes() == {"periodic": False, "warmup_s": 0.2} and BalanceSettings().changes() == {}
+    assert all(isinstance(r, BalanceSettings) for r in RUNGS) and RUNGS[1] == BalanceSettings()
+    assert RUNGS[-1].keep_feet_down and RUNGS[0].swing_joint_speed > BalanceSettings().swing_joint_speed
+    for bad, msg in (({"swing_speeed": 0.1}, "unknown balance setting swing_speeed"),
+                     ({"com_accel": 0.0}, "com_accel must be positive"),
+                     ({"margin": -0.001}, "margin must be at least 0"),
+                     ({"iterations": 1.5}, "iterations must be a whole number"),
+                     ({"periodic": "yes"}, "periodic must be true or false"),
+                     ({"hand_cost": float("nan")}, "hand_cost must be a finite number")):
+        with pytest.raises(ConfigError, match=msg) as err:
+            balance(t[:3], q[:3], None, robot=robot, **bad)
+        assert "\n" not in str(err.value)
+
+
+def test_a_rung_s_settings_hold_over_the_caller_s(robot, monkeypatch):
+    """balance_and_perform applies each rung's changes over the settings every rung shares; a motion
+    that falls (here: made to, in the first round) goes on to the next rung, and the report names it."""
+    import imitlab.balance.step as step
+    import imitlab.sim as sim_module
+    from imitlab.balance import BalanceSettings, balance_and_perform
+
+    seen, rounds = [], []
+    real_balance, real_perform = step.balance, sim_module.perform_many
+
+    def spy(t, q, person, *, robot=None, settings=None):
+        seen.append(settings)
+        return real_balance(t, q, person, robot=robot, settings=settings)
+
+    def first_round_falls(items, **kw):
+        out = real_perform(items, **kw)
+        rounds.append(len(items))
+        return [_Fell(s) for s in out] if len(rounds) == 1 else out
+
+    monkeypatch.setattr(step, "balance", spy)
+    monkeypatch.setattr(sim_module, "perform_many", first_round_falls)
+    T = 20
+    rungs = [BalanceSettings(com_accel=0.5), BalanceSettings(keep_feet_down=True)]
+    (b, sim), = balance_and_perform([(np.arange(T) / RATE, np.zeros((T, 17)), None)], robot=robot, rungs=rungs,
+                                    periodic=False, warmup_s=0.1)
+    assert seen == [BalanceSettings(periodic=False, warmup_s=0.1, com_accel=0.5),
+                    BalanceSettings(periodic=False, warmup_s=0.1, keep_feet_down=True)]
+    assert sim.upright and b.report["rung"] == 1 and b.report["settings"] == {"keep_feet_down": True}
+    assert b.report["keep_feet_down"] is True
+
+
+class _Fell:
+    """A performance reported as fallen."""
+
+    def __init__(self, sim):
+        self.sim, self.upright = sim, False

@@ -76,10 +76,24 @@ def test_mujoco_and_viz_packages_stay_in_their_layers():
         found = imports(path)
         if rel.parts[0] != "viz":
             assert not (found & VIZ_ONLY), f"{rel} imports {sorted(found & VIZ_ONLY)}"
+        in_balance = rel.parts[0] == "balance"  # the balance step, a package in the robot layer
         if "mujoco" in found:
-            assert rel.parts[0] == "viz" or path.stem in MUJOCO_OK, f"{rel} imports mujoco"
+            assert rel.parts[0] == "viz" or in_balance or path.stem in MUJOCO_OK, f"{rel} imports mujoco"
         if "mink" in found:
-            assert path.stem == "balance", f"{rel} imports mink (the balance step's, robot layer)"
+            assert in_balance, f"{rel} imports mink (the balance step's, robot layer)"
+
+
+def test_the_balance_step_s_pure_parts_import_no_physics():
+    """Its settings, the person it follows and the CoM's path are numpy only; MuJoCo and mink stay in
+    the modules that solve and measure (supports, tasks, step, metrics) and in imitlab.robot."""
+    for mod in ("settings", "person", "com"):
+        found = absolute_imports(PKG / "balance" / f"{mod}.py")
+        physics = {m.split(".")[0] for m in found} & {"mujoco", "mink"}
+        assert not physics, f"imitlab.balance.{mod} imports {sorted(physics)}"
+        solvers = {f"imitlab.balance.{m}" for m in ("supports", "tasks", "step", "metrics")}
+        heavy = {"imitlab.robot", "imitlab.sim"} | solvers
+        assert not found & heavy, f"imitlab.balance.{mod} imports {sorted(found & heavy)} (MuJoCo, mink)"
+    assert (PKG / "balance" / "__init__.py").is_file() and not (PKG / "balance.py").exists()
 
 
 def test_import_imitlab_opens_no_file(tmp_path):

@@ -61,7 +61,8 @@ def clean_source(tmp_path) -> Path:
 def test_wheel_installs_and_imitates_outside_the_checkout(tmp_path):
     env = {k: v for k, v in os.environ.items() if not k.startswith(("IMITLAB_", "PYTHON", "VIRTUAL_ENV"))}
     dist = tmp_path / "dist"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(clean_source(tmp_path))],
+    src = clean_source(tmp_path)
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(src)],
                    check=True, capture_output=True, cwd=tmp_path, env=env, timeout=600)
     wheel = next(dist.glob("imitlab-*.whl"))
     venv = tmp_path / "venv"
@@ -99,23 +100,25 @@ print(P.model_dir(), r.learning_cost)
                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
     assert cli.returncode == 0 and '"total_cost"' in cli.stdout, cli.stderr[-2000:]
     # motion capture from the wheel: the mocap package and its built-in skeleton maps are inside it (a
-    # MocapBank file needs the `common` map, found by itself only if the maps' JSON files shipped)
-    code = """
+    # MocapBank file needs the `common` map, found by itself only if the maps' JSON files shipped), and
+    # the balance step's package performs it
+    bvh = REPO_ROOT / "tests" / "data" / "mocapbank.bvh"
+    code = f"""
 import json, imitlab.io.mocap as M, imitlab.io.mocap.roles as R
 assert 'site-packages' in M.__file__, M.__file__
 assert R._MAP_DIR.is_dir() and 'site-packages' in str(R._MAP_DIR), R._MAP_DIR
 print(json.dumps(sorted(p.stem for p in R._MAP_DIR.glob('*.json'))))
-print(M.read_bvh(%r).skeleton_map)
-""" % str(REPO_ROOT / "tests" / "data" / "mocapbank.bvh")
+print(M.read_bvh({str(bvh)!r}).skeleton_map)
+"""
     run = subprocess.run([str(py), "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     maps, found = run.stdout.split("\n")[:2]
     assert json.loads(maps) == sorted(BUILTIN_MAPS), maps
     assert found == "common", run.stdout
     out_csv = tmp_path / "mb.csv"
-    cli = subprocess.run([str(venv / "bin" / "imitlab"), "import-mocap", str(REPO_ROOT / "tests" / "data" / "mocapbank.bvh"),
-                          "--no-balance", "--json", "--out", str(out_csv)],
+    cli = subprocess.run([str(venv / "bin" / "imitlab"), "import-mocap", str(bvh), "--json", "--out", str(out_csv)],
                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
     assert cli.returncode == 0, cli.stderr[-2000:]
-    assert json.loads(cli.stdout)["skeleton_map"] == "common" and out_csv.is_file()
+    rep = json.loads(cli.stdout)
+    assert rep["skeleton_map"] == "common" and rep["balance"]["instructed"]["upright"] and out_csv.is_file()
 
