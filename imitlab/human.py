@@ -232,11 +232,30 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
         what the robot could not do, in words); ``seconds``; ``results`` (not JSON).
     """
     t0 = time.perf_counter()
+    order = list(teacher) + list(student)
+    motions, infos = _exercises(motions, infos, data, order, balance)
+    person = {n: (infos or {}).get(n, {}).get("person") for n in order}
+    bal_in = _balanced(motions, person, order, physics) if balance else {}
+    shown = {n: Motion(n, motions[n].t, bal_in[n][0].q, JOINT_NAMES) for n in order} if balance else dict(motions)
+    im = Imitator(**params)
+    results = [im.imitate(shown[n], n) for n in order]
+    out = {"order": order, "joints": list(JOINT_NAMES), "params": im.get_params(), "balance_step": bool(balance)}
+    out.update(_reuse(results, student))
+    out["aligned_distance_deg"] = _aligned(shown, teacher, student)
+    if physics:
+        out.update(_physics(motions, shown, results, order, person, bal_in))
+    out["seconds"] = time.perf_counter() - t0
+    out["results"] = results
+    return out
+
+
+def _exercises(motions, infos, data, order, balance):
+    """The motions (read from ``data`` when None) and, for the balance step, their infos; a motion the
+    experiment needs and does not have is a one-line DataError saying why."""
     skipped, source = {}, None
     if motions is None:
         motions, infos, skipped, _ = load_exercises(data)
         source = data_source(data)
-    order = [n for n in list(teacher) + list(student)]
     missing = [n for n in order if n not in motions]
     if missing:
         if source is None:
@@ -250,80 +269,88 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
             infos = load_exercises(data)[1]
         except DataError:
             infos = {}
-    person = {n: (infos or {}).get(n, {}).get("person") for n in order}
-    shown = dict(motions)
-    bal_in = {}
-    if balance:
-        from .balance import balance as balance_step
-        from .balance import balance_and_perform
+    return motions, infos
 
-        if physics:
-            runs = balance_and_perform([(motions[n].t, motions[n].q, person[n]) for n in order])
-        else:
-            runs = [(balance_step(motions[n].t, motions[n].q, person[n]), None) for n in order]
-        bal_in = dict(zip(order, runs, strict=True))
-        shown = {n: Motion(n, motions[n].t, bal_in[n][0].q, JOINT_NAMES) for n in order}
-    im = Imitator(**params)
-    results = [im.imitate(shown[n], n) for n in order]
-    out = {"order": order, "joints": list(JOINT_NAMES), "params": im.get_params(), "balance_step": bool(balance)}
-    out["table"] = {r.name: [str(r.decisions[j]) for j in JOINT_NAMES] for r in results}
-    out["errors_deg"] = {r.name: {j: round(float(r.errors_deg[j]), 6) for j in JOINT_NAMES} for r in results}
-    out["learning_cost"] = {r.name: int(r.learning_cost) for r in results}
+
+def _balanced(motions, person, order, physics) -> dict:
+    """Each motion balanced (:mod:`imitlab.balance`): name → (Balanced, SimResult or None); with physics
+    performed, balanced again where the robot fell."""
+    from .balance import balance as balance_step
+    from .balance import balance_and_perform
+
+    if physics:
+        runs = balance_and_perform([(motions[n].t, motions[n].q, person[n]) for n in order])
+    else:
+        runs = [(balance_step(motions[n].t, motions[n].q, person[n]), None) for n in order]
+    return dict(zip(order, runs, strict=True))
+
+
+def _reuse(results, student) -> dict:
+    """Table II across people: decisions, errors, costs, from scratch, what the student reused."""
+    out = {"table": {r.name: [str(r.decisions[j]) for j in JOINT_NAMES] for r in results},
+           "errors_deg": {r.name: {j: round(float(r.errors_deg[j]), 6) for j in JOINT_NAMES} for r in results},
+           "learning_cost": {r.name: int(r.learning_cost) for r in results}}
     out["total_cost"] = int(sum(out["learning_cost"].values()))
-    out["scratch"] = {"total_cost": len(JOINT_NAMES) * len(order),
+    out["scratch"] = {"total_cost": len(JOINT_NAMES) * len(results),
                       "errors_deg": {r.name: {j: round(float(r.learned_errors_deg[j]), 6) for j in JOINT_NAMES}
                                      for r in results}}
     out["summed_error"] = float(sum(sum(e.values()) for e in out["errors_deg"].values()))
     out["scratch"]["summed_error"] = float(sum(sum(e.values()) for e in out["scratch"]["errors_deg"].values()))
     out["familiar"] = {r.name: {j: str(r.joints[j].source) for j in JOINT_NAMES if not r.joints[j].learned}
                        for r in results if r.name in student}
+    return out
+
+
+def _aligned(shown, teacher, student) -> dict:
+    """Student motion → the teacher's same exercise and, per joint, :func:`aligned_distance`."""
     dist = {}
     for s in student:
         mates = [t for t in teacher if _exercise(t) == _exercise(s)]
         if mates:
             dist[s] = {"teacher": mates[0],
                        **{j: round(aligned_distance(shown[mates[0]], shown[s], j), 6) for j in JOINT_NAMES}}
-    out["aligned_distance_deg"] = dist
-    if physics:
-        from .sim import perform_many
+    return dist
 
-        legs = [k for k, n in enumerate(JOINT_NAMES) if "hip" in n or "knee" in n or "ankle" in n]
 
-        def arms_only(q):
-            q = np.array(q, dtype=float)
-            q[:, legs] = 0.0
-            return q
+def _arms_only(q):
+    """The angles with the legs held straight."""
+    q = np.array(q, dtype=float)
+    q[:, [k for k, n in enumerate(JOINT_NAMES) if "hip" in n or "knee" in n or "ankle" in n]] = 0.0
+    return q
 
-        k = len(order)
-        plain = perform_many([(motions[n].t, motions[n].q) for n in order]
-                             + [(motions[n].t, arms_only(motions[n].q)) for n in order], record_hz=50.0)
-        out["upright_retargeted"] = {n: bool(s.upright) for n, s in zip(order, plain[:k], strict=True)}
-        out["max_tilt_retargeted_deg"] = {n: round(float(s.tilt_deg.max()), 3)
-                                          for n, s in zip(order, plain[:k], strict=True)}
-        out["upright_arms_only"] = {n: bool(s.upright) for n, s in zip(order, plain[k:], strict=True)}
-        if balance:
-            from .balance import balance_and_perform
 
-            for r in results:
-                if len(r.motion) != len(motions[r.name]):
-                    raise DataError(f"{r.name}: the imitative motion has {len(r.motion)} frames, "
-                                     f"the instructed {len(motions[r.name])}")
-            bal_out = dict(zip(order, balance_and_perform([(r.motion.t, r.motion.q, person[r.name])
-                                                          for r in results]), strict=True))
-            sims_in = [bal_in[n][1] for n in order]
-            sims_out = [bal_out[n][1] for n in order]
-            out["balance"] = {n: balance_summary(motions[n], bal_in[n], bal_out[n], person[n]) for n in order}
-        else:
-            sims = perform_many([(shown[n].t, shown[n].q) for n in order]
-                                + [(r.motion.t, r.motion.q) for r in results], record_hz=50.0)
-            sims_in, sims_out = sims[:k], sims[k:]
-        out["upright_instructed"] = {n: bool(s.upright) for n, s in zip(order, sims_in, strict=True)}
-        out["max_tilt_deg"] = {n: round(float(s.tilt_deg.max()), 3) for n, s in zip(order, sims_in, strict=True)}
-        out["upright"] = {n: bool(s.upright) for n, s in zip(order, sims_out, strict=True)}
-        out["tracking_error_deg"] = {n: round(float(s.tracking_error_deg), 6)
-                                     for n, s in zip(order, sims_out, strict=True)}
-    out["seconds"] = time.perf_counter() - t0
-    out["results"] = results
+def _physics(motions, shown, results, order, person, bal_in) -> dict:
+    """Every motion performed in MuJoCo: retargeted as it is and arms only; the instructed (balanced)
+    and the imitative ones (balanced again, when ``bal_in`` holds the balance step's runs)."""
+    from .sim import perform_many
+
+    k = len(order)
+    plain = perform_many([(motions[n].t, motions[n].q) for n in order]
+                         + [(motions[n].t, _arms_only(motions[n].q)) for n in order], record_hz=50.0)
+    retargeted, arms = zip(order, plain[:k], strict=True), zip(order, plain[k:], strict=True)
+    out = {"upright_retargeted": {n: bool(s.upright) for n, s in zip(order, plain[:k], strict=True)},
+           "max_tilt_retargeted_deg": {n: round(float(s.tilt_deg.max()), 3) for n, s in retargeted},
+           "upright_arms_only": {n: bool(s.upright) for n, s in arms}}
+    if bal_in:
+        from .balance import balance_and_perform
+
+        for r in results:
+            if len(r.motion) != len(motions[r.name]):
+                raise DataError(f"{r.name}: the imitative motion has {len(r.motion)} frames, "
+                                f"the instructed {len(motions[r.name])}")
+        bal_out = dict(zip(order, balance_and_perform([(r.motion.t, r.motion.q, person[r.name]) for r in results]),
+                           strict=True))
+        sims_in = [bal_in[n][1] for n in order]
+        sims_out = [bal_out[n][1] for n in order]
+        out["balance"] = {n: balance_summary(motions[n], bal_in[n], bal_out[n], person[n]) for n in order}
+    else:
+        sims = perform_many([(shown[n].t, shown[n].q) for n in order]
+                            + [(r.motion.t, r.motion.q) for r in results], record_hz=50.0)
+        sims_in, sims_out = sims[:k], sims[k:]
+    out["upright_instructed"] = {n: bool(s.upright) for n, s in zip(order, sims_in, strict=True)}
+    out["max_tilt_deg"] = {n: round(float(s.tilt_deg.max()), 3) for n, s in zip(order, sims_in, strict=True)}
+    out["upright"] = {n: bool(s.upright) for n, s in zip(order, sims_out, strict=True)}
+    out["tracking_error_deg"] = {n: round(float(s.tracking_error_deg), 6) for n, s in zip(order, sims_out, strict=True)}
     return out
 
 

@@ -130,7 +130,18 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
     # multiples of the step (so 0 is on the grid), within the range
     lo_k, hi_k = math.ceil(np.degrees(plo) / step_deg - 1e-9), math.floor(np.degrees(phi) / step_deg + 1e-9)
     grid = np.radians(np.arange(lo_k, hi_k + 1) * step_deg)
-    G = len(grid)
+    path = _pitch_path(u, grid, rlo, rhi, rate_hz, step_deg, motion_cost, base_cost, over_cost)
+    b1 = whittaker(grid[path], np.ones(T), 2.0)  # remove the grid's steps
+    b1 = np.clip(b1, plo, phi)
+    b2 = _best_roll(u, b1, rlo, rhi)
+    w = np.clip(1.0 - u[:, 1] ** 2, 0.0, 1.0)
+    flex = _angle_between(u, f)
+    return b1, b2, _elbow_sign(u, f, b1, flex) * flex, w
+
+
+def _pitch_path(u, grid, rlo, rhi, rate_hz, step_deg, motion_cost, base_cost, over_cost) -> np.ndarray:
+    """The cheapest path of grid indices (T,) for the shoulder pitch (:func:`_shoulder`)."""
+    T, G = len(u), len(grid)
     rolls = _best_roll(u[:, None, :], grid[None, :], rlo, rhi)  # (T, G)
     dirs = _arm_dirs(grid[None, :], rolls)
     err = np.degrees(_angle_between(dirs, u[:, None, :])) ** 2  # (T, G)
@@ -159,12 +170,13 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
     path[-1] = int(np.argmin(cost))
     for k in range(T - 1, 0, -1):
         path[k - 1] = back[k, path[k]]
-    b1 = whittaker(grid[path], np.ones(T), 2.0)  # remove the grid's steps
-    b1 = np.clip(b1, plo, phi)
-    b2 = _best_roll(u, b1, rlo, rhi)
-    w = np.clip(1.0 - u[:, 1] ** 2, 0.0, 1.0)
-    # elbow: the human's angle, the sign that best matches the forearm, constant while bent
-    flex = _angle_between(u, f)
+    return path
+
+
+def _elbow_sign(u, f, b1, flex) -> np.ndarray:
+    """The elbow's side (±1 per frame): the one whose forearm best matches the person's, kept while the
+    elbow stays bent; near-straight frames take the side of the next bent stretch (a flip at ~0°)."""
+    T = len(u)
     axis = np.stack([np.cos(b1), np.zeros(T), -np.sin(b1)], axis=1)  # R_y(b1) x: the elbow axis
     fits = []
     for s in (1.0, -1.0):
@@ -189,15 +201,13 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
         k = j
     if last is None:
         last = 1.0
-    # near-straight stretches take the sign of the next bent stretch (so a flip happens at ~0°)
     nxt = last
     for k in range(T - 1, -1, -1):
         if straight[k]:
             sign[k] = nxt
         else:
             nxt = sign[k]
-    b3 = sign * flex
-    return b1, b2, b3, w
+    return sign
 
 
 def _tilt_from_down(d):
@@ -453,6 +463,137 @@ def _bones(clip):
     return out
 
 
+def _check_rates(clip, rate_hz, cutoff_hz):
+    """The output rate and the low-pass's cut-off against each other and the capture rate."""
+    if not (rate_hz > 0 and cutoff_hz > 0):
+        raise ConfigError(f"rate_hz and cutoff_hz must be positive, got {rate_hz}, {cutoff_hz}")
+    if cutoff_hz >= rate_hz / 2:
+        raise ConfigError(f"cutoff_hz {cutoff_hz:g} must be below half the output rate {rate_hz:g} Hz")
+    if cutoff_hz >= clip.rate_hz / 2:
+        raise RetargetError(f"{clip.name}: captured at {clip.rate_hz:g} Hz, too slow for the {cutoff_hz:g} Hz "
+                            f"low-pass (it needs more than {2 * cutoff_hz:g} Hz); pass a cut-off below "
+                            f"{clip.rate_hz / 2:g} Hz (import-mocap --cutoff)", source=clip.source)
+    if clip.n_frames < 2:
+        raise RetargetError(f"{clip.name}: {clip.n_frames} frame; a motion needs at least 2", source=clip.source)
+
+
+class _BodyFrames:
+    """A clip's bone directions in the pelvis's and the chest's frames, with the robot's axes: P Rᵀ v."""
+
+    def __init__(self, clip, b, P):
+        self.clip, self.b, self.P = clip, b, P
+        Rw = clip.rotations
+        self.Rw, self.Rp, self.Rc = Rw, Rw[:, b["pelvis"]], Rw[:, b["chest"]]
+        self.to_pelvis = np.einsum("ij,tkj->tik", P, self.Rp)  # P · Rpᵀ
+        self.to_chest = np.einsum("ij,tkj->tik", P, self.Rc)
+
+    def direction(self, M, part):
+        return _unit(np.einsum("tij,tj->ti", M, self.clip.direction(self.clip.roles[part])))
+
+
+def _arm(fr, side, ang, human, limbs, extra):
+    """One arm's shoulder pitch and roll and elbow (radians, the joints' own values) into ``ang``."""
+    u, f = fr.direction(fr.to_chest, f"{side}_upper_arm"), fr.direction(fr.to_chest, f"{side}_forearm")
+    b1, b2, b3, w = _shoulder(u, f, side, fr.clip.rate_hz)
+    ang[f"{side}_shoulder_pitch"] = _sign(f"{side}_shoulder_pitch", _EY) * b1
+    ang[f"{side}_shoulder_roll"] = _sign(f"{side}_shoulder_roll", _EX) * b2
+    ang[f"{side}_elbow"] = _sign(f"{side}_elbow", _EX) * b3
+    human[f"{side}_elbow"] = np.degrees(_angle_between(u, f))
+    limbs[f"{side}_elbow"] = (u, f)
+    extra[f"{side}_arm_singular_share"] = float(np.mean(w < 0.25))
+
+
+def _leg_angles(fr, side, ang, human, limbs, extra):
+    """One leg's hip roll and pitch, knee and ankle pitch and roll (radians) into ``ang``."""
+    clip, b, P = fr.clip, fr.b, fr.P
+    t_, s_ = fr.direction(fr.to_pelvis, f"{side}_thigh"), fr.direction(fr.to_pelvis, f"{side}_shank")
+    lt = clip.lengths[b[f"{side}_thigh"]]
+    ls = clip.lengths[b[f"{side}_shank"]]
+    Rf = fr.Rw[:, b[f"{side}_foot"]]
+    # the rest pose's foot is square to its shank, which may be tilted (CMU: 20° outward)
+    tilt = _tilt_from_down(P @ clip.directions[b[f"{side}_shank"]])
+    F = np.einsum("tij,jk->tik", fr.to_pelvis @ Rf, P.T) @ tilt  # P Rpᵀ Rf Pᵀ · tilt
+    a1, a2, a3, a4, a5, yaw = _leg(t_, s_, lt, ls, F)
+    ang[f"{side}_hip_roll"] = _sign(f"{side}_hip_roll", _EX) * a1
+    ang[f"{side}_hip_pitch"] = _sign(f"{side}_hip_pitch", _EY) * a2
+    ang[f"{side}_knee"] = _sign(f"{side}_knee", _EY) * a3
+    ang[f"{side}_ankle_pitch"] = _sign(f"{side}_ankle_pitch", _EY) * a4
+    ang[f"{side}_ankle_roll"] = _sign(f"{side}_ankle_roll", _EX) * a5
+    human[f"{side}_knee"] = np.degrees(_angle_between(t_, s_))
+    limbs[f"{side}_knee"] = (t_, s_)
+    extra[f"{side}_foot_yaw_deg"] = np.degrees(yaw)
+
+
+def _head_and_trunk(fr, ang):
+    """The neck's yaw into ``ang``; the trunk (chest in the pelvis frame, intrinsic Z-Y-X): twist, bend,
+    side bend (radians)."""
+    P = fr.P
+    H = fr.to_chest @ fr.Rw[:, fr.b["head"]] @ P.T
+    yaw_left = np.arctan2(H[:, 1, 0], H[:, 0, 0])
+    ang["neck_yaw"] = _sign("neck_yaw", _EZ) * np.unwrap(yaw_left)
+    Q = fr.to_pelvis @ fr.Rc @ P.T
+    twist = np.arctan2(Q[:, 1, 0], Q[:, 0, 0])
+    bend = np.arcsin(np.clip(-Q[:, 2, 0], -1, 1))
+    side_bend = np.arctan2(Q[:, 2, 1], Q[:, 2, 2])
+    return twist, bend, side_bend
+
+
+def _joint_values(ang, T) -> np.ndarray:
+    """Degrees (T, 17): continuous, then shifted by whole turns into each joint's range.  Only angles
+    that come from atan2 (hip, ankle, neck) can pass ±180° and are unwrapped; the knee and elbow are the
+    person's limb angles with a side, within ±180° (a jump there is a change of side, not a turn)."""
+    q_src = np.empty((T, len(JOINT_NAMES)))
+    for k, n in enumerate(JOINT_NAMES):
+        x = np.degrees(ang[n] if n.endswith(("_knee", "_elbow")) else np.unwrap(ang[n]))
+        lo, hi = JOINT_LIMITS_DEG[n]
+        mid = 0.5 * (lo + hi)
+        x = x - 360.0 * np.round((np.median(x) - mid) / 360.0)
+        q_src[:, k] = x
+    return q_src
+
+
+def _low_pass(q_src, cutoff_hz, rate_hz):
+    """The zero-phase 4th-order Butterworth low-pass at the capture rate."""
+    from scipy.signal import butter, sosfiltfilt
+
+    T = len(q_src)
+    sos = butter(4, cutoff_hz, btype="low", fs=rate_hz, output="sos")
+    padlen = min(3 * (2 * len(sos) + 1) * 4, T - 1)
+    return sosfiltfilt(sos, q_src, axis=0, padlen=padlen) if T > 12 else q_src.copy()
+
+
+def _check_bends(clip, rep):
+    """A knee is a hinge like the robot's: one bent the other way is a fault, refused.  The robot's elbow
+    is not the person's (no upper-arm rotation): its side is kept per bent stretch, so that it never
+    swings through straight at speed, and the frames on the other side are reported."""
+    against = {j: v for j, v in rep["bent_against"].items() if v > 0 and j.endswith("_knee")}
+    if against:
+        raise RetargetError(f"{clip.name}: the robot's " + ", ".join(f"{j} in {100 * v:.1f}% of the frames"
+                                                                      for j, v in against.items())
+                            + " would bend against the person's (a retargeting fault; please report it)",
+                            source=clip.source)
+
+
+def _report(clip, t, q, q_raw, hum, limbs, extra):
+    """:func:`motion_report` with ``bent_against``, ``trunk`` and ``not_reproduced``; a knee bent against
+    the person's is refused."""
+    def at_out_vec(v):
+        return _unit(np.column_stack([np.interp(t, clip.t, v[:, i]) for i in range(3)]))
+
+    rep = motion_report(t, q, q_raw)
+    rep["bent_against"] = bent_against(q, {j: (at_out_vec(a), at_out_vec(b_)) for j, (a, b_) in limbs.items()})
+    _check_bends(clip, rep)
+    rep["trunk"] = {k: [float(hum[k].min()), float(hum[k].max())]
+                    for k in ("trunk_bend", "trunk_side_bend", "trunk_twist")}
+    rep["not_reproduced"] = {
+        "trunk_deg": "chest relative to pelvis (the robot has no waist): ranges above",
+        "foot_yaw_deg": {s: [float(extra[f"{s}_foot_yaw_deg"].min()), float(extra[f"{s}_foot_yaw_deg"].max())]
+                         for s in "lr"},
+        "arm_near_singularity_share": {s: extra[f"{s}_arm_singular_share"] for s in "lr"},
+    }
+    return rep
+
+
 def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=None, frame=None) -> Retargeted:
     """Map a human motion-capture clip onto the KHR-2HV's 17 joints.
 
@@ -475,120 +616,30 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=None, 
     -------
     Retargeted
     """
-    if not (rate_hz > 0 and cutoff_hz > 0):
-        raise ConfigError(f"rate_hz and cutoff_hz must be positive, got {rate_hz}, {cutoff_hz}")
-    if cutoff_hz >= rate_hz / 2:
-        raise ConfigError(f"cutoff_hz {cutoff_hz:g} must be below half the output rate {rate_hz:g} Hz")
-    if cutoff_hz >= clip.rate_hz / 2:
-        raise RetargetError(f"{clip.name}: captured at {clip.rate_hz:g} Hz, too slow for the {cutoff_hz:g} Hz "
-                            f"low-pass (it needs more than {2 * cutoff_hz:g} Hz); pass a cut-off below "
-                            f"{clip.rate_hz / 2:g} Hz (import-mocap --cutoff)", source=clip.source)
-    if clip.n_frames < 2:
-        raise RetargetError(f"{clip.name}: {clip.n_frames} frame; a motion needs at least 2", source=clip.source)
+    _check_rates(clip, rate_hz, cutoff_hz)
     b = _bones(clip)
     if axes is None:
         frame = frame or person_frame(clip)
         axes = frame.rest
-    P = np.asarray(axes, float)
-    T = clip.n_frames
-    Rw = clip.rotations
-    Rp, Rc = Rw[:, b["pelvis"]], Rw[:, b["chest"]]
-    # vectors in a body frame with the robot's axes: P Rᵀ v
-    to_pelvis = np.einsum("ij,tkj->tik", P, Rp)  # P · Rpᵀ
-    to_chest = np.einsum("ij,tkj->tik", P, Rc)
-
-    def in_frame(M, part):
-        return _unit(np.einsum("tij,tj->ti", M, clip.direction(clip.roles[part])))
-
-    ang = {}  # joint -> radians, as the joint's own value
-    human = {}
-    limbs = {}  # knee and elbow -> the person's (upper, lower) limb directions
-    extra = {}
+    fr = _BodyFrames(clip, b, np.asarray(axes, float))
+    ang, human, limbs, extra = {}, {}, {}, {}  # joint → radians (its own value); the person's angles
     for side in "lr":
-        u, f = in_frame(to_chest, f"{side}_upper_arm"), in_frame(to_chest, f"{side}_forearm")
-        b1, b2, b3, w = _shoulder(u, f, side, clip.rate_hz)
-        ang[f"{side}_shoulder_pitch"] = _sign(f"{side}_shoulder_pitch", _EY) * b1
-        ang[f"{side}_shoulder_roll"] = _sign(f"{side}_shoulder_roll", _EX) * b2
-        ang[f"{side}_elbow"] = _sign(f"{side}_elbow", _EX) * b3
-        human[f"{side}_elbow"] = np.degrees(_angle_between(u, f))
-        limbs[f"{side}_elbow"] = (u, f)
-        extra[f"{side}_arm_singular_share"] = float(np.mean(w < 0.25))
-        t_, s_ = in_frame(to_pelvis, f"{side}_thigh"), in_frame(to_pelvis, f"{side}_shank")
-        lt = clip.lengths[b[f"{side}_thigh"]]
-        ls = clip.lengths[b[f"{side}_shank"]]
-        Rf = Rw[:, b[f"{side}_foot"]]
-        # the rest pose's foot is square to its shank, which may be tilted (CMU: 20° outward)
-        tilt = _tilt_from_down(P @ clip.directions[b[f"{side}_shank"]])
-        F = np.einsum("tij,jk->tik", to_pelvis @ Rf, P.T) @ tilt  # P Rpᵀ Rf Pᵀ · tilt
-        a1, a2, a3, a4, a5, yaw = _leg(t_, s_, lt, ls, F)
-        ang[f"{side}_hip_roll"] = _sign(f"{side}_hip_roll", _EX) * a1
-        ang[f"{side}_hip_pitch"] = _sign(f"{side}_hip_pitch", _EY) * a2
-        ang[f"{side}_knee"] = _sign(f"{side}_knee", _EY) * a3
-        ang[f"{side}_ankle_pitch"] = _sign(f"{side}_ankle_pitch", _EY) * a4
-        ang[f"{side}_ankle_roll"] = _sign(f"{side}_ankle_roll", _EX) * a5
-        human[f"{side}_knee"] = np.degrees(_angle_between(t_, s_))
-        limbs[f"{side}_knee"] = (t_, s_)
-        extra[f"{side}_foot_yaw_deg"] = np.degrees(yaw)
-    H = to_chest @ Rw[:, b["head"]] @ P.T
-    yaw_left = np.arctan2(H[:, 1, 0], H[:, 0, 0])
-    ang["neck_yaw"] = _sign("neck_yaw", _EZ) * np.unwrap(yaw_left)
-    # the trunk: chest in the pelvis frame, intrinsic Z-Y-X (twist, bend, side bend)
-    Q = to_pelvis @ Rc @ P.T
-    twist = np.arctan2(Q[:, 1, 0], Q[:, 0, 0])
-    bend = np.arcsin(np.clip(-Q[:, 2, 0], -1, 1))
-    side_bend = np.arctan2(Q[:, 2, 1], Q[:, 2, 2])
-    # joint values: continuous, then shifted by whole turns into each joint's range.  Only angles that
-    # come from atan2 (hip, ankle, neck) can pass ±180° and are unwrapped; the knee and elbow are the
-    # person's limb angles with a side, within ±180° (a jump there is a change of side, not a turn)
-    q_src = np.empty((T, len(JOINT_NAMES)))
-    for k, n in enumerate(JOINT_NAMES):
-        x = np.degrees(ang[n] if n.endswith(("_knee", "_elbow")) else np.unwrap(ang[n]))
-        lo, hi = JOINT_LIMITS_DEG[n]
-        mid = 0.5 * (lo + hi)
-        x = x - 360.0 * np.round((np.median(x) - mid) / 360.0)
-        q_src[:, k] = x
-    # zero-phase low-pass at the capture rate, then resample
-    from scipy.signal import butter, sosfiltfilt
-
-    sos = butter(4, cutoff_hz, btype="low", fs=clip.rate_hz, output="sos")
-    padlen = min(3 * (2 * len(sos) + 1) * 4, T - 1)
-    q_fine = sosfiltfilt(sos, q_src, axis=0, padlen=padlen) if T > 12 else q_src.copy()
-    t_src = clip.t
+        _arm(fr, side, ang, human, limbs, extra)
+        _leg_angles(fr, side, ang, human, limbs, extra)
+    twist, bend, side_bend = _head_and_trunk(fr, ang)
+    q_fine = _low_pass(_joint_values(ang, clip.n_frames), cutoff_hz, clip.rate_hz)
+    # resample at rate_hz, then clip at the limits
     n_out = int(math.floor(clip.duration * rate_hz + 1e-9)) + 1
     t = np.arange(n_out) / rate_hz
-    q_raw = np.column_stack([np.interp(t, t_src, q_fine[:, k]) for k in range(q_fine.shape[1])])
+    q_raw = np.column_stack([np.interp(t, clip.t, q_fine[:, k]) for k in range(q_fine.shape[1])])
     lo, hi = limit_arrays(JOINT_NAMES)
     q = np.clip(q_raw, lo, hi)
-
-    def at_out(x):
-        return np.interp(t, t_src, x)
-
-    def at_out_vec(v):
-        return _unit(np.column_stack([at_out(v[:, i]) for i in range(3)]))
-
-    hum = {k: at_out(v) for k, v in human.items()}
-    hum.update({"trunk_bend": at_out(np.degrees(bend)), "trunk_side_bend": at_out(np.degrees(side_bend)),
-                "trunk_twist": at_out(np.degrees(twist))})
-    rep = motion_report(t, q, q_raw)
-    rep["bent_against"] = bent_against(q, {j: (at_out_vec(a), at_out_vec(b_)) for j, (a, b_) in limbs.items()})
-    # a knee is a hinge like the robot's: one bent the other way is a fault, refused.  The robot's elbow
-    # is not the person's (no upper-arm rotation): its side is kept per bent stretch, so that it never
-    # swings through straight at speed, and the frames on the other side are reported
-    against = {j: v for j, v in rep["bent_against"].items() if v > 0 and j.endswith("_knee")}
-    if against:
-        raise RetargetError(f"{clip.name}: the robot's " + ", ".join(f"{j} in {100 * v:.1f}% of the frames"
-                                                                      for j, v in against.items())
-                            + " would bend against the person's (a retargeting fault; please report it)",
-                            source=clip.source)
-    rep["trunk"] = {k: [float(hum[k].min()), float(hum[k].max())]
-                    for k in ("trunk_bend", "trunk_side_bend", "trunk_twist")}
-    rep["not_reproduced"] = {
-        "trunk_deg": "chest relative to pelvis (the robot has no waist): ranges above",
-        "foot_yaw_deg": {s: [float(extra[f"{s}_foot_yaw_deg"].min()), float(extra[f"{s}_foot_yaw_deg"].max())]
-                         for s in "lr"},
-        "arm_near_singularity_share": {s: extra[f"{s}_arm_singular_share"] for s in "lr"},
-    }
-    return Retargeted(clip.name, t, q, q_raw, t_src, q_fine, hum, rep, float(rate_hz),
+    hum = {k: np.interp(t, clip.t, v) for k, v in human.items()}
+    hum.update({"trunk_bend": np.interp(t, clip.t, np.degrees(bend)),
+                "trunk_side_bend": np.interp(t, clip.t, np.degrees(side_bend)),
+                "trunk_twist": np.interp(t, clip.t, np.degrees(twist))})
+    rep = _report(clip, t, q, q_raw, hum, limbs, extra)
+    return Retargeted(clip.name, t, q, q_raw, clip.t, q_fine, hum, rep, float(rate_hz),
                       {"cutoff_hz": cutoff_hz, "source": clip.source, "frame": frame})
 
 

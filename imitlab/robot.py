@@ -13,6 +13,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from .errors import DataError
 from .joints import EXPECTED_JOINTS, JOINT_NAMES, SIDES, ModelError, check_joint_names, limit_arrays
 from .paths import model_dir
 
@@ -158,9 +159,9 @@ def forward_kinematics(q_deg, model: mujoco.MjModel | None = None, *,
     """
     q = np.atleast_2d(np.asarray(q_deg, dtype=float))
     if q.shape[1] != len(JOINT_NAMES):
-        raise ValueError(f"q_deg must have {len(JOINT_NAMES)} columns (JOINT_NAMES order), got {q.shape[1]}")
+        raise DataError(f"q_deg must have {len(JOINT_NAMES)} columns (JOINT_NAMES order), got {q.shape[1]}")
     if not np.all(np.isfinite(q)):
-        raise ValueError("q_deg contains NaN or infinity")
+        raise DataError("q_deg contains NaN or infinity")
     model = model or _default_robot_model()
     data = mujoco.MjData(model)
     adr = hinge_qpos_adr(model)
