@@ -8,15 +8,15 @@ slower than :data:`CONTACT_SPEED`.  Heights and speeds are in the person's world
 * **The floor under the foot** (:func:`floor_levels`): the 2nd percentile of the foot's lowest point
   over the frames where it is still, within a step of where it is (the foot's cell of
   :data:`FLOOR_CELL` leg lengths and the eight around it).  A capture's floor is not level in the
-  file's axes to the millimetre: PyMO's walk (``tests/data/pymo_walk.bvh``) climbs 5% of a leg over
-  its 7.7 legs of travel (0.4°), and one floor level for the whole capture read 38.6% of its frames as
-  flight.  A capture in place has one floor level, as before.
+  file's axes to the millimetre, and over a walk's travel a small tilt is more than the contact height;
+  a capture in place has one floor level.
 * **A still foot** may read higher than a moving one and still stand: the kinematics of a deep squat
-  lift a planted foot's ankle and toes by up to a tenth of the leg (CMU 14_14), and a foot rolls onto
-  its heel or toes.  :data:`CONTACT_HEIGHT_SLOW` is the measured noise of standing: the mean plus
-  :data:`STANDING_NOISE_SD` standard deviations of both feet's heights over the standing frames
-  (:func:`standing`: both feet still for :data:`STANDING_S`) of every capture imitlab is tested on
-  (docs/mocap.md, "Contacts"; ``tests/test_contacts.py`` measures it again).
+  lift a planted foot, and a foot rolls onto its heel or toes.  :data:`CONTACT_HEIGHT_SLOW` is the
+  measured noise of standing: the mean plus :data:`STANDING_NOISE_SD` standard deviations of both
+  feet's heights over the standing frames (:func:`standing`: both feet still for :data:`STANDING_S`)
+  of every capture imitlab is tested on.
+
+The measurements are in docs/mocap.md ("Contacts"); ``tests/test_contacts.py`` makes them again.
 """
 
 from __future__ import annotations
@@ -34,12 +34,10 @@ __all__ = ["CONTACT_HEIGHT", "CONTACT_HEIGHT_SLOW", "CONTACT_SPEED", "WALK_FLIGH
 WALK_FLIGHT = 0.05
 #: A foot this close to the floor (share of the leg's length; 2.9 cm of CMU's 0.82 m legs) is down.
 CONTACT_HEIGHT = 0.035
-#: A foot this close to the floor and slower than :data:`CONTACT_SPEED` is down: the mean (0.0255)
-#: plus :data:`STANDING_NOISE_SD` standard deviations (0.0202) of the heights of standing feet,
-#: measured over 21,352 foot-frames of 6 captures (docs/mocap.md); 8.9 cm of a 0.84 m leg.
+#: A foot this close to the floor and slower than :data:`CONTACT_SPEED` is down: the mean plus
+#: :data:`STANDING_NOISE_SD` standard deviations of the heights of standing feet (docs/mocap.md).
 CONTACT_HEIGHT_SLOW = 0.106
-#: Leg lengths per second (0.41 m/s for 0.82 m legs), far below a walking swing foot: in PyMO's walk its
-#: median speed is 4.5 leg lengths per second, and no frame of a foot in the air is slower (docs/mocap.md).
+#: Leg lengths per second (0.41 m/s for 0.82 m legs), far below a foot in the air in a walk (docs/mocap.md).
 CONTACT_SPEED = 0.5
 #: The floor is read in square cells of this many leg lengths (the foot's cell and its 8 neighbours).
 FLOOR_CELL = 0.5

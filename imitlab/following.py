@@ -9,9 +9,8 @@ the robot does what the person did; "it stands" does not.  The bounds are scaled
 * each foot within :data:`FOOT_BOUND` of its leg length (0.5: 59 mm; the feet stay under the hips);
 * the torso's largest tilt within :data:`TILT_BOUND_DEG`;
 * the share of frames with a joint held at a limit is reported beside them, not a reason to refuse: a
-  limit is what the robot has (the CMU knee raises hold an elbow at its limit in up to 94% of the
-  frames, the retargeted angles without the balance step up to 99%), and a robot that does not follow
-  shows it in its hands and feet.
+  limit is what the robot has (the CMU knee raises hold an elbow at its limit in most of their frames,
+  docs/mocap.md), and a robot that does not follow shows it in its hands and feet.
 
 ``import-mocap`` refuses a motion that does not follow (exit 2, one line naming the worst end-effector
 and its error; ``--accept-poor-following`` keeps it); ``human`` reports the verdict per exercise.

@@ -2,7 +2,7 @@
 
 :func:`imitlab.retarget.retarget` copies the directions of a person's limbs.  A person squats by
 bending the waist and pushing the hips back, jogs with flight phases and lifts a knee after shifting
-their weight; a robot that copies the angles alone falls over (0 of the 8 shared exercises stood).
+their weight; a robot that copies the angles alone falls over (docs/mocap.md, "The balance step").
 :func:`balance` turns the retargeted angles into angles the KHR-2HV can perform on the floor, frame
 by frame, by differential inverse kinematics on ``mink`` (a QP per step, solved by DAQP), with the
 robot's floating base free:
