@@ -533,7 +533,7 @@ def _factors(text, what):
 def cmd_variants(a):
     """Learn A–G in order, then imitate faster, slower, larger or smaller performances of each.
 
-    Without ``--tempo`` and ``--amplitude``: the four variants of issue 17 (tempo ×0.8 and ×1.25,
+    Without ``--tempo`` and ``--amplitude``: the four default variants (tempo ×0.8 and ×1.25,
     amplitude ×0.9 and ×1.1).  With one of them: those factors, the other at 1.  With both: every
     combination.  Per variant the driving joints still familiar, the modified errors (eq. 16) and
     the motion each joint was modified from."""

@@ -390,7 +390,7 @@ def test_export_of_a_motion_shorter_than_a_tick(tmp_path, capsys):
     assert not (tmp_path / "b.RCB").exists()
 
 
-# -- issue 21: human motion input that cannot go silently wrong ---------------------------------------
+# -- human motion input that cannot go silently wrong -----------------------------------------------
 def _synth(tmp_path, name="p.bvh", **kw):
     from tests.test_mocap import synth_bvh
 
