@@ -2,7 +2,7 @@
 
 The paper's instructor is a robot.  Here it is a person: the CMU calisthenics trials (``../shared
 /mocap/cmu``, read by :mod:`imitlab.io.mocap`) are retargeted onto the KHR-2HV
-(:func:`imitlab.retarget.retarget`), cut to whole cycles (:func:`imitlab.retarget.rhythmic_motion`)
+(:func:`imitlab.retarget.retarget`), cut to whole cycles (:func:`imitlab.cycles.rhythmic_motion`)
 and given to the :class:`imitlab.imitator.Imitator` with its default parameters: the same recognition
 model as for the robot instructor (one emission model for every instructor, docs/readings.md).
 
@@ -23,13 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .cycles import rhythmic_motion
 from .errors import DataError
 from .imitator import Imitator
 from .io.mocap import label_segments, read_amc, read_asf, read_labels
 from .joints import JOINT_NAMES
 from .motion import Motion
 from .paths import shared_dir
-from .retarget import RetargetError, retarget, rhythmic_motion
+from .retarget import RetargetError, retarget
 
 __all__ = ["RHYTHMIC", "TRIALS", "TEACHER", "STUDENT", "mocap_dir", "load_exercises", "load_excerpt",
            "aligned_distance", "cross_person", "balance_summary", "balance_limits", "HumanDataError"]
@@ -77,7 +78,7 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
     motions : dict of str to Motion
         ``"<Exercise>_<trial>"`` → the rhythmic motion (17 joints, 50 Hz).
     infos : dict of str to dict
-        The same keys → :func:`imitlab.retarget.rhythmic_motion`'s info, plus ``segment`` (label
+        The same keys → :func:`imitlab.cycles.rhythmic_motion`'s info, plus ``segment`` (label
         times), ``trial``, ``t_clip`` (the capture time of each frame) and ``person`` (the
         person's hand and foot vectors and foot contacts, :class:`imitlab.balance.Person`).
     skipped : dict of str to str
@@ -237,15 +238,34 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
         what the robot could not do, in words); ``seconds``; ``results`` (not JSON).
     """
     t0 = time.perf_counter()
+    order = list(teacher) + list(student)
+    motions, infos = _exercises(motions, infos, data, order, balance)
+    person = {n: (infos or {}).get(n, {}).get("person") for n in order}
+    bal_in = _balanced(motions, person, order, physics) if balance else {}
+    shown = {n: Motion(n, motions[n].t, bal_in[n][0].q, JOINT_NAMES) for n in order} if balance else dict(motions)
+    im = Imitator(**params)
+    results = [im.imitate(shown[n], n) for n in order]
+    out = {"order": order, "joints": list(JOINT_NAMES), "params": im.get_params(), "balance_step": bool(balance)}
+    out.update(_reuse(results, student))
+    out["aligned_distance_deg"] = _aligned(shown, teacher, student)
+    if physics:
+        out.update(_physics(motions, shown, results, order, person, bal_in))
+    out["seconds"] = time.perf_counter() - t0
+    out["results"] = results
+    return out
+
+
+def _exercises(motions, infos, data, order, balance):
+    """The motions (read from ``data`` when None) and, for the balance step, their infos; a motion the
+    experiment needs and does not have is a one-line DataError saying why."""
     skipped, source = {}, None
     if motions is None:
         motions, infos, skipped, _ = load_exercises(data)
         source = data_source(data)
-    order = [n for n in list(teacher) + list(student)]
     missing = [n for n in order if n not in motions]
     if missing:
         if source is None:
-            raise KeyError(f"no motions {missing}; have {sorted(motions)}")
+            raise HumanDataError(f"no motions {missing}; have {sorted(motions)}")
         why = [skipped[n].split(": ", 1)[-1] if n in skipped else
                f"no {_exercise(n)} segment in {n.split('_', 1)[1]}_labels10fps.txt" for n in missing]
         raise HumanDataError(f"cannot run the experiment without {', '.join(missing)}: {'; '.join(why)}",
@@ -255,80 +275,88 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
             infos = load_exercises(data)[1]
         except DataError:
             infos = {}
-    person = {n: (infos or {}).get(n, {}).get("person") for n in order}
-    shown = dict(motions)
-    bal_in = {}
-    if balance:
-        from .balance import balance as balance_step
-        from .balance import balance_and_perform
+    return motions, infos
 
-        if physics:
-            runs = balance_and_perform([(motions[n].t, motions[n].q, person[n]) for n in order])
-        else:
-            runs = [(balance_step(motions[n].t, motions[n].q, person[n]), None) for n in order]
-        bal_in = dict(zip(order, runs, strict=True))
-        shown = {n: Motion(n, motions[n].t, bal_in[n][0].q, JOINT_NAMES) for n in order}
-    im = Imitator(**params)
-    results = [im.imitate(shown[n], n) for n in order]
-    out = {"order": order, "joints": list(JOINT_NAMES), "params": im.get_params(), "balance_step": bool(balance)}
-    out["table"] = {r.name: [str(r.decisions[j]) for j in JOINT_NAMES] for r in results}
-    out["errors_deg"] = {r.name: {j: round(float(r.errors_deg[j]), 6) for j in JOINT_NAMES} for r in results}
-    out["learning_cost"] = {r.name: int(r.learning_cost) for r in results}
+
+def _balanced(motions, person, order, physics) -> dict:
+    """Each motion balanced (:mod:`imitlab.balance`): name → (Balanced, SimResult or None); with physics
+    performed, balanced again where the robot fell."""
+    from .balance import balance as balance_step
+    from .balance import balance_and_perform
+
+    if physics:
+        runs = balance_and_perform([(motions[n].t, motions[n].q, person[n]) for n in order])
+    else:
+        runs = [(balance_step(motions[n].t, motions[n].q, person[n]), None) for n in order]
+    return dict(zip(order, runs, strict=True))
+
+
+def _reuse(results, student) -> dict:
+    """Table II across people: decisions, errors, costs, from scratch, what the student reused."""
+    out = {"table": {r.name: [str(r.decisions[j]) for j in JOINT_NAMES] for r in results},
+           "errors_deg": {r.name: {j: round(float(r.errors_deg[j]), 6) for j in JOINT_NAMES} for r in results},
+           "learning_cost": {r.name: int(r.learning_cost) for r in results}}
     out["total_cost"] = int(sum(out["learning_cost"].values()))
-    out["scratch"] = {"total_cost": len(JOINT_NAMES) * len(order),
+    out["scratch"] = {"total_cost": len(JOINT_NAMES) * len(results),
                       "errors_deg": {r.name: {j: round(float(r.learned_errors_deg[j]), 6) for j in JOINT_NAMES}
                                      for r in results}}
     out["summed_error"] = float(sum(sum(e.values()) for e in out["errors_deg"].values()))
     out["scratch"]["summed_error"] = float(sum(sum(e.values()) for e in out["scratch"]["errors_deg"].values()))
     out["familiar"] = {r.name: {j: str(r.joints[j].source) for j in JOINT_NAMES if not r.joints[j].learned}
                        for r in results if r.name in student}
+    return out
+
+
+def _aligned(shown, teacher, student) -> dict:
+    """Student motion → the teacher's same exercise and, per joint, :func:`aligned_distance`."""
     dist = {}
     for s in student:
         mates = [t for t in teacher if _exercise(t) == _exercise(s)]
         if mates:
             dist[s] = {"teacher": mates[0],
                        **{j: round(aligned_distance(shown[mates[0]], shown[s], j), 6) for j in JOINT_NAMES}}
-    out["aligned_distance_deg"] = dist
-    if physics:
-        from .sim import perform_many
+    return dist
 
-        legs = [k for k, n in enumerate(JOINT_NAMES) if "hip" in n or "knee" in n or "ankle" in n]
 
-        def arms_only(q):
-            q = np.array(q, dtype=float)
-            q[:, legs] = 0.0
-            return q
+def _arms_only(q):
+    """The angles with the legs held straight."""
+    q = np.array(q, dtype=float)
+    q[:, [k for k, n in enumerate(JOINT_NAMES) if "hip" in n or "knee" in n or "ankle" in n]] = 0.0
+    return q
 
-        k = len(order)
-        plain = perform_many([(motions[n].t, motions[n].q) for n in order]
-                             + [(motions[n].t, arms_only(motions[n].q)) for n in order], record_hz=50.0)
-        out["upright_retargeted"] = {n: bool(s.upright) for n, s in zip(order, plain[:k], strict=True)}
-        out["max_tilt_retargeted_deg"] = {n: round(float(s.tilt_deg.max()), 3)
-                                          for n, s in zip(order, plain[:k], strict=True)}
-        out["upright_arms_only"] = {n: bool(s.upright) for n, s in zip(order, plain[k:], strict=True)}
-        if balance:
-            from .balance import balance_and_perform
 
-            for r in results:
-                if len(r.motion) != len(motions[r.name]):
-                    raise ValueError(f"{r.name}: the imitative motion has {len(r.motion)} frames, "
-                                     f"the instructed {len(motions[r.name])}")
-            bal_out = dict(zip(order, balance_and_perform([(r.motion.t, r.motion.q, person[r.name])
-                                                          for r in results]), strict=True))
-            sims_in = [bal_in[n][1] for n in order]
-            sims_out = [bal_out[n][1] for n in order]
-            out["balance"] = {n: balance_summary(motions[n], bal_in[n], bal_out[n], person[n]) for n in order}
-        else:
-            sims = perform_many([(shown[n].t, shown[n].q) for n in order]
-                                + [(r.motion.t, r.motion.q) for r in results], record_hz=50.0)
-            sims_in, sims_out = sims[:k], sims[k:]
-        out["upright_instructed"] = {n: bool(s.upright) for n, s in zip(order, sims_in, strict=True)}
-        out["max_tilt_deg"] = {n: round(float(s.tilt_deg.max()), 3) for n, s in zip(order, sims_in, strict=True)}
-        out["upright"] = {n: bool(s.upright) for n, s in zip(order, sims_out, strict=True)}
-        out["tracking_error_deg"] = {n: round(float(s.tracking_error_deg), 6)
-                                     for n, s in zip(order, sims_out, strict=True)}
-    out["seconds"] = time.perf_counter() - t0
-    out["results"] = results
+def _physics(motions, shown, results, order, person, bal_in) -> dict:
+    """Every motion performed in MuJoCo: retargeted as it is and arms only; the instructed (balanced)
+    and the imitative ones (balanced again, when ``bal_in`` holds the balance step's runs)."""
+    from .sim import perform_many
+
+    k = len(order)
+    plain = perform_many([(motions[n].t, motions[n].q) for n in order]
+                         + [(motions[n].t, _arms_only(motions[n].q)) for n in order], record_hz=50.0)
+    retargeted, arms = zip(order, plain[:k], strict=True), zip(order, plain[k:], strict=True)
+    out = {"upright_retargeted": {n: bool(s.upright) for n, s in zip(order, plain[:k], strict=True)},
+           "max_tilt_retargeted_deg": {n: round(float(s.tilt_deg.max()), 3) for n, s in retargeted},
+           "upright_arms_only": {n: bool(s.upright) for n, s in arms}}
+    if bal_in:
+        from .balance import balance_and_perform
+
+        for r in results:
+            if len(r.motion) != len(motions[r.name]):
+                raise DataError(f"{r.name}: the imitative motion has {len(r.motion)} frames, "
+                                f"the instructed {len(motions[r.name])}")
+        bal_out = dict(zip(order, balance_and_perform([(r.motion.t, r.motion.q, person[r.name]) for r in results]),
+                           strict=True))
+        sims_in = [bal_in[n][1] for n in order]
+        sims_out = [bal_out[n][1] for n in order]
+        out["balance"] = {n: balance_summary(motions[n], bal_in[n], bal_out[n], person[n]) for n in order}
+    else:
+        sims = perform_many([(shown[n].t, shown[n].q) for n in order]
+                            + [(r.motion.t, r.motion.q) for r in results], record_hz=50.0)
+        sims_in, sims_out = sims[:k], sims[k:]
+    out["upright_instructed"] = {n: bool(s.upright) for n, s in zip(order, sims_in, strict=True)}
+    out["max_tilt_deg"] = {n: round(float(s.tilt_deg.max()), 3) for n, s in zip(order, sims_in, strict=True)}
+    out["upright"] = {n: bool(s.upright) for n, s in zip(order, sims_out, strict=True)}
+    out["tracking_error_deg"] = {n: round(float(s.tracking_error_deg), 6) for n, s in zip(order, sims_out, strict=True)}
     return out
 
 
@@ -361,8 +389,32 @@ def balance_summary(retargeted, instructed, imitative, person) -> dict:
         upright = np.tile([0.0, 0.0, 0.2089, 1.0, 0.0, 0.0, 0.0], (len(retargeted.q), 1))
         ee = metrics(retargeted.q, upright, person)["end_effector_error_mm"]
         out["retargeted_end_effector_error_mm"] = {k: round(v, 3) for k, v in ee.items()}
+    out["gait"] = gait(instructed[0].report, person)
     out["limits"] = balance_limits(instructed[0].report, out, person)
+    if person is not None:
+        from .balance import Robot
+        from .following import following
+
+        rob = Robot()
+        out["following"] = following(out["instructed"], rob.arm_len["l"], rob.leg_len["l"])
+        out["following_imitative"] = following(out["imitative"], rob.arm_len["l"], rob.leg_len["l"])
     return out
+
+
+def gait(report, person) -> dict:
+    """What the person's feet do and what the robot's do: ``person`` ``"steps"`` (each foot leaves the
+    floor, flight at most :data:`imitlab.contacts.WALK_FLIGHT`: a walk, a march, knee raises), ``"jumps
+    or runs"`` (more flight) or ``"stands"``; ``robot`` ``"steps"`` (its feet lift and land in turn) or
+    ``"in place"`` (both feet down: a walk in place where the person steps)."""
+    from .contacts import WALK_FLIGHT
+
+    robot = "steps" if all(report["lifts"][s] > 0 for s in ("l", "r")) else "in place"
+    if person is None:
+        return {"person": None, "flight_share": None, "robot": robot}
+    fl = float(report["flight_share"])
+    lifts = all((~person.contact[s]).any() for s in ("l", "r"))
+    kind = "jumps or runs" if fl > WALK_FLIGHT else ("steps" if lifts else "stands")
+    return {"person": kind, "flight_share": round(fl, 4), "robot": robot}
 
 
 def balance_limits(report, summary, person) -> list:
@@ -371,8 +423,13 @@ def balance_limits(report, summary, person) -> list:
     if person is None:
         notes.append("no capture of the person: the feet stay down, only the angles and the CoM are followed")
         return notes
+    from .contacts import WALK_FLIGHT
+
     fl = report["flight_share"]
-    if fl >= 0.15:
+    if summary.get("gait", {}).get("person") == "steps" and summary["gait"]["robot"] == "in place":
+        notes.append("the person steps; the robot walks in place (both feet down): with a lifted foot it fell, "
+                     "or the single supports were too short to move its weight across")
+    if fl > WALK_FLIGHT:
         notes.append(f"both of the person's feet are off the floor in {100 * fl:.0f}% of the frames (a jump or a "
                      "run): the robot cannot jump (position servos, 1.6 kg), so it keeps both feet down there "
                      "and in the steps that begin or end in the air")

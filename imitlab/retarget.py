@@ -28,7 +28,7 @@ The robot copies the *directions* of the human's limbs, not their positions:
    resampling to ``rate_hz`` (50 Hz), clipping at :data:`imitlab.JOINT_LIMITS_DEG`.  Joint values
    follow the model's axes (docs/conventions.md): angle about +x or +y times the axis' sign.
 
-:func:`rhythmic_motion` then cuts a labelled exercise to a whole number of cycles for the rhythmic
+:func:`imitlab.cycles.rhythmic_motion` then cuts a labelled exercise to a whole number of cycles for the rhythmic
 DMP (period by autocorrelation, at least 2 s, the loop closed), giving an :class:`imitlab.Motion`.
 Degrees everywhere; arrays time-major (T, 17).
 """
@@ -40,13 +40,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import RetargetError
-from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, limit_arrays, mirror_partner, servo_max_speed_deg_s
+from .bodyframe import person_frame
+from .errors import ConfigError, RetargetError
+from .joints import JOINT_AXES, JOINT_LIMITS_DEG, JOINT_NAMES, ModelError, limit_arrays, servo_max_speed_deg_s
 from .motion import Motion
+from .rotations import angle_between as _angle_between
+from .rotations import axis_rotation
+from .rotations import unit as _unit
+from .rotations import wrap as _wrap
 
-__all__ = ["RetargetError", "Retargeted", "retarget", "rhythmic_motion", "find_period", "motion_report",
+__all__ = ["RetargetError", "Retargeted", "retarget", "motion_report",
            "bent_against", "CMU_TO_ROBOT", "MIN_DURATION_S", "BEND_CHECK_DEG",
-           "MAX_STRETCH", "CLOSURE_DEG"]
+           "axis_rotation"]
 
 #: CMU world axes (x = subject's left, y up, z forward) → robot axes (x forward, y left, z up).
 CMU_TO_ROBOT = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -61,37 +66,8 @@ def _sign(joint: str, base) -> float:
     """+1 or −1: the joint's axis along ``base`` (the model's axes are all ± x, y or z)."""
     s = float(np.dot(JOINT_AXES[joint], base))
     if abs(abs(s) - 1.0) > 1e-9:
-        raise ValueError(f"{joint}'s axis {JOINT_AXES[joint]} is not along {base}")
+        raise ModelError(f"{joint}'s axis {JOINT_AXES[joint]} is not along {base}")
     return s
-
-
-def axis_rotation(axis: str, angle_rad) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) about the x, y or z axis by ``angle_rad`` (any shape)."""
-    a = np.asarray(angle_rad, float)
-    c, s = np.cos(a), np.sin(a)
-    m = np.zeros(a.shape + (3, 3))
-    i = "xyz".index(axis)
-    j, k = (i + 1) % 3, (i + 2) % 3
-    m[..., i, i] = 1
-    m[..., j, j] = c
-    m[..., k, k] = c
-    m[..., j, k] = -s
-    m[..., k, j] = s
-    return m
-
-
-def _unit(v):
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return v / np.where(n > 0, n, 1.0)
-
-
-def _angle_between(a, b):
-    """Angle between unit vectors, radians, accurate near 0 and π."""
-    return np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, axis=-1))
-
-
-def _wrap(x):
-    return (x + np.pi) % (2 * np.pi) - np.pi
 
 
 def whittaker(y, w, lam: float) -> np.ndarray:
@@ -154,7 +130,18 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
     # multiples of the step (so 0 is on the grid), within the range
     lo_k, hi_k = math.ceil(np.degrees(plo) / step_deg - 1e-9), math.floor(np.degrees(phi) / step_deg + 1e-9)
     grid = np.radians(np.arange(lo_k, hi_k + 1) * step_deg)
-    G = len(grid)
+    path = _pitch_path(u, grid, rlo, rhi, rate_hz, step_deg, motion_cost, base_cost, over_cost)
+    b1 = whittaker(grid[path], np.ones(T), 2.0)  # remove the grid's steps
+    b1 = np.clip(b1, plo, phi)
+    b2 = _best_roll(u, b1, rlo, rhi)
+    w = np.clip(1.0 - u[:, 1] ** 2, 0.0, 1.0)
+    flex = _angle_between(u, f)
+    return b1, b2, _elbow_sign(u, f, b1, flex) * flex, w
+
+
+def _pitch_path(u, grid, rlo, rhi, rate_hz, step_deg, motion_cost, base_cost, over_cost) -> np.ndarray:
+    """The cheapest path of grid indices (T,) for the shoulder pitch (:func:`_shoulder`)."""
+    T, G = len(u), len(grid)
     rolls = _best_roll(u[:, None, :], grid[None, :], rlo, rhi)  # (T, G)
     dirs = _arm_dirs(grid[None, :], rolls)
     err = np.degrees(_angle_between(dirs, u[:, None, :])) ** 2  # (T, G)
@@ -183,12 +170,13 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
     path[-1] = int(np.argmin(cost))
     for k in range(T - 1, 0, -1):
         path[k - 1] = back[k, path[k]]
-    b1 = whittaker(grid[path], np.ones(T), 2.0)  # remove the grid's steps
-    b1 = np.clip(b1, plo, phi)
-    b2 = _best_roll(u, b1, rlo, rhi)
-    w = np.clip(1.0 - u[:, 1] ** 2, 0.0, 1.0)
-    # elbow: the human's angle, the sign that best matches the forearm, constant while bent
-    flex = _angle_between(u, f)
+    return path
+
+
+def _elbow_sign(u, f, b1, flex) -> np.ndarray:
+    """The elbow's side (±1 per frame): the one whose forearm best matches the person's, kept while the
+    elbow stays bent; near-straight frames take the side of the next bent stretch (a flip at ~0°)."""
+    T = len(u)
     axis = np.stack([np.cos(b1), np.zeros(T), -np.sin(b1)], axis=1)  # R_y(b1) x: the elbow axis
     fits = []
     for s in (1.0, -1.0):
@@ -213,15 +201,13 @@ def _shoulder(u, f, side: str, rate_hz: float, step_deg: float = 2.0, motion_cos
         k = j
     if last is None:
         last = 1.0
-    # near-straight stretches take the sign of the next bent stretch (so a flip happens at ~0°)
     nxt = last
     for k in range(T - 1, -1, -1):
         if straight[k]:
             sign[k] = nxt
         else:
             nxt = sign[k]
-    b3 = sign * flex
-    return b1, b2, b3, w
+    return sign
 
 
 def _tilt_from_down(d):
@@ -305,7 +291,7 @@ def _leg(t, s, lt, ls, F):
     The knee takes the person's angle ∠(thigh, shank), never negative: its side comes from the
     leg plane (:func:`_leg_plane`), which follows the person's knee axis, not from a sign of the
     in-plane flexion (that sign flipped, and np.unwrap added 360°, once the thigh rose past
-    horizontal with the ankle above the hip: issue 21).
+    horizontal with the ankle above the hip).
     """
     a = t * lt + s * ls
     a1 = _leg_plane(t, s, a)
@@ -477,8 +463,138 @@ def _bones(clip):
     return out
 
 
-def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO_ROBOT,
-             ) -> Retargeted:
+def _check_rates(clip, rate_hz, cutoff_hz):
+    """The output rate and the low-pass's cut-off against each other and the capture rate."""
+    if not (rate_hz > 0 and cutoff_hz > 0):
+        raise ConfigError(f"rate_hz and cutoff_hz must be positive, got {rate_hz}, {cutoff_hz}")
+    if cutoff_hz >= rate_hz / 2:
+        raise ConfigError(f"cutoff_hz {cutoff_hz:g} must be below half the output rate {rate_hz:g} Hz")
+    if cutoff_hz >= clip.rate_hz / 2:
+        raise RetargetError(f"{clip.name}: captured at {clip.rate_hz:g} Hz, too slow for the {cutoff_hz:g} Hz "
+                            f"low-pass (it needs more than {2 * cutoff_hz:g} Hz); pass a cut-off below "
+                            f"{clip.rate_hz / 2:g} Hz (import-mocap --cutoff)", source=clip.source)
+    if clip.n_frames < 2:
+        raise RetargetError(f"{clip.name}: {clip.n_frames} frame; a motion needs at least 2", source=clip.source)
+
+
+class _BodyFrames:
+    """A clip's bone directions in the pelvis's and the chest's frames, with the robot's axes: P Rᵀ v."""
+
+    def __init__(self, clip, b, P):
+        self.clip, self.b, self.P = clip, b, P
+        Rw = clip.rotations
+        self.Rw, self.Rp, self.Rc = Rw, Rw[:, b["pelvis"]], Rw[:, b["chest"]]
+        self.to_pelvis = np.einsum("ij,tkj->tik", P, self.Rp)  # P · Rpᵀ
+        self.to_chest = np.einsum("ij,tkj->tik", P, self.Rc)
+
+    def direction(self, M, part):
+        return _unit(np.einsum("tij,tj->ti", M, self.clip.direction(self.clip.roles[part])))
+
+
+def _arm(fr, side, ang, human, limbs, extra):
+    """One arm's shoulder pitch and roll and elbow (radians, the joints' own values) into ``ang``."""
+    u, f = fr.direction(fr.to_chest, f"{side}_upper_arm"), fr.direction(fr.to_chest, f"{side}_forearm")
+    b1, b2, b3, w = _shoulder(u, f, side, fr.clip.rate_hz)
+    ang[f"{side}_shoulder_pitch"] = _sign(f"{side}_shoulder_pitch", _EY) * b1
+    ang[f"{side}_shoulder_roll"] = _sign(f"{side}_shoulder_roll", _EX) * b2
+    ang[f"{side}_elbow"] = _sign(f"{side}_elbow", _EX) * b3
+    human[f"{side}_elbow"] = np.degrees(_angle_between(u, f))
+    limbs[f"{side}_elbow"] = (u, f)
+    extra[f"{side}_arm_singular_share"] = float(np.mean(w < 0.25))
+
+
+def _leg_angles(fr, side, ang, human, limbs, extra):
+    """One leg's hip roll and pitch, knee and ankle pitch and roll (radians) into ``ang``."""
+    clip, b, P = fr.clip, fr.b, fr.P
+    t_, s_ = fr.direction(fr.to_pelvis, f"{side}_thigh"), fr.direction(fr.to_pelvis, f"{side}_shank")
+    lt = clip.lengths[b[f"{side}_thigh"]]
+    ls = clip.lengths[b[f"{side}_shank"]]
+    Rf = fr.Rw[:, b[f"{side}_foot"]]
+    # the rest pose's foot is square to its shank, which may be tilted (CMU: 20° outward)
+    tilt = _tilt_from_down(P @ clip.directions[b[f"{side}_shank"]])
+    F = np.einsum("tij,jk->tik", fr.to_pelvis @ Rf, P.T) @ tilt  # P Rpᵀ Rf Pᵀ · tilt
+    a1, a2, a3, a4, a5, yaw = _leg(t_, s_, lt, ls, F)
+    ang[f"{side}_hip_roll"] = _sign(f"{side}_hip_roll", _EX) * a1
+    ang[f"{side}_hip_pitch"] = _sign(f"{side}_hip_pitch", _EY) * a2
+    ang[f"{side}_knee"] = _sign(f"{side}_knee", _EY) * a3
+    ang[f"{side}_ankle_pitch"] = _sign(f"{side}_ankle_pitch", _EY) * a4
+    ang[f"{side}_ankle_roll"] = _sign(f"{side}_ankle_roll", _EX) * a5
+    human[f"{side}_knee"] = np.degrees(_angle_between(t_, s_))
+    limbs[f"{side}_knee"] = (t_, s_)
+    extra[f"{side}_foot_yaw_deg"] = np.degrees(yaw)
+
+
+def _head_and_trunk(fr, ang):
+    """The neck's yaw into ``ang``; the trunk (chest in the pelvis frame, intrinsic Z-Y-X): twist, bend,
+    side bend (radians)."""
+    P = fr.P
+    H = fr.to_chest @ fr.Rw[:, fr.b["head"]] @ P.T
+    yaw_left = np.arctan2(H[:, 1, 0], H[:, 0, 0])
+    ang["neck_yaw"] = _sign("neck_yaw", _EZ) * np.unwrap(yaw_left)
+    Q = fr.to_pelvis @ fr.Rc @ P.T
+    twist = np.arctan2(Q[:, 1, 0], Q[:, 0, 0])
+    bend = np.arcsin(np.clip(-Q[:, 2, 0], -1, 1))
+    side_bend = np.arctan2(Q[:, 2, 1], Q[:, 2, 2])
+    return twist, bend, side_bend
+
+
+def _joint_values(ang, T) -> np.ndarray:
+    """Degrees (T, 17): continuous, then shifted by whole turns into each joint's range.  Only angles
+    that come from atan2 (hip, ankle, neck) can pass ±180° and are unwrapped; the knee and elbow are the
+    person's limb angles with a side, within ±180° (a jump there is a change of side, not a turn)."""
+    q_src = np.empty((T, len(JOINT_NAMES)))
+    for k, n in enumerate(JOINT_NAMES):
+        x = np.degrees(ang[n] if n.endswith(("_knee", "_elbow")) else np.unwrap(ang[n]))
+        lo, hi = JOINT_LIMITS_DEG[n]
+        mid = 0.5 * (lo + hi)
+        x = x - 360.0 * np.round((np.median(x) - mid) / 360.0)
+        q_src[:, k] = x
+    return q_src
+
+
+def _low_pass(q_src, cutoff_hz, rate_hz):
+    """The zero-phase 4th-order Butterworth low-pass at the capture rate."""
+    from scipy.signal import butter, sosfiltfilt
+
+    T = len(q_src)
+    sos = butter(4, cutoff_hz, btype="low", fs=rate_hz, output="sos")
+    padlen = min(3 * (2 * len(sos) + 1) * 4, T - 1)
+    return sosfiltfilt(sos, q_src, axis=0, padlen=padlen) if T > 12 else q_src.copy()
+
+
+def _check_bends(clip, rep):
+    """A knee is a hinge like the robot's: one bent the other way is a fault, refused.  The robot's elbow
+    is not the person's (no upper-arm rotation): its side is kept per bent stretch, so that it never
+    swings through straight at speed, and the frames on the other side are reported."""
+    against = {j: v for j, v in rep["bent_against"].items() if v > 0 and j.endswith("_knee")}
+    if against:
+        raise RetargetError(f"{clip.name}: the robot's " + ", ".join(f"{j} in {100 * v:.1f}% of the frames"
+                                                                      for j, v in against.items())
+                            + " would bend against the person's (a retargeting fault; please report it)",
+                            source=clip.source)
+
+
+def _report(clip, t, q, q_raw, hum, limbs, extra):
+    """:func:`motion_report` with ``bent_against``, ``trunk`` and ``not_reproduced``; a knee bent against
+    the person's is refused."""
+    def at_out_vec(v):
+        return _unit(np.column_stack([np.interp(t, clip.t, v[:, i]) for i in range(3)]))
+
+    rep = motion_report(t, q, q_raw)
+    rep["bent_against"] = bent_against(q, {j: (at_out_vec(a), at_out_vec(b_)) for j, (a, b_) in limbs.items()})
+    _check_bends(clip, rep)
+    rep["trunk"] = {k: [float(hum[k].min()), float(hum[k].max())]
+                    for k in ("trunk_bend", "trunk_side_bend", "trunk_twist")}
+    rep["not_reproduced"] = {
+        "trunk_deg": "chest relative to pelvis (the robot has no waist): ranges above",
+        "foot_yaw_deg": {s: [float(extra[f"{s}_foot_yaw_deg"].min()), float(extra[f"{s}_foot_yaw_deg"].max())]
+                         for s in "lr"},
+        "arm_near_singularity_share": {s: extra[f"{s}_arm_singular_share"] for s in "lr"},
+    }
+    return rep
+
+
+def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=None, frame=None) -> Retargeted:
     """Map a human motion-capture clip onto the KHR-2HV's 17 joints.
 
     Parameters
@@ -490,342 +606,51 @@ def retarget(clip, *, rate_hz: float = 50.0, cutoff_hz: float = 8.0, axes=CMU_TO
         Output rate (50 Hz).
     cutoff_hz : float
         Cut-off of the zero-phase 4th-order Butterworth low-pass applied to the joint angles.
-    axes : ndarray (3, 3)
-        The capture's world axes → robot axes (default CMU's y-up, facing +z).
+    axes : ndarray (3, 3), optional
+        The skeleton's rest axes → robot axes, if known (CMU's: :data:`CMU_TO_ROBOT`).
+    frame : imitlab.bodyframe.PersonFrame, optional
+        The person's frame; default :func:`imitlab.bodyframe.person_frame` of the clip (found from the
+        data).  Its ``rest`` gives the axes; it is kept in ``info["frame"]``.
 
     Returns
     -------
     Retargeted
     """
-    if not (rate_hz > 0 and cutoff_hz > 0):
-        raise ValueError(f"rate_hz and cutoff_hz must be positive, got {rate_hz}, {cutoff_hz}")
-    if cutoff_hz >= rate_hz / 2:
-        raise ValueError(f"cutoff_hz {cutoff_hz:g} must be below half the output rate {rate_hz:g} Hz")
-    if cutoff_hz >= clip.rate_hz / 2:
-        raise RetargetError(f"{clip.name}: captured at {clip.rate_hz:g} Hz, too slow for the {cutoff_hz:g} Hz "
-                            f"low-pass (it needs more than {2 * cutoff_hz:g} Hz); pass a cut-off below "
-                            f"{clip.rate_hz / 2:g} Hz (import-mocap --cutoff)", source=clip.source)
-    if clip.n_frames < 2:
-        raise RetargetError(f"{clip.name}: {clip.n_frames} frame; a motion needs at least 2", source=clip.source)
+    _check_rates(clip, rate_hz, cutoff_hz)
     b = _bones(clip)
-    P = np.asarray(axes, float)
-    T = clip.n_frames
-    Rw = clip.rotations
-    Rp, Rc = Rw[:, b["pelvis"]], Rw[:, b["chest"]]
-    # vectors in a body frame with the robot's axes: P Rᵀ v
-    to_pelvis = np.einsum("ij,tkj->tik", P, Rp)  # P · Rpᵀ
-    to_chest = np.einsum("ij,tkj->tik", P, Rc)
-
-    def in_frame(M, part):
-        return _unit(np.einsum("tij,tj->ti", M, clip.direction(clip.roles[part])))
-
-    ang = {}  # joint -> radians, as the joint's own value
-    human = {}
-    limbs = {}  # knee and elbow -> the person's (upper, lower) limb directions
-    extra = {}
+    if axes is None:
+        frame = frame or person_frame(clip)
+        axes = frame.rest
+    fr = _BodyFrames(clip, b, np.asarray(axes, float))
+    ang, human, limbs, extra = {}, {}, {}, {}  # joint → radians (its own value); the person's angles
     for side in "lr":
-        u, f = in_frame(to_chest, f"{side}_upper_arm"), in_frame(to_chest, f"{side}_forearm")
-        b1, b2, b3, w = _shoulder(u, f, side, clip.rate_hz)
-        ang[f"{side}_shoulder_pitch"] = _sign(f"{side}_shoulder_pitch", _EY) * b1
-        ang[f"{side}_shoulder_roll"] = _sign(f"{side}_shoulder_roll", _EX) * b2
-        ang[f"{side}_elbow"] = _sign(f"{side}_elbow", _EX) * b3
-        human[f"{side}_elbow"] = np.degrees(_angle_between(u, f))
-        limbs[f"{side}_elbow"] = (u, f)
-        extra[f"{side}_arm_singular_share"] = float(np.mean(w < 0.25))
-        t_, s_ = in_frame(to_pelvis, f"{side}_thigh"), in_frame(to_pelvis, f"{side}_shank")
-        lt = clip.lengths[b[f"{side}_thigh"]]
-        ls = clip.lengths[b[f"{side}_shank"]]
-        Rf = Rw[:, b[f"{side}_foot"]]
-        # the rest pose's foot is square to its shank, which may be tilted (CMU: 20° outward)
-        tilt = _tilt_from_down(P @ clip.directions[b[f"{side}_shank"]])
-        F = np.einsum("tij,jk->tik", to_pelvis @ Rf, P.T) @ tilt  # P Rpᵀ Rf Pᵀ · tilt
-        a1, a2, a3, a4, a5, yaw = _leg(t_, s_, lt, ls, F)
-        ang[f"{side}_hip_roll"] = _sign(f"{side}_hip_roll", _EX) * a1
-        ang[f"{side}_hip_pitch"] = _sign(f"{side}_hip_pitch", _EY) * a2
-        ang[f"{side}_knee"] = _sign(f"{side}_knee", _EY) * a3
-        ang[f"{side}_ankle_pitch"] = _sign(f"{side}_ankle_pitch", _EY) * a4
-        ang[f"{side}_ankle_roll"] = _sign(f"{side}_ankle_roll", _EX) * a5
-        human[f"{side}_knee"] = np.degrees(_angle_between(t_, s_))
-        limbs[f"{side}_knee"] = (t_, s_)
-        extra[f"{side}_foot_yaw_deg"] = np.degrees(yaw)
-    H = to_chest @ Rw[:, b["head"]] @ P.T
-    yaw_left = np.arctan2(H[:, 1, 0], H[:, 0, 0])
-    ang["neck_yaw"] = _sign("neck_yaw", _EZ) * np.unwrap(yaw_left)
-    # the trunk: chest in the pelvis frame, intrinsic Z-Y-X (twist, bend, side bend)
-    Q = to_pelvis @ Rc @ P.T
-    twist = np.arctan2(Q[:, 1, 0], Q[:, 0, 0])
-    bend = np.arcsin(np.clip(-Q[:, 2, 0], -1, 1))
-    side_bend = np.arctan2(Q[:, 2, 1], Q[:, 2, 2])
-    # joint values: continuous, then shifted by whole turns into each joint's range.  Only angles that
-    # come from atan2 (hip, ankle, neck) can pass ±180° and are unwrapped; the knee and elbow are the
-    # person's limb angles with a side, within ±180° (a jump there is a change of side, not a turn)
-    q_src = np.empty((T, len(JOINT_NAMES)))
-    for k, n in enumerate(JOINT_NAMES):
-        x = np.degrees(ang[n] if n.endswith(("_knee", "_elbow")) else np.unwrap(ang[n]))
-        lo, hi = JOINT_LIMITS_DEG[n]
-        mid = 0.5 * (lo + hi)
-        x = x - 360.0 * np.round((np.median(x) - mid) / 360.0)
-        q_src[:, k] = x
-    # zero-phase low-pass at the capture rate, then resample
-    from scipy.signal import butter, sosfiltfilt
-
-    sos = butter(4, cutoff_hz, btype="low", fs=clip.rate_hz, output="sos")
-    padlen = min(3 * (2 * len(sos) + 1) * 4, T - 1)
-    q_fine = sosfiltfilt(sos, q_src, axis=0, padlen=padlen) if T > 12 else q_src.copy()
-    t_src = clip.t
+        _arm(fr, side, ang, human, limbs, extra)
+        _leg_angles(fr, side, ang, human, limbs, extra)
+    twist, bend, side_bend = _head_and_trunk(fr, ang)
+    q_fine = _low_pass(_joint_values(ang, clip.n_frames), cutoff_hz, clip.rate_hz)
+    # resample at rate_hz, then clip at the limits
     n_out = int(math.floor(clip.duration * rate_hz + 1e-9)) + 1
     t = np.arange(n_out) / rate_hz
-    q_raw = np.column_stack([np.interp(t, t_src, q_fine[:, k]) for k in range(q_fine.shape[1])])
+    q_raw = np.column_stack([np.interp(t, clip.t, q_fine[:, k]) for k in range(q_fine.shape[1])])
     lo, hi = limit_arrays(JOINT_NAMES)
     q = np.clip(q_raw, lo, hi)
-
-    def at_out(x):
-        return np.interp(t, t_src, x)
-
-    def at_out_vec(v):
-        return _unit(np.column_stack([at_out(v[:, i]) for i in range(3)]))
-
-    hum = {k: at_out(v) for k, v in human.items()}
-    hum.update({"trunk_bend": at_out(np.degrees(bend)), "trunk_side_bend": at_out(np.degrees(side_bend)),
-                "trunk_twist": at_out(np.degrees(twist))})
-    rep = motion_report(t, q, q_raw)
-    rep["bent_against"] = bent_against(q, {j: (at_out_vec(a), at_out_vec(b_)) for j, (a, b_) in limbs.items()})
-    # a knee is a hinge like the robot's: one bent the other way is a fault, refused.  The robot's elbow
-    # is not the person's (no upper-arm rotation): its side is kept per bent stretch, so that it never
-    # swings through straight at speed, and the frames on the other side are reported
-    against = {j: v for j, v in rep["bent_against"].items() if v > 0 and j.endswith("_knee")}
-    if against:
-        raise RetargetError(f"{clip.name}: the robot's " + ", ".join(f"{j} in {100 * v:.1f}% of the frames"
-                                                                      for j, v in against.items())
-                            + " would bend against the person's (a retargeting fault; please report it)",
-                            source=clip.source)
-    rep["trunk"] = {k: [float(hum[k].min()), float(hum[k].max())]
-                    for k in ("trunk_bend", "trunk_side_bend", "trunk_twist")}
-    rep["not_reproduced"] = {
-        "trunk_deg": "chest relative to pelvis (the robot has no waist): ranges above",
-        "foot_yaw_deg": {s: [float(extra[f"{s}_foot_yaw_deg"].min()), float(extra[f"{s}_foot_yaw_deg"].max())]
-                         for s in "lr"},
-        "arm_near_singularity_share": {s: extra[f"{s}_arm_singular_share"] for s in "lr"},
-    }
-    return Retargeted(clip.name, t, q, q_raw, t_src, q_fine, hum, rep, float(rate_hz),
-                      {"cutoff_hz": cutoff_hz, "source": clip.source})
+    hum = {k: np.interp(t, clip.t, v) for k, v in human.items()}
+    hum.update({"trunk_bend": np.interp(t, clip.t, np.degrees(bend)),
+                "trunk_side_bend": np.interp(t, clip.t, np.degrees(side_bend)),
+                "trunk_twist": np.interp(t, clip.t, np.degrees(twist))})
+    rep = _report(clip, t, q, q_raw, hum, limbs, extra)
+    return Retargeted(clip.name, t, q, q_raw, clip.t, q_fine, hum, rep, float(rate_hz),
+                      {"cutoff_hz": cutoff_hz, "source": clip.source, "frame": frame})
 
 
-# -- rhythmic segments ---------------------------------------------------------------------------
-def find_period(q, rate_hz: float, *, min_s: float = 0.4, max_s: float = 4.0) -> tuple[float, float]:
-    """The period of a multi-joint rhythmic signal by autocorrelation.
-
-    r(k) = Σ_j Σ_t x_tj x_(t+k)j / sqrt(Σ x_tj² · Σ x_(t+k)j²) over the overlap, x = q − mean; the
-    period is the first local maximum of r that reaches 85 % of the highest one, refined by a
-    parabola through its neighbours.  Lags run from ``min_s`` to ``max_s`` and at most 2/3 of the
-    signal.
-
-    Returns
-    -------
-    period_s : float
-    strength : float
-        r at that lag (1 for a perfectly periodic signal).
-    """
-    x = np.asarray(q, float)
-    x = x - x.mean(axis=0)
-    n = len(x)
-    k0 = max(1, int(math.floor(min_s * rate_hz)))
-    k1 = min(int(math.ceil(max_s * rate_hz)), int(2 * n / 3))
-    if k1 <= k0 + 2:
-        raise RetargetError(f"{n / rate_hz:.2f} s is too short to find a period between {min_s} and {max_s} s")
-    lags = np.arange(k0 - 1, k1 + 2)
-    r = np.empty(len(lags))
-    for i, k in enumerate(lags):
-        a, b = x[: n - k], x[k:]
-        den = math.sqrt(float(np.sum(a * a)) * float(np.sum(b * b)))
-        r[i] = float(np.sum(a * b)) / den if den > 0 else 0.0
-    peaks = [i for i in range(1, len(r) - 1) if r[i] >= r[i - 1] and r[i] > r[i + 1]]
-    if not peaks:
-        raise RetargetError(f"no period between {min_s} and {max_s} s (no autocorrelation peak)")
-    best = max(r[i] for i in peaks)
-    if best <= 0.1:
-        raise RetargetError(f"no clear period between {min_s} and {max_s} s (autocorrelation peaks ≤ {best:.2f})")
-    i = next(i for i in peaks if r[i] >= 0.85 * best)
-    y0, y1, y2 = r[i - 1], r[i], r[i + 1]
-    den = y0 - 2 * y1 + y2
-    off = 0.5 * (y0 - y2) / den if den != 0 else 0.0
-    return float((lags[i] + np.clip(off, -0.5, 0.5)) / rate_hz), float(y1)
+# -- rhythmic segments live in imitlab.cycles; the old names still import from here
+_CYCLES = ("rhythmic_motion", "find_period", "MAX_STRETCH", "CLOSURE_DEG")
 
 
-#: The largest time stretch ``rhythmic_motion`` applies to whole cycles that fall just short of 2 s.
-MAX_STRETCH = 0.10
-#: A cut's loop "closes" when its end meets its start within this (deg, every joint).
-CLOSURE_DEG = 15.0
+def __getattr__(name):
+    if name in _CYCLES:
+        from .cycles import CLOSURE_DEG, MAX_STRETCH, find_period, rhythmic_motion
 
-
-def _one_cycle(t, q, min_duration: float, rate_hz: float, min_range_deg: float = 20.0, max_cycle_s: float = 8.0):
-    """A slow exercise's single cycle: the window of ``min_duration`` to ``max_cycle_s`` whose end best
-    meets its start (angles and one-output-frame velocities), if its loop closes (angles within
-    :data:`CLOSURE_DEG`, velocities within a quarter of the window's fastest, or 1° per frame) and it
-    moves (some joint ranges over ``min_range_deg``).  Returns (start time, length) or None."""
-    n = len(t)
-    if n < 3:
-        return None
-    fr = (n - 1) / (t[-1] - t[0])
-    k_min = int(math.ceil(min_duration * fr - 1e-9))
-    if k_min > n - 2:
-        return None
-    v = np.diff(q, axis=0) * (fr / rate_hz)  # per output frame
-    best = (np.inf, None, None)
-    for k in range(k_min, min(n - 1, int(max_cycle_s * fr) + 1)):
-        d0 = q[k:n - 1] - q[: n - 1 - k]
-        dv = v[k:] - v[: n - 1 - k]
-        cost = np.sum(d0 ** 2, axis=1) + 4.0 * np.sum(dv ** 2, axis=1)
-        i = int(np.argmin(cost))
-        if cost[i] < best[0]:
-            best = (float(cost[i]), i, k)
-    _, i, k = best
-    closure = float(np.max(np.abs(q[i + k] - q[i])))
-    # the loop closes in angle and in velocity: no kink at the seam (a sine's half-cycle meets in angle)
-    kink = float(np.max(np.abs(v[i + k] - v[i])))
-    if closure > CLOSURE_DEG or kink > max(1.0, 0.25 * float(np.abs(v[i:i + k]).max())):
-        return None
-    if float(np.max(np.ptp(q[i:i + k + 1], axis=0))) < min_range_deg:
-        return None
-    return float(t[i]), k / fr
-
-
-def _reference_joint(q) -> int:
-    """The left joint of the mirror pair that moves most (largest summed range); the neck if none."""
-    rng = np.ptp(q, axis=0)
-    best, score = JOINT_NAMES.index("neck_yaw"), rng[JOINT_NAMES.index("neck_yaw")]
-    for k, n in enumerate(JOINT_NAMES):
-        if n.startswith("l_"):
-            s = rng[k] + rng[JOINT_NAMES.index(mirror_partner(n))]
-            if s > score:
-                best, score = k, s
-    return best
-
-
-def rhythmic_motion(ret: Retargeted, t0: float, t1: float, *, name: str | None = None,
-                    min_duration: float = MIN_DURATION_S, period: float | None = None,
-                    period_range=(0.4, 4.0)) -> tuple[Motion, dict]:
-    """Cut a rhythmic exercise to whole cycles and close the loop: a Motion for the rhythmic DMP.
-
-    1. The period P by autocorrelation (:func:`find_period`) of the filtered angles in [t0, t1].
-    2. n = the most whole cycles that fit; n · P must reach ``min_duration`` (2 s: the HMM's
-       N = 20 frames at 10 Hz), or fall short of it by at most :data:`MAX_STRETCH` (10 %), and then
-       the n cycles are stretched in time to last ``min_duration`` (two cycles of 0.998 s are not
-       refused).  Among the windows of n · P inside [t0, t1], the one whose end best meets its start
-       (angles and velocities); the most cycles whose loop closes within :data:`CLOSURE_DEG`.  If none
-       closes (or no period is found: a slow exercise whose one cycle lasts over 2 s has no second
-       autocorrelation peak), one cycle: the window of at least ``min_duration`` that closes best
-       (:func:`_one_cycle`), if it closes within :data:`CLOSURE_DEG`; else the best-closing cycles.
-    3. Sampled at ``rate_hz`` with N_f = round(n · P · rate) frames over exactly n · P (a time
-       stretch below half a frame), the end-start mismatch δ is removed by the ramp δ · k / N_f,
-       so the motion repeats without a jump; then clipped at the joint limits.
-    4. Rolled (it is periodic) to start where the most-moving joint pair's left joint is at the
-       extreme of its fundamental nearest the zero pose (arms down, legs straight …), so that two
-       people's performances start at the same phase.
-
-    Returns
-    -------
-    motion : Motion
-        17 joints at ``ret.rate_hz``, times from 0.
-    info : dict
-        ``period_s``, ``cycles``, ``stretch`` (output time / capture time, 1 but for the stretch),
-        ``t0``, ``t1`` (window in the trial), ``strength`` (nan for a one-cycle cut),
-        ``closure_deg`` (largest |δ|), ``reference_joint`` and the :func:`motion_report` of the cut.
-
-    Raises
-    ------
-    RetargetError
-        If [t0, t1] is shorter than ``min_duration``, or no whole number of cycles reaching it fits.
-    """
-    name = name or ret.name
-    dur = t1 - t0
-    if dur < min_duration - 1e-9:
-        raise RetargetError(f"{name}: the segment {t0:.1f}–{t1:.1f} s lasts only {dur:.1f} s, shorter than the "
-                            f"{min_duration:.1f} s an observation needs (N = 20 HMM states at 10 Hz)",
-                            source=ret.info.get("source"))
-    rate = ret.rate_hz
-    tf, qf = ret.t_fine, ret.q_fine
-    fine_rate = (len(tf) - 1) / (tf[-1] - tf[0])
-    sel = (tf >= t0 - 1e-9) & (tf <= t1 + 1e-9)
-    no_period = None
-    if period is None:
-        try:
-            P, strength = find_period(qf[sel], fine_rate, min_s=period_range[0], max_s=min(period_range[1], dur))
-        except RetargetError as exc:
-            P, strength, no_period = None, float("nan"), str(exc)
-    else:
-        P, strength = float(period), float("nan")
-
-    def sample(s0, L, nf):
-        tt = s0 + np.arange(nf + 1) * (L / nf)
-        return np.column_stack([np.interp(tt, tf, qf[:, k]) for k in range(qf.shape[1])])
-
-    def window(n, L, nf):
-        """The window of L s (n cycles, nf frames) whose end meets its start best (angle and one-frame
-        velocity)."""
-        starts = t0 + np.arange(int(math.floor((dur - L) * rate + 1e-9)) + 1) / rate
-        best = (np.inf, None, None)
-        for s0 in starts:
-            x = sample(s0, L, nf)
-            d0 = x[-1] - x[0]
-            dv = (x[-1] - x[-2]) - (x[1] - x[0])
-            cost = float(np.sum(d0 ** 2) + np.sum(dv ** 2) * 4.0)
-            if cost < best[0]:
-                best = (cost, s0, x)
-        return n, L, nf, best[1], best[2], float(np.max(np.abs(best[2][-1] - best[2][0])))
-
-    # the most whole cycles reaching min_duration; if they fall just short of it, n_max cycles stretched
-    # in time by at most MAX_STRETCH (two cycles of 0.998 s last 2 s); the most cycles whose loop closes
-    # within CLOSURE_DEG, else a slow exercise's one cycle that closes, else the best-closing cycles
-    wins, refusal = [], no_period
-    if P is not None:
-        n_max = int(math.floor(dur / P + 1e-9))
-        n_min = max(1, int(math.ceil(min_duration / P - 1e-9)))
-        if n_max >= n_min:
-            wins = [window(n, n * P, int(round(n * P * rate))) for n in range(n_max, n_min - 1, -1)]
-        elif n_max >= 1 and min_duration / (n_max * P) <= 1.0 + MAX_STRETCH:
-            wins = [window(n_max, n_max * P, int(math.ceil(min_duration * rate - 1e-9)))]
-        else:
-            refusal = (f"only {n_max} whole cycle{'s' if n_max != 1 else ''} of {P:.2f} s fit in {dur:.1f} s; "
-                       f"a rhythmic motion needs at least {min_duration:.1f} s (a time stretch of at most "
-                       f"{100 * MAX_STRETCH:g}% is allowed)")
-    good = [w for w in wins if w[5] <= CLOSURE_DEG]
-    if good:
-        chosen = good[0]
-    else:
-        one = _one_cycle(tf[sel], qf[sel], min_duration, rate)
-        if one is not None:
-            s0, L = one
-            nf = int(round(L * rate))
-            x = sample(s0, L, nf)
-            chosen = (1, L, nf, s0, x, float(np.max(np.abs(x[-1] - x[0]))))
-            P, strength = L, float("nan")
-        elif wins:
-            chosen = min(wins, key=lambda w: w[5])
-        else:
-            raise RetargetError(f"{name}: {refusal}; nor does one cycle of at least {min_duration:.1f} s close its "
-                                f"loop within {CLOSURE_DEG:g}°", source=ret.info.get("source"))
-    n, L, nf, best, best_q, _ = chosen
-    delta = best_q[-1] - best_q[0]
-    q = best_q[:-1] - np.outer(np.arange(nf) / nf, delta)
-    lo, hi = limit_arrays(JOINT_NAMES)
-    q_raw = q
-    q = np.clip(q_raw, lo, hi)
-    # canonical phase: the reference joint's fundamental (n cycles per window) at its rest-most extreme
-    ref = _reference_joint(q)
-    k = np.arange(nf)
-    c = np.sum((q[:, ref] - q[:, ref].mean()) * np.exp(-2j * np.pi * n * k / nf))
-    phi = float(np.angle(c))  # q ≈ mean + A cos(2π n k / nf + φ)
-    mean, amp = float(q[:, ref].mean()), 2 * abs(c) / nf
-    want = np.pi if abs(mean - amp) <= abs(mean + amp) else 0.0  # nearer zero: the minimum, or the maximum
-    shift = int(round(((want - phi) / (2 * np.pi * n)) % (1.0 / n) * nf)) % nf
-    q, q_raw = np.roll(q, -shift, axis=0), np.roll(q_raw, -shift, axis=0)
-    t = np.arange(nf) / rate
-    motion = Motion(name, t, q, JOINT_NAMES)
-    rep = motion_report(np.append(t, nf / rate), np.vstack([q, q[:1]]), np.vstack([q_raw, q_raw[:1]]))
-    rep["frames"], rep["rate_hz"], rep["duration_s"] = nf, float(rate), nf / rate
-    info = {"period_s": nf / rate / n, "period_autocorr_s": P, "cycles": n, "stretch": nf / rate / L,
-            "t0": float(best), "t1": float(best + L),
-            "strength": strength, "closure_deg": float(np.max(np.abs(delta))), "reference_joint": JOINT_NAMES[ref],
-            "phase_shift_frames": shift, "report": rep}
-    return motion, info
+        return {"rhythmic_motion": rhythmic_motion, "find_period": find_period, "MAX_STRETCH": MAX_STRETCH,
+                "CLOSURE_DEG": CLOSURE_DEG}[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
