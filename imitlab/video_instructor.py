@@ -103,7 +103,7 @@ def video_motion(path, *, segment=None, progress=None, thumbnails=None, name=Non
     motion, info = rhythmic_motion(ret, 0.0, clip.duration, name=pose.name)
     q, info["slowed"] = limit_speed(motion.q, motion.rate_hz)
     motion = Motion(motion.name, motion.t, q, JOINT_NAMES)
-    person = person_from_clip(clip, rhythmic_clip_times(info, len(motion)), axes=np.eye(3))
+    person = person_from_clip(clip, rhythmic_clip_times(info, len(motion)))  # (the frame: found from the points)
     return VideoMotion(pose, clip, ret, motion, info, person)
 
 

@@ -140,10 +140,12 @@ def test_variants_differ_and_are_explained(M):
             "30 kernels (paper-like learned error)"]
     rows = {r["variant"]: r for r in variants(M, physics=False, names=pick)}
     default = rows[pick[0]]
-    # a path that may stop in any state makes more joints look familiar: cheaper, and worse reuse
+    # a path that may stop in any state makes more joints look familiar: cheaper, more reuse, fewer cells
+    # like the paper's (the shape check keeps those reuses close)
     anywhere = rows["path may end in any state"]
     assert anywhere["total_cost"] < default["total_cost"]
-    assert anywhere["max_modified_error_deg"] > default["max_modified_error_deg"]
+    assert anywhere["modified_driving"] > default["modified_driving"]
+    assert anywhere["paper_agreement"] < default["paper_agreement"]
     assert rows["eq. 13 literal"]["mean_modified_error_deg"] > default["mean_modified_error_deg"]
     few = rows["30 kernels (paper-like learned error)"]
     assert few["max_learned_error_deg"] > 10 * default["max_learned_error_deg"]
