@@ -3,7 +3,7 @@
 Paired in one run: each repeat times (a) ``load_exercises`` from the files (read, retarget, cut
 the segments) plus performing the eight exercises in MuJoCo as retargeted, and (b) the balance step
 on the same eight (:func:`imitlab.balance.balance`, the default settings, no physics).  The ratio
-b / a of each repeat is printed; its median must stay at most 2 (issue 18).
+b / a of each repeat is printed; its median must stay at most 2 (docs/developer.md).
 """
 
 import statistics

@@ -76,6 +76,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import ConfigError
+
 __all__ = ["BaumWelchResult", "fit_left_to_right", "left_to_right_diagonals"]
 
 _log = logging.getLogger("imitlab.baum_welch")
@@ -128,7 +130,7 @@ def left_to_right_diagonals(transmat) -> tuple[np.ndarray, np.ndarray]:
     nxt = np.diagonal(A, 1, axis1=-2, axis2=-1).copy()
     band = np.eye(N, dtype=bool) | np.eye(N, k=1, dtype=bool)
     if np.any(A[..., ~band] != 0):
-        raise ValueError("the batched Baum-Welch takes left-to-right HMMs: a_ij = 0 unless j = i or j = i + 1")
+        raise ConfigError("the batched Baum-Welch takes left-to-right HMMs: a_ij = 0 unless j = i or j = i + 1")
     return stay, nxt
 
 
@@ -136,9 +138,9 @@ def _as_batch(obs, n_levels):
     seqs = [np.asarray(o) for o in obs]
     for b, o in enumerate(seqs):
         if o.ndim != 1 or o.size == 0:
-            raise ValueError(f"sequence {b}: a motion element vector is a non-empty 1-D array, got shape {o.shape}")
+            raise ConfigError(f"sequence {b}: a motion element vector is a non-empty 1-D array, got shape {o.shape}")
         if not np.issubdtype(o.dtype, np.integer):
-            raise ValueError(f"sequence {b}: motion elements must be integers, got dtype {o.dtype}")
+            raise ConfigError(f"sequence {b}: motion elements must be integers, got dtype {o.dtype}")
     lengths = np.array([len(o) for o in seqs], dtype=np.int64)
     T = int(lengths.max())
     O = np.zeros((len(seqs), T), dtype=np.int64)
@@ -147,7 +149,7 @@ def _as_batch(obs, n_levels):
     if O.min() < 0 or O.max() >= n_levels:  # (the padding is 0, in range)
         for b, o in enumerate(seqs):
             if o.min() < 0 or o.max() >= n_levels:
-                raise ValueError(f"sequence {b}: motion elements must be in 0 … {n_levels - 1}, got {o.min()} … "
+                raise ConfigError(f"sequence {b}: motion elements must be in 0 … {n_levels - 1}, got {o.min()} … "
                                  f"{o.max()}")
     return O, lengths
 
@@ -219,9 +221,9 @@ def fit_left_to_right(obs, startprob, transmat, emissionprob, *, n_iter: int = 5
     row_sums = (pi.sum(axis=-1), stay + np.pad(nxt, ((0, 0), (0, 1))), E.sum(axis=-1))
     for name, sums in zip(("startprob", "transmat", "emissionprob"), row_sums, strict=True):
         if not np.allclose(sums, 1):  # hmmlearn's _check_sum_1
-            raise ValueError(f"{name} rows must sum to 1")
+            raise ConfigError(f"{name} rows must sum to 1")
     if int(n_iter) != n_iter or n_iter < 0:
-        raise ValueError(f"n_iter must be a non-negative integer, got {n_iter!r}")
+        raise ConfigError(f"n_iter must be a non-negative integer, got {n_iter!r}")
     # λ of the whole batch in the recursion's layout: a row of N per sequence, B as (N_q, B, N)
     St, Nt, Et = stay, nxt, np.ascontiguousarray(E.transpose(2, 0, 1))
     hist = np.zeros((Bn, int(n_iter)))  # log P of each iteration, before its M-step
@@ -440,7 +442,7 @@ def _em_step(lay: _Layout, pi, stay, nxt, E, block: int = BLOCK):
                 return _em_step(lay, pi, stay, nxt, E, block=1)
         elif not np.all(Rin[:, :b] >= MIN_FRAME_SUM):
             t_bad, c_bad = np.argwhere(~(Rin[:, :b] >= MIN_FRAME_SUM))[0]
-            raise ValueError(f"forward pass failed with underflow (as hmmlearn's would): frame {t_bad} of "
+            raise ConfigError(f"forward pass failed with underflow (as hmmlearn's would): frame {t_bad} of "
                              f"sequence {c_bad} of the batch")
         # the scales applied so far, in logs: log F_t of the forward lattice at frame t (Σ log R up to
         # its block) and log G_m of the backward one at step m

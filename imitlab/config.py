@@ -125,7 +125,7 @@ class ImitatorConfig:
         elements (eq. 10) — recog read exactly as A is read, so E_A − D_recog carries only what τ and
         r0 do not.  ``"nearest"``: eq. 11 as printed, the nearest elements of that trajectory.
         ``"recorded"``: the element vector λ_recog was trained on, stretched to T_A frames (the
-        reading before issue 17).
+        reading before D_recog was read from the modified trajectory).
     amplitude : {"observed", "keep", "spread"}
         ``"observed"`` (beyond eq. 12, which keeps r0): r0 scaled by A's spread against recog's (std of
         Pos_A / std of Pos_recog^imit at the observation rate, within [1/4, 4]) and the constant part
@@ -329,11 +329,12 @@ PAPER_PRESET = {**PAPER_READINGS, "normalized_threshold": False, "emission_blur_
                 "shape_tolerance": 0.0,
                 "phase": "tempo", "verify": False}
 
-#: imitlab's readings before issue 10 (path may end in any state, emission floor 1e-3), for comparison:
+#: imitlab's readings before the paper's model was read faithfully (path may end in any state, emission
+#: floor 1e-3), for comparison:
 #: ``ImitatorConfig(**LEGACY_READINGS)``.
 LEGACY_READINGS = {"complete_pass": False, "emission_floor": LEGACY_EMISSION_FLOOR}
 
-#: The human instructor's emission floor before issue 17 (one emission model for every instructor
+#: The human instructor's former emission floor (one emission model for every instructor
 #: since): kept only as an option that nothing uses by default, ``ImitatorConfig(**HUMAN_READINGS)``.
 HUMAN_EMISSION_FLOOR = 1e-4
 #: The former human-instructor readings, an option (docs/results.md compares them).

@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .config import N_KERNELS as DEFAULT_N_KERNELS
+from .errors import ConfigError
 
 __all__ = ["PrimitiveData", "RhythmicDMP", "kernel_centres", "kernel_width", "fit_primitives", "rollout",
            "sample_periodic", "period_table", "N_DENSE", "ALPHA_Z", "BETA_Z", "DEFAULT_N_KERNELS"]
@@ -205,13 +206,13 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
         Y = Y[:, None]
     T, J = Y.shape
     if T < 4:
-        raise ValueError(f"a rhythmic DMP needs at least 4 frames of one period, got {T}")
+        raise ConfigError(f"a rhythmic DMP needs at least 4 frames of one period, got {T}")
     if not np.all(np.isfinite(Y)):
-        raise ValueError("the trajectory contains NaN or infinity")
+        raise ConfigError("the trajectory contains NaN or infinity")
     if not (dt > 0):
-        raise ValueError(f"dt must be positive, got {dt}")
+        raise ConfigError(f"dt must be positive, got {dt}")
     if int(n_kernels) != n_kernels or n_kernels < 1:
-        raise ValueError(f"n_kernels must be a positive integer, got {n_kernels!r}")
+        raise ConfigError(f"n_kernels must be a positive integer, got {n_kernels!r}")
     period = T * dt
     tau = period / (2 * np.pi)
     y_m = Y.mean(axis=0)
@@ -360,7 +361,7 @@ def rollout(xis, n_frames: int, dt: float, *, tau_scale: float | np.ndarray = 1.
     returned at every frame (docs/results.md measures the error against the number of substeps).
     """
     if int(substeps) != substeps or substeps < 1:
-        raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
+        raise ConfigError(f"substeps must be a positive integer, got {substeps!r}")
     substeps = int(substeps)
     xis = list(xis)
     if any(x.t0 != 0 or x.warp is not None for x in xis):
@@ -489,7 +490,7 @@ def period_table(xis, *, r0=None, y_m=None, y_start=None, z_start=None, n_dense:
     """
     xis = list(xis)
     if len({(x.alpha_z, x.beta_z) for x in xis}) > 1:
-        raise ValueError("all primitives in one table must share α_z and β_z")
+        raise ConfigError("all primitives in one table must share α_z and β_z")
     F, H = _cycle_parts(xis, int(n_dense), int(substeps))
     ym = np.array([float(x.y_m) for x in xis]) if y_m is None else np.asarray(y_m, float)
     amp = np.array([x.r0 for x in xis]) if r0 is None else np.asarray(r0, float)
@@ -527,7 +528,7 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
     densely from their start on the limit cycle and read at t + t0 (+ warp(t)); the offset acts on the
     output, read at the same phase."""
     if offset_mode != "output":
-        raise ValueError("a phase-shifted primitive (t0 != 0) needs offset_mode='output'")
+        raise ConfigError("a phase-shifted primitive (t0 != 0) needs offset_mode='output'")
     J = len(xis)
     ts = np.broadcast_to(np.asarray(tau_scale, float), (J,))
     amp = None if r0 is None else np.broadcast_to(np.asarray(r0, float), (J,))
@@ -640,11 +641,11 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
     xis = list(xis)
     J = len(xis)
     if n_frames < 1:
-        raise ValueError(f"n_frames must be >= 1, got {n_frames}")
+        raise ConfigError(f"n_frames must be >= 1, got {n_frames}")
     t = np.arange(n_frames) * dt
     tau = np.array([x.tau for x in xis]) * np.broadcast_to(np.asarray(tau_scale, float), (J,))
     if np.any(tau <= 0) or not np.all(np.isfinite(tau)):
-        raise ValueError(f"τ must be positive and finite, got {tau}")
+        raise ConfigError(f"τ must be positive and finite, got {tau}")
     amp = np.array([x.r0 for x in xis]) if r0 is None else np.broadcast_to(np.asarray(r0, float), (J,))
     f = np.empty((n_frames, J))
     ym = np.empty((n_frames, J))
@@ -675,7 +676,7 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
             ym[:, jl] = lo + (hi - lo) * w
     ym += np.asarray(y_m_shift, float)
     if offset_mode not in ("output", "attractor"):
-        raise ValueError(f"offset_mode must be 'output' or 'attractor', got {offset_mode!r}")
+        raise ConfigError(f"offset_mode must be 'output' or 'attractor', got {offset_mode!r}")
     direct = None
     if offset_mode == "output":
         direct = ym - ym[:1]
@@ -683,7 +684,7 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
     az = np.array([x.alpha_z for x in xis])
     bz = np.array([x.beta_z for x in xis])
     if np.ptp(az) > 0 or np.ptp(bz) > 0:
-        raise ValueError("all primitives in one rollout must share α_z and β_z")
+        raise ConfigError("all primitives in one rollout must share α_z and β_z")
     Phi, G1, G2 = _discretise(tau, az[0], bz[0], dt)
     # drive d_k = G1 u_(k−1) + G2 (u_k − u_(k−1)), u = [f, y_m], as y and z components (T − 1, J)
     df = np.diff(f, axis=0)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .config import validated
+from .errors import ConfigError
 from .joints import JOINT_LIMITS_DEG
 from .ties import DEG_TIE
 
@@ -39,7 +40,7 @@ def element_angles(theta_min: float, theta_max: float, n_levels: int) -> np.ndar
     """
     n_levels = validated(n_levels=n_levels).n_levels  # the config's rule and message
     if not (np.isfinite(theta_min) and np.isfinite(theta_max)) or not theta_min < theta_max:
-        raise ValueError(f"need a finite range theta_min < theta_max, got [{theta_min}, {theta_max}]")
+        raise ConfigError(f"need a finite range theta_min < theta_max, got [{theta_min}, {theta_max}]")
     i = np.arange(int(n_levels))
     out = theta_min + (theta_max - theta_min) * i / (n_levels - 1)
     out[-1] = theta_max
@@ -62,7 +63,7 @@ def quantise(angles, theta_min, theta_max, n_levels: int) -> np.ndarray:
     """
     a = np.asarray(angles, dtype=float)
     if not np.all(np.isfinite(a)):
-        raise ValueError("cannot quantise NaN or infinite angles")
+        raise ConfigError("cannot quantise NaN or infinite angles")
     lo = np.asarray(theta_min, dtype=float)
     hi = np.asarray(theta_max, dtype=float)
     step = (hi - lo) / (n_levels - 1)
@@ -172,7 +173,7 @@ def element_weights(pos, theta_min: float, theta_max: float, n_levels: int, *, d
     """
     p = np.asarray(pos, dtype=float)
     if p.ndim != 1 or len(p) == 0:
-        raise ValueError(f"pos must be a non-empty 1-D trajectory, got shape {p.shape}")
+        raise ConfigError(f"pos must be a non-empty 1-D trajectory, got shape {p.shape}")
     return element_weights_many(p[:, None], [theta_min], [theta_max], n_levels, dt=dt, blur_deg=blur_deg,
                                 sweep=sweep, blur_rel=blur_rel, n_points=n_points)[0]
 
@@ -195,15 +196,15 @@ def element_weights_many(pos, theta_min, theta_max, n_levels: int, *, dt: float,
     ndtr = _ndtr
     P = np.asarray(pos, dtype=float)
     if P.ndim != 2 or P.shape[0] == 0:
-        raise ValueError(f"pos must be a non-empty (T, K) array of trajectories, got shape {P.shape}")
+        raise ConfigError(f"pos must be a non-empty (T, K) array of trajectories, got shape {P.shape}")
     if not blur_deg >= 0:
-        raise ValueError(f"blur_deg must be >= 0, got {blur_deg!r}")
+        raise ConfigError(f"blur_deg must be >= 0, got {blur_deg!r}")
     if not 0 <= sweep <= 1:
-        raise ValueError(f"sweep must be a fraction of a frame in [0, 1], got {sweep!r}")
+        raise ConfigError(f"sweep must be a fraction of a frame in [0, 1], got {sweep!r}")
     lo, hi = np.atleast_1d(np.asarray(theta_min, float)), np.atleast_1d(np.asarray(theta_max, float))
     K = P.shape[1]
     if lo.shape != (K,) or hi.shape != (K,):
-        raise ValueError(f"need one range per trajectory: {K} trajectories, ranges of shape {lo.shape}, {hi.shape}")
+        raise ConfigError(f"need one range per trajectory: {K} trajectories, ranges of shape {lo.shape}, {hi.shape}")
     for a, b in {(a, b) for a, b in zip(lo, hi, strict=True)}:
         element_angles(a, b, n_levels)  # validates each range (and N_q) with its message
     ang = lo[:, None] + (hi - lo)[:, None] * np.arange(int(n_levels)) / (n_levels - 1)  # (K, N_q): eq. 1

@@ -25,6 +25,7 @@ import numpy as np
 
 from .config import CLI_OPTIONS, LEGACY_READINGS, PAPER_PRESET, ImitatorConfig
 from .dmp import rollout
+from .errors import ConfigError
 from .gymnastics import driving_joints, load_gymnastics
 from .imitator import (
     Decision,
@@ -530,7 +531,7 @@ def at_threshold(pieces: Pieces, threshold: float) -> Pieces:
     """The same pieces judged with another Th (no recomputation; modifications are there down to
     ``pieces.min_threshold``)."""
     if threshold < pieces.min_threshold:
-        raise ValueError(f"Th = {threshold:g} is below {pieces.min_threshold:g}, the lowest threshold the "
+        raise ConfigError(f"Th = {threshold:g} is below {pieces.min_threshold:g}, the lowest threshold the "
                          "precomputed modifications cover")
     return dataclasses.replace(pieces, config=pieces.config.replace(threshold=threshold))
 
@@ -644,7 +645,7 @@ def sweep(param: str, values, motions=None, *, n_jobs: int = 2, progress: bool =
     """Table II's total cost and summed error for each value of N ("states"), N_q ("levels") or
     Th ("threshold"), in parallel over cores (joblib), with a progress bar (tqdm)."""
     if param not in PARAM_NAMES:
-        raise ValueError(f"param must be one of {sorted(PARAM_NAMES)}, got {param!r}")
+        raise ConfigError(f"param must be one of {sorted(PARAM_NAMES)}, got {param!r}")
     values = list(values)
     motions = _motions(motions)
     from joblib import Parallel, delayed
@@ -665,7 +666,7 @@ def physics_column(results) -> dict:
     first = results[0].motion
     for r in results:
         if r.motion.joint_names != first.joint_names or r.motion.rate_hz != first.rate_hz:
-            raise ValueError(f"physics_column needs imitative motions with the same joints and rate; "
+            raise ConfigError(f"physics_column needs imitative motions with the same joints and rate; "
                              f"{r.name!r} differs from {results[0].name!r}")
     sims = perform_many([(r.motion.t, r.motion.q) for r in results], joint_names=first.joint_names,
                         record_hz=first.rate_hz)
@@ -675,7 +676,7 @@ def physics_column(results) -> dict:
 
 
 # -- variants of the learned motions: reuse of a faster, slower, larger or smaller motion ----------
-#: The variants of issue 17: tempo ×0.8 and ×1.25 (durations ×1.25 and ×0.8), amplitude ×0.9 and ×1.1.
+#: The named reuse variants: tempo ×0.8 and ×1.25 (durations ×1.25 and ×0.8), amplitude ×0.9 and ×1.1.
 DEFAULT_VARIANTS = ((0.8, 1.0), (1.25, 1.0), (1.0, 0.9), (1.0, 1.1))
 #: A driving joint moves at least this much in the instructed motion (Fig. 7's joints).
 DRIVING_MIN_DEG = 10.0

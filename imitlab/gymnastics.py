@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import ConfigError
 from .joints import JOINT_NAMES, mirror_partner, mirror_sign
 from .motion import Motion
 from .paper import MOTIONS
@@ -110,7 +111,7 @@ class Exercise:
 
     def __post_init__(self):
         if self.easing not in ("cosine", "pchip"):
-            raise ValueError(f"exercise {self.symbol}: easing must be 'cosine' or 'pchip', got {self.easing!r}")
+            raise ConfigError(f"exercise {self.symbol}: easing must be 'cosine' or 'pchip', got {self.easing!r}")
 
     @property
     def counts(self) -> float:

@@ -40,7 +40,7 @@ Reading eq. 13 and 14
   observed at A's frames, quantised (eq. 7) and decoded by λ_recog, its expected elements
   (eq. 10) are D_recog.  Then E_A − D_recog is what τ, r0 and the mean do not already give.
   ``reference="nearest"`` is eq. 11 as printed (the nearest elements of that trajectory),
-  ``reference="recorded"`` the reading before issue 17 (the element vector λ_recog was trained
+  ``reference="recorded"`` an earlier reading (the element vector λ_recog was trained
   on, stretched to T_A frames).
 * A per-frame Y_m shifts the output frame by frame (``offset_mode="output"``, default), which is
   what a constant y_m does; ``"attractor"`` feeds it through eq. 4, whose lag smears it.
@@ -61,6 +61,7 @@ import numpy as np
 from .config import KNOWLEDGE_FIELDS, OBS_RATE_HZ, REFERENCE_FRAMES, ImitatorConfig
 from .dmp import PrimitiveData, fit_primitives, rollout
 from .elements import MotionElements
+from .errors import ConfigError
 from .joints import limit_arrays, servo_max_speed_deg_s
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
 from .modifying import (
@@ -132,7 +133,7 @@ def observe(motion: Motion, config: ImitatorConfig, elements: MotionElements) ->
     period = len(motion) / motion.rate_hz
     n_obs = n_observed(motion, config)
     if n_obs < config.n_states:
-        raise ValueError(
+        raise ConfigError(
             f"motion {motion.name!r} lasts {period:.2f} s: {n_obs} frames at {config.obs_rate_hz:g} Hz, fewer "
             f"than the N = {config.n_states} HMM states; it must last at least "
             f"{config.n_states / config.obs_rate_hz:.2f} s")
@@ -229,7 +230,7 @@ def decide(familiar, config: ImitatorConfig, modified_error_deg=None, force=Fals
     learn = ~np.asarray(familiar, dtype=bool) | np.asarray(force, dtype=bool)
     if config.verify:
         if modified_error_deg is None:
-            raise ValueError("verified reuse needs the modified joints' errors")
+            raise ConfigError("verified reuse needs the modified joints' errors")
         err = np.asarray(modified_error_deg, dtype=float)
         learn = learn | ~(err <= config.tolerance_deg)
     return learn
@@ -271,10 +272,10 @@ class Decision:
             For an empty label or more than one arrow, naming the text.
         """
         if not isinstance(notation, str):
-            raise ValueError(f"a decision is written 'A' or 'A->B', got {notation!r}")
+            raise ConfigError(f"a decision is written 'A' or 'A->B', got {notation!r}")
         parts = [p.strip() for p in notation.split(cls.ARROW)]
         if len(parts) > 2 or not all(parts):
-            raise ValueError(f"a decision is written 'A' or 'A->B', got {notation!r}")
+            raise ConfigError(f"a decision is written 'A' or 'A->B', got {notation!r}")
         if len(parts) == 1:
             return cls(True, parts[0], parts[0])
         return cls(False, parts[0], parts[1])
@@ -425,7 +426,7 @@ class Imitator:
             diff = {k: (stored.get(k), params[k]) for k in KNOWLEDGE_FIELDS
                     if k in stored and stored.get(k) != params[k]}
             if diff:
-                raise ValueError(f"the knowledge was made with other parameters (stored, requested): {diff}")
+                raise ConfigError(f"the knowledge was made with other parameters (stored, requested): {diff}")
             knowledge.params = params
         self.knowledge = knowledge
         self._d_cache = {}
@@ -631,15 +632,15 @@ class Imitator:
         motions = [self._check_motion(m) for m in motions]
         names = list(names) if names is not None else [None] * len(motions)
         if len(names) != len(motions):
-            raise ValueError(f"names= needs one name per motion: {len(motions)} motions, {len(names)} names")
+            raise ConfigError(f"names= needs one name per motion: {len(motions)} motions, {len(names)} names")
         names = [str(n or m.name) for n, m in zip(names, motions, strict=True)]
         learn = [set(x) for x in (learn if learn is not None else [()] * len(motions))]
         if len(learn) != len(motions):
-            raise ValueError(f"learn= needs one collection per motion: {len(motions)} motions, {len(learn)} given")
+            raise ConfigError(f"learn= needs one collection per motion: {len(motions)} motions, {len(learn)} given")
         for m, forced in zip(motions, learn, strict=True):
             unknown = forced - set(m.joint_names)
             if unknown:
-                raise ValueError(f"learn= names joints the motion does not have: {sorted(unknown)}")
+                raise ConfigError(f"learn= names joints the motion does not have: {sorted(unknown)}")
         if (c.verify or aligns(c)) and len(motions) > 1:  # decisions that need this motion's own work first
             return [self.imitate_many([m], [n], learn=[f])[0] for m, n, f in zip(motions, names, learn, strict=True)]
         n_m = len(motions)

@@ -26,6 +26,7 @@ import numpy as np
 from .config import ImitatorConfig
 from .dmp import PrimitiveData, period_table, rollout, sample_periodic
 from .elements import MotionElements
+from .errors import ConfigError
 from .joints import limit_arrays
 from .symbols import decode_many
 from .ties import DEG_TIE, first_min
@@ -281,7 +282,7 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
     entries, states, joints = list(entries), list(states), list(joints)
     K = len(entries)
     if not (len(states) == len(joints) == K):
-        raise ValueError(f"modify_many needs one path and one joint per entry: {K} entries, "
+        raise ConfigError(f"modify_many needs one path and one joint per entry: {K} entries, "
                          f"{len(states)} paths, {len(joints)} joints")
     pos = [None] * K if pos is None else [None if p is None else np.asarray(p, dtype=float) for p in pos]
     phases = [None] * K if phases is None else list(phases)

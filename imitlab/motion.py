@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import FormatError
+from .errors import ConfigError, FormatError
 from .joints import JOINT_NAMES, limit_arrays, mirror_partner, mirror_sign
 from .paths import write_atomic
 
@@ -54,7 +54,7 @@ def parse_number(text: str) -> float:
     s = text.strip(" \t")
     if _NUMBER.fullmatch(s) or _NONFINITE.fullmatch(s):
         return float(s)
-    raise ValueError(f"not a number: {text!r}")
+    raise ConfigError(f"not a number: {text!r}")
 
 
 def _check_size(n_frames, duration, source=None):
@@ -232,7 +232,7 @@ class Motion:
     def resample(self, rate_hz: float) -> Motion:
         """Linear interpolation onto a regular grid at ``rate_hz`` starting at ``t[0]``."""
         if not (rate_hz > 0 and math.isfinite(rate_hz)):
-            raise ValueError(f"rate_hz must be a positive number, got {rate_hz!r}")
+            raise ConfigError(f"rate_hz must be a positive number, got {rate_hz!r}")
         n_float = self.duration * rate_hz
         if n_float + 1 > MAX_FRAMES:
             raise MotionFormatError(f"{self.duration:.4g} s at {rate_hz:g} Hz gives {n_float + 1:.0f} frames: "

@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from .errors import ConfigError
 from .joints import JOINT_NAMES
 from .robot import from_mujoco, hinge_qpos_adr, load_model, to_mujoco
 
@@ -95,7 +96,7 @@ def _prepare(model, t, q_deg, joint_names, record_hz, settle_s, base0=None, *, c
     t = np.asarray(t, float)
     q = np.asarray(q_deg, float)
     if t.ndim != 1 or q.shape != (len(t), len(joint_names)) or len(t) < 2:
-        raise ValueError(f"perform needs times (T,) and angles (T, {len(joint_names)}) with T >= 2, "
+        raise ConfigError(f"perform needs times (T,) and angles (T, {len(joint_names)}) with T >= 2, "
                          f"got {t.shape} and {q.shape}")
     full = np.zeros((len(t), len(JOINT_NAMES)))
     for i, n in enumerate(joint_names):
@@ -140,10 +141,10 @@ def perform_many(performances, *, joint_names=JOINT_NAMES, record_hz: float = 50
     """
     model = model or _scene()
     if settle_s <= 0:
-        raise ValueError(f"settle_s must be positive, got {settle_s}")
+        raise ConfigError(f"settle_s must be positive, got {settle_s}")
     bases = [None] * len(performances) if bases is None else list(bases)
     if len(bases) != len(performances):
-        raise ValueError(f"bases has {len(bases)} entries for {len(performances)} performances")
+        raise ConfigError(f"bases has {len(bases)} entries for {len(performances)} performances")
     plans = [_prepare(model, t, q, joint_names, record_hz, settle_s, b, commands=False)
              for (t, q), b in zip(performances, bases, strict=True)]
     if not plans:

@@ -40,6 +40,7 @@ import numpy as np
 
 from .baum_welch import fit_left_to_right
 from .config import EMISSION_FLOOR, TRANSITION_FLOOR, ImitatorConfig, validated
+from .errors import ConfigError
 from .ties import LOG_P_TIE, first_max
 
 __all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch", "decode_many", "expected_elements",
@@ -269,9 +270,9 @@ class MotionSymbol:
         c = validated(n_states=n_states, n_levels=n_levels, emission_floor=emission_floor,
                       transition_floor=transition_floor, random_state=random_state)
         if isinstance(n_iter, bool) or not isinstance(n_iter, int) or n_iter < 1:
-            raise ValueError(f"n_iter (Baum-Welch iterations) must be an integer >= 1, got {n_iter!r}")
+            raise ConfigError(f"n_iter (Baum-Welch iterations) must be an integer >= 1, got {n_iter!r}")
         if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol >= 0):
-            raise ValueError(f"tol (Baum-Welch tolerance) must be a finite number >= 0, got {tol!r}")
+            raise ConfigError(f"tol (Baum-Welch tolerance) must be a finite number >= 0, got {tol!r}")
         self.n_states = c.n_states
         self.n_levels = c.n_levels
         self.emission_floor = c.emission_floor
@@ -324,7 +325,7 @@ class MotionSymbol:
         return self
 
     def soften(self, obs, weights) -> MotionSymbol:
-        """One soft M-step of the emissions after Baum-Welch (issue 17's emission model).
+        """One soft M-step of the emissions after Baum-Welch (the soft emission model).
 
         Each state's emissions become the soft elements of the frames it holds, weighted by the
         state posteriors γ_t(k) under the fitted λ: b_k(u) = Σ_t γ_t(k) w_t(u) / Σ_t γ_t(k), then the
@@ -362,7 +363,7 @@ class MotionSymbol:
         global _said_degenerate
         N = self.n_states
         if len(o) < N:
-            raise ValueError(f"a left-to-right HMM with N = {N} states needs at least {N} frames, got {len(o)}")
+            raise ConfigError(f"a left-to-right HMM with N = {N} states needs at least {N} frames, got {len(o)}")
         free = (N - 1) + N * (self.n_levels - 1)
         if len(o) < free and not _said_degenerate:
             _said_degenerate = True
@@ -386,7 +387,7 @@ class MotionSymbol:
     def _check_obs(self, obs) -> np.ndarray:
         o = np.asarray(obs)
         if o.ndim != 1:
-            raise ValueError(f"a motion element vector is 1-D (T,), got shape {o.shape}")
+            raise ConfigError(f"a motion element vector is 1-D (T,), got shape {o.shape}")
         return _check_obs_batch(o[None], np.array([self.n_levels]))[0]
 
     def _fitted(self):
@@ -463,7 +464,7 @@ class MotionSymbol:
         s.n_frames_ = int(arrays["n_frames"])
         s.converged_ = True
         if s.transmat_.shape != (s.n_states, s.n_states) or s.emissionprob_.shape != (s.n_states, s.n_levels):
-            raise ValueError("stored HMM arrays do not match n_states / n_levels")
+            raise ConfigError("stored HMM arrays do not match n_states / n_levels")
         return s
 
 
@@ -483,7 +484,7 @@ def decode_many(symbols, obs, *, complete_pass: bool = False):
     symbols = list(symbols)
     o = np.asarray(obs)
     if o.ndim != 2 or len(o) != len(symbols):
-        raise ValueError(f"decode_many needs one sequence per symbol: {len(symbols)} symbols, obs shape {o.shape}")
+        raise ConfigError(f"decode_many needs one sequence per symbol: {len(symbols)} symbols, obs shape {o.shape}")
     if not symbols:
         return np.zeros(0), np.zeros((0, o.shape[1]), dtype=np.int64)
     o = _check_obs_batch(o, np.array([s.n_levels for s in symbols]))
@@ -494,16 +495,16 @@ def decode_many(symbols, obs, *, complete_pass: bool = False):
 def _check_obs_batch(o, n_levels) -> np.ndarray:
     """:meth:`MotionSymbol._check_obs` of every row of ``o`` (B, T) at once, row b against ``n_levels[b]``."""
     if o.size == 0:
-        raise ValueError("empty motion element vector")
+        raise ConfigError("empty motion element vector")
     if not np.issubdtype(o.dtype, np.integer):
         if not np.all(np.isfinite(o)) or np.any(o != np.round(o)):
-            raise ValueError("motion elements must be integer symbols")
+            raise ConfigError("motion elements must be integer symbols")
     o = o.astype(np.int64)
     lo, hi = o.min(axis=1), o.max(axis=1)
     bad = np.flatnonzero((lo < 0) | (hi >= n_levels))
     if bad.size:
         b = bad[0]
-        raise ValueError(f"motion elements must be in 0 … {n_levels[b] - 1}, got {lo[b]} … {hi[b]}")
+        raise ConfigError(f"motion elements must be in 0 … {n_levels[b] - 1}, got {lo[b]} … {hi[b]}")
     return o
 
 
@@ -599,7 +600,7 @@ def soften_many(symbols, obs, weights) -> list:
     for s, o, w in zip(symbols, seqs, weights, strict=True):
         w = np.asarray(w, dtype=float)
         if w.shape != (len(o), s.n_levels) or not np.all(np.isfinite(w)) or np.any(w < 0):
-            raise ValueError(f"weights must be finite, >= 0 and of shape ({len(o)}, {s.n_levels}), "
+            raise ConfigError(f"weights must be finite, >= 0 and of shape ({len(o)}, {s.n_levels}), "
                              f"got shape {w.shape}")
         ws.append(w)
     gammas = posteriors(symbols, seqs)
@@ -669,9 +670,9 @@ def fit_symbols(symbols, obs, *, backend: str | None = None) -> list:
     symbols = list(symbols)
     backend = FIT_BACKEND if backend is None else backend
     if backend not in FIT_BACKENDS:
-        raise ValueError(f"backend must be one of {FIT_BACKENDS}, got {backend!r}")
+        raise ConfigError(f"backend must be one of {FIT_BACKENDS}, got {backend!r}")
     if len(obs) != len(symbols):
-        raise ValueError(f"fit_symbols needs one sequence per symbol: {len(symbols)} symbols, {len(obs)} sequences")
+        raise ConfigError(f"fit_symbols needs one sequence per symbol: {len(symbols)} symbols, {len(obs)} sequences")
     seqs = [s._check_obs(o) for s, o in zip(symbols, obs, strict=True)]
     for s, o in zip(symbols, seqs, strict=True):
         s._check_length(o)

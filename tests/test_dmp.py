@@ -139,7 +139,7 @@ def test_substeps_converge():
 
 
 def test_phase_shift_reads_the_limit_cycle_later():
-    """t0 (issue 17's phase alignment): a rollout of ξ with t0 = s shows the unshifted rollout at t + s,
+    """t0 (the phase alignment): a rollout of ξ with t0 = s shows the unshifted rollout at t + s,
     with a constant or a per-frame Y_m; it survives to_arrays/from_arrays, and files without it read as 0."""
     from imitlab.dmp import PrimitiveData, fit_primitives, rollout
     dt = 0.02

@@ -158,7 +158,7 @@ def test_fig7_bound_physics_and_paper_agreement_with_the_defaults(T2):
     from imitlab.paper import FIG7_MAX_MODIFIED_DEG, TABLE2
     mods = [f for f in T2["fig7"] if f["modified"]]
     assert mods and max(f["error_deg"] for f in mods) <= FIG7_MAX_MODIFIED_DEG
-    # issue 17: the reuses are similar motions that need real modification, not copies
+    # the reuses are similar motions that need real modification, not copies
     assert len(mods) >= 8, [f["decision"] for f in mods]
     assert (np.median([f["error_deg"] for f in mods]) >= 2 * np.median([f["learned_error_deg"] for f in mods])), \
         [(f["motion"], f["joint"], f["error_deg"], f["learned_error_deg"]) for f in mods]
@@ -229,7 +229,7 @@ def test_verified_reuse_relearns_by_error_until_the_motion_stands(M, monkeypatch
 
 
 def hook_variant(m, k=1.0, amp=1.0):
-    """The variant exactly as issue 17 measures it (k: duration factor, amp about each joint's mean)."""
+    """The variant exactly as the reuse variants measure it (k: duration factor, amp about each joint's mean)."""
     from imitlab.motion import Motion
     t2 = np.arange(int(round(len(m.t) * k))) / m.rate_hz
     q2 = np.column_stack([np.interp(t2 / k, m.t - m.t[0], m.q[:, j]) for j in range(m.q.shape[1])])

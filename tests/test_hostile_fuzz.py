@@ -252,7 +252,7 @@ BVH_LINES = ["HIERARCHY", "ROOT Hips", "{", "OFFSET 0 0 0", "CHANNELS 6 Xpositio
 BVH_BAD = ["", "{", "}", "CHANNELS 99 X", "CHANNELS 3 Qrotation Yrotation Xrotation", "OFFSET a b c", "Frames: -1",
            "Frames: 10", "Frame Time: 0", "Frame Time: nan", "0 1", "1e400 0 0 0 0 0 0 0 0", "JOINT", "End Site",
            "ROOT", "MOTION", "nan nan nan nan nan nan nan nan nan", "\x00", "Frames: 99999999999",
-           # issue 21: wrong and huge frame counts, frame times the filter cannot serve, values out of range
+           # wrong and huge frame counts, frame times the filter cannot serve, values out of range
            "Frames: 0", "Frames: -5", "Frames: 10000000000", "Frames: 1", "Frames: 3", "Frame Time: 1e-300",
            "Frame Time: 1", "Frame Time: 1e300", "Frame Time: -0.01", "0 10 0 0 0 0 0 0 1e308",
            "0 10 0 0 0 0 0 0 -1e7", "0 10 0 inf 0 0 0 0 0", "0 10 0 0 0 0 0 0 30 0", "OFFSET 0 0 0",

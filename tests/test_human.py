@@ -11,7 +11,7 @@ from imitlab.course.nb10 import check_knee_angle, check_period
 from imitlab.imitator import Imitator
 
 LEGS = ("l_hip_pitch", "l_knee", "r_hip_pitch", "r_knee")
-# One recognition model for every instructor (issue 17): the Imitator's defaults, as for the robot.
+# One recognition model for every instructor: the Imitator's defaults, as for the robot.
 
 
 @pytest.fixture(scope="module")

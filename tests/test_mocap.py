@@ -366,7 +366,7 @@ def test_synthetic_bvh_reads_and_retargets(tmp_path):
     assert np.ptp(roll) > 120 and r.report["bent_against"]["l_knee"] == 0.0
 
 
-# -- issue 18: any BVH skeleton, through skeleton maps ---------------------------------------------
+# -- any BVH skeleton, through skeleton maps ------------------------------------------------------
 def _mixamo_name(n):
     """CMU's BVH joint names as Mixamo's (mixamorig:Spine2 is CMU's Spine1), in odd capitalisation."""
     n = {"LowerBack": "Spine", "Spine": "Spine1", "Spine1": "Spine2"}.get(n, n)

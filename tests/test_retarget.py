@@ -217,7 +217,7 @@ def test_report_lists_clipping_speed_and_trunk(cmu):
     assert rep["max_jump_deg"] == pytest.approx(np.abs(np.diff(rets["13_29"].q, axis=0)).max())
 
 
-# -- issue 21: the knee that bent the wrong way ---------------------------------------------------
+# -- the knee that bent the wrong way ------------------------------------------------------------
 def _flexion(r, side):
     """The robot's knee flexion (deg, positive bends like a person's knee) from the joint value."""
     k = JOINT_NAMES.index(f"{side}_knee")
@@ -313,7 +313,7 @@ def test_sitting_down_keeps_the_knees_bending_the_persons_way(shared, tmp_path, 
     assert rep["bent_against"]["l_knee"] == rep["bent_against"]["r_knee"] == 0.0 and rep["skeleton_map"] == "cmu_bvh"
 
 
-# -- issue 18: segments that hold enough motion import -----------------------------------------------
+# -- segments that hold enough motion import --------------------------------------------------------
 def _arm_clip(period, seconds, shape=None):
     def arm(t):
         a = np.radians(60 + 40 * np.sin(2 * np.pi * t / period)) if shape is None else np.radians(shape(t))

@@ -8,6 +8,7 @@ import html
 
 import numpy as np
 
+from ..errors import ConfigError
 from .feedback import Feedback, call, no, num, ok, vec
 from .mode import fast_mode
 
@@ -139,7 +140,7 @@ def upload_panel(player, kb, offset, table=None):
         try:
             res = imitate_video(path, knowledge=(copy.deepcopy(kb[0]), kb[1]), thumbnails=THUMBNAIL_PX)
         except ImitlabError as exc:
-            raise ValueError(" ".join(str(exc).split())) from None
+            raise ConfigError(" ".join(str(exc).split())) from None
         if hasattr(player, "add"):
             for name, seg in player_segments(res, offset, label=path.stem).items():
                 player.add(name, seg)

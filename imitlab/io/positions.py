@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import DataError
 from .mocap import ROLES, MocapClip
 
 __all__ = ["POINTS", "LIMBS", "person_frame", "clip_from_positions", "limb_directions", "limb_errors_deg"]
@@ -108,10 +109,10 @@ def _smallest_rotation(a, b):
 def _check_points(points):
     missing = [k for k in POINTS if k not in points]
     if missing:
-        raise ValueError(f"positions lack the points {missing}; a position format gives {list(POINTS)}")
+        raise DataError(f"positions lack the points {missing}; a position format gives {list(POINTS)}")
     shapes = {np.shape(points[k]) for k in POINTS}
     if len(shapes) != 1 or len(next(iter(shapes))) != 2 or next(iter(shapes))[1] != 3:
-        raise ValueError(f"every point needs the same (T, 3) array of positions, got shapes {sorted(shapes)}")
+        raise DataError(f"every point needs the same (T, 3) array of positions, got shapes {sorted(shapes)}")
 
 
 def clip_from_positions(points, rate_hz: float, *, name: str, source: str, frame=None, grounded: bool = False

@@ -28,6 +28,8 @@ import tornado.websocket
 import zmq
 from meshcat.servers import zmqserver
 
+from ..errors import ConfigError
+
 HOST = "127.0.0.1"
 #: Most bytes the server writes to its log; later output is dropped.
 LOG_LIMIT = 4 * 1024 * 1024
@@ -65,7 +67,7 @@ class _CappedWriter:
 class _LoopbackApplication(tornado.web.Application):
     def listen(self, port, address=HOST, **kwargs):  # noqa: D102 - tornado signature
         if address not in (HOST, "localhost"):
-            raise ValueError(f"imitlab's meshcat server binds {HOST} only, not {address!r}")
+            raise ConfigError(f"imitlab's meshcat server binds {HOST} only, not {address!r}")
         return super().listen(port, address=HOST, **kwargs)
 
 

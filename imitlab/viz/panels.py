@@ -15,6 +15,7 @@ import numpy as np
 from IPython.display import HTML, clear_output, display
 
 from ..elements import element_angles, quantise, quantised_angles
+from ..errors import ConfigError
 from ..joints import JOINT_LIMITS_DEG, JOINT_NAMES
 from ..paper import MOTIONS
 from .widgets import guarded, show_error, show_ok
@@ -65,7 +66,7 @@ class MotionBrowser(_Panel):
     def __init__(self, motions: dict, viewer=None):
         super().__init__()
         if not motions:
-            raise ValueError("MotionBrowser needs at least one motion")
+            raise ConfigError("MotionBrowser needs at least one motion")
         self.motions = motions
         self.viewer = viewer
         self.choice = W.Dropdown(options=list(motions), description="motion")
@@ -111,7 +112,7 @@ class MotionBrowser(_Panel):
         """The pose (joint → degrees) of a motion at time t, sent to the viewer."""
         m = self.motions[name]
         if not (m.t[0] - 1e-9 <= t <= m.t[-1] + 1e-9):
-            raise ValueError(f"t = {t:.2f} s is outside {name}'s {m.t[0]:.2f}…{m.t[-1]:.2f} s")
+            raise ConfigError(f"t = {t:.2f} s is outside {name}'s {m.t[0]:.2f}…{m.t[-1]:.2f} s")
         pose = {j: float(np.interp(t, m.t, m.column(j))) for j in m.joint_names}
         if self.viewer is not None:
             self.viewer.set_pose(pose)
@@ -273,9 +274,9 @@ class RecognitionPanel(_Panel):
     def update(self, threshold):
         from ..experiments import decisions_at
         if not np.isfinite(threshold):
-            raise ValueError("Th must be a finite number")
+            raise ConfigError("Th must be a finite number")
         if threshold < self.pieces_min:
-            raise ValueError(f"Th = {threshold:g} is below {self.pieces_min:g}, the lowest threshold the "
+            raise ConfigError(f"Th = {threshold:g} is below {self.pieces_min:g}, the lowest threshold the "
                              "precomputed modifications cover")
         d = decisions_at(self.pieces, self.order, threshold)
         show_ok(self.status, f"Th = {threshold:g}: total learning cost {d['total_cost']} "
@@ -331,11 +332,11 @@ class LiveParametersPanel(_Panel):
         from ..imitator import n_observed
         from ..paper import TABLE2_COST
         if not np.isfinite(threshold):
-            raise ValueError("Th must be a finite number")
+            raise ConfigError("Th must be a finite number")
         cfg = self.config.replace(n_states=int(n_states), n_levels=int(n_levels))
         shortest = min(n_observed(m, cfg) for m in self.motions.values())
         if n_states > shortest:
-            raise ValueError(f"N = {n_states} states is more than the {shortest} frames of the shortest motion "
+            raise ConfigError(f"N = {n_states} states is more than the {shortest} frames of the shortest motion "
                              f"at {cfg.obs_rate_hz:g} Hz")
         r = recompute(self.motions, cfg, threshold=threshold, min_threshold=self.TH_RANGE[0], cache=self.cache)
         t2, t3, orders, sec = r["table2"], r["table3"], r["orders"], r["seconds"]
@@ -390,7 +391,7 @@ class DMPPanel(_Panel):
         from ..dmp import fit_primitives, rollout
         from ..motion import Motion
         if tau_scale <= 0:
-            raise ValueError("τ must be positive")
+            raise ConfigError("τ must be positive")
         m = self.motion
         dt = 1.0 / m.rate_hz
         y = m.column(joint)
@@ -456,7 +457,7 @@ class ExperimentPanel(_Panel):
         cfg = ImitatorConfig.make(self.config, n_states=n_states, n_levels=n_levels, threshold=threshold)
         shortest = min(n_observed(m, cfg) for m in self.motions.values())
         if n_states > shortest:
-            raise ValueError(f"N = {n_states} states is more than the {shortest} frames of the shortest motion "
+            raise ConfigError(f"N = {n_states} states is more than the {shortest} frames of the shortest motion "
                              f"at {cfg.obs_rate_hz:g} Hz")
         t0 = time.perf_counter()
         t = table2(self.motions, self.order, cfg)
@@ -517,7 +518,7 @@ class ModifyPanel(_Panel):
         from ..imitator import familiarity, judge
 
         if source == target:
-            raise ValueError(f"pick two different motions (both are {source})")
+            raise ConfigError(f"pick two different motions (both are {source})")
         if joint not in self.motions[target].joint_names:
             raise KeyError(f"{target} has no joint {joint!r}")
         cfg = self.config

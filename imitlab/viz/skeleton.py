@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import meshcat.geometry as g
 import numpy as np
 
+from ..errors import ConfigError
 from ..joints import JOINT_NAMES
 from .widgets import FramePlayer, show_ok
 
@@ -98,7 +99,7 @@ class SkeletonView:
     def set_data(self, starts, ends) -> None:
         self.starts, self.ends = np.asarray(starts, float), np.asarray(ends, float)
         if self.starts.shape != self.ends.shape or self.starts.ndim != 3:
-            raise ValueError(f"starts and ends must be (T, B, 3), got {self.starts.shape}, {self.ends.shape}")
+            raise ConfigError(f"starts and ends must be (T, B, 3), got {self.starts.shape}, {self.ends.shape}")
 
     @property
     def n_frames(self) -> int:

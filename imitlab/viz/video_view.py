@@ -17,6 +17,7 @@ from pathlib import Path
 import ipywidgets as W
 import numpy as np
 
+from ..errors import ConfigError
 from ..joints import JOINT_NAMES
 from .widgets import FramePlayer, guarded, show_error, show_ok
 
@@ -58,7 +59,7 @@ class VideoPlayer(FramePlayer):
     def load(self, segment) -> int:
         motion, starts, ends, frames = segment
         if not (len(motion) == len(starts) == len(ends) == len(frames)):
-            raise ValueError(f"{len(motion)} robot frames, {len(starts)} skeleton frames and {len(frames)} video "
+            raise ConfigError(f"{len(motion)} robot frames, {len(starts)} skeleton frames and {len(frames)} video "
                              "frames: one of each per robot frame")
         if self.skeleton is not None:
             self.skeleton.set_data(starts, ends)
@@ -108,7 +109,7 @@ class UploadPanel:
         """Save an upload and run the callback; the message (or the error) goes to the status line."""
         data = bytes(content)
         if len(data) > self.max_bytes:
-            raise ValueError(f"{name}: {len(data)} bytes: larger than the {self.max_bytes} a motion file may have")
+            raise ConfigError(f"{name}: {len(data)} bytes: larger than the {self.max_bytes} a motion file may have")
         safe = re.sub(r"[^A-Za-z0-9_.-]", "_", Path(str(name)).name) or "clip"
         path = Path(self._dir.name) / safe
         path.write_bytes(data)

@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 from meshcat.animation import Animation
 
+from ..errors import ConfigError
 from ..joints import JOINT_NAMES
 from ..robot import hinge_qpos_adr, load_model, pose_vector, to_mujoco
 from .server import MeshcatServer
@@ -128,9 +129,9 @@ class RobotViewer:
             robots = (robots,)
         robots = tuple(robots)
         if not robots or len(set(robots)) != len(robots):
-            raise ValueError(f"robots must be distinct names, got {robots!r}")
+            raise ConfigError(f"robots must be distinct names, got {robots!r}")
         if layout not in ("side", "overlay"):
-            raise ValueError(f"layout must be 'side' or 'overlay', got {layout!r}")
+            raise ConfigError(f"layout must be 'side' or 'overlay', got {layout!r}")
         self.robots = robots
         self.layout = layout
         self.static = (os.environ.get("IMITLAB_VIEWER_STATIC", "") not in ("", "0")) if static is None else static
@@ -277,7 +278,7 @@ class RobotViewer:
         robot = self._robot(robot)
         q = pose_vector(pose) if isinstance(pose, dict) else np.asarray(pose, dtype=float)
         if q.shape != (len(JOINT_NAMES),) or not np.all(np.isfinite(q)):
-            raise ValueError(f"a pose needs {len(JOINT_NAMES)} finite angles, got shape {q.shape}")
+            raise ConfigError(f"a pose needs {len(JOINT_NAMES)} finite angles, got shape {q.shape}")
         for name, T in zip(self._bodies, self._frames(q, robot, base), strict=False):
             self.vis[f"/imitlab/{robot}/{name}"].set_transform(T)
 
@@ -306,7 +307,7 @@ class RobotViewer:
         self._check_open()
         motions = motion if isinstance(motion, dict) else {self._robot(robot): motion}
         if fps <= 0:
-            raise ValueError(f"fps must be positive, got {fps}")
+            raise ConfigError(f"fps must be positive, got {fps}")
         base = base or {}
         frames, n_frames, t0 = {}, None, None
         for r, m in motions.items():
@@ -321,7 +322,7 @@ class RobotViewer:
             if r in base:
                 b = np.asarray(base[r], dtype=float)
                 if b.shape != (len(t), 7):
-                    raise ValueError(f"base[{r!r}] needs shape ({len(t)}, 7), got {b.shape}")
+                    raise ConfigError(f"base[{r!r}] needs shape ({len(t)}, 7), got {b.shape}")
                 k = np.clip(np.searchsorted(t, tk), 0, len(t) - 1)
                 b = np.column_stack([*(np.interp(tk, t, b[:, i]) for i in range(3)), b[k, 3:]])
                 b[:, :2] -= b[0, :2]  # start in the robot's place in the scene; keep how it moves from there

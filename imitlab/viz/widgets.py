@@ -11,6 +11,7 @@ import math
 
 import ipywidgets as W
 
+from ..errors import ConfigError
 from ..joints import JOINT_LIMITS_DEG, JOINT_NAMES
 
 
@@ -31,10 +32,10 @@ def anchored_range(lo: float, hi: float, step: float) -> tuple[float, float]:
     callback.
     """
     if step <= 0:
-        raise ValueError(f"step must be positive, got {step}")
+        raise ConfigError(f"step must be positive, got {step}")
     a, b = math.ceil(lo / step - 1e-9) * step, math.floor(hi / step + 1e-9) * step
     if a > b:
-        raise ValueError(f"no multiple of {step} lies in [{lo}, {hi}]")
+        raise ConfigError(f"no multiple of {step} lies in [{lo}, {hi}]")
     return float(a), float(b)
 
 
@@ -109,7 +110,7 @@ class JointSliders:
             raise KeyError(f"unknown joint {joint!r}")
         lo, hi = JOINT_LIMITS_DEG[joint]
         if not (lo <= float(degrees) <= hi):
-            raise ValueError(f"{joint} = {degrees} deg is outside its range [{lo:.1f}, {hi:.1f}]")
+            raise ConfigError(f"{joint} = {degrees} deg is outside its range [{lo:.1f}, {hi:.1f}]")
         s = self.sliders[joint]
         if s.value != float(degrees):
             self._syncing = True
@@ -206,7 +207,7 @@ class FramePlayer:
 
     def __init__(self, segments: dict, *, kind: str = "segment", extra=(), fps: float = 25.0):
         if not segments:
-            raise ValueError(f"no {kind}s to play")
+            raise ConfigError(f"no {kind}s to play")
         self.segments, self.kind = segments, kind
         self.status = W.HTML()
         first = next(iter(segments))

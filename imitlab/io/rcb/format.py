@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import FormatError
+from ...errors import ConfigError, FormatError
 from ...joints import JOINT_NAMES, limit_arrays
 from ...motion import MAX_DURATION_S, MAX_FRAMES, Motion, MotionFormatError
 
@@ -119,7 +119,7 @@ def _to_int(text: str) -> int:
     """A plain ASCII integer; ``int`` would also take ``1_0`` and full-width digits."""
     s = text.strip(" \t")
     if not _INT.fullmatch(s):
-        raise ValueError(text)
+        raise ConfigError(text)
     return int(s)
 
 
@@ -311,19 +311,19 @@ def _check_options(rate_hz, button, button_hold_s, ad, max_duration_s):
         return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool) and math.isfinite(x)
 
     if not (finite(rate_hz) and 0 < rate_hz <= MAX_RATE_HZ):
-        raise ValueError(f"rate_hz must be a number in (0, {MAX_RATE_HZ:g}] Hz, got {rate_hz!r}")
+        raise ConfigError(f"rate_hz must be a number in (0, {MAX_RATE_HZ:g}] Hz, got {rate_hz!r}")
     if not (finite(button_hold_s) and button_hold_s >= 0):
-        raise ValueError(f"button_hold_s must be a number >= 0 s, got {button_hold_s!r}")
+        raise ConfigError(f"button_hold_s must be a number >= 0 s, got {button_hold_s!r}")
     if not (finite(max_duration_s) and 0 < max_duration_s <= MAX_DURATION_S):
-        raise ValueError(f"max_duration_s must be a number in (0, {MAX_DURATION_S:g}] s, got {max_duration_s!r}")
+        raise ConfigError(f"max_duration_s must be a number in (0, {MAX_DURATION_S:g}] s, got {max_duration_s!r}")
     if button is not None and not (isinstance(button, (int, np.integer)) and 0 <= button <= 65535):
-        raise ValueError(f"button must be a button code in 0…65535, got {button!r}")
+        raise ConfigError(f"button must be a button code in 0…65535, got {button!r}")
     try:
         ok = len(ad) == 3 and all(finite(x) for x in ad)
     except TypeError:
         ok = False
     if not ok:
-        raise ValueError(f"ad must be three numbers (AD1, AD2, AD3), got {ad!r}")
+        raise ConfigError(f"ad must be three numbers (AD1, AD2, AD3), got {ad!r}")
 
 
 def _sample(frames, rate_hz, name, path, clip):

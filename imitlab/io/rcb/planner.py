@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...errors import ConfigError
 from ...joints import JOINT_NAMES, limit_arrays
 from ...motion import Motion
 from ...paths import write_atomic
@@ -121,11 +122,11 @@ def plan_rcb(motion: Motion, *, tol_deg: float = 1.0, name: str | None = None, c
         ``tol_deg`` not a finite positive number, or a motion shorter than one tick.
     """
     if not (isinstance(tol_deg, (int, float, np.floating)) and math.isfinite(tol_deg) and tol_deg > 0):
-        raise ValueError(f"tol_deg must be a finite number > 0 degrees, got {tol_deg!r}")
+        raise ConfigError(f"tol_deg must be a finite number > 0 degrees, got {tol_deg!r}")
     if not (isinstance(ctrl, (int, np.integer)) and 0 <= ctrl <= 65535):
-        raise ValueError(f"ctrl must be a button code in 0…65535, got {ctrl!r}")
+        raise ConfigError(f"ctrl must be a button code in 0…65535, got {ctrl!r}")
     if motion.duration < TICK_S:
-        raise ValueError(f"motion {motion.name!r} lasts {motion.duration:.3g} s, less than one "
+        raise ConfigError(f"motion {motion.name!r} lasts {motion.duration:.3g} s, less than one "
                          f"{TICK_S * 1000:.0f} ms RCB step")
     present = np.array([n in motion.joint_names for n in JOINT_NAMES])
     lo, hi = limit_arrays(JOINT_NAMES)
@@ -509,5 +510,5 @@ def export_rcb(motion: Motion, path, **kw) -> tuple[Path, RCBExport]:
     try:
         data = plan.text.encode("cp932")
     except UnicodeEncodeError:
-        raise ValueError(f"the motion name {name!r} cannot be written in Shift-JIS") from None
+        raise ConfigError(f"the motion name {name!r} cannot be written in Shift-JIS") from None
     return write_atomic(path, data), plan
