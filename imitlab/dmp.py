@@ -43,7 +43,8 @@ import numpy as np
 from .config import N_KERNELS as DEFAULT_N_KERNELS
 from .errors import ConfigError
 
-__all__ = ["PrimitiveData", "RhythmicDMP", "kernel_centres", "kernel_width", "fit_primitives", "rollout",
+__all__ = ["PrimitiveData", "RhythmicDMP", "canonical_system", "forcing_term", "transformation_system",
+           "kernel_centres", "kernel_width", "fit_primitives", "rollout",
            "sample_periodic", "period_table", "N_DENSE", "ALPHA_Z", "BETA_Z", "DEFAULT_N_KERNELS"]
 
 #: α_z of eq. 4 (1/s, scaled by τ).
@@ -53,6 +54,31 @@ BETA_Z = ALPHA_Z / 4.0
 #: Integration steps per output frame in :func:`rollout`: f is held first-order between
 #: substeps, so the rollout follows the continuous system more closely (see :func:`rollout`).
 SUBSTEPS = 2
+
+
+# -- the equations, as written (the rollout below integrates them in closed form, batched) ------------
+def canonical_system(t, tau: float, r0: float = 1.0):
+    """Eq. 3, τ φ' = 1 and τ r' = −μ (r − r0), started on the limit cycle (r(0) = r0): ``(φ(t), r(t))``
+    = (t / τ, r0) for times ``t`` (so μ never acts)."""
+    t = np.asarray(t, dtype=float)
+    return t / float(tau), np.full(t.shape, float(r0))
+
+
+def forcing_term(phi, r, weights) -> np.ndarray:
+    """Eq. 5, f(ṽ, φ) = Σ_i ψ_i w_iᵀ ṽ / Σ_i ψ_i with ṽ = [r cos φ, r sin φ] and von Mises kernels
+    ψ_i = exp(h (cos(φ − c_i) − 1)), for phases ``phi`` (T,) and amplitudes ``r`` (T,); ``weights`` (N, 2)."""
+    phi = np.asarray(phi, dtype=float)
+    W = np.asarray(weights, dtype=float)
+    psi = _kernels(phi, len(W))  # (T, N)
+    v = np.asarray(r, dtype=float)[:, None] * np.stack([np.cos(phi), np.sin(phi)], axis=1)  # (T, 2)
+    return (psi * (v @ W.T)).sum(axis=1) / psi.sum(axis=1)
+
+
+def transformation_system(y, z, f, y_m, tau: float, alpha_z: float = None, beta_z: float = None):
+    """Eq. 4, τ z' = α_z (β_z (y_m − y) − z) and τ y' = z + f: ``(y', z')``."""
+    a = ALPHA_Z if alpha_z is None else alpha_z
+    b = BETA_Z if beta_z is None else beta_z
+    return (z + f) / tau, a * (b * (y_m - y) - z) / tau
 
 
 def kernel_centres(n_kernels: int) -> np.ndarray:

@@ -245,3 +245,26 @@ def test_sample_periodic_is_np_interp_with_a_period():
     X = rng.uniform(-3, 8, (50, 4))  # each column its own times
     want = np.column_stack([np.interp(X[:, g], grid, v[:, g], period=period) for g in range(4)])
     np.testing.assert_allclose(sample_periodic(v, period, X), want, atol=1e-12)
+
+
+def test_the_rollout_integrates_eq_3_to_5_as_written():
+    """The equations as written (canonical_system, forcing_term, transformation_system), integrated
+    with small Euler steps, give the rollout's trajectory: the closed-form, batched rollout is eq. 3–5."""
+    from imitlab.dmp import canonical_system, fit_primitives, forcing_term, rollout, transformation_system
+
+    T, dt = 282, 0.02
+    u = np.arange(T) / T
+    y = 30 * np.sin(2 * np.pi * u) + 10 * np.cos(6 * np.pi * u) + 5
+    xi = fit_primitives(y[:, None], dt, 100)[0]
+    fine = 40
+    h = dt / fine
+    t = np.arange((T - 1) * fine + 1) * h
+    phi, r = canonical_system(t, xi.tau, xi.r0)
+    assert np.allclose(r, xi.r0) and np.allclose(np.diff(phi), h / xi.tau)
+    f = forcing_term(phi, r, xi.weights)
+    yy, zz = np.empty(len(t)), np.empty(len(t))
+    yy[0], zz[0] = xi.y0, xi.z0
+    for k in range(len(t) - 1):
+        dy, dz = transformation_system(yy[k], zz[k], f[k], xi.y_m, xi.tau, xi.alpha_z, xi.beta_z)
+        yy[k + 1], zz[k + 1] = yy[k] + h * dy, zz[k] + h * dz
+    np.testing.assert_allclose(yy[::fine], rollout([xi], T, dt)[:, 0], atol=0.05)
