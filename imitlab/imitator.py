@@ -608,13 +608,12 @@ class Imitator:
         """Imitate several instructed motions one after another, the knowledge growing between them:
         what :meth:`imitate` of each in turn gives, to the bit, with the work of all of them batched.
 
-        Without verified reuse a joint's decision depends only on its scores (eq. 8 and Th), so the
-        decisions of every motion are taken first, in order, from one batched Viterbi of every joint
-        under every λ it may know by then (the knowledge's and those the earlier motions learn); then
-        every familiar joint of every motion is modified in one :func:`modify_many` per observation
-        length and rolled out in one :func:`~imitlab.dmp.rollout` per frame rate, and the knowledge
-        is updated motion by motion.  With ``config.verify`` (the decision needs the modified error)
-        the motions are taken one at a time.
+        Fig. 2, box by box: observe every motion (eq. 7); recognise every joint under every λ it may know
+        by then (eq. 8: the knowledge's, and those the earlier motions learn, in one batched Viterbi);
+        decide, motion by motion (Th, and beyond the paper the shape check and the check of the modified
+        error); learn every joint to learn in one batch (eq. 3–6); modify every familiar joint (eq.
+        10–14); store DB_K and DB_M (eq. 9, 15).  Where a decision needs a motion's own modifications
+        (the check) or alignments, the motions are taken one at a time.
 
         Parameters
         ----------
@@ -629,6 +628,22 @@ class Imitator:
         list of ImitationResult, in order.
         """
         c = self.config
+        motions, names, learn = self._arguments(motions, names, learn)
+        if (c.verify or aligns(c)) and len(motions) > 1:  # decisions that need this motion's own work first
+            return [self.imitate_many([m], [n], learn=[f])[0] for m, n, f in zip(motions, names, learn, strict=True)]
+        run = self._observe_all(motions, names, learn)  # eq. 7, ξ_A of every joint, λ the earlier ones may learn
+        self._recognise_all(run)  # eq. 8: every joint of every motion under every λ it may know
+        for k in range(len(motions)):
+            self._decide(run, k)  # eq. 8 and Th (and the shape check, the check): learn or modify
+        self._learning_part(run)  # eq. 3–6 and 9's λ_A: every joint to learn, one batch
+        if not c.verify:  # eq. 10–14: every familiar joint of every motion, modified and rolled out together
+            run.modified.update(self._modify_and_roll_out(
+                [(k, *f) for k, (_, fam) in enumerate(run.plans) for f in fam], motions, run.observed, run.scored,
+                run.entries, run.learned_label, run.aligned))
+        return [self._store(run, k) for k in range(len(motions))]  # DB_K and DB_M (eq. 9, 15)
+
+    def _arguments(self, motions, names, learn):
+        """``imitate_many``'s arguments, checked: (motions, names, forced joints per motion)."""
         motions = [self._check_motion(m) for m in motions]
         names = list(names) if names is not None else [None] * len(motions)
         if len(names) != len(motions):
@@ -641,125 +656,130 @@ class Imitator:
             unknown = forced - set(m.joint_names)
             if unknown:
                 raise ConfigError(f"learn= names joints the motion does not have: {sorted(unknown)}")
-        if (c.verify or aligns(c)) and len(motions) > 1:  # decisions that need this motion's own work first
-            return [self.imitate_many([m], [n], learn=[f])[0] for m, n, f in zip(motions, names, learn, strict=True)]
-        n_m = len(motions)
+        return motions, names, learn
+
+    def _observe_all(self, motions, names, learn) -> _Run:
+        """The observation of every motion (eq. 7), ξ_A of every joint (to learn, and for the learned error
+        of Fig. 7), and λ of every joint of the motions before the last (the later ones are scored under
+        them), in one batch."""
         observed = [self.observe(m) for m in motions]
         by_joint = [(np.ascontiguousarray(O.T), np.ascontiguousarray(pos.T)) for pos, O in observed]  # joint by joint
-        own = self.primitives(motions)  # ξ_A of every joint: to learn, and for the learned error (Fig. 7)
-        # λ that the earlier motions may learn, in one batch (the later ones are scored under them)
-        early = [(k, j) for k in range(n_m - 1) for j in range(len(motions[k].joint_names))]
+        early = [(k, j) for k in range(len(motions) - 1) for j in range(len(motions[k].joint_names))]
         lam = dict(zip(early, self._learn(early, by_joint, motions), strict=True))
-        # Recognition (eq. 7, 8): every joint of every motion under every λ it may know by then (the
-        # knowledge's, by label, and the earlier motions', by (x,): used if x learns that joint), one
-        # batched Viterbi per observation length
-        cand = {}
-        for k, m in enumerate(motions):
-            for j, joint in enumerate(m.joint_names):
-                cand[(k, j)] = [(lab, e.symbol) for lab, e in self.knowledge.db_k.get(joint, {}).items()] + \
-                    [((x,), lam[(x, motions[x].joint_names.index(joint))]) for x in range(k)
-                     if joint in motions[x].joint_names]
-        scored = {}
+        source = {joint: {lab: lab for lab in known} for joint, known in self.knowledge.db_k.items()}
+        return _Run(motions, names, learn, observed, by_joint, self.primitives(motions), lam, source)
+
+    def _recognise_all(self, run: _Run) -> None:
+        """Eq. 8's Viterbi of every joint of every motion under every λ it may know by then (the
+        knowledge's, by label, and the earlier motions', by (x,): used if x learns that joint), one batch
+        per observation length, from the better start (``cyclic_start``); fills ``run.scored``."""
+        c, motions, observed = self.config, run.motions, run.observed
         by_length: dict = {}
-        for k in range(n_m):
+        for k in range(len(motions)):
             by_length.setdefault(len(observed[k][1]), []).append(k)
         for ks in by_length.values():
-            rows = [(k, j, key, sym) for k in ks for j in range(len(motions[k].joint_names))
-                    for key, sym in cand[(k, j)]]
-            if rows:
-                obs = np.stack([observed[k][1][:, j] for k, j, _, _ in rows])
-                if c.cyclic_start or c.free_amplitude:  # (one motion at a time: every candidate is known)
-                    alt, lags, rescale = self._other_reading(rows, motions, observed)
-                    lp_all, paths_all, used = decode_best([r[3] for r in rows], obs, alt,
-                                                          complete_pass=c.complete_pass)
-                else:
-                    lp_all, paths_all = decode_many([r[3] for r in rows], obs, complete_pass=c.complete_pass)
-                    used, lags, rescale = np.zeros(len(rows), dtype=bool), np.zeros(len(rows), int), [None] * len(rows)
-                for i, ((k, j, key, _), lp, path) in enumerate(zip(rows, lp_all, paths_all, strict=True)):
-                    lag = int(lags[i]) if used[i] else 0
-                    # (log P, Q_A^recog in A's frame order, the start lag, the path as scored, λ's amplitude)
-                    scored[(k, j, key)] = (float(lp), np.roll(path, -lag) if lag else path, lag, path,
+            rows = [(k, j, key, sym) for k in ks for j, joint in enumerate(motions[k].joint_names)
+                    for key, sym in self._candidates(run, k, joint)]
+            if not rows:
+                continue
+            obs = np.stack([observed[k][1][:, j] for k, j, _, _ in rows])
+            if c.cyclic_start or c.free_amplitude:  # (one motion at a time: every candidate is known)
+                alt, lags, rescale = self._other_reading(rows, motions, observed)
+                lp_all, paths_all, used = decode_best([r[3] for r in rows], obs, alt, complete_pass=c.complete_pass)
+            else:
+                lp_all, paths_all = decode_many([r[3] for r in rows], obs, complete_pass=c.complete_pass)
+                used, lags, rescale = np.zeros(len(rows), dtype=bool), np.zeros(len(rows), int), [None] * len(rows)
+            for i, ((k, j, key, _), lp, path) in enumerate(zip(rows, lp_all, paths_all, strict=True)):
+                lag = int(lags[i]) if used[i] else 0
+                # (log P, Q_A^recog in A's frame order, the start lag, the path as scored, λ's amplitude)
+                run.scored[(k, j, key)] = (float(lp), np.roll(path, -lag) if lag else path, lag, path,
                                            rescale[i] if used[i] else None)
-        # The recognising part (eq. 8 and Th), motion by motion, with the labels the knowledge will give
-        source = {joint: {lab: lab for lab in known} for joint, known in self.knowledge.db_k.items()}
-        learned_label, entries, plans = {}, {}, []
-        modified, aligned = {}, {}
-        for k, m in enumerate(motions):
-            n_obs = len(observed[k][1])
-            judged, familiar_to = {}, []
-            known = [source.get(joint, {}) for joint in m.joint_names]
-            lls = [{lab: scored[(k, j, key)][0] for lab, key in kn.items()} for j, kn in enumerate(known)]
-            table = np.full((len(known), max([len(x) for x in lls] + [1])), -np.inf)  # every joint at once
-            for j, ll in enumerate(lls):
-                table[j, :len(ll)] = list(ll.values())
-            scores = familiarity(table, n_obs, c)
-            if aligns(c):  # the alignment on the angles of every λ that Th accepts: the shape check
-                checked = self._shape_check(k, m, known, lls, scores, observed, scored)
-            best, best_score, familiar = judge(scores, c)
-            for j, joint in enumerate(m.joint_names):
-                judged[joint] = (lls[j], float(best_score[j]) if lls[j] else None, bool(familiar[j]))
-                if familiar[j]:
-                    recog = list(lls[j])[int(best[j])]
-                    familiar_to.append((j, joint, recog, known[j][recog]))
-                if aligns(c):  # the phase map of λ_recog (or the shape of the best λ Th accepted)
-                    shown = [x for x in checked.get(j, []) if not familiar[j] or x[3] == recog]
-                    if shown:
-                        aligned[(k, j)] = shown[0]
-            if c.verify:  # the decision needs the modified errors: this motion's modifications first
-                modified.update(self._modify_and_roll_out([(k, *f) for f in familiar_to], motions, observed,
-                                                          scored, entries, learned_label, aligned))
-            learn_now = [j for j, joint in enumerate(m.joint_names)
-                         if decide(judged[joint][2], c, modified[(k, j)][4] if (k, j) in modified else np.nan,
-                                   joint in learn[k])]
-            for j in learn_now:
-                joint = m.joint_names[j]
-                label = _fresh_label(names[k], source.get(joint, {}))
-                source.setdefault(joint, {})[label] = (k,)
-                learned_label[(k, j)] = label
-            plans.append((judged, familiar_to))
-        # The learning part (eq. 9): λ_A of every joint learned (Baum-Welch and the emission model), one batch
-        todo = list(learned_label)
-        lam.update(zip(todo, self._learn(todo, by_joint, motions), strict=True))
+
+    def _candidates(self, run: _Run, k: int, joint: str) -> list:
+        """The (key, λ) a joint of motion ``k`` may be recognised under: the knowledge's, then the earlier
+        motions' (if they learn it)."""
+        motions = run.motions
+        return [(lab, e.symbol) for lab, e in self.knowledge.db_k.get(joint, {}).items()] + \
+            [((x,), run.lam[(x, motions[x].joint_names.index(joint))]) for x in range(k)
+             if joint in motions[x].joint_names]
+
+    def _decide(self, run: _Run, k: int) -> None:
+        """The recognising part's decision for every joint of motion ``k`` (eq. 8 and Th; beyond the paper
+        the shape check and the check of the modified error): which joints are learned, under which label."""
+        c, m = self.config, run.motions[k]
+        n_obs = len(run.observed[k][1])
+        judged, familiar_to = {}, []
+        known = [run.source.get(joint, {}) for joint in m.joint_names]
+        lls = [{lab: run.scored[(k, j, key)][0] for lab, key in kn.items()} for j, kn in enumerate(known)]
+        table = np.full((len(known), max([len(x) for x in lls] + [1])), -np.inf)  # every joint at once
+        for j, ll in enumerate(lls):
+            table[j, :len(ll)] = list(ll.values())
+        scores = familiarity(table, n_obs, c)
+        if aligns(c):  # the alignment on the angles of every λ that Th accepts: the shape check
+            checked = self._shape_check(k, m, known, lls, scores, run.observed, run.scored)
+        best, best_score, familiar = judge(scores, c)
+        for j, joint in enumerate(m.joint_names):
+            judged[joint] = (lls[j], float(best_score[j]) if lls[j] else None, bool(familiar[j]))
+            if familiar[j]:
+                recog = list(lls[j])[int(best[j])]
+                familiar_to.append((j, joint, recog, known[j][recog]))
+            if aligns(c):  # the phase map of λ_recog (or the shape of the best λ Th accepted)
+                shown = [x for x in checked.get(j, []) if not familiar[j] or x[3] == recog]
+                if shown:
+                    run.aligned[(k, j)] = shown[0]
+        if c.verify:  # the decision needs the modified errors: this motion's modifications first
+            run.modified.update(self._modify_and_roll_out([(k, *f) for f in familiar_to], run.motions, run.observed,
+                                                          run.scored, run.entries, run.learned_label, run.aligned))
+        for j, joint in enumerate(m.joint_names):
+            err = run.modified[(k, j)][4] if (k, j) in run.modified else np.nan
+            if decide(judged[joint][2], c, err, joint in run.learn[k]):
+                label = _fresh_label(run.names[k], run.source.get(joint, {}))
+                run.source.setdefault(joint, {})[label] = (k,)
+                run.learned_label[(k, j)] = label
+        run.plans.append((judged, familiar_to))
+
+    def _learning_part(self, run: _Run) -> None:
+        """The learning part's λ_A (Baum-Welch and the emission model) of every joint to learn, one batch,
+        with its ξ_A (eq. 3–6): ``run.entries``."""
+        todo = list(run.learned_label)
+        run.lam.update(zip(todo, self._learn(todo, run.by_joint, run.motions), strict=True))
         for k, j in todo:
-            entries[(k, j)] = LearnedMotion(lam[(k, j)], own[k][0][j], len(observed[k][1]),
-                                            observed[k][1][:, j].copy())
-        if not c.verify:  # every familiar joint of every motion: modified and rolled out together
-            modified.update(self._modify_and_roll_out([(k, *f) for k, (_, fam) in enumerate(plans) for f in fam],
-                                                      motions, observed, scored, entries, learned_label, aligned))
-        # The knowledge and the results, motion by motion
-        results = []
-        for k, m in enumerate(motions):
-            judged, _ = plans[k]
-            pos_obs, O = observed[k]
-            xis, own_traj = own[k]
-            learned_errs = motion_errors(m.q, own_traj)
-            out = {}
-            for j, joint in enumerate(m.joint_names):
-                lls, score, _ = judged[joint]
-                own_j = own_traj[:, j].copy()  # (the cached trajectory stays as it is)
-                learned_err = float(learned_errs[j])
-                steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
-                if (k, j) in aligned:
-                    steps.update({"shape_residual": aligned[(k, j)][1], "start_lag": aligned[(k, j)][2],
-                                  "shape_source": aligned[(k, j)][3]})
-                mod = modified.get((k, j))
-                if (k, j) in learned_label:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP
-                    label = learned_label[(k, j)]
-                    self.knowledge.learn(joint, label, entries[(k, j)])
-                    if mod:
-                        steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}
-                    out[joint] = JointResult(joint, Decision(True, label, label), lls, score, xis[j], own_j,
-                                             learned_err, learned_err, steps)
-                else:  # modifying part (eq. 15)
-                    recog, xi_mod, steps2, traj, err = mod
-                    steps.update(steps2)
-                    self.knowledge.add_modifying(ModifyingData(joint, recog, names[k], xi_mod))
-                    out[joint] = JointResult(joint, Decision(False, recog, names[k]), lls, score, xi_mod, traj,
-                                             err, learned_err, steps)
-            imit = Motion(f"{names[k]}_imitative", m.t, np.column_stack([out[j].trajectory for j in m.joint_names]),
-                          m.joint_names)
-            results.append(ImitationResult(names[k], out, m, imit))
-        return results
+            run.entries[(k, j)] = LearnedMotion(run.lam[(k, j)], run.own[k][0][j], len(run.observed[k][1]),
+                                                run.observed[k][1][:, j].copy())
+
+    def _store(self, run: _Run, k: int) -> ImitationResult:
+        """Motion ``k``'s knowledge (DB_K ∪= {(λ_A, ξ_A)}, eq. 9; DB_M ∪= {ξ_recog→A}, eq. 15) and result."""
+        m, name = run.motions[k], run.names[k]
+        judged, _ = run.plans[k]
+        pos_obs, O = run.observed[k]
+        xis, own_traj = run.own[k]
+        learned_errs = motion_errors(m.q, own_traj)
+        out = {}
+        for j, joint in enumerate(m.joint_names):
+            lls, score, _ = judged[joint]
+            own_j = own_traj[:, j].copy()  # (the cached trajectory stays as it is)
+            learned_err = float(learned_errs[j])
+            steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
+            if (k, j) in run.aligned:
+                a = run.aligned[(k, j)]
+                steps.update({"shape_residual": a[1], "start_lag": a[2], "shape_source": a[3]})
+            mod = run.modified.get((k, j))
+            if (k, j) in run.learned_label:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP (eq. 9)
+                label = run.learned_label[(k, j)]
+                self.knowledge.learn(joint, label, run.entries[(k, j)])
+                if mod:
+                    steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}
+                out[joint] = JointResult(joint, Decision(True, label, label), lls, score, xis[j], own_j,
+                                         learned_err, learned_err, steps)
+            else:  # the modifying part (eq. 15)
+                recog, xi_mod, steps2, traj, err = mod
+                steps.update(steps2)
+                self.knowledge.add_modifying(ModifyingData(joint, recog, name, xi_mod))
+                out[joint] = JointResult(joint, Decision(False, recog, name), lls, score, xi_mod, traj,
+                                         err, learned_err, steps)
+        imit = Motion(f"{name}_imitative", m.t, np.column_stack([out[j].trajectory for j in m.joint_names]),
+                      m.joint_names)
+        return ImitationResult(name, out, m, imit)
 
     def _learn(self, pairs, by_joint, motions) -> list:
         """:meth:`learn_symbols` of joints ``(k, j)`` of the motions (``by_joint[k]``: O and Pos_A, a row per joint)."""
@@ -834,6 +854,26 @@ class Imitator:
             for i, (k, j) in enumerate(kj):
                 modified[(k, j)] = (*mods[(k, j)], trajs[:, i], float(errs[i]))
         return modified
+
+
+@dataclass
+class _Run:
+    """What one call of :meth:`Imitator.imitate_many` works on, box by box of Fig. 2."""
+
+    motions: list
+    names: list
+    learn: list
+    observed: list
+    by_joint: list
+    own: list
+    lam: dict
+    source: dict
+    scored: dict = field(default_factory=dict)
+    learned_label: dict = field(default_factory=dict)
+    entries: dict = field(default_factory=dict)
+    plans: list = field(default_factory=list)
+    modified: dict = field(default_factory=dict)
+    aligned: dict = field(default_factory=dict)
 
 
 def aligns(config: ImitatorConfig) -> bool:
