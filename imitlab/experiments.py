@@ -201,28 +201,7 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
     entries = [[solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]] for j in range(J)] for x in range(n)]
     pairs = [(x, j) for x in range(n) for j in range(J)]
     observed = [observe(motions[name], cfg, elements) for name in names]
-    decoded = {}
-    by_length: dict = {}
-    for a, (_, O) in enumerate(observed):
-        by_length.setdefault(len(O), []).append(a)
-    joint_of = [JOINT_NAMES[j] for _, j in pairs]
-    for group in by_length.values():  # every joint of every A under every λ_X at once (eq. 8)
-        syms = [entries[x][j].symbol for _ in group for x, j in pairs]
-        obs = np.concatenate([observed[a][1].T[[j for _, j in pairs]] for a in group])
-        if cfg.cyclic_start or cfg.free_amplitude:  # A read from where λ_X's cycle starts as well
-            alt, lags, rescale = other_reading(np.concatenate([observed[a][0].T[[j for _, j in pairs]] for a in group]),
-                                               [entries[x][j] for _ in group for x, j in pairs], joint_of * len(group),
-                                               elements, cfg)
-            lp, paths, used = decode_best(syms, obs, alt, complete_pass=cfg.complete_pass)
-            lags = np.where(used, lags, 0)
-            rescale = [r if u else None for r, u in zip(rescale, used, strict=True)]
-        else:
-            lp, paths = decode_many(syms, obs, complete_pass=cfg.complete_pass)
-            lags, rescale = np.zeros(len(syms), dtype=np.int64), [None] * len(syms)
-        P = len(pairs)
-        for i, a in enumerate(group):
-            sl = slice(i * P, (i + 1) * P)
-            decoded[a] = (lp[sl], paths[sl], lags[sl], rescale[sl])
+    decoded = _decode_every_pair(observed, entries, pairs, elements, cfg)  # eq. 8 of every joint × λ × motion
     for a, name in enumerate(names):
         m = motions[name]
         pos_obs, O = observed[a]
@@ -259,6 +238,35 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
             xs, js = np.array([x for x, _ in sel]), np.array([j for _, j in sel])
             modified[js, xs, a] = motion_errors(m.q[:, js], traj)  # eq. 16 of every pair
     return Pieces(names, scores, learned, modified, cfg, lowest)
+
+
+def _decode_every_pair(observed, entries, pairs, elements, cfg) -> dict:
+    """Eq. 8 of every joint of every motion A under every λ_X, those of one observation length in one batch
+    (from the better start, as the Imitator reads them): A → (log P, paths, lags, rescales), in the order
+    of ``pairs``."""
+    decoded = {}
+    by_length: dict = {}
+    for a, (_, O) in enumerate(observed):
+        by_length.setdefault(len(O), []).append(a)
+    joint_of = [JOINT_NAMES[j] for _, j in pairs]
+    for group in by_length.values():
+        syms = [entries[x][j].symbol for _ in group for x, j in pairs]
+        obs = np.concatenate([observed[a][1].T[[j for _, j in pairs]] for a in group])
+        if cfg.cyclic_start or cfg.free_amplitude:  # A read from where λ_X's cycle starts as well
+            alt, lags, rescale = other_reading(np.concatenate([observed[a][0].T[[j for _, j in pairs]] for a in group]),
+                                               [entries[x][j] for _ in group for x, j in pairs], joint_of * len(group),
+                                               elements, cfg)
+            lp, paths, used = decode_best(syms, obs, alt, complete_pass=cfg.complete_pass)
+            lags = np.where(used, lags, 0)
+            rescale = [r if u else None for r, u in zip(rescale, used, strict=True)]
+        else:
+            lp, paths = decode_many(syms, obs, complete_pass=cfg.complete_pass)
+            lags, rescale = np.zeros(len(syms), dtype=np.int64), [None] * len(syms)
+        P = len(pairs)
+        for i, a in enumerate(group):
+            sl = slice(i * P, (i + 1) * P)
+            decoded[a] = (lp[sl], paths[sl], lags[sl], rescale[sl])
+    return decoded
 
 
 def _in_frame_order(path, lag):

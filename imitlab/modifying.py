@@ -301,33 +301,10 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
     warps = [None] * K
     pos_recog = [None] * K
     steps = [{} for _ in range(K)]
-    if config.reference != "recorded" or config.amplitude == "observed":
-        raw = _generated(xis, scale, n_obs, config, phases, warps, t0)  # Pos_recog^imit, as A is observed
-        ym = np.array([float(xi.y_m) for xi in xis])
-        seen = [k for k in range(K) if pos[k] is not None]
-        if config.amplitude == "observed" and seen:
-            g, sh, scaled = observed_amplitude(np.stack([pos[k] for k in seen]), np.stack([raw[k] for k in seen]),
-                                               ym[seen])
-            for i, k in enumerate(seen):
-                raw[k] = scaled[i]
-                gain[k], shift[k], r0[k] = float(g[i]), float(sh[i]), xis[k].r0 * float(g[i])
-        align = ([k for k in seen if phases[k] is None and not lags[k]]
-                 if config.phase_align and config.offset_mode == "output" else [])
-        by_period: dict = {}
-        for k in align:
-            by_period.setdefault(xis[k].period * scale[k], []).append(k)
-        for period, ks in by_period.items():  # one period table per period (a motion's joints share it)
-            g, sh = np.array([gain[k] for k in ks]), np.array([shift[k] for k in ks])
-            dense = ym[ks] + g * (period_table([xis[k] for k in ks]) - ym[ks]) + sh  # as A's amplitude and mean
-            best, shifted = phase_shift(dense, period, np.stack([pos[k] for k in ks]), [joints[k] for k in ks],
-                                        config.obs_rate_hz)
-            for i, k in enumerate(ks):
-                t0[k] = float(best[i])
-                if best[i] != 0:
-                    raw[k] = shifted[:, i]
-        lo, hi = limit_arrays(joints)
+    if config.reference != "recorded" or config.amplitude == "observed":  # Pos_recog^imit, as A is observed
+        pos_recog = _recog_as_modified(xis, scale, n_obs, joints, config, pos, phases, lags, warps, t0, gain, shift,
+                                       r0)
         for k in range(K):
-            pos_recog[k] = np.clip(raw[k], lo[k], hi[k])
             steps[k]["pos_recog"] = pos_recog[k]
     read = [p if r is None or p is None else r[2] + r[0] * (p - r[1]) for p, r in zip(pos_recog, rescales, strict=True)]
     D = reference_elements(entries, joints, read, n_obs, config, elements, levels, cache, lags)  # eq. 11
@@ -352,6 +329,38 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
                          "phase_shift_s": t0[k]})
         out.append((xi_mod, steps[k]))
     return out
+
+
+def _recog_as_modified(xis, scale, n_obs, joints, config, pos, phases, lags, warps, t0, gain, shift, r0) -> list:
+    """Pos_recog^imit of every joint as ξ_recog→A will generate it, observed where A was: the modified τ
+    (and the phase map, filling ``warps``), A's amplitude and mean (``amplitude="observed"``, filling
+    ``gain``, ``shift``, ``r0``), the quarter-frame phase alignment (filling ``t0``); within the joints'
+    ranges."""
+    K = len(xis)
+    raw = _generated(xis, scale, n_obs, config, phases, warps, t0)
+    ym = np.array([float(xi.y_m) for xi in xis])
+    seen = [k for k in range(K) if pos[k] is not None]
+    if config.amplitude == "observed" and seen:
+        g, sh, scaled = observed_amplitude(np.stack([pos[k] for k in seen]), np.stack([raw[k] for k in seen]), ym[seen])
+        for i, k in enumerate(seen):
+            raw[k] = scaled[i]
+            gain[k], shift[k], r0[k] = float(g[i]), float(sh[i]), xis[k].r0 * float(g[i])
+    align = ([k for k in seen if phases[k] is None and not lags[k]]
+             if config.phase_align and config.offset_mode == "output" else [])
+    by_period: dict = {}
+    for k in align:
+        by_period.setdefault(xis[k].period * scale[k], []).append(k)
+    for period, ks in by_period.items():  # one period table per period (a motion's joints share it)
+        g, sh = np.array([gain[k] for k in ks]), np.array([shift[k] for k in ks])
+        dense = ym[ks] + g * (period_table([xis[k] for k in ks]) - ym[ks]) + sh  # as A's amplitude and mean
+        best, shifted = phase_shift(dense, period, np.stack([pos[k] for k in ks]), [joints[k] for k in ks],
+                                    config.obs_rate_hz)
+        for i, k in enumerate(ks):
+            t0[k] = float(best[i])
+            if best[i] != 0:
+                raw[k] = shifted[:, i]
+    lo, hi = limit_arrays(joints)
+    return [np.clip(raw[k], lo[k], hi[k]) for k in range(K)]
 
 
 def _generated(xis, scale, n_obs, config, phases, warps, t0) -> list:
