@@ -1,51 +1,55 @@
-"""Notebook 00 (the tour) and 08: the learning cost of Table II."""
+"""Notebook 00 (the tour) and 08: the learning cost of Table II, as functions of any table."""
 
 from __future__ import annotations
 
 from ..imitator import Decision
-from .feedback import Feedback, no, num, number, ok
+from .exercise import INT, Exercise, Mistake, checker
 
-__all__ = ["check_learning_cost", "check_total_cost"]
+__all__ = ["check_learning_cost", "check_total_cost", "LEARNING_COST", "TOTAL_COST"]
 
-
-def check_learning_cost(answer, decisions) -> Feedback:
-    """The learning cost of one motion: how many of its joints were learned (Table II).
-
-    ``decisions`` is a column of Table II, e.g. ``["A", "A->B", "B", ...]``: a cell without
-    an arrow was learned.
-    """
-    v, bad = number(answer, "the learning cost")
-    if bad is not None:
-        return bad
-    n = len(decisions)
-    learned = sum(Decision.parse(d).learned for d in decisions)
-    if v == learned:
-        return ok(f"{learned} of {n} joints were learned; the other {n - learned} reused a motion already known.")
-    if v == n - learned:
-        return no("that is the number of modified joints (the cells with an arrow). The cost counts "
-                  "the joints learned anew.")
-    if v == n:
-        return no(f"that is every joint ({n}). Only the cells without an arrow (X->Y) were learned.")
-    if v != int(v) or v < 0 or v > n:
-        return no(f"a count of joints is a whole number from 0 to {n}, got {num(v)}.")
-    return no(f"count the cells without an arrow in the column ({n} cells); a cell is a string, and "
-              "'->' in cell tells whether it has one.")
+_NAMES = ("A", "B", "C", "D", "E", "F", "G", "JumpJack_13_29", "Squat_14_14", "Jog_14_14", "KneeRaise_13_29")
 
 
-def check_total_cost(answer, learning_cost: dict) -> Feedback:
-    """The total learning cost of an order: the sum over its motions (Table II's last row)."""
-    v, bad = number(answer, "the total")
-    if bad is not None:
-        return bad
-    total = sum(learning_cost.values())
-    everything = 17 * len(learning_cost)
-    if v == total:
-        return ok(f"{total} joints learned in all, against {everything} for learning everything.")
-    if v == everything:
-        return no("that is what learning every joint of every motion would cost; add the row of "
-                  "learning costs instead.")
-    if v == everything - total:
-        return no("that counts the modified joints; the cost counts the learned ones.")
-    if v == len(learning_cost):
-        return no("that is the number of motions; add their costs (the dict's values).")
-    return no("add the learning cost of every motion: the values of the dict, one per motion.")
+def _columns(rng):
+    """Columns of Table II's kind: 1 to 30 cells, every share of learned cells (none, all), motion
+    names of one letter and of many."""
+    out = [(["A"],), (["A->B"],), (["B"] * 17,), (["A->B"] * 17,), (["JumpJack_13_29->JumpJack_14_14"] * 5,)]
+    for _ in range(60):
+        n = int(rng.integers(1, 31))
+        share = rng.choice([0.0, 1.0, rng.uniform()])
+        target = str(rng.choice(_NAMES))
+        col = [target if rng.uniform() < share else f"{rng.choice(_NAMES)}->{target}" for _ in range(n)]
+        out.append((col,))
+    return out
+
+
+def _learned(column):
+    return sum(Decision.parse(d).learned for d in column)
+
+
+LEARNING_COST = Exercise(
+    name="learning_cost", what="the learning cost", kind=INT, returns="the count",
+    reference=_learned, cases=_columns,
+    show=lambda a: f"the column {a[0][:4]}{' …' if len(a[0]) > 4 else ''} ({len(a[0])} cells)",
+    hint="A cell is one joint's decision: which cells stand for a joint the robot learned anew?",
+    passed="the learning cost counts the joints learned anew; the others reused a motion already known.",
+    mistakes=(Mistake(lambda c: sum("->" in d for d in c), "that counts the modified joints (the cells with an "
+                      "arrow). The cost counts the joints learned anew."),
+              Mistake(lambda c: len(c), "that counts every cell. Only some of the joints were learned.")))
+
+TOTAL_COST = Exercise(
+    name="total_cost", what="the total", kind=INT, returns="the total",
+    reference=lambda costs: sum(costs.values()),
+    cases=lambda rng: [({"A": 17},), ({"A": 0, "B": 0},)] + [
+        ({m: int(rng.integers(0, 18)) for m in _NAMES[:int(rng.integers(1, 8))]},) for _ in range(40)],
+    show=lambda a: f"the costs {a[0]}",
+    hint="Table II's last row: every motion's cost contributes.",
+    passed="the total learning cost of the order: Table II's last row.",
+    mistakes=(Mistake(lambda c: 17 * len(c), "that is what learning every joint of every motion would cost; "
+                      "the total adds what each motion cost."),
+              Mistake(lambda c: 17 * len(c) - sum(c.values()), "that counts the modified joints; the cost counts "
+                      "the learned ones."),
+              Mistake(lambda c: len(c), "that is the number of motions; each motion's cost is a value of the dict.")))
+
+check_learning_cost = checker(LEARNING_COST)
+check_total_cost = checker(TOTAL_COST)

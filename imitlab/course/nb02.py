@@ -1,45 +1,71 @@
-"""Notebook 02 (motions): duration and range of motion."""
+"""Notebook 02 (motions): a motion's duration and a joint's range of motion, for any motion."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .feedback import Feedback, no, num, number, ok
+from .exercise import FLOAT, Exercise, Mistake, checker
+from .feedback import vec
 
-__all__ = ["check_duration", "check_range_of_motion"]
-
-
-def check_duration(answer, motion) -> Feedback:
-    """A motion's duration in seconds: last time minus first time."""
-    v, bad = number(answer, "the duration")
-    if bad is not None:
-        return bad
-    t = np.asarray(motion.t, float)
-    d = float(t[-1] - t[0])
-    if abs(v - d) < 1e-6:
-        return ok(f"{d:.2f} s: {len(t)} frames, {len(t) - 1} intervals of {1000 * (t[1] - t[0]):.0f} ms.")
-    if v == len(t):
-        return no("that is the number of frames; the duration is in seconds (look at motion.t).")
-    if abs(v - len(t) / motion.rate_hz) < 1e-6:
-        return no("off by one frame: T frames span T − 1 intervals.")
-    if abs(v - 1000 * d) < 1e-3:
-        return no("that looks like milliseconds; motion.t is in seconds.")
-    return no(f"the times are motion.t, in seconds; your {num(v)} s is not the span from the first to the last.")
+__all__ = ["check_duration", "check_range_of_motion", "DURATION", "RANGE_OF_MOTION"]
 
 
-def check_range_of_motion(answer, motion, joint: str) -> Feedback:
-    """How far ``joint`` moves in ``motion``: maximum minus minimum angle, degrees."""
-    v, bad = number(answer, "the range")
-    if bad is not None:
-        return bad
-    q = np.asarray(motion.column(joint), float)
-    r = float(q.max() - q.min())
-    if abs(v - r) < 1e-6:
-        return ok(f"{joint} sweeps {r:.1f}° in {motion.name}.")
-    if abs(v - np.radians(r)) < 1e-6:
-        return no("that is in radians; motions are in degrees.")
-    if abs(v - q.max()) < 1e-6:
-        return no("that is the largest angle; the range is largest minus smallest.")
-    if abs(v - (q[-1] - q[0])) < 1e-6 or abs(v - abs(q[-1] - q[0])) < 1e-6:
-        return no("that is the change from the first frame to the last; the joint moves in between.")
-    return no("use motion.column(joint): how far apart are its smallest and its largest angle?")
+def _times(rng):
+    """Time stamps of motions: 2 to 600 frames at 10–200 Hz, starting at 0 or later (a clip cut from
+    a longer recording)."""
+    out = [(np.array([0.0, 0.02]),), (np.array([3.0, 3.5, 4.0]),), (np.arange(282) / 50.0,)]
+    for _ in range(40):
+        n, rate = int(rng.integers(2, 600)), float(rng.choice([10.0, 20.0, 50.0, 60.0, 120.0, 200.0]))
+        start = float(rng.choice([0.0, rng.uniform(0.1, 30.0)]))
+        out.append((start + np.arange(n) / rate,))
+    return out
+
+
+def _show_t(a) -> str:
+    t = a[0]
+    return f"t = {vec(t[:3], 4)[:-1]}, … {t[-1]:.4g}) ({len(t)} frames)"
+
+
+DURATION = Exercise(
+    name="duration", what="the duration", kind=FLOAT, returns="the duration",
+    reference=lambda t: float(t[-1] - t[0]), cases=_times, show=_show_t,
+    hint="The duration is a span of time, in seconds, from the first time stamp to the last.",
+    passed="the span from the first time stamp to the last, in seconds, as Motion.duration gives it.",
+    mistakes=(Mistake(lambda t: float(len(t)), "that is the number of frames; the duration is in seconds."),
+              Mistake(lambda t: len(t) / ((len(t) - 1) / (t[-1] - t[0])), "off by one frame: T frames span T − 1 "
+                      "intervals."),
+              Mistake(lambda t: float(t[-1]), "that is the last time stamp; a motion cut from a longer recording "
+                      "does not start at 0."),
+              Mistake(lambda t: 1000.0 * (t[-1] - t[0]), "that looks like milliseconds; motion.t is in seconds.")))
+
+
+def _columns(rng):
+    """A joint's angles: swings, a joint at rest, negative ranges, one spike, ends that differ."""
+    out = [(np.zeros(5),), (np.array([-30.0, -10.0, -20.0]),), (np.array([5.0]),)]
+    for _ in range(40):
+        n = int(rng.integers(2, 400))
+        t = np.linspace(0, 1, n)
+        q = rng.uniform(-90, 90) + rng.uniform(0, 80) * np.sin(2 * np.pi * rng.uniform(0.3, 3) * t + rng.uniform(0, 6))
+        if rng.uniform() < 0.3:
+            q[int(rng.integers(n))] += rng.uniform(-60, 60)
+        out.append((q,))
+    return out
+
+
+RANGE_OF_MOTION = Exercise(
+    name="range_of_motion", what="the range", kind=FLOAT, returns="the range",
+    reference=lambda q: float(np.max(q) - np.min(q)), cases=_columns,
+    show=lambda a: f"angles {vec(a[0][:4], 4)[:-1]}{', …' if len(a[0]) > 4 else ''}) ({len(a[0])} frames)",
+    hint="How far apart are the smallest and the largest angle the joint reaches?",
+    passed="the range of motion: how far the joint sweeps between its extremes, in degrees.",
+    mistakes=(Mistake(lambda q: float(np.radians(np.max(q) - np.min(q))), "that is in radians; motions are in degrees."),
+              Mistake(lambda q: float(np.max(q)), "that is the largest angle; the range is measured between the extremes."),
+              Mistake(lambda q: float(q[-1] - q[0]), "that is the change from the first frame to the last; the joint "
+                      "moves in between."),
+              Mistake(lambda q: float(abs(q[-1] - q[0])), "that is the change from the first frame to the last; the "
+                      "joint moves in between."),
+              Mistake(lambda q: float(np.max(np.abs(q)) - np.min(np.abs(q))), "the absolute angles lose the sign: "
+                      "a joint swinging from −30° to +30° moves 60°.")))
+
+check_duration = checker(DURATION)
+check_range_of_motion = checker(RANGE_OF_MOTION)

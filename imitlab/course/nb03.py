@@ -1,55 +1,67 @@
-"""Notebook 03 (motion elements): eq. 1 and eq. 7."""
+"""Notebook 03 (motion elements): eq. 1 and eq. 7, over every range and alphabet size."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from ..elements import element_angles, quantise
-from .feedback import Feedback, call_array, no, num, ok, vec
+from .exercise import FLOAT_ARRAY, INT_ARRAY, Exercise, Mistake, checker
+from .feedback import num
 
-__all__ = ["check_element_angles", "check_quantise"]
-
-
-def check_element_angles(fn) -> Feedback:
-    """``fn(lo, hi, n_levels)`` -> the N_q element angles of eq. 1 (degrees)."""
-    for lo, hi, n in [(-5.0, 190.6, 10), (-90.0, 90.0, 3), (0.0, 1.0, 2)]:
-        got, bad = call_array(fn, lo, hi, n, what="the angles")
-        if bad is not None:
-            return bad
-        want = element_angles(lo, hi, n)
-        if got.shape != want.shape:
-            return no(f"for N_q = {n} there should be {n} angles, got shape {got.shape}")
-        if not np.allclose(got, want, atol=1e-9):
-            if np.allclose(got, lo + (hi - lo) * np.arange(n) / n):
-                return no("the last angle falls short of θ_max: how many steps lie between N_q angles?")
-            if np.allclose(got, lo + (hi - lo) * np.arange(1, n + 1) / (n - 1)):
-                return no("the first angle should be exactly θ_min: where does i start?")
-            if np.allclose(got, np.radians(want)):
-                return no("those are radians; eq. 1 works in the joint's own unit, degrees.")
-            return no(f"for θ_min = {num(lo)}, θ_max = {num(hi)}, N_q = {n} your angles are {vec(got, 3)}; "
-                      "they should start at θ_min, end at θ_max and be evenly spaced.")
-    return ok("eq. 1: N_q evenly spaced angles from θ_min to θ_max.")
+__all__ = ["check_element_angles", "check_quantise", "ELEMENT_ANGLES", "QUANTISE"]
 
 
-def check_quantise(fn) -> Feedback:
-    """``fn(q, lo, hi, n_levels)`` -> the element index (0…N_q−1) nearest every angle (eq. 7)."""
-    rng = np.random.default_rng(0)
-    lo, hi, n = -30.0, 150.0, 10
-    q = np.concatenate([rng.uniform(lo, hi, 200), [lo, hi, lo + 10.0, lo + 9.999]])
-    got, bad = call_array(fn, q, lo, hi, n, what="the symbols")
-    if bad is not None:
-        return bad
-    want = quantise(q, lo, hi, n)
-    if got.shape != want.shape:
-        return no(f"one symbol per frame: expected shape {want.shape}, got {got.shape}")
-    if np.allclose(got, element_angles(lo, hi, n)[want]):
-        return no("those are the element angles θ_u; eq. 7 gives the index of the element (the symbol o_i).")
-    if np.array_equal(got, want + 1):
-        return no("the symbols count from 0 here (hmmlearn's categories 0…N_q−1).")
-    if not np.array_equal(got, want):
-        k = int(np.flatnonzero(got != want)[0])
-        below = np.floor((q[k] - lo) / ((hi - lo) / (n - 1)))
-        hint = ("that is the element below the angle; eq. 7 takes the nearest one." if got[k] == below else
-                "compare the angle with every element angle and take the closest.")
-        return no(f"angle {num(q[k])}° became symbol {num(got[k])}: {hint}")
-    return ok("eq. 7: every frame becomes the index of its nearest motion element.")
+def _ranges(rng, k=40):
+    """(θ_min, θ_max, N_q): the KHR-2HV's kinds of range (negative, asymmetric, narrow, wide) and
+    N_q from 2 (the edge) to 30."""
+    out = [(-5.0, 190.6, 10), (-90.0, 90.0, 3), (0.0, 1.0, 2), (-131.6, 0.0, 2), (10.0, 20.0, 30)]
+    for _ in range(k):
+        lo = float(rng.uniform(-180, 150))
+        out.append((lo, float(lo + rng.uniform(0.5, 200)), int(rng.integers(2, 31))))
+    return out
+
+
+ELEMENT_ANGLES = Exercise(
+    name="element_angles", what="the element angles", kind=FLOAT_ARRAY, returns="the angles",
+    reference=element_angles, cases=_ranges,
+    show=lambda a: f"θ_min = {num(a[0])}, θ_max = {num(a[1])}, N_q = {a[2]}",
+    hint="Eq. 1: N_q angles, evenly spaced, from θ_min up to θ_max, both ends included.",
+    passed="eq. 1: N_q evenly spaced element angles, θ_min first and θ_max last.",
+    mistakes=(Mistake(lambda lo, hi, n: lo + (hi - lo) * np.arange(n) / n,
+                      "the last angle falls short of θ_max: how many steps lie between N_q angles?"),
+              Mistake(lambda lo, hi, n: lo + (hi - lo) * np.arange(1, n + 1) / (n - 1),
+                      "the first angle should be exactly θ_min: where does i start?"),
+              Mistake(lambda lo, hi, n: np.radians(element_angles(lo, hi, n)),
+                      "those are radians; eq. 1 works in the joint's own unit, degrees."),
+              Mistake(lambda lo, hi, n: np.linspace(lo, hi, n + 1),
+                      "that is one angle too many: N_q elements, N_q angles.")))
+
+
+def _trajectories(rng):
+    """Angles over a joint's range and a little beyond it (the ends map to the end elements), never
+    within 1e-6 of a step of half-way between two elements (there eq. 7 is a tie)."""
+    out = []
+    for lo, hi, n in _ranges(rng, 25):
+        step = (hi - lo) / (n - 1)
+        q = rng.uniform(lo - step, hi + step, int(rng.integers(1, 300)))
+        frac = (q - lo) / step - np.floor((q - lo) / step)
+        q = np.where(np.abs(frac - 0.5) < 1e-6, q + 1e-3 * step, q)
+        out.append((np.concatenate([q, [lo, hi]]), lo, hi, n))
+    return out
+
+
+QUANTISE = Exercise(
+    name="quantise", what="the symbols", kind=INT_ARRAY, returns="the symbols",
+    reference=quantise, cases=_trajectories,
+    show=lambda a: f"θ_min = {num(a[1])}, θ_max = {num(a[2])}, N_q = {a[3]} and {len(a[0])} angles",
+    hint="Eq. 7: each angle becomes the index of the element angle nearest to it, whatever its side.",
+    passed="eq. 7: every frame becomes the index of its nearest motion element.",
+    mistakes=(Mistake(lambda q, lo, hi, n: element_angles(lo, hi, n)[quantise(q, lo, hi, n)],
+                      "those are the element angles θ_u; eq. 7 gives the index of the element (the symbol o_i)."),
+              Mistake(lambda q, lo, hi, n: quantise(q, lo, hi, n) + 1,
+                      "the symbols count from 0 here (hmmlearn's categories 0…N_q−1)."),
+              Mistake(lambda q, lo, hi, n: np.clip(np.floor((q - lo) / ((hi - lo) / (n - 1))), 0, n - 1).astype(int),
+                      "that is the element below the angle; eq. 7 takes the nearest one.")))
+
+check_element_angles = checker(ELEMENT_ANGLES)
+check_quantise = checker(QUANTISE)

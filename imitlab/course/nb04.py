@@ -4,33 +4,45 @@ from __future__ import annotations
 
 import numpy as np
 
-from .feedback import Feedback, array, call_float, no, num, ok, vec
+from .exercise import FLOAT, FLOAT_ARRAY, Exercise, Mistake, checker
+from .feedback import vec
 
-__all__ = ["check_left_to_right", "check_log_likelihood"]
+__all__ = ["check_left_to_right", "check_log_likelihood", "LEFT_TO_RIGHT", "LOG_LIKELIHOOD"]
 
 
-def check_left_to_right(A) -> Feedback:
-    """A left-to-right transition matrix (Fig. 1): stay or move one state on; rows sum to 1."""
-    A, bad = array(A, "A")
-    if bad is not None:
-        return bad
-    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] < 2:
-        return no(f"A is square, N × N, got shape {A.shape}")
-    if np.any(A < 0):
-        return no("probabilities cannot be negative")
-    i, j = np.indices(A.shape)
-    if np.any(A[j == i - 1] > 0) and not np.any(A[j == i + 1] > 0):
-        return no("your band is below the diagonal: a_ij is the move from S_i (row) to S_j (column), "
-                  "and a left-to-right model moves to a higher state.")
-    if np.allclose(A[:-1].sum(axis=1), 1.0) and not np.isclose(A[-1, -1], 1.0):
-        return no("the last state S_N has nowhere to go: what must a_NN be?")
-    if not np.allclose(A.sum(axis=1), 1.0):
-        return no("each row is a distribution over the next state and sums to 1; "
-                  f"your rows sum to {vec(A.sum(1), 3)}")
-    if np.any(A[(j != i) & (j != i + 1)] > 0):
-        bad = [(int(a), int(b)) for a, b in zip(*np.nonzero((A > 0) & (j != i) & (j != i + 1)), strict=False)]
-        return no(f"a left-to-right HMM only stays (a_ii) or moves on by one (a_i,i+1); these are not: {bad[:4]}")
-    return ok(f"{A.shape[0]} states, each staying or moving one state on, as in the paper's Fig. 1.")
+def _left_to_right(stay) -> np.ndarray:
+    stay = np.asarray(stay, float)
+    n = len(stay) + 1
+    A = np.zeros((n, n))
+    A[np.arange(n - 1), np.arange(n - 1)] = stay
+    A[np.arange(n - 1), np.arange(1, n)] = 1.0 - stay
+    A[-1, -1] = 1.0
+    return A
+
+
+def _stays(rng):
+    """Stay probabilities of N − 1 states: equal (the notebook's 0.8) and unequal, N from 2 to 25,
+    one state that never stays (0) and one that nearly always does."""
+    out = [(np.full(4, 0.8),), (np.array([0.5]),), (np.array([0.0, 0.9, 0.99]),), (np.array([0.3, 0.7]),)]
+    out += [(rng.uniform(0.01, 0.99, int(rng.integers(1, 25))),) for _ in range(30)]
+    return out
+
+
+LEFT_TO_RIGHT = Exercise(
+    name="left_to_right", what="A", kind=FLOAT_ARRAY, returns="A",
+    reference=_left_to_right, cases=_stays,
+    show=lambda a: f"stay = {vec(a[0][:5], 3)[:-1]}{', …' if len(a[0]) > 5 else ''}) (N = {len(a[0]) + 1} states)",
+    hint="Fig. 1: from each state the model either stays or moves one state on, nowhere else; each row is a "
+         "probability distribution over the next state; and the last state has nowhere further to go.",
+    passed="N states, each staying or moving one state on, as in the paper's Fig. 1; the last one absorbing.",
+    mistakes=(Mistake(lambda s: _left_to_right(s).T, "your band is below the diagonal: a_ij is the move from S_i "
+                      "(row) to S_j (column), and a left-to-right model moves to a higher state."),
+              Mistake(lambda s: np.eye(len(s) + 1), "that model never leaves its first state: with probability "
+                      "1 − a_ii it moves on."),
+              Mistake(lambda s: np.diag(np.r_[s, s[-1:]]) + np.diag(1 - np.asarray(s), 1),
+                      "the last state S_N has nowhere to go: what must a_NN be for its row to sum to 1?"),
+              Mistake(lambda s: np.diag(np.r_[1 - np.asarray(s), 1.0]) + np.diag(np.asarray(s), 1),
+                      "stay and move on are swapped: a_ii is the probability of staying in S_i.")))
 
 
 def _forward_log_p(startprob, A, B, O) -> float:
@@ -51,43 +63,55 @@ def _viterbi_log_p(startprob, A, B, O) -> float:
     return float(d.max())
 
 
-def _model(T: int):
-    rng = np.random.default_rng(1)
-    N, K = 4, 5
-    A = np.diag(np.full(N, 0.98)) + np.diag(np.full(N - 1, 0.02), 1)
-    A[-1, -1] = 1.0
+def _unscaled(startprob, A, B, O) -> float:
+    alpha = np.asarray(startprob, float) * B[:, O[0]]
+    for o in O[1:]:
+        alpha = alpha @ A * B[:, o]
+    with np.errstate(divide="ignore"):
+        return float(np.log(alpha.sum()))
+
+
+def _model(rng, T: int, start_in_first: bool = True):
+    """A left-to-right λ of 2–8 states with unequal stays, 2–8 elements, and T symbols."""
+    N, K = int(rng.integers(2, 9)), int(rng.integers(2, 9))
+    A = _left_to_right(rng.uniform(0.5, 0.995, N - 1))
     B = rng.dirichlet(np.ones(K), N)
-    O = np.sort(rng.integers(0, K, T))
-    return np.eye(N)[0], A, B, O
+    O = np.sort(rng.integers(0, K, T)) if rng.uniform() < 0.5 else rng.integers(0, K, T)
+    start = np.eye(N)[0] if start_in_first else rng.dirichlet(np.ones(N))
+    return start, A, B, O
 
 
-def check_log_likelihood(fn) -> Feedback:
-    """``fn(startprob, A, B, O)`` -> log P(O | λ) by the forward algorithm (summed over paths).
+def _models(rng):
+    """Short and long O (T = 1 to 1000; from about T = 400 on, P(O | λ) is below the smallest double,
+    1e-308, and only a forward pass that rescales α gets it), starts in S_1 and spread."""
+    out = []
+    for T in (1, 2, 5, 60, 60, 200, 800, 1000):
+        for first in (True, False):
+            out.append(_model(rng, T, first))
+    return out
 
-    Checked on a short O (T = 60) and on a long one (T = 800), whose P(O | λ) is far below the
-    smallest double (about 1e-308): only a forward pass that rescales α gets it.
-    """
-    for T in (60, 800):
-        start, A, B, O = _model(T)
-        with np.errstate(all="ignore"):
-            v, bad = call_float(fn, start, A, B, O, what="log P", returns="log_p")
-        if bad is not None:
-            return bad
-        want = _forward_log_p(start, A, B, O)
-        if abs(v - want) < 1e-6 * max(1.0, abs(want)):
-            continue
-        if T > 60 and not np.isfinite(v):
-            return no(f"right for T = 60, but for T = {T} you return {num(v)}: α underflowed to 0, because P(O | λ) "
-                      "is smaller than any double. Divide α by its sum c_t at every frame and add up log c_t.")
-        if not np.isfinite(v):
-            return no(f"for T = {T} you return {num(v)}: look for a log of 0 (a zero probability) or 0/0.")
-        if v > 0 or (want > -700 and abs(v - np.exp(want)) < 1e-12):
-            return no("return the logarithm of P (a negative number for a long O), not P itself.")
-        vit = _viterbi_log_p(start, A, B, O)
-        if abs(v - vit) < 1e-6 * max(1.0, abs(vit)):
-            return no("that is the log-probability of the best single state path (Viterbi, a max); the forward "
-                      "algorithm sums over every path.")
-        return no(f"for T = {T}, log P should be near {want:.0f}, your {num(v, 6)} is not. Check the "
-                  "start α_1 = π ⊙ B[:, o_1], the step α_t+1 = (α_t A) ⊙ B[:, o_t+1], and that every scale "
-                  "enters the sum once.")
-    return ok(f"log P(O | λ) = {want:.1f} for T = {T}: a sum over every state path, rescaled so it does not underflow.")
+
+LOG_LIKELIHOOD = Exercise(
+    name="log_likelihood", what="log P", kind=FLOAT, returns="log_p",
+    reference=_forward_log_p, cases=_models, atol=1e-6, rtol=1e-9,
+    show=lambda a: f"N = {a[1].shape[0]} states, N_q = {a[2].shape[1]} elements, T = {len(a[3])} symbols",
+    hint="Go through the forward algorithm of notebook 04's introduction step by step: the start (π and the "
+         "first symbol), the step from one frame to the next (A, then the next symbol's emissions) and the end; "
+         "every rescaling must enter log P once.",
+    passed="log P(O | λ): a sum over every state path, rescaled at every frame so that it never underflows.",
+    mistakes=(Mistake(_unscaled, "right for short O, but for long ones you return −inf or a wrong number: α "
+                      "underflowed to 0, because P(O | λ) is smaller than any double. Rescale α at every frame "
+                      "and keep track of the scales in log P."),
+              Mistake(lambda *a: float(np.exp(_forward_log_p(*a))), "return the logarithm of P (a negative number "
+                      "for a long O), not P itself."),
+              Mistake(_viterbi_log_p, "that is the log-probability of the best single state path (Viterbi, a max); "
+                      "the forward algorithm sums over every path."),
+              Mistake(lambda s, A, B, O: _forward_log_p(s, A.T, B, O), "α moves through A the wrong way round: a_ij "
+                      "is the move from S_i to S_j, so a left-to-right model only moves to higher states."),
+              Mistake(lambda s, A, B, O: _forward_log_p(np.eye(len(s))[0], A, B, O), "the start: where the model "
+                      "begins is π (startprob), which need not be S_1.")))
+
+check_left_to_right = checker(LEFT_TO_RIGHT)
+check_log_likelihood = checker(LOG_LIKELIHOOD)
+
+

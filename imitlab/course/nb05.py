@@ -2,42 +2,59 @@
 
 from __future__ import annotations
 
-from .feedback import Feedback, call, no, num, number, ok
+import numpy as np
 
-__all__ = ["check_decision", "check_threshold_cost"]
+from ..paper import THRESHOLD
+from .exercise import STR, Exercise, Mistake, checker
+from .feedback import Feedback, no, num, number, ok
+
+__all__ = ["check_decision", "check_threshold_cost", "threshold_target", "DECISION"]
 
 
-def check_decision(fn) -> Feedback:
-    """``fn(log_p, threshold)`` -> "learn" or "modify", the rule after eq. 8."""
+def _rule(lp, th) -> str:
+    """The system's own rule, written once in imitlab.imitator."""
     from ..config import ImitatorConfig
     from ..imitator import decide, judge
 
-    def rule(lp, th):  # the system's own rule, written once in imitlab.imitator
-        cfg = ImitatorConfig(threshold=th)
-        return "learn" if bool(decide(judge([lp], cfg)[2], cfg)) else "modify"
+    cfg = ImitatorConfig(threshold=th)
+    return "learn" if bool(decide(judge([lp], cfg)[2], cfg)) else "modify"
 
-    cases = [(-250.0, -100.0), (-40.0, -100.0), (-100.0, -100.0), (-100.5, -100.0), (-30.0, -20.0),
-             (float("-inf"), -100.0)]
-    answers = {}
-    for lp, th in cases:
-        got, bad = call(fn, lp, th)
-        if bad is not None:
-            return bad
-        answers[(lp, th)] = str(got).lower()
-    wrong = [(lp, th) for lp, th in cases if answers[(lp, th)] != rule(lp, th)]
-    if not wrong:
-        return ok("below Th the joint is unfamiliar and learned; at or above it, a learned motion is modified.")
-    if all(answers[c] not in ("learn", "modify") for c in cases):
-        return no(f"return one of the two words 'learn' or 'modify', got {answers[cases[0]]!r}")
-    if len(wrong) == len(cases):
-        return no("every answer is the other way round: a log P below Th means unfamiliar.")
-    if wrong == [(-100.0, -100.0)]:
-        return no("at log P = Th exactly: is the joint familiar (log P ≥ Th) or not?")
-    if wrong == [(float("-inf"), -100.0)]:
-        return no("a joint with no learned motion has log P = −∞: can it be modified from anything?")
-    lp, th = wrong[0]
-    return no(f"log P = {num(lp)} with Th = {num(th)} gives {answers[(lp, th)]!r}: compare log P with Th, "
-              "not with a fixed number.")
+
+def _scores(rng):
+    """(log P, Th): far below and above, exactly at Th (the edge), a hair either side of it, −∞ (no
+    motion learned yet), thresholds other than the paper's, and log P in [−1300, 0]."""
+    out = [(-250.0, -100.0), (-40.0, -100.0), (-100.0, -100.0), (-100.5, -100.0), (-99.5, -100.0),
+           (-30.0, -20.0), (-25.0, -20.0), (float("-inf"), -100.0), (float("-inf"), -500.0), (0.0, -1.0)]
+    for _ in range(60):
+        th = float(-rng.choice([1.0, 5.0, 20.0, 100.0, 250.0, 600.0]) * rng.uniform(0.5, 2.0))
+        lp = float(th + rng.choice([-1, 1]) * rng.uniform(0.01, 400)) if rng.uniform() < 0.7 else th
+        out.append((min(lp, 0.0), th))
+    return out
+
+
+DECISION = Exercise(
+    name="decision", what="the decision", kind=STR, returns='"learn" or "modify"',
+    reference=_rule, cases=_scores,
+    show=lambda a: f"log P = {num(a[0])} and Th = {num(a[1])}",
+    hint="Read the rule after eq. 8 again: which side of Th is familiar, and which word does each side get?",
+    passed="below Th the joint is unfamiliar and learned; at or above it, a learned motion is modified.",
+    accept=lambda args, got, want: got == want,
+    mistakes=(Mistake(lambda lp, th: "learn" if lp <= th else "modify",
+                      "at log P = Th exactly: is the joint familiar (log P ≥ Th) or not?"),
+              Mistake(lambda lp, th: "modify" if lp < th else "learn",
+                      "every answer is the other way round: a log P below Th means unfamiliar."),
+              Mistake(lambda lp, th: "learn" if lp < -100 else "modify",
+                      "your rule ignores the threshold it is given: it decides the same way whatever Th is."),
+              Mistake(lambda lp, th: "Learn" if lp < th else "Modify",
+                      "the two words are 'learn' and 'modify', in lower case.")))
+
+check_decision = checker(DECISION)
+
+
+def threshold_target(cost_at) -> int:
+    """The learning cost the threshold exercise asks for: what a threshold well below the paper's
+    reaches, so that the paper's Th does not meet it and a looser one does."""
+    return int(cost_at(2.5 * THRESHOLD))
 
 
 def check_threshold_cost(answer, cost_at, target: int) -> Feedback:
@@ -45,6 +62,8 @@ def check_threshold_cost(answer, cost_at, target: int) -> Feedback:
 
     ``cost_at(th)`` gives the total cost at a threshold (from the notebook's precomputed pieces).
     """
+    if isinstance(answer, (bool, np.bool_, str)):
+        return no(f"Th is a number (a log-likelihood), got {type(answer).__name__} {answer!r}")
     v, bad = number(answer, "Th")
     if bad is not None:
         return bad

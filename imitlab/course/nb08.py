@@ -5,32 +5,47 @@ from __future__ import annotations
 import numpy as np
 
 from ..paper import FIG7_MAX_MODIFIED_DEG
-from .feedback import Feedback, call_number, no, num, ok
+from .exercise import FLOAT, Exercise, Mistake, checker
 from .mode import fast_mode
 from .nb00 import check_learning_cost
 
-__all__ = ["check_motion_error", "check_learning_cost", "variants_table", "VARIANT_COLUMNS"]
+__all__ = ["check_motion_error", "check_learning_cost", "variants_table", "VARIANT_COLUMNS", "MOTION_ERROR"]
 
 
-def check_motion_error(fn) -> Feedback:
-    """``fn(instructed, imitative)`` -> err of eq. 16, the mean absolute difference (degrees)."""
-    a = np.array([0.0, 10.0, 20.0, 10.0, 0.0])
-    b = np.array([1.0, 8.0, 23.0, 10.0, -2.0])
-    v, bad = call_number(fn, a, b, what="err")
-    if bad is not None:
-        return bad
-    want = float(np.mean(np.abs(a - b)))
-    if abs(v - want) < 1e-9:
-        return ok(f"eq. 16: the mean of |pos − pos_imit| over the T frames ({num(want)}° here).")
-    if abs(v - np.sum(np.abs(a - b))) < 1e-9:
-        return no("that is the sum; eq. 16 divides by T_X.")
-    if abs(v - np.mean(a - b)) < 1e-9 or abs(v - abs(np.mean(a - b))) < 1e-9:
-        return no("take the absolute value of each difference first, or errors of opposite sign cancel out.")
-    if abs(v - np.sqrt(np.mean((a - b) ** 2))) < 1e-9 or abs(v - np.mean((a - b) ** 2)) < 1e-9:
-        return no("that squares the differences (an RMS or a mean square); eq. 16 is the mean absolute error.")
-    if abs(v - np.max(np.abs(a - b))) < 1e-9:
-        return no("that is the largest difference; eq. 16 averages over the frames.")
-    return no("average |pos_t − pos_imit_t| over the frames.")
+def _pairs(rng):
+    """An instructed and an imitative trajectory: 1 to 500 frames, errors of both signs (they cancel in a
+    plain mean), one large outlier (the RMS and the maximum differ from the mean of |·|)."""
+    out = [(np.array([0.0, 10.0, 20.0, 10.0, 0.0]), np.array([1.0, 8.0, 23.0, 10.0, -2.0])),
+           (np.array([5.0]), np.array([5.0])), (np.array([0.0, 0.0]), np.array([2.0, -2.0]))]
+    for _ in range(30):
+        n = int(rng.integers(1, 500))
+        a = rng.uniform(-90, 90, n)
+        b = a + rng.normal(0, rng.uniform(0.1, 10), n)
+        if n > 3 and rng.uniform() < 0.5:
+            b[int(rng.integers(n))] += rng.uniform(-60, 60)
+        out.append((a, b))
+    return out
+
+
+MOTION_ERROR = Exercise(
+    name="motion_error", what="err", kind=FLOAT, returns="err",
+    reference=lambda a, b: float(np.mean(np.abs(np.asarray(a) - np.asarray(b)))), cases=_pairs,
+    show=lambda a: f"{len(a[0])} frames",
+    hint="Eq. 16: every frame's difference counts by its size, whatever its sign, and the result is per frame.",
+    passed="eq. 16: the average size of the angle difference over the T frames, in degrees.",
+    mistakes=(Mistake(lambda a, b: float(np.sum(np.abs(a - b))), "that is the sum; eq. 16 is per frame (divided by T_X)."),
+              Mistake(lambda a, b: float(np.mean(a - b)), "errors of opposite sign cancel out in your mean: eq. 16 "
+                      "counts each difference by its size."),
+              Mistake(lambda a, b: float(abs(np.mean(a - b))), "errors of opposite sign cancel out in your mean: "
+                      "eq. 16 counts each difference by its size."),
+              Mistake(lambda a, b: float(np.sqrt(np.mean((a - b) ** 2))), "that squares the differences (an RMS); "
+                      "eq. 16 is the mean absolute error."),
+              Mistake(lambda a, b: float(np.mean((a - b) ** 2)), "that squares the differences (a mean square); "
+                      "eq. 16 is the mean absolute error."),
+              Mistake(lambda a, b: float(np.max(np.abs(a - b))), "that is the largest difference; eq. 16 averages "
+                      "over the frames.")))
+
+check_motion_error = checker(MOTION_ERROR)
 
 
 #: The variants table's columns: label → key of :func:`imitlab.experiments.variants`'s rows.

@@ -3,50 +3,64 @@ balance step (the squat of a robot without a waist; the robot balanced and not).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from .feedback import Feedback, call, call_float, no, num, number, ok, vec
+from .exercise import FLOAT, FLOAT_PAIR, Exercise, Mistake, checker
+from .feedback import Feedback, no, num, number, ok, vec
 from .mode import fast_mode
 
-__all__ = ["check_knee_angle", "check_period", "check_squat_pose", "full_trials", "person_segments",
-           "cross_person_grid", "balance_segments"]
+__all__ = ["check_knee_angle", "check_period", "check_squat_pose", "KNEE_ANGLE", "SQUAT_POSE", "full_trials", "person_segments",
+           "cross_person_grid", "balance_segments", "Exercises", "exercises",
+           "reader_disagreement", "person_player", "balance_player", "familiarity_by_model"]
 
 
-def check_knee_angle(fn) -> Feedback:
-    """``fn(thigh, shank)`` -> the knee angle in degrees: ∠(thigh, shank) of two unit directions,
-    0 for a straight leg (what :func:`imitlab.retarget.retarget` gives the robot's knee).
+def _unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
 
-    The last case is two unit vectors whose dot product, rounded, is a little above 1: an arccos
-    without a clip returns nan there.
-    """
+
+def _bones(rng):
+    """(thigh, shank) unit directions: straight, 45°, 90°, beyond 90° (a deep squat bends the knee by
+    more than 130°), folded back on itself (180°), in any plane, and two equal vectors whose dot
+    product rounds to a little above 1 (an arccos without a clip returns nan there)."""
     h = np.sqrt(0.5)
-    tilt = np.array([0.1, 0.0, -1.0]) / np.linalg.norm([0.1, 0.0, -1.0])  # tilt · tilt = 1.0000000000000002
-    cases = [((0.0, 0.0, -1.0), (0.0, 0.0, -1.0), 0.0),
-             ((0.0, 0.0, -1.0), (-h, 0.0, -h), 45.0),
-             ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), 90.0),
-             ((h, 0.0, -h), (-h, 0.0, -h), 90.0),
-             ((0.6, 0.0, -0.8), (0.6, 0.0, -0.8), 0.0),
-             (tuple(tilt), tuple(tilt), 0.0)]
-    for thigh, shank, want in cases:
-        thigh, shank = np.array(thigh), np.array(shank)
-        with np.errstate(invalid="ignore"):
-            v, bad = call_float(fn, thigh.copy(), shank.copy(), what="the angle", returns="angle")
-        if bad is not None:
-            return bad
-        if np.isnan(v):
-            d = float(np.dot(thigh, shank))
-            return no(f"nan for thigh {vec(thigh)}, shank {vec(shank)}: their dot product is {d!r} after rounding, "
-                      "just outside arccos's domain [−1, 1]. Clip it first.")
-        if abs(v - want) <= 1e-6:
-            continue
-        if abs(v - np.radians(want)) <= 1e-6:
-            return no("that is in radians; imitlab's angles are degrees (np.degrees).")
-        if abs(v - (180.0 - want)) <= 1e-6:
-            return no("that is the inner angle at the knee (180° for a straight leg); the joint angle is "
-                      "the angle between the two bone directions, 0° when straight.")
-        return no(f"thigh {vec(thigh)}, shank {vec(shank)}: the angle between them is not {num(v)}°. "
-                  "How does the dot product of two unit vectors relate to their angle?")
-    return ok("the knee angle is the angle between the bone directions: 0° straight, 90° for a right angle.")
+    tilt = _unit([0.1, 0.0, -1.0])  # tilt · tilt = 1.0000000000000002
+    out = [((0.0, 0.0, -1.0), (0.0, 0.0, -1.0)), ((0.0, 0.0, -1.0), (-h, 0.0, -h)), ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0)),
+           ((h, 0.0, -h), (-h, 0.0, -h)), ((0.0, 0.0, -1.0), (0.0, 0.0, 1.0)), (tuple(tilt), tuple(tilt)),
+           ((0.0, 0.0, -1.0), (np.sin(np.radians(135.0)), 0.0, -np.cos(np.radians(135.0))))]
+    out = [(np.array(a), np.array(b)) for a, b in out]
+    for _ in range(40):
+        a = _unit(rng.normal(size=3))
+        axis = _unit(np.cross(a, rng.normal(size=3)))
+        ang = np.radians(rng.uniform(0, 180))
+        b = a * np.cos(ang) + np.cross(axis, a) * np.sin(ang)  # a turned by ang about an axis normal to it
+        out.append((a, b / np.linalg.norm(b)))
+    return out
+
+
+def _angle(thigh, shank) -> float:
+    return float(np.degrees(np.arccos(np.clip(np.dot(thigh, shank), -1.0, 1.0))))
+
+
+KNEE_ANGLE = Exercise(
+    name="knee_angle", what="the angle", kind=FLOAT, returns="angle",
+    reference=_angle, cases=_bones, atol=1e-6, rtol=0.0,
+    show=lambda a: f"thigh {vec(a[0])} and shank {vec(a[1])}",
+    hint="How does the dot product of two unit vectors relate to the angle between them, over the whole range "
+         "from 0° to 180°?",
+    passed="the knee angle is the angle between the bone directions: 0° straight, up to 180° folded.",
+    mistakes=(Mistake(lambda a, b: float(np.radians(_angle(a, b))), "that is in radians; imitlab's angles are degrees."),
+              Mistake(lambda a, b: 180.0 - _angle(a, b), "that is the inner angle at the knee (180° for a straight "
+                      "leg); the joint angle is the angle between the two bone directions, 0° when straight."),
+              Mistake(lambda a, b: float(np.degrees(np.arccos(np.dot(a, b)))), "nan for two equal directions whose dot "
+                      "product is a hair above 1 after rounding, just outside arccos's domain [−1, 1]: keep it inside."),
+              Mistake(lambda a, b: float(np.degrees(np.arccos(np.clip(abs(np.dot(a, b)), -1.0, 1.0)))),
+                      "right up to 90°, wrong beyond: a knee bent past a right angle has a negative dot product, "
+                      "and its sign matters.")))
+
+check_knee_angle = checker(KNEE_ANGLE)
 
 
 def check_period(answer, q, rate_hz: float) -> Feedback:
@@ -54,6 +68,8 @@ def check_period(answer, q, rate_hz: float) -> Feedback:
     autocorrelation; within 10 % of :func:`imitlab.retarget.find_period`."""
     from ..retarget import find_period
 
+    if isinstance(answer, (bool, np.bool_, str)):
+        return no(f"the period is a number of seconds, got {type(answer).__name__} {answer!r}")
     v, bad = number(answer, "the period")
     if bad is not None:
         return bad
@@ -71,6 +87,88 @@ def check_period(answer, q, rate_hz: float) -> Feedback:
         return no("that is two cycles: take the first peak that reaches nearly the highest one.")
     return no(f"not quite ({num(v)} s): find the first lag > 0 where the autocorrelation peaks nearly as high "
               "as its highest peak.")
+
+
+@dataclass(frozen=True)
+class Exercises:
+    """The people's exercises, retargeted and cut (:func:`imitlab.human.load_exercises`), by name."""
+
+    motions: dict
+    infos: dict
+    skipped: dict
+    retargeted: dict
+
+
+def exercises() -> Exercises:
+    """Every labelled rhythmic exercise of the trials (the excerpt on a clone without ../shared)."""
+    from ..human import load_exercises
+
+    return Exercises(*load_exercises())
+
+
+def reader_disagreement(amc, bvh):
+    """Per bone and frame, the angle (degrees) between the bone's direction in its parent's frame as two
+    readings of one capture give it: an AMC (with its ASF) and the BVH converted from it.
+
+    The BVH's frame 0 is the T-pose the conversion put in front, so its frame k + 1 is the AMC's frame
+    k; the root has no rest direction (it is the pelvis), so for it the image of the y axis is compared.
+    """
+    from ..io.mocap import CMU_ASF_TO_BVH
+
+    errs = []
+    for bone, joint in CMU_ASF_TO_BVH.items():
+        i, j = amc.index(bone), bvh.index(joint)
+        v = amc.directions[i] if i else np.array([0.0, 1.0, 0.0])
+        x = amc.local[:, i] @ v
+        y = bvh.local[1:, j] @ v
+        errs.append(np.degrees(np.arccos(np.clip(np.sum(x * y, axis=1), -1, 1))))
+    return np.concatenate(errs)
+
+
+def person_player(ex: Exercises, *, height: int = 420):
+    """The robot and the person in one 3D view with one player (a segment dropdown): returns
+    ``(viewer, player)``; ``display(viewer.show(height=..., player=False), player.widget)`` shows them."""
+    from ..viz import RobotViewer
+    from ..viz.skeleton import HumanPlayer, SkeletonView, beside
+
+    viewer = RobotViewer(("robot", "person"))
+    place = beside(viewer, "person")  # the person stands where a second robot would
+    segments = person_segments(ex.motions, ex.infos, place)
+    _, starts, ends = next(iter(segments.values()))
+    return viewer, HumanPlayer(segments, viewer, SkeletonView(viewer, starts, ends))
+
+
+def balance_player(ex: Exercises):
+    """Each exercise performed in physics as retargeted and balanced (:func:`balance_segments`), in one
+    3D view with the person, the CoM and the support polygon: returns ``(viewer, player, segments)``."""
+    from ..viz import RobotViewer
+    from ..viz.balance_view import BalancePlayer, BalanceView
+    from ..viz.skeleton import SkeletonView, beside
+
+    viewer = RobotViewer(("robot", "person"))
+    place = beside(viewer, "person")
+    segs = balance_segments(ex.motions, ex.infos, place)
+    first = next(iter(segs.values()))
+    skeleton = SkeletonView(viewer, first["starts"], first["ends"])
+    return viewer, BalancePlayer(segs, viewer, skeleton, BalanceView(viewer)), segs
+
+
+def familiarity_by_model(ex: Exercises, learned: str, instructed: str, joints, models: dict) -> list[dict]:
+    """For each recognition model (label → :class:`imitlab.imitator.Imitator` parameters), a fresh
+    imitator learns ``learned`` and imitates ``instructed``: per joint, log P under the learned motion,
+    the decision and the error (eq. 16).  Rows for :func:`imitlab.viz.tables.html_table`."""
+    from ..imitator import Imitator
+
+    rows = []
+    for label, params in models.items():
+        im = Imitator(**params)
+        im.imitate(ex.motions[learned])
+        scores = im.recognise(ex.motions[instructed])
+        res = im.imitate(ex.motions[instructed])
+        for j in joints:
+            rows.append({"model": label, "joint": j, f"log P under {learned}": f"{scores[j][learned]:.1f}",
+                         "decision": str(res.decisions[j]), "error (deg)": f"{res.errors_deg[j]:.1f}"})
+    return rows
 
 
 def full_trials():
@@ -157,40 +255,46 @@ def squat_geometry(knee, hip, ankle) -> dict:
     return pose_geometry(_squat_pose(knee, hip, ankle))
 
 
-def check_squat_pose(fn) -> Feedback:
-    """``fn(knee)`` → ``(hip, ankle)``: for a knee bent by ``knee`` degrees, how far the hip and the
-    ankle must fold (degrees, the person's sense: the thigh forward, the shin forward over the foot)
-    so that the robot, standing flat on both feet, keeps its torso upright and its centre of mass over
-    the middle of its feet.  Checked on the KHR-2HV model (thigh 59 mm, shank 58.3 mm)."""
+def _squat_verdict(knee, hip, ankle) -> str | None:
+    """None when the robot stands flat on both feet with its torso upright and its CoM over the middle
+    of its feet; else what goes wrong, measured on the model."""
+    geo = squat_geometry(knee, hip, ankle)  # imitlab.balance: the model's kinematics (robot layer)
+    if geo["tilt_deg"] > 2.0:
+        lean = "back" if hip + ankle < knee else "forward"
+        return (f"knee {num(knee)}°, hip {num(hip)}°, ankle {num(ankle)}°: the torso leans {lean} by "
+                f"{num(geo['tilt_deg'], 3)}°. The robot has no waist: with its feet flat, the torso's pitch is "
+                "what the hip, knee and ankle leave over. What must they add up to?")
+    if abs(geo["com_ahead_mm"]) > 10.0:
+        where = "behind" if geo["com_ahead_mm"] < 0 else "in front of"
+        return (f"knee {num(knee)}°, hip {num(hip)}°, ankle {num(ankle)}°: the torso is upright, but the hips "
+                f"are {num(abs(geo['hip_ahead_mm']), 3)} mm {where} the ankles and the centre of mass "
+                f"{num(abs(geo['com_ahead_mm']), 3)} mm {where} the middle of the feet (the soles reach 50 mm): "
+                "the robot tips over. A person pushes the hips back and leans the trunk forward at the waist; "
+                "the robot cannot. How must the thigh and the shin share the knee's bend?")
+    return None
 
-    for knee in (40.0, 70.0, 100.0):
-        got, bad = call(fn, knee, returns="hip, ankle")
-        if bad is not None:
-            return bad
-        try:
-            hip, ankle = (float(x) for x in got)
-        except (TypeError, ValueError):
-            return no(f"return two numbers, the hip's and the ankle's fold in degrees; got {got!r}")
-        if not (np.isfinite(hip) and np.isfinite(ankle)):
-            return no(f"for a knee of {num(knee)}° your angles are not finite numbers")
-        if abs(hip - np.radians(knee / 2)) < 0.05 or abs(ankle - np.radians(knee / 2)) < 0.05:
-            return no("those look like radians; imitlab's angles are degrees.")
-        geo = squat_geometry(knee, hip, ankle)  # imitlab.balance: the model's kinematics (robot layer)
-        if geo["tilt_deg"] > 2.0:
-            lean = "back" if hip + ankle < knee else "forward"
-            return no(f"knee {num(knee)}°, hip {num(hip)}°, ankle {num(ankle)}°: the torso leans {lean} by "
-                      f"{num(geo['tilt_deg'], 3)}°. The robot has no waist: with its feet flat, the torso's pitch is "
-                      "what the hip, knee and ankle leave over. Which sum must be zero?")
-        if abs(geo["com_ahead_mm"]) > 10.0:
-            where = "behind" if geo["com_ahead_mm"] < 0 else "in front of"
-            return no(f"knee {num(knee)}°, hip {num(hip)}°, ankle {num(ankle)}°: the torso is upright, but the hips "
-                      f"are {num(abs(geo['hip_ahead_mm']), 3)} mm {where} the ankles and the centre of mass "
-                      f"{num(abs(geo['com_ahead_mm']), 3)} mm {where} the middle of the feet (the soles reach 50 mm): "
-                      "the robot tips over. A person pushes the hips back and leans the trunk forward at the waist; "
-                      "the robot cannot. How must the thigh and the shin share the knee's bend?")
-    return ok("the hip and the ankle each fold half the knee: thigh and shin lean alike, so the hips stay above "
-              "the ankles and the torso upright. A person squats by leaning the trunk forward at the waist over "
-              "hips pushed back; without a waist the robot must do it with its hips and ankles.")
+
+def _squat_hint(args, got) -> str:
+    knee, (hip, ankle) = args[0], got
+    if knee > 0 and (abs(hip - np.radians(knee / 2)) < 0.05 or abs(ankle - np.radians(knee / 2)) < 0.05):
+        return "those look like radians; imitlab's angles are degrees."
+    return _squat_verdict(knee, hip, ankle) or f"for a knee of {num(knee)}° your angles are not finite numbers"
+
+
+SQUAT_POSE = Exercise(
+    name="squat_pose", what="the hip and ankle folds", kind=FLOAT_PAIR, returns="hip, ankle",
+    reference=lambda k: (k / 2, k / 2),
+    cases=lambda rng: [(k,) for k in (40.0, 70.0, 100.0, 10.0, 120.0)] + [(float(rng.uniform(5, 120)),)
+                                                                         for _ in range(5)],
+    accept=lambda args, got, want: all(np.isfinite(got)) and _squat_verdict(args[0], *got) is None,
+    show=lambda a: f"a knee of {num(a[0])}°", hint=_squat_hint,
+    passed="the hip and the ankle share the knee's bend so that thigh and shin lean alike: the hips stay above "
+           "the ankles and the torso upright. A person squats by leaning the trunk forward at the waist over hips "
+           "pushed back; without a waist the robot must do it with its hips and ankles.",
+    mistakes=(Mistake(lambda k: (np.radians(k / 2), np.radians(k / 2)), "those look like radians; imitlab's angles "
+                      "are degrees."),))
+
+check_squat_pose = checker(SQUAT_POSE)
 
 
 def balance_segments(motions: dict, infos: dict, offset, *, names=None, fast: bool | None = None) -> dict:

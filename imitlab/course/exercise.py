@@ -1,0 +1,271 @@
+"""An exercise the course checks over its whole domain, not on one example.
+
+An :class:`Exercise` is the learner's function held against the library's answer on inputs that
+cover what the exercise is about (generated from a fixed seed, the edges always included: angles
+beyond 90°, unequal stay probabilities, ties, long sequences), with a strict type for the result
+(a count is an ``int``, an angle a ``float``).  When the answer is wrong, the feedback names the
+mistake if it is a known one (:class:`Mistake`: the wrong answer's outputs on every input), else it
+points to the idea (the equation, the concept) on the first input where the answer goes wrong.
+Neither ever shows the answer's code or formula.
+
+One exercise is one spec; :func:`checker` turns it into the ``check_…`` function a notebook calls,
+and the tests and the teacher's edition read the same spec.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .feedback import Feedback, no, num, ok, vec
+
+__all__ = ["Exercise", "Mistake", "Kind", "FLOAT", "INT", "STR", "FLOAT_ARRAY", "INT_ARRAY", "INDICES",
+           "FLOAT_PAIR", "ARRAY_PAIR", "checker", "run", "SEED"]
+
+#: The seed of every exercise's inputs: a check gives the same verdict every time.
+SEED = 20261224
+
+
+class Kind:
+    """What an answer must be: ``read(x)`` gives the value, or a sentence saying why ``x`` is not one."""
+
+    def __init__(self, name: str, read: Callable):
+        self.name, self._read = name, read
+
+    def read(self, x, what: str):
+        try:
+            return self._read(x, what)
+        except (TypeError, ValueError, OverflowError):
+            return None, f"{what} should be {self.name}, got {_type(x)}"
+
+
+def _type(x) -> str:
+    if isinstance(x, np.ndarray):
+        return f"an array of {x.dtype} with shape {x.shape}"
+    if isinstance(x, str):
+        return f"the string {x!r}"
+    return type(x).__name__ + ("" if x is None or isinstance(x, (list, tuple, dict)) else f" {num(x)}")
+
+
+def _float(x, what):
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (float, np.floating)):
+        if isinstance(x, np.ndarray) and x.shape == () and np.issubdtype(x.dtype, np.floating):
+            return float(x), None
+        return None, f"{what} is a real number (a float), got {_type(x)}"
+    return float(x), None
+
+
+def _int(x, what):
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
+        return None, f"{what} is a count, a whole number (an int), got {_type(x)}"
+    return int(x), None
+
+
+def _str(x, what):
+    if not isinstance(x, str):
+        return None, f"{what} is a word (a str), got {_type(x)}"
+    return x, None
+
+
+def _array(integer: bool):
+    def read(x, what):
+        if isinstance(x, (str, dict, set)) or x is None or np.isscalar(x):
+            return None, f"{what} is an array, got {_type(x)}"
+        a = np.asarray(x)
+        if a.dtype == bool or not np.issubdtype(a.dtype, np.number):
+            return None, f"{what} is an array of numbers, got {_type(a)}"
+        if integer and not np.issubdtype(a.dtype, np.integer):
+            return None, f"{what} holds indices, whole numbers (an integer array), got {_type(a)}"
+        return (a if integer else a.astype(float)), None
+    return read
+
+
+def _indices(x, what):
+    a, bad = _array(True)(x, what)
+    if bad is not None:
+        return None, bad
+    if a.ndim != 1:
+        return None, f"{what} is a flat list of indices, got shape {a.shape}"
+    return sorted(int(i) for i in a), None
+
+
+def _pair(element: Kind):
+    def read(x, what):
+        if not isinstance(x, (tuple, list)) or len(x) != 2:
+            return None, f"{what} is a pair of two values (a tuple), got {_type(x)}"
+        out = []
+        for part in x:
+            v, bad = element.read(part, what)
+            if bad is not None:
+                return None, bad
+            out.append(v)
+        return tuple(out), None
+    return read
+
+
+FLOAT = Kind("a float", _float)
+INT = Kind("an int", _int)
+STR = Kind("a str", _str)
+FLOAT_ARRAY = Kind("an array of numbers", _array(False))
+INT_ARRAY = Kind("an integer array", _array(True))
+INDICES = Kind("a list of indices", _indices)
+FLOAT_PAIR = Kind("a pair of floats", _pair(Kind("a number", lambda x, w: _number(x, w))))
+ARRAY_PAIR = Kind("a pair of arrays", _pair(FLOAT_ARRAY))
+
+
+def _number(x, what):
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating)):
+        return None, f"{what} holds numbers, got {_type(x)}"
+    return float(x), None
+
+
+@dataclass(frozen=True)
+class Mistake:
+    """A typical wrong answer (``fn``, written as a learner would) and what the feedback says about
+    it: the mistake and where to look, never the answer."""
+
+    fn: Callable
+    message: str
+
+
+def same(got, want, atol: float = 1e-9, rtol: float = 1e-9) -> bool:
+    """The default comparison: equal shapes and values within the tolerance (nan equals nan)."""
+    if isinstance(want, tuple):
+        return isinstance(got, tuple) and len(got) == len(want) and all(
+            same(g, w, atol, rtol) for g, w in zip(got, want, strict=True))
+    if isinstance(want, (str, list)):
+        return got == want
+    g, w = np.asarray(got), np.asarray(want)
+    if g.shape != w.shape:
+        return False
+    with np.errstate(invalid="ignore"):
+        return bool(np.allclose(g, w, atol=atol, rtol=rtol, equal_nan=True))
+
+
+@dataclass(frozen=True)
+class Exercise:
+    """One exercise: the learner writes ``fn(*args)``; the library's ``reference`` is the answer.
+
+    ``cases(rng)`` lists the inputs (tuples of arguments) the check tries; ``accept(args, got, want)``
+    says whether an answer is right on one input (by default :func:`same` with ``atol``).  ``show``
+    says an input in words for the feedback; ``hint`` points to the idea when no :class:`Mistake`
+    matches (a sentence, or ``hint(args, got)`` giving one); ``passed`` is what a right answer hears.
+    """
+
+    name: str
+    what: str
+    kind: Kind
+    reference: Callable
+    cases: Callable[[np.random.Generator], list]
+    show: Callable[[tuple], str]
+    hint: str | Callable
+    passed: str
+    mistakes: tuple = ()
+    atol: float = 1e-9
+    rtol: float = 1e-9
+    accept: Callable | None = None
+    returns: str = "the result"
+    _memo: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def inputs(self, seed: int = SEED) -> list:
+        """The check's inputs (memoised for the check's own seed)."""
+        if seed != SEED:
+            return list(self.cases(np.random.default_rng(seed)))
+        if "cases" not in self._memo:
+            self._memo["cases"] = list(self.cases(np.random.default_rng(SEED)))
+            self._memo["want"] = [self.reference(*_copy(a)) for a in self._memo["cases"]]
+        return self._memo["cases"]
+
+    def wants(self) -> list:
+        self.inputs()
+        return self._memo["want"]
+
+    def right(self, args, got, want) -> bool:
+        if self.accept is not None:
+            return bool(self.accept(args, got, want))
+        return same(got, want, self.atol, self.rtol)
+
+
+def _copy(args):
+    return tuple(a.copy() if isinstance(a, (np.ndarray, list, dict)) else a for a in args)
+
+
+def run(fn, args, ex: Exercise):
+    """``fn(*args)`` read as the exercise's kind: (value, None) or (None, feedback sentence)."""
+    try:
+        with np.errstate(all="ignore"):
+            got = fn(*_copy(args))
+    except Exception as exc:  # noqa: BLE001 - the learner's code may raise anything
+        return None, f"for {ex.show(args)} your function raised {type(exc).__name__}: {exc}"
+    if got is None:
+        return None, f"your function returns None: end it with return {ex.returns}"
+    return ex.kind.read(got, ex.what)
+
+
+def _outputs(fn, ex: Exercise):
+    out = []
+    for args in ex.inputs():
+        v, bad = run(fn, args, ex)
+        if bad is not None:
+            return None
+        out.append(v)
+    return out
+
+
+def _diagnose(got: list, ex: Exercise) -> str | None:
+    """The message of the known mistake whose outputs are the learner's on every input."""
+    for m in ex.mistakes:
+        theirs = _outputs(m.fn, ex)
+        if theirs is not None and all(same(g, t, ex.atol, ex.rtol) for g, t in zip(got, theirs, strict=True)):
+            return m.message
+    return None
+
+
+def _shown(v) -> str:
+    if isinstance(v, tuple):
+        return "(" + ", ".join(_shown(x) for x in v) + ")"
+    if isinstance(v, str):
+        return repr(v)
+    if isinstance(v, list) or (isinstance(v, np.ndarray) and v.size <= 8):
+        return vec(v, 4) if len(v) else "[]"
+    if isinstance(v, np.ndarray):
+        return f"an array of shape {v.shape}"
+    return num(v, 6)
+
+
+def check(fn, ex: Exercise) -> Feedback:
+    """The verdict on the learner's ``fn`` over every input of ``ex``."""
+    if not callable(fn):
+        return no(f"pass your function itself (its name, without brackets), got {_type(fn)}")
+    got, first_wrong = [], None
+    for args, want in zip(ex.inputs(), ex.wants(), strict=True):
+        v, bad = run(fn, args, ex)
+        if bad is not None:
+            return no(bad)
+        got.append(v)
+        if first_wrong is None and not ex.right(args, v, want):
+            first_wrong = (args, v)
+    if first_wrong is None:
+        return ok(ex.passed)
+    known = _diagnose(got, ex)
+    if known is not None:
+        return no(known)
+    args, v = first_wrong
+    if callable(ex.hint):  # a diagnosis that measures the answer (the squat's tilt, say)
+        return no(ex.hint(args, v))
+    return no(f"for {ex.show(args)} you get {_shown(v)}, which is not right. {ex.hint}")
+
+
+def checker(ex: Exercise) -> Callable[..., Feedback]:
+    """The ``check_…`` function of ``ex``, as a notebook calls it: ``check(fn) -> Feedback``."""
+
+    def check_fn(fn) -> Feedback:
+        return check(fn, ex)
+
+    check_fn.__name__ = f"check_{ex.name}"
+    check_fn.__qualname__ = check_fn.__name__
+    check_fn.exercise = ex
+    check_fn.__doc__ = f"Check ``{ex.name}`` ({ex.what}) on every input of the exercise's domain."
+    return check_fn
