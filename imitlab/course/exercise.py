@@ -53,31 +53,31 @@ def _float(x, what):
     if isinstance(x, (bool, np.bool_)) or not isinstance(x, (float, np.floating)):
         if isinstance(x, np.ndarray) and x.shape == () and np.issubdtype(x.dtype, np.floating):
             return float(x), None
-        return None, f"{what} is a real number (a float), got {_type(x)}"
+        return None, f"{what} should be a real number (a float), got {_type(x)}"
     return float(x), None
 
 
 def _int(x, what):
     if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
-        return None, f"{what} is a count, a whole number (an int), got {_type(x)}"
+        return None, f"{what} should be a count, a whole number (an int), got {_type(x)}"
     return int(x), None
 
 
 def _str(x, what):
     if not isinstance(x, str):
-        return None, f"{what} is a word (a str), got {_type(x)}"
+        return None, f"{what} should be a word (a str), got {_type(x)}"
     return x, None
 
 
 def _array(integer: bool):
     def read(x, what):
         if isinstance(x, (str, dict, set)) or x is None or np.isscalar(x):
-            return None, f"{what} is an array, got {_type(x)}"
+            return None, f"{what} should be an array, got {_type(x)}"
         a = np.asarray(x)
         if a.dtype == bool or not np.issubdtype(a.dtype, np.number):
-            return None, f"{what} is an array of numbers, got {_type(a)}"
+            return None, f"{what} should be an array of numbers, got {_type(a)}"
         if integer and not np.issubdtype(a.dtype, np.integer):
-            return None, f"{what} holds indices, whole numbers (an integer array), got {_type(a)}"
+            return None, f"{what} should be indices, whole numbers (an integer array), got {_type(a)}"
         return (a if integer else a.astype(float)), None
     return read
 
@@ -87,14 +87,14 @@ def _indices(x, what):
     if bad is not None:
         return None, bad
     if a.ndim != 1:
-        return None, f"{what} is a flat list of indices, got shape {a.shape}"
+        return None, f"{what} should be a flat list of indices, got shape {a.shape}"
     return sorted(int(i) for i in a), None
 
 
 def _pair(element: Kind):
     def read(x, what):
         if not isinstance(x, (tuple, list)) or len(x) != 2:
-            return None, f"{what} is a pair of two values (a tuple), got {_type(x)}"
+            return None, f"{what} should be a pair of two values (a tuple), got {_type(x)}"
         out = []
         for part in x:
             v, bad = element.read(part, what)
@@ -117,7 +117,7 @@ ARRAY_PAIR = Kind("a pair of arrays", _pair(FLOAT_ARRAY))
 
 def _number(x, what):
     if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating)):
-        return None, f"{what} holds numbers, got {_type(x)}"
+        return None, f"{what} should be numbers, got {_type(x)}"
     return float(x), None
 
 
@@ -223,6 +223,37 @@ def _diagnose(got: list, ex: Exercise) -> str | None:
     return None
 
 
+def _raw(fn, ex: Exercise):
+    """``fn``'s outputs on every input as plain values (no type read), or None if it raises."""
+    out = []
+    for args in ex.inputs():
+        try:
+            with np.errstate(all="ignore"):
+                out.append(fn(*_copy(args)))
+        except Exception:  # noqa: BLE001
+            return None
+    return out
+
+
+def _loosely_same(a, b) -> bool:
+    try:
+        return same(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    except (TypeError, ValueError):
+        return False
+
+
+def _diagnose_type(fn, ex: Exercise) -> str | None:
+    """A known mistake in the wrong type (element angles where indices are asked, say)."""
+    got = _raw(fn, ex)
+    if got is None:
+        return None
+    for m in ex.mistakes:
+        theirs = _raw(m.fn, ex)
+        if theirs is not None and all(_loosely_same(g, t) for g, t in zip(got, theirs, strict=True)):
+            return m.message
+    return None
+
+
 def _shown(v) -> str:
     if isinstance(v, tuple):
         return "(" + ", ".join(_shown(x) for x in v) + ")"
@@ -243,7 +274,7 @@ def check(fn, ex: Exercise) -> Feedback:
     for args, want in zip(ex.inputs(), ex.wants(), strict=True):
         v, bad = run(fn, args, ex)
         if bad is not None:
-            return no(bad)
+            return no(_diagnose_type(fn, ex) or bad)
         got.append(v)
         if first_wrong is None and not ex.right(args, v, want):
             first_wrong = (args, v)

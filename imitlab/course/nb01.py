@@ -12,7 +12,8 @@ __all__ = ["check_joint_column", "check_t_pose", "JOINT_COLUMN"]
 
 
 def _mirror(joint: str) -> str:
-    return joint.replace("l_", "#").replace("r_", "l_").replace("#", "r_")
+    side = {"l_": "r_", "r_": "l_"}.get(joint[:2])
+    return side + joint[2:] if side else joint
 
 
 JOINT_COLUMN = Exercise(

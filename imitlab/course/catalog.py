@@ -1,0 +1,51 @@
+"""Every exercise of the course, found where it is written: the ``nbNN`` modules of this package.
+
+A notebook added later with a module of its own (``nb11`` …) is picked up without a list to edit.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import re
+from functools import cache
+
+from .exercise import Exercise
+
+__all__ = ["course_modules", "function_exercises", "checks", "check_module"]
+
+
+@cache
+def course_modules() -> tuple:
+    """The notebook modules ``imitlab.course.nbNN``, in the course's order."""
+    from .. import course
+
+    names = sorted(m.name for m in pkgutil.iter_modules(course.__path__) if re.fullmatch(r"nb\d\d", m.name))
+    return tuple(importlib.import_module(f"{course.__name__}.{n}") for n in names)
+
+
+@cache
+def checks() -> dict:
+    """``check_…`` name → the check function, for every exercise a notebook can call."""
+    out = {}
+    for mod in course_modules():
+        for name in getattr(mod, "__all__", ()):
+            if name.startswith("check_"):
+                out.setdefault(name, getattr(mod, name))
+    return out
+
+
+def check_module(check_name: str) -> str:
+    """The module that defines a check (where a grader imports it from, whatever a notebook did)."""
+    return checks()[check_name].__module__
+
+
+@cache
+def function_exercises() -> dict:
+    """Exercise name → :class:`Exercise`, for the exercises whose answer is a function."""
+    out = {}
+    for check in checks().values():
+        spec = getattr(check, "exercise", None)
+        if isinstance(spec, Exercise):
+            out.setdefault(spec.name, spec)
+    return out
