@@ -259,11 +259,19 @@ def _shown(v) -> str:
         return "(" + ", ".join(_shown(x) for x in v) + ")"
     if isinstance(v, str):
         return repr(v)
+    if isinstance(v, np.ndarray) and v.ndim == 0:
+        return num(float(v), 6)
     if isinstance(v, list) or (isinstance(v, np.ndarray) and v.size <= 8):
         return vec(v, 4) if len(v) else "[]"
     if isinstance(v, np.ndarray):
         return f"an array of shape {v.shape}"
     return num(v, 6)
+
+
+def _count(shape) -> str:
+    if len(shape) == 1:
+        return f"{shape[0]} value{'s' if shape[0] != 1 else ''} (shape {shape})"
+    return f"shape {shape}"
 
 
 def check(fn, ex: Exercise) -> Feedback:
@@ -284,6 +292,9 @@ def check(fn, ex: Exercise) -> Feedback:
     if known is not None:
         return no(known)
     args, v = first_wrong
+    want = np.asarray(ex.reference(*_copy(args))) if ex.kind in (FLOAT_ARRAY, INT_ARRAY) else None
+    if want is not None and np.shape(v) != want.shape:
+        return no(f"for {ex.show(args)} {ex.what} should have {_count(want.shape)}, got shape {np.shape(v)}")
     if callable(ex.hint):  # a diagnosis that measures the answer (the squat's tilt, say)
         return no(ex.hint(args, v))
     return no(f"for {ex.show(args)} you get {_shown(v)}, which is not right. {ex.hint}")

@@ -29,7 +29,8 @@ def _same_phase(args, got, want) -> bool:
         return True
     if got.shape != want.shape:
         return False
-    d = np.mod(got - want + np.pi, 2 * np.pi) - np.pi
+    with np.errstate(invalid="ignore"):
+        d = np.mod(got - want + np.pi, 2 * np.pi) - np.pi
     return bool(np.all(np.abs(d) < 1e-9 * np.maximum(1.0, np.abs(want))))
 
 

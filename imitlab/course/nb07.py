@@ -117,10 +117,10 @@ VARIANT = Exercise(
     show=lambda a: f"{len(a[0])} frames at {num(a[2])} Hz, tempo ×{num(a[3], 3)}, amplitude ×{num(a[4], 3)}",
     hint="Three things to check: how many frames the variant has at the same rate, at which time of the motion "
          "each of its frames looks, and about which angle the swing is scaled.",
-    passed="the variant: 1/tempo as long, the swing scaled about the mean. Now ask the robot whether it still "
+    passed="the variant: shorter for a faster tempo, the swing scaled about the mean. Now ask the robot whether it still "
            "knows it, and how close it gets.",
     mistakes=(Mistake(lambda t, q, r, s, a: _variant_reference(t, q, r, 1 / s, a), "tempo > 1 is faster: the "
-                      "variant lasts 1/tempo as long, yours lasts tempo times as long."),
+                      "variant of a faster tempo is shorter than the motion, yours is longer."),
               Mistake(_scaled_about_zero, "scaled about 0: that moves the whole motion as well as its swing. Scale "
                       "about the joint's mean."),
               Mistake(lambda t, q, r, s, a: _variant_reference(t, q, r, s, 1.0), "the amplitude is missing: scale "
