@@ -36,8 +36,12 @@ def checks() -> dict:
 
 
 def check_module(check_name: str) -> str:
-    """The module that defines a check (where a grader imports it from, whatever a notebook did)."""
-    return checks()[check_name].__module__
+    """The first course module that offers a check (where a grader imports it from, whatever a
+    notebook did)."""
+    for mod in course_modules():
+        if check_name in getattr(mod, "__all__", ()):
+            return mod.__name__
+    raise KeyError(f"no course module offers {check_name}")
 
 
 @cache
