@@ -1,11 +1,17 @@
 # imitlab: two commands.
 #   make lab   - set up .venv and start JupyterLab on 127.0.0.1 (token auth) in notebooks/
 #   make test  - set up .venv and run every test: unit, notebooks (nbval), browser
+# For teachers (docs/teaching.md):
+#   make teacher - the nbgrader course in teacher/: source/ with solutions, release/ for learners
+#   make app     - notebooks 00, 08 and 09 as app pages (Voila, code hidden) on 127.0.0.1
 VENV      ?= .venv
 PYTHON    ?= python3
 PY        := $(VENV)/bin/python
 STAMP     := $(VENV)/.imitlab-installed
 LAB_PORT  ?= 8888
+APP_PORT  ?= 8866
+TEACHER_DIR ?= teacher
+APP_DIR   ?= build/app
 # CI and containers run as root; Jupyter refuses that unless told.
 ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 # Notebooks run the real thing by default; `make test` shrinks their work (fast mode).
@@ -14,7 +20,7 @@ IMITLAB_FAST ?= 1
 # worker, and files start in their order (the browser tests, the longest, first).
 TEST_JOBS ?= 2
 
-.PHONY: lab test setup lint bench clean
+.PHONY: lab test setup lint bench clean teacher app
 
 setup: $(STAMP)
 
@@ -24,6 +30,11 @@ $(STAMP): environment.txt pyproject.toml
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet --no-compile -r environment.txt
 	$(PY) -m pip install --quiet --no-deps -e .
+	# the teacher's tools stay out of the learners' JupyterLab (make lab is as it was): their extensions off
+	$(VENV)/bin/jupyter labextension disable --level=sys_prefix @jupyter/nbgrader \
+		@voila-dashboards/jupyterlab-preview >/dev/null 2>&1
+	$(VENV)/bin/jupyter server extension disable --sys-prefix $(addprefix nbgrader.server_extensions.,\
+		formgrader validate_assignment assignment_list course_list) >/dev/null 2>&1
 	touch $(STAMP)
 
 lab: setup
@@ -33,6 +44,16 @@ lab: setup
 
 test: setup
 	IMITLAB_FAST=$(IMITLAB_FAST) $(PY) -m pytest --nbval-lax --nbval-current-env -q -n $(TEST_JOBS) --dist loadfile --no-loadscope-reorder
+
+teacher: setup
+	$(PY) -m imitlab.course teacher --out $(TEACHER_DIR)
+
+# The viewer's 3D view is live when the browser runs on this machine; STATIC=1 embeds snapshots instead.
+app: setup
+	$(PY) -m imitlab.course app --out $(APP_DIR)
+	@echo "Serving $(APP_DIR) on http://127.0.0.1:$(APP_PORT)/ (Voila: outputs and widgets, no code)."
+	$(if $(STATIC),IMITLAB_VIEWER_STATIC=1) $(VENV)/bin/voila $(APP_DIR) --no-browser --Voila.ip=127.0.0.1 \
+		--port=$(APP_PORT) --Voila.port_retries=0 --strip_sources=True
 
 lint: setup
 	$(VENV)/bin/ruff check imitlab tests benchmarks

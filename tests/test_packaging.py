@@ -29,14 +29,15 @@ def test_pyproject_requirements_are_pinned_in_environment_txt():
     project = tomllib.loads((REPO_ROOT / "pyproject.toml").read_text())["project"]
     p = pins()
     groups = {"runtime": project["dependencies"], **project["optional-dependencies"]}
-    assert set(groups) == {"runtime", "lab", "test"}
+    assert set(groups) == {"runtime", "lab", "test", "teach"}
     for group, reqs in groups.items():
         for text in reqs:
             r = Requirement(text)
             assert r.name.lower() in p, f"{group} requirement {r.name} is not pinned in environment.txt"
             assert r.specifier.contains(p[r.name.lower()]), f"{r.name}=={p[r.name.lower()]} is outside {text!r}"
     runtime = {Requirement(t).name.lower() for t in project["dependencies"]}
-    assert not runtime & {"pytest", "playwright", "ruff", "jupyterlab", "nbval"}, "tools are not runtime needs"
+    assert not runtime & {"pytest", "playwright", "ruff", "jupyterlab", "nbval", "nbgrader", "voila"}, \
+        "tools are not runtime needs"
 
 
 @pytest.mark.slow

@@ -161,34 +161,41 @@ def build_course(out, notebooks=None) -> list[str]:
 
 
 def grade(course, students=None, *, env=None) -> dict:
-    """Autograde every submitted notebook of the course (``submitted/STUDENT/ASSIGNMENT/``) and write
-    each learner's feedback pages.  One nbgrader run per assignment and learner, ended at
-    :data:`NOTEBOOK_TIMEOUT_S`; kernels in fast mode.  Returns student → assignment → {"score",
-    "max_score", "seconds", "feedback", "cells": grade id → score} (score None where grading failed,
-    with "error")."""
+    """Autograde the submitted notebooks of the course (``submitted/STUDENT/ASSIGNMENT/``) and write
+    each learner's feedback pages; kernels in fast mode.
+
+    ``students`` None: every learner who submitted, one nbgrader run per assignment for all of them;
+    else one run per assignment and learner.  A run is ended at :data:`NOTEBOOK_TIMEOUT_S` per
+    notebook it grades.  Returns student → assignment → {"score", "max_score", "seconds" (of the run),
+    "feedback" (the pages), "cells" (grade id → score)}, with "error" where grading failed (score None).
+    """
     course = Path(course).resolve()
     sub = course / "submitted"
     if not sub.is_dir():
         raise DataError("no submitted/ folder: collect the learners' work first", source=course)
-    students = sorted(p.name for p in sub.iterdir() if p.is_dir()) if students is None else list(students)
+    who = sorted(p.name for p in sub.iterdir() if p.is_dir()) if students is None else list(students)
     env = {"IMITLAB_FAST": "1", "MPLBACKEND": "Agg", **(env or {})}
-    result = {}
-    for student in students:
-        result[student] = {}
-        for d in sorted(p for p in (sub / student).iterdir() if p.is_dir()):
+    runs = [(None, who)] if students is None else [(s, [s]) for s in who]
+    result = {s: {} for s in who}
+    for pattern, group in runs:
+        names = sorted({p.name for s in group for p in (sub / s).iterdir() if p.is_dir()})
+        for name in names:
+            done = [s for s in group if (sub / s / name).is_dir()]
+            only = ["--student", pattern] if pattern else []
             t0 = time.monotonic()
-            r = _nbgrader(course, "autograde", d.name, "--student", student, "--create", "--force",
-                          timeout=NOTEBOOK_TIMEOUT_S, env=env)
-            row = {"seconds": round(time.monotonic() - t0, 1)}
-            if r.returncode == 0:
-                fb = _nbgrader(course, "generate_feedback", d.name, "--student", student, "--force", timeout=120)
-                row["feedback"] = sorted(str(p) for p in (course / "feedback" / student / d.name).glob("*.html"))
-                if fb.returncode != 0:
-                    row["error"] = fb.stdout.strip().splitlines()[-1:]
-            else:
-                row["error"] = r.stdout.strip().splitlines()[-3:]
-            row.update(_scores(course, d.name, student))
-            result[student][d.name] = row
+            r = _nbgrader(course, "autograde", name, *only, "--create", "--force",
+                          timeout=NOTEBOOK_TIMEOUT_S * len(done), env=env)
+            seconds = round(time.monotonic() - t0, 1)
+            fb = _nbgrader(course, "generate_feedback", name, *only, "--force", timeout=60 * len(done))
+            for s in done:
+                row = {"seconds": seconds, **_scores(course, name, s),
+                       "feedback": sorted(str(p) for p in (course / "feedback" / s / name).glob("*.html"))}
+                if r.returncode == -9 or row["score"] is None:  # stopped at the time limit, or not graded
+                    row["score"] = None
+                    row["error"] = r.stdout.strip().splitlines()[-3:]
+                elif fb.returncode != 0:
+                    row["error"] = fb.stdout.strip().splitlines()[-2:]
+                result[s][name] = row
     return result
 
 
