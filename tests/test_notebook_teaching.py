@@ -4,7 +4,8 @@ and code cells without the plumbing (fast-mode switch, widget guards, hand-parse
 
 Every solution is also run against its checker here: the notebook's setup cells (tagged ``setup``)
 run in a plain namespace, then each exercise cell as committed (its check must not pass: Run All
-shows no "Correct" before the learner has written anything), then the solution (its check passes).
+shows no "Correct" before the learner has written anything), then the solution in its place, on
+the setup cells alone (its check passes).
 """
 
 import ast
@@ -123,10 +124,12 @@ def test_every_solution_passes_its_check_and_no_exercise_passes_as_committed(pat
         if "setup" in _tags(c):
             _run(_src(c), ns)
         elif i in sols:
+            setup_only = dict(ns)
             before = _run(_src(c), ns)
             assert isinstance(before, Feedback), f"{path.name}: exercise cell {i} does not end with its check"
             assert not before.passed, f"{path.name}: exercise cell {i} passes before the learner wrote anything"
-            after = _run(sols[i], ns)
+            # the solution replaces the exercise cell (as in the teacher's edition): the setup cells must do
+            after = _run(sols[i], setup_only)
             assert isinstance(after, Feedback) and after.passed, f"{path.name}: the solution after cell {i}: {after!r}"
     import matplotlib.pyplot as plt
     plt.close("all")

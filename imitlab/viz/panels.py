@@ -95,10 +95,12 @@ class MotionBrowser(_Panel):
     def update(self, name):
         if name not in self.motions:
             raise KeyError(f"no motion {name!r}")
+        from ..experiments import DRIVING_MIN_DEG
+
         m = self.motions[name]
-        moving = [j for j in m.joint_names if np.ptp(m.column(j)) >= 5.0]
+        moving = [j for j in m.joint_names if np.ptp(m.column(j)) >= DRIVING_MIN_DEG]
         show_ok(self.status, f"{name}: {m.duration:.2f} s, {len(m)} frames at {m.rate_hz:g} Hz; "
-                             f"{len(moving)} joints move ≥ 5°")
+                             f"{len(moving)} joints move ≥ {DRIVING_MIN_DEG:g}° (driving joints)")
         return {"motion": m, "moving": moving}
 
     def draw(self, res):

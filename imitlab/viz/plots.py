@@ -58,15 +58,22 @@ def plot_kinematic_chain(pose=None, ax=None, *, title="KHR-2HV kinematic chain")
 
 
 def plot_joints(motion, joints=None, ax=None, **kw):
-    """Angles in degrees against time for some joints of a Motion."""
+    """Angles in degrees against time for some joints of a Motion.
+
+    Every joint has a colour of its own (tab20, by its place in JOINT_NAMES, the same in every
+    plot), and the right side's joints are dashed, so that up to 17 curves stay apart; the legend
+    sits beside the plot, not over it."""
     joints = list(joints) if joints is not None else list(motion.joint_names)
     if ax is None:
-        _, ax = plt.subplots(figsize=(9, 3.5))
+        _, ax = plt.subplots(figsize=(9, 3.5), layout="constrained")
+    colours = plt.get_cmap("tab20").colors
     for j in joints:
-        ax.plot(motion.t, motion.column(j), label=j, **kw)
+        k = JOINT_NAMES.index(j) if j in JOINT_NAMES else len(colours) - 1
+        style = {"color": colours[k % len(colours)], "ls": "--" if j.startswith("r_") else "-", **kw}
+        ax.plot(motion.t, motion.column(j), label=j, **style)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("angle (deg)")
-    ax.legend(fontsize=7, ncol=3)
+    ax.legend(fontsize=7, ncol=1 if len(joints) <= 9 else 2, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3)
     return ax
 
@@ -245,15 +252,17 @@ def plot_hmm(symbol, axes=None):
         _, axes = plt.subplots(1, 2, figsize=(10, 3.6))
     fig = axes[0].figure
     A, B = symbol.transmat_, symbol.emissionprob_
-    im = axes[0].imshow(A, cmap="viridis", vmin=0, vmax=1)
+    n, k = B.shape
+    # states are S_1 … S_N, as in the paper, in every plot; elements u_0 … u_(N_q−1), as in notebook 03
+    im = axes[0].imshow(A, cmap="viridis", vmin=0, vmax=1, extent=(0.5, n + 0.5, n + 0.5, 0.5))
     axes[0].set_title("A: a_ij = P(S_j next | S_i)")
-    axes[0].set_xlabel("next state j")
-    axes[0].set_ylabel("state i")
+    axes[0].set_xlabel("next state S_j")
+    axes[0].set_ylabel("state S_i")
     fig.colorbar(im, ax=axes[0], label="probability")
-    im = axes[1].imshow(B, cmap="magma", aspect="auto", vmin=0, vmax=1)
+    im = axes[1].imshow(B, cmap="magma", aspect="auto", vmin=0, vmax=1, extent=(-0.5, k - 0.5, n + 0.5, 0.5))
     axes[1].set_title("B: b_Si(u_j) = P(u_j | S_i)")
-    axes[1].set_xlabel("motion element j (0 = θ_min … N_q−1 = θ_max)")
-    axes[1].set_ylabel("state i")
+    axes[1].set_xlabel("motion element u_j (0 = θ_min … N_q−1 = θ_max)")
+    axes[1].set_ylabel("state S_i")
     fig.colorbar(im, ax=axes[1], label="probability")
     for a in axes[:2]:
         a.xaxis.set_major_locator(MaxNLocator(integer=True))
@@ -265,7 +274,8 @@ def plot_symbol_panel(r):
     """Notebook 04's panel: λ's A and B, the Viterbi path over O, and log P against T."""
     from matplotlib.ticker import MaxNLocator
 
-    fig, ax = plt.subplots(1, 4, figsize=(16, 3.6), gridspec_kw={"width_ratios": [1.1, 1.1, 2, 1.3]})
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7.2), layout="constrained")
+    ax = ax.ravel()
     plot_hmm(r["symbol"], ax[:2])
     a2 = ax[2]
     l1 = a2.plot(r["t"], r["O"], ".", color="tab:blue", label="O: motion element (left axis)")
@@ -274,7 +284,7 @@ def plot_symbol_panel(r):
     a2.yaxis.set_major_locator(MaxNLocator(integer=True))
     tw = a2.twinx()
     l2 = tw.step(r["t"], np.asarray(r["states"]) + 1, "r", where="mid", label="Viterbi state S_i (right axis)")
-    tw.set_ylabel("Viterbi state i", color="r")
+    tw.set_ylabel("Viterbi state S_i", color="r")
     tw.yaxis.set_major_locator(MaxNLocator(integer=True))
     a2.legend(l1 + l2, [x.get_label() for x in l1 + l2], fontsize=7, loc="upper left")
     a2.set_title("Viterbi path over the trajectory")
@@ -286,7 +296,6 @@ def plot_symbol_panel(r):
     ax[3].xaxis.set_major_locator(MaxNLocator(integer=True))
     ax[3].legend(fontsize=7)
     ax[3].set_title("log P falls with length")
-    fig.tight_layout()
     return fig
 
 
@@ -307,38 +316,47 @@ def plot_logp_strip(scores: dict, decisions: dict, threshold: float, ax=None):
         learned = np.array([d.learned for d in decisions[m]])
         ok = np.isfinite(s)
         x = k + rng.uniform(-0.18, 0.18, len(s))
-        ax.scatter(x[ok & learned], np.maximum(s[ok & learned], -1000), s=18, color="tab:orange",
+        ax.scatter(x[ok & learned], s[ok & learned], s=18, color="tab:orange",
                    label="learned (log P < Th)" if k == 1 else None)
         ax.scatter(x[ok & ~learned], s[ok & ~learned], s=18, color="tab:blue",
                    label="modified (log P ≥ Th)" if k == 1 else None)
         if ok.any():
-            lo = min(lo, float(np.min(np.maximum(s[ok], -1000))))
+            lo = min(lo, float(np.min(s[ok])))
     ax.axhline(threshold, color="k", ls="--", lw=1, label=f"Th_familiar = {threshold:g}")
     ax.set_xticks(range(len(motions)))
     ax.set_xticklabels(motions)
     ax.set_xlabel("instructed motion (in learning order)")
     ax.set_ylabel("best log P(O | λ) of a joint")
-    ax.set_ylim(lo - 20, 5)
+    ax.set_ylim(lo - 0.04 * (5 - lo), 5)  # every point in view, the lowest too
     ax.legend(fontsize=8, loc="lower left")
     ax.set_title("one point per joint: below the line it is learned")
     return ax
 
 
-def plot_table3(rows, ax=None):
-    """Table III as a picture: learning cost and summed error of the 24 orders, ours and the paper's."""
+def plot_table3(rows, axes=None):
+    """Table III as a picture: learning cost against summed error of the 24 orders, the paper's and
+    imitlab's side by side, each on its own error axis (the paper's errors are ten times imitlab's: one
+    axis would flatten imitlab's).  The least-cost orders are ringed, labelled with their pattern."""
     from ..paper import TABLE3
 
-    if ax is None:
-        _, ax = plt.subplots(figsize=(8, 4))
-    paper = {o: (c, e) for o, c, e in TABLE3.values()}
-    ours = {r["order"]: (r["cost"], r["error"]) for r in rows}
-    for o in paper:
-        if o in ours:
-            ax.plot([paper[o][0], ours[o][0]], [paper[o][1], ours[o][1]], color="0.8", lw=0.8, zorder=0)
-    ax.scatter(*zip(*paper.values(), strict=True), marker="s", color="tab:gray", label="paper (Table III)")
-    ax.scatter(*zip(*ours.values(), strict=True), color="tab:red", label="imitlab")
-    ax.set_xlabel("learning cost (joints learned)")
-    ax.set_ylabel("summed motion error (deg)")
-    ax.legend(fontsize=8)
-    ax.set_title("the 24 orders of A, B, D, G (grey lines join the same order)")
-    return ax
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharex=True, layout="constrained")
+    pattern = {o: k for k, (o, _, _) in TABLE3.items()}
+    sets = (("the paper (Table III)", "tab:gray", "s", {o: (c, e) for o, c, e in TABLE3.values()}),
+            ("imitlab", "tab:red", "o", {r["order"]: (r["cost"], r["error"]) for r in rows}))
+    for ax, (title, colour, marker, pts) in zip(axes, sets, strict=True):
+        cost, err = (np.array(v, float) for v in zip(*pts.values(), strict=True))
+        ax.scatter(cost, err, marker=marker, color=colour, s=22)
+        best = cost == cost.min()
+        ax.scatter(cost[best], err[best], s=110, facecolors="none", edgecolors="black", lw=1.0,
+                   label=f"least cost ({int(cost.min())})")
+        for o, c, e in zip(pts, cost, err, strict=True):
+            if c == cost.min() and o in pattern:
+                ax.annotate(str(pattern[o]), (c, e), textcoords="offset points", xytext=(5, 3), fontsize=7)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("learning cost (joints learned)")
+        ax.set_ylabel("summed motion error (deg)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
+    axes[0].figure.suptitle("the 24 orders of A, B, D, G (numbers: Table III's patterns)", fontsize=10)
+    return axes

@@ -308,14 +308,14 @@ class RobotViewer:
         if fps <= 0:
             raise ValueError(f"fps must be positive, got {fps}")
         base = base or {}
-        frames, n_frames, t0 = {}, None, None
+        frames, n_frames, t0, t_end = {}, None, None, None
         for r, m in motions.items():
             r = self._robot(r)
             t = np.asarray(m.t, dtype=float)
             q = np.asarray(m.q, dtype=float)
             cols = [list(m.joint_names).index(n) if n in m.joint_names else -1 for n in JOINT_NAMES]
-            n = int(np.floor((t[-1] - t[0]) * fps + 1e-9)) + 1
-            tk = t[0] + np.arange(n) / fps
+            n = int(np.ceil((t[-1] - t[0]) * fps - 1e-9)) + 1  # the last frame is the motion's last instant
+            tk = np.minimum(t[0] + np.arange(n) / fps, t[-1])
             rows = np.column_stack([np.interp(tk, t, q[:, c]) if c >= 0 else np.zeros(n) for c in cols])
             b = None
             if r in base:
@@ -328,6 +328,7 @@ class RobotViewer:
             frames[r] = [self._frames(rows[k], r, None if b is None else b[k]) for k in range(n)]
             n_frames = n if n_frames is None else max(n_frames, n)
             t0 = t[0] if t0 is None else min(t0, t[0])
+            t_end = t[-1] if t_end is None else max(t_end, t[-1])
         anim = Animation(default_framerate=fps)
         for r, fr in frames.items():
             for k, Ts in enumerate(fr):
@@ -335,7 +336,7 @@ class RobotViewer:
                     for path, T in zip(self._bodies_of(r), Ts, strict=False):
                         frame[path].set_transform(T)
         self.vis.set_animation(anim, play=play, repetitions=repetitions)
-        self.player.load(frames, n_frames, fps, t0)
+        self.player.load(frames, n_frames, fps, t0, t_end)
 
     @property
     def player(self) -> Player:
@@ -425,7 +426,7 @@ class Player:
         from .widgets import guarded
 
         self.viewer = viewer
-        self.frames, self.fps, self.t0 = {}, 25.0, 0.0
+        self.frames, self.fps, self.t0, self.t_end = {}, 25.0, 0.0, 0.0
         self.play = W.Play(value=0, min=0, max=0, step=1, interval=40, repeat=True, description="play",
                            disabled=True)
         self.time = W.IntSlider(value=0, min=0, max=0, description="time", readout=False,
@@ -438,9 +439,11 @@ class Player:
         self.time.observe(lambda ch: self._callback(ch["new"]), names="value")
         self.widget = W.HBox([self.play, self.time, self.status])
 
-    def load(self, frames: dict, n_frames: int, fps: float, t0: float = 0.0) -> None:
-        """New frames ({robot: [per-body transforms] per frame}); the player rewinds to 0."""
+    def load(self, frames: dict, n_frames: int, fps: float, t0: float = 0.0, t_end: float | None = None) -> None:
+        """New frames ({robot: [per-body transforms] per frame}, ``fps`` apart from ``t0``, the last at
+        ``t_end``); the player rewinds to 0."""
         self.frames, self.fps, self.t0 = frames, float(fps), float(t0)
+        self.t_end = self.t0 + (max(1, n_frames) - 1) / self.fps if t_end is None else float(t_end)
         self.play.playing = False
         self.play.interval = max(10, int(round(1000 / fps)))
         self.time.unobserve_all("value")
@@ -456,9 +459,8 @@ class Player:
         if not self.frames:
             raise RuntimeError("no motion loaded: call viewer.animate(motion) first")
         self.viewer._show_frame(self.frames, int(k))
-        t = self.t0 + int(k) / self.fps
-        n = self.time.max + 1
-        self.status.value = f"t = {t:5.2f} s of {self.t0 + (n - 1) / self.fps:.2f} s (▶ loops)"
+        t = min(self.t0 + int(k) / self.fps, self.t_end)
+        self.status.value = f"t = {t:5.2f} s of {self.t_end:.2f} s (▶ loops)"
         return t
 
     def disable(self, why: str) -> None:
