@@ -81,11 +81,13 @@ def _expr_mutations(e, args, parent):
         m.append(("left operand only", lambda e=e: e.left))
     if isinstance(e, ast.Compare) and len(e.ops) == 1:
         if type(e.ops[0]) in SWAP_OPS:
-            m.append(("comparison changed", lambda e=e: ast.Compare(e.left, [SWAP_OPS[type(e.ops[0])]()], e.comparators)))
+            m.append(("comparison changed",
+                      lambda e=e: ast.Compare(e.left, [SWAP_OPS[type(e.ops[0])]()], e.comparators)))
         m.append(("comparison swapped", lambda e=e: ast.Compare(e.comparators[0], e.ops, [e.left])))
     if isinstance(e, ast.Call):
         if len(e.args) >= 2:
-            m.append(("arguments swapped", lambda e=e: ast.Call(e.func, [e.args[1], e.args[0], *e.args[2:]], e.keywords)))
+            m.append(("arguments swapped",
+                      lambda e=e: ast.Call(e.func, [e.args[1], e.args[0], *e.args[2:]], e.keywords)))
         name = e.func.attr if isinstance(e.func, ast.Attribute) else getattr(e.func, "id", "")
         if name in SIBLINGS:
             sib = SIBLINGS[name]

@@ -69,6 +69,7 @@ def _shared_spans(nb, prose):
     return spans
 
 
-_SHARED_PATTERNS = {"the full trials' rate": r"filmed\nat \d+ Hz", "reader_disagreement, extrinsic BVH": r"by [\d.]+° RMS",
+_SHARED_PATTERNS = {"the full trials' rate": r"filmed\nat \d+ Hz",
+                    "reader_disagreement, extrinsic BVH": r"by [\d.]+° RMS",
                     "reader_disagreement": r"(agree to|about) [\d.]+°",
                     "the trials' rate and the excerpt's": r"\d+ Hz for the full CMU trials, \d+ Hz for"}

@@ -54,7 +54,8 @@ def _messages() -> list[str]:
     checks = catalog.checks()
     for v in (0.0, 0.35, 1.4, 35.0, 0.7, "0.7", None):
         msgs.append(checks["check_period"](v, jog, 50.0).message)
-    for pose in ({}, {"l_shoulder_roll": -90, "r_shoulder_roll": 90}, {"l_shoulder_roll": 1.57, "r_shoulder_roll": -1.57},
+    for pose in ({}, {"l_shoulder_roll": -90, "r_shoulder_roll": 90},
+                 {"l_shoulder_roll": 1.57, "r_shoulder_roll": -1.57},
                  {"l_shoulder_pitch": 90}, {"l_shoulder_roll": 90, "r_shoulder_roll": -90}):
         msgs.append(checks["check_t_pose"](pose).message)
     for th in (-100.0, -300.0, 5.0, "x"):

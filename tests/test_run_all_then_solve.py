@@ -70,13 +70,15 @@ def test_no_cell_rebinds_what_the_exercises_stand_on(path):
     used = set().union(*(_read(e.code) | _read(e.solution) for e in exs))
     for i, s, _ in code:
         for n in _bound(s) & set(setup_names):
-            assert setup_names[n] == i, f"{path.name}: cell {i} rebinds {n!r}, which setup cell {setup_names[n]} defines"
+            assert setup_names[n] == i, \
+                f"{path.name}: cell {i} rebinds {n!r}, which setup cell {setup_names[n]} defines"
     own = {e.index: _bound(e.code) | _bound(e.solution) for e in exs}
     for e in exs:
         reads = (_read(e.code) | _read(e.solution)) - own[e.index]
         for k, bound in own.items():
             clash = bound & reads & used
-            assert k == e.index or not clash, f"{path.name}: exercise cell {k} rebinds {sorted(clash)}, read by cell {e.index}"
+            assert k == e.index or not clash, \
+                f"{path.name}: exercise cell {k} rebinds {sorted(clash)}, read by cell {e.index}"
 
 
 @pytest.fixture(scope="module")

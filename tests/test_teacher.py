@@ -17,7 +17,6 @@ from __future__ import annotations
 import html
 import json
 import re
-import time
 
 import pytest
 
@@ -100,14 +99,13 @@ def test_the_release_holds_no_solution_and_the_committed_exercises(course):
 @pytest.fixture(scope="module")
 def graded(course):
     _submit(course, "right", lambda e: e.solution)
-    t0 = time.monotonic()
-    right = grade(course, ["right"])["right"]
-    seconds = time.monotonic() - t0
-    print(f"\ngrading one learner's {len(NOTEBOOKS)} notebooks took {seconds:.0f} s")
     _submit(course, "wrong", lambda e: _wrong_answer(e)[0])
     _submit(course, "empty", None)
-    rest = grade(course, ["wrong", "empty"])
-    return {"right": right, **rest, "seconds": seconds}
+    res = grade(course, ["right", "wrong", "empty"])
+    seconds = res["right"]["seconds"]
+    print(f"\ngrading one learner's {len(NOTEBOOKS)} notebooks took {seconds:.0f} s "
+          f"(the others: {res['wrong']['seconds']:.0f} s, {res['empty']['seconds']:.0f} s)")
+    return {**{s: r["notebooks"] for s, r in res.items()}, "seconds": seconds}
 
 
 def test_every_right_answer_gets_full_marks(graded):

@@ -31,13 +31,15 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _print_grades(res: dict) -> None:
-    for student, rows in res.items():
+    for student, run in res.items():
+        rows = run["notebooks"]
         total = sum(r["score"] or 0 for r in rows.values())
         most = sum(r["max_score"] or 0 for r in rows.values())
-        print(f"{student}: {total:g} of {most:g} points")
+        print(f"{student}: {total:g} of {most:g} points ({run['seconds']:.0f} s)")
         for name, r in rows.items():
-            got = "not graded: " + " ".join(r["error"]) if r.get("score") is None else f"{r['score']:g}/{r['max_score']:g}"
-            print(f"  {name:24s} {got}  ({r['seconds']:.0f} s)  {' '.join(r.get('feedback', []))}")
+            got = ("not graded: " + " ".join(r["error"]) if r.get("score") is None
+                   else f"{r['score']:g}/{r['max_score']:g}")
+            print(f"  {name:24s} {got}  {' '.join(r.get('feedback', []))}")
 
 
 def main(argv=None) -> int:

@@ -32,7 +32,7 @@ from .grading import points
 from .notebooks import course_notebooks, exercises, read_cells, source, tags
 
 __all__ = ["build_course", "grade", "build_app", "source_notebook", "app_notebook", "configure", "APP_NOTEBOOKS",
-           "CELL_TIMEOUT_S", "NOTEBOOK_TIMEOUT_S", "ClearToStarter", "SkipShowCells", "COURSE_ID"]
+           "CELL_TIMEOUT_S", "NOTEBOOK_TIMEOUT_S", "ClearToStarter", "SkipShowCells", "TimedExecute", "COURSE_ID"]
 
 COURSE_ID = "imitlab"
 #: The notebooks a class is shown through Voilà (code hidden): the tour, the experiment, the order.
@@ -112,7 +112,10 @@ def configure(c, root) -> None:
     c.Exchange.path_includes_course = True
     c.GenerateAssignment.preprocessors = [ClearToStarter if p is ClearSolutions else p
                                           for p in GenerateAssignment.class_traits()["preprocessors"].default()]
-    c.Autograde.autograde_preprocessors = [SkipShowCells, *Autograde.class_traits()["autograde_preprocessors"].default()]
+    from nbgrader.preprocessors import Execute
+
+    graders = Autograde.class_traits()["autograde_preprocessors"].default()
+    c.Autograde.autograde_preprocessors = [SkipShowCells, *(TimedExecute if p is Execute else p for p in graders)]
     c.Execute.timeout = CELL_TIMEOUT_S
     c.Execute.interrupt_on_timeout = True
     c.Execute.allow_errors = True
@@ -164,10 +167,10 @@ def grade(course, students=None, *, env=None) -> dict:
     """Autograde the submitted notebooks of the course (``submitted/STUDENT/ASSIGNMENT/``) and write
     each learner's feedback pages; kernels in fast mode.
 
-    ``students`` None: every learner who submitted, one nbgrader run per assignment for all of them;
-    else one run per assignment and learner.  A run is ended at :data:`NOTEBOOK_TIMEOUT_S` per
-    notebook it grades.  Returns student → assignment → {"score", "max_score", "seconds" (of the run),
-    "feedback" (the pages), "cells" (grade id → score)}, with "error" where grading failed (score None).
+    One nbgrader run per learner for all their notebooks (:class:`TimedExecute` ends a notebook at
+    :data:`NOTEBOOK_TIMEOUT_S`, a cell at :data:`CELL_TIMEOUT_S`), then one for the feedback pages.
+    Returns student → {"seconds": the grading's, "notebooks": assignment → {"score", "max_score",
+    "feedback" (its pages), "cells" (grade id → score)}}, "error" where grading failed (score None).
     """
     course = Path(course).resolve()
     sub = course / "submitted"
@@ -175,27 +178,26 @@ def grade(course, students=None, *, env=None) -> dict:
         raise DataError("no submitted/ folder: collect the learners' work first", source=course)
     who = sorted(p.name for p in sub.iterdir() if p.is_dir()) if students is None else list(students)
     env = {"IMITLAB_FAST": "1", "MPLBACKEND": "Agg", **(env or {})}
-    runs = [(None, who)] if students is None else [(s, [s]) for s in who]
-    result = {s: {} for s in who}
-    for pattern, group in runs:
-        names = sorted({p.name for s in group for p in (sub / s).iterdir() if p.is_dir()})
+    result = {}
+    for s in who:
+        names = sorted(p.name for p in (sub / s).iterdir() if p.is_dir())
+        if not names:
+            raise DataError(f"nothing submitted by {s}", source=sub / s)
+        t0 = time.monotonic()
+        r = _nbgrader(course, "autograde", "*", "--student", s, "--create", "--force",
+                      timeout=NOTEBOOK_TIMEOUT_S * len(names) + 60, env=env)
+        seconds = round(time.monotonic() - t0, 1)
+        fb = _nbgrader(course, "generate_feedback", "*", "--student", s, "--force", timeout=30 * len(names) + 60)
+        rows = {}
         for name in names:
-            done = [s for s in group if (sub / s / name).is_dir()]
-            only = ["--student", pattern] if pattern else []
-            t0 = time.monotonic()
-            r = _nbgrader(course, "autograde", name, *only, "--create", "--force",
-                          timeout=NOTEBOOK_TIMEOUT_S * len(done), env=env)
-            seconds = round(time.monotonic() - t0, 1)
-            fb = _nbgrader(course, "generate_feedback", name, *only, "--force", timeout=60 * len(done))
-            for s in done:
-                row = {"seconds": seconds, **_scores(course, name, s),
-                       "feedback": sorted(str(p) for p in (course / "feedback" / s / name).glob("*.html"))}
-                if r.returncode == -9 or row["score"] is None:  # stopped at the time limit, or not graded
-                    row["score"] = None
-                    row["error"] = r.stdout.strip().splitlines()[-3:]
-                elif fb.returncode != 0:
-                    row["error"] = fb.stdout.strip().splitlines()[-2:]
-                result[s][name] = row
+            row = {**_scores(course, name, s),
+                   "feedback": sorted(str(p) for p in (course / "feedback" / s / name).glob("*.html"))}
+            if r.returncode == -9 or row["score"] is None:  # stopped at the time limit, or not graded
+                row["score"], row["error"] = None, r.stdout.strip().splitlines()[-3:]
+            elif fb.returncode != 0 and not row["feedback"]:
+                row["error"] = fb.stdout.strip().splitlines()[-2:]
+            rows[name] = row
+        result[s] = {"seconds": seconds, "notebooks": rows}
     return result
 
 
@@ -230,7 +232,8 @@ def build_app(out, notebooks=None) -> list[Path]:
     """Write the app notebooks (:data:`APP_NOTEBOOKS`) into ``out``; returns their paths."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    paths = [p for p in (course_notebooks() if notebooks is None else map(Path, notebooks)) if p.name[:2] in APP_NOTEBOOKS]
+    paths = course_notebooks() if notebooks is None else [Path(p) for p in notebooks]
+    paths = [p for p in paths if p.name[:2] in APP_NOTEBOOKS]
     written = []
     for p in paths:
         dst = out / p.name
@@ -252,10 +255,15 @@ def _preprocessor_base():
     return NbGraderPreprocessor
 
 
+def _execute_base():
+    from nbgrader.preprocessors import Execute
+    return Execute
+
+
 try:  # the classes need nbgrader (the ``teach`` extra); the rest of the module does not
-    _ClearSolutions, _Preprocessor = _clear_solutions_base(), _preprocessor_base()
+    _ClearSolutions, _Preprocessor, _Execute = _clear_solutions_base(), _preprocessor_base(), _execute_base()
 except ImportError:  # pragma: no cover - without nbgrader, only build_app works
-    _ClearSolutions = _Preprocessor = object
+    _ClearSolutions = _Preprocessor = _Execute = object
 
 
 class ClearToStarter(_ClearSolutions):
@@ -280,3 +288,14 @@ class SkipShowCells(_Preprocessor):
         if cell.cell_type == "code" and cell.metadata.get("imitlab", {}).get("grading") == "skip":
             cell.source = SHOW_ONLY
         return cell, resources
+
+
+class TimedExecute(_Execute):
+    """nbgrader's Execute with a time limit for the whole notebook as well as for each cell: a cell
+    gets what is left of :data:`NOTEBOOK_TIMEOUT_S` (at most :data:`CELL_TIMEOUT_S`), and is
+    interrupted when that runs out, so one notebook that hangs costs its learner that notebook only."""
+
+    def preprocess(self, nb, resources=None, km=None):
+        deadline = time.monotonic() + NOTEBOOK_TIMEOUT_S
+        self.timeout_func = lambda cell: max(1, int(min(CELL_TIMEOUT_S, deadline - time.monotonic())))
+        return super().preprocess(nb, resources, km=km)

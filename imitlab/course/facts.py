@@ -222,10 +222,8 @@ FACTS = (
     Fact("10", lambda: f"agree to {10 ** math.ceil(math.log10(_readers()[0])):g}°", "reader_disagreement",
          shared=True),
     Fact("10", lambda: f"about {10 ** math.ceil(math.log10(_readers()[0])):g}°", "reader_disagreement", shared=True),
-    Fact("10", lambda: f"cut-off {_default(__import__('imitlab.retarget', fromlist=['_']).retarget, 'cutoff_hz'):g} Hz",
-         "retarget's cutoff_hz"),
-    Fact("10", lambda: f"resampled to {_default(__import__('imitlab.retarget', fromlist=['_']).retarget, 'rate_hz'):g} Hz",
-         "retarget's rate_hz"),
+    Fact("10", lambda: f"cut-off {_retarget('cutoff_hz'):g} Hz", "retarget's cutoff_hz"),
+    Fact("10", lambda: f"resampled to {_retarget('rate_hz'):g} Hz", "retarget's rate_hz"),
     Fact("10", _servo, "joints.SERVO_MAX_SPEED_DEG_S (the model's servo_max_velocity)"),
     Fact("10", lambda: f"the servo's {_servo().split('= ')[1]}", "joints.SERVO_MAX_SPEED_DEG_S"),
     Fact("10", lambda: f"N = {_config('n_states')} observed frames at {_obs_rate()}, so a motion must last ≥ "
@@ -244,6 +242,11 @@ FACTS = (
                        f"({1000 * _length('l_shank', 'l_ankle'):.1f} mm)", "the model's legs"),
     Fact("10", lambda: f"period, ≥ {_min_duration()}", "retarget.MIN_DURATION_S"),
 )
+
+
+def _retarget(name):
+    from ..retarget import retarget
+    return _default(retarget, name)
 
 
 def _driving() -> float:

@@ -58,8 +58,10 @@ RANGE_OF_MOTION = Exercise(
     show=lambda a: f"angles {vec(a[0][:4], 4)[:-1]}{', …' if len(a[0]) > 4 else ''}) ({len(a[0])} frames)",
     hint="How far apart are the smallest and the largest angle the joint reaches?",
     passed="the range of motion: how far the joint sweeps between its extremes, in degrees.",
-    mistakes=(Mistake(lambda q: float(np.radians(np.max(q) - np.min(q))), "that is in radians; motions are in degrees."),
-              Mistake(lambda q: float(np.max(q)), "that is the largest angle; the range is measured between the extremes."),
+    mistakes=(Mistake(lambda q: float(np.radians(np.max(q) - np.min(q))),
+                      "that is in radians; motions are in degrees."),
+              Mistake(lambda q: float(np.max(q)),
+                      "that is the largest angle; the range is measured between the extremes."),
               Mistake(lambda q: float(q[-1] - q[0]), "that is the change from the first frame to the last; the joint "
                       "moves in between."),
               Mistake(lambda q: float(abs(q[-1] - q[0])), "that is the change from the first frame to the last; the "

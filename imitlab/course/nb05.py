@@ -24,7 +24,8 @@ def _scores(rng):
     """(log P, Th): far below and above, exactly at Th (the edge), a hair either side of it, −∞ (no
     motion learned yet), thresholds other than the paper's, and log P in [−1300, 0]."""
     out = [(-250.0, -100.0), (-40.0, -100.0), (-100.0, -100.0), (-100.5, -100.0), (-99.5, -100.0),
-           (-100.01, -100.0), (-99.99, -100.0), (-30.0, -20.0), (-25.0, -20.0), (float("-inf"), -100.0), (float("-inf"), -500.0), (0.0, -1.0)]
+           (-100.01, -100.0), (-99.99, -100.0), (-30.0, -20.0), (-25.0, -20.0), (float("-inf"), -100.0),
+           (float("-inf"), -500.0), (0.0, -1.0)]
     for _ in range(60):
         th = float(-rng.choice([1.0, 5.0, 20.0, 100.0, 250.0, 600.0]) * rng.uniform(0.5, 2.0))
         lp = float(th + rng.choice([-1, 1]) * rng.uniform(0.01, 400)) if rng.uniform() < 0.7 else th

@@ -60,7 +60,8 @@ OFFSET = Exercise(
     passed="eq. 13: the offset moves the learned trajectory towards the expected elements.",
     mistakes=(Mistake(lambda E, D: D - E, "the sign is reversed: the offset moves D (what ξ_recog does) towards E "
                       "(what A looks like)."),
-              Mistake(lambda E, D: np.abs(E - D), "keep the sign: the offset can move the trajectory down as well as up."),
+              Mistake(lambda E, D: np.abs(E - D),
+                      "keep the sign: the offset can move the trajectory down as well as up."),
               Mistake(lambda E, D: np.full(len(E), np.mean(E - D)), "one offset per frame: eq. 13 lets it change "
                       "along the motion.")))
 
@@ -117,7 +118,8 @@ VARIANT = Exercise(
     show=lambda a: f"{len(a[0])} frames at {num(a[2])} Hz, tempo ×{num(a[3], 3)}, amplitude ×{num(a[4], 3)}",
     hint="Three things to check: how many frames the variant has at the same rate, at which time of the motion "
          "each of its frames looks, and about which angle the swing is scaled.",
-    passed="the variant: shorter for a faster tempo, the swing scaled about the mean. Now ask the robot whether it still "
+    passed="the variant: shorter for a faster tempo, the swing scaled about the mean. Now ask the robot whether it "
+           "still "
            "knows it, and how close it gets.",
     mistakes=(Mistake(lambda t, q, r, s, a: _variant_reference(t, q, r, 1 / s, a), "tempo > 1 is faster: the "
                       "variant of a faster tempo is shorter than the motion, yours is longer."),

@@ -33,7 +33,8 @@ MOTION_ERROR = Exercise(
     show=lambda a: f"{len(a[0])} frames",
     hint="Eq. 16: every frame's difference counts by its size, whatever its sign, and the result is per frame.",
     passed="eq. 16: the average size of the angle difference over the T frames, in degrees.",
-    mistakes=(Mistake(lambda a, b: float(np.sum(np.abs(a - b))), "that is the sum; eq. 16 is per frame (divided by T_X)."),
+    mistakes=(Mistake(lambda a, b: float(np.sum(np.abs(a - b))),
+                      "that is the sum; eq. 16 is per frame (divided by T_X)."),
               Mistake(lambda a, b: float(np.mean(a - b)), "errors of opposite sign cancel out in your mean: eq. 16 "
                       "counts each difference by its size."),
               Mistake(lambda a, b: float(abs(np.mean(a - b))), "errors of opposite sign cancel out in your mean: "

@@ -11,8 +11,8 @@ from .exercise import FLOAT, FLOAT_PAIR, Exercise, Mistake, checker
 from .feedback import Feedback, no, num, number, ok, vec
 from .mode import fast_mode
 
-__all__ = ["check_knee_angle", "check_period", "check_squat_pose", "KNEE_ANGLE", "SQUAT_POSE", "full_trials", "person_segments",
-           "cross_person_grid", "balance_segments", "Exercises", "exercises",
+__all__ = ["check_knee_angle", "check_period", "check_squat_pose", "KNEE_ANGLE", "SQUAT_POSE", "full_trials",
+           "person_segments", "cross_person_grid", "balance_segments", "Exercises", "exercises",
            "reader_disagreement", "person_player", "balance_player", "familiarity_by_model"]
 
 
@@ -51,11 +51,13 @@ KNEE_ANGLE = Exercise(
     hint="How does the dot product of two unit vectors relate to the angle between them, over the whole range "
          "from 0° to 180°?",
     passed="the knee angle is the angle between the bone directions: 0° straight, up to 180° folded.",
-    mistakes=(Mistake(lambda a, b: float(np.radians(_angle(a, b))), "that is in radians; imitlab's angles are degrees."),
+    mistakes=(Mistake(lambda a, b: float(np.radians(_angle(a, b))),
+                      "that is in radians; imitlab's angles are degrees."),
               Mistake(lambda a, b: 180.0 - _angle(a, b), "that is the inner angle at the knee (180° for a straight "
                       "leg); the joint angle is the angle between the two bone directions, 0° when straight."),
               Mistake(lambda a, b: float(np.degrees(np.arccos(np.dot(a, b)))), "nan for two equal directions whose dot "
-                      "product is a hair above 1 after rounding, just outside arccos's domain [−1, 1]: keep it inside."),
+                      "product is a hair above 1 after rounding, just outside arccos's domain [−1, 1]: keep it "
+                      "inside."),
               Mistake(lambda a, b: float(np.degrees(np.arccos(np.clip(abs(np.dot(a, b)), -1.0, 1.0)))),
                       "right up to 90°, wrong beyond: a knee bent past a right angle has a negative dot product, "
                       "and its sign matters.")))
@@ -134,6 +136,7 @@ def person_player(ex: Exercises, *, height: int = 420):
     viewer = RobotViewer(("robot", "person"))
     place = beside(viewer, "person")  # the person stands where a second robot would
     segments = person_segments(ex.motions, ex.infos, place)
+    viewer.fit(max(float(e[..., 2].max()) for _, _, e in segments.values()))  # the person's head and hands too
     _, starts, ends = next(iter(segments.values()))
     return viewer, HumanPlayer(segments, viewer, SkeletonView(viewer, starts, ends))
 
@@ -148,6 +151,7 @@ def balance_player(ex: Exercises):
     viewer = RobotViewer(("robot", "person"))
     place = beside(viewer, "person")
     segs = balance_segments(ex.motions, ex.infos, place)
+    viewer.fit(max(float(s["ends"][..., 2].max()) for s in segs.values()))
     first = next(iter(segs.values()))
     skeleton = SkeletonView(viewer, first["starts"], first["ends"])
     return viewer, BalancePlayer(segs, viewer, skeleton, BalanceView(viewer)), segs

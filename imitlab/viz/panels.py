@@ -12,12 +12,12 @@ import time
 import ipywidgets as W
 import matplotlib.pyplot as plt
 import numpy as np
-from IPython.display import HTML, clear_output, display
+from IPython.display import HTML, display
 
 from ..elements import element_angles, quantise, quantised_angles
 from ..joints import JOINT_LIMITS_DEG, JOINT_NAMES
 from ..paper import MOTIONS
-from .widgets import guarded, show_error, show_ok
+from .widgets import draw_into, guarded, show_error, show_ok
 
 
 def _slider(cls, description, value, lo, hi, step, **kw):
@@ -43,10 +43,7 @@ class _Panel:
         res = self.update(**self.values())
         self.last = res
         self.show(res)
-        with self.out:
-            clear_output(wait=True)
-            self.draw(res)
-            plt.show()
+        draw_into(self.out, self.draw, res)
         return res
 
     def show(self, res):

@@ -193,9 +193,15 @@ class RobotViewer:
         floor["grid"].set_object(g.LineSegments(g.PointsGeometry(np.array(pts, dtype=np.float32).T),
                                                 g.LineBasicMaterial(color=0xB9B3A5)))
         self.vis["/Cameras/default"].set_transform(np.eye(4))
+        self.fit(HEAD_TOP)
+
+    def fit(self, top: float) -> None:
+        """Move the camera back until the scene from the floor up to ``top`` metres (and the labels
+        above it) fits the view: a person's raised arms or a jump beside the robot, say."""
+        width = max(abs(o[1]) for o in self._offsets.values())
         cam = self.vis["/Cameras/default/rotated/<object>"]
         # meshcat's camera frame is y-up: (x, z, -y) of the world
-        d = 0.75 + 0.2 * width
+        d = max(0.75 + 0.2 * width, 1.1 * (top + 0.08 - _CENTRE_Z) / np.tan(np.radians(CAMERA_FOV_DEG / 2)))
         cam.set_property("position", [0.93 * d, 0.16 * d, 0.33 * d])
         cam.set_property("fov", CAMERA_FOV_DEG)
 

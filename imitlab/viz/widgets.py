@@ -23,6 +23,33 @@ def show_ok(status: W.HTML, text: str) -> None:
     status.value = f'<span style="color:#333">{html.escape(text)}</span>'
 
 
+def draw_into(out: W.Output, draw, *args, **kwargs) -> None:
+    """Run ``draw(*args, **kwargs)`` and put every figure it leaves open into ``out`` as PNG images,
+    in one update of the widget's state.
+
+    Not through ``with out: plt.show()``: that capture happens in the browser, which routes the
+    figure to the widget only once the widget's view exists, so a figure drawn while the page is
+    still building (Run All) can land nowhere and the area stays blank.
+    """
+    import base64
+    import io
+
+    import matplotlib.pyplot as plt
+
+    try:
+        draw(*args, **kwargs)
+        images = []
+        for n in plt.get_fignums():
+            buf = io.BytesIO()
+            plt.figure(n).savefig(buf, format="png", dpi=100, bbox_inches="tight")
+            images.append({"output_type": "display_data", "metadata": {},
+                           "data": {"image/png": base64.b64encode(buf.getvalue()).decode("ascii"),
+                                    "text/plain": "a figure"}})
+    finally:
+        plt.close("all")
+    out.outputs = tuple(images)
+
+
 def anchored_range(lo: float, hi: float, step: float) -> tuple[float, float]:
     """The largest [min, max] inside [lo, hi] on multiples of ``step``, so 0 reads 0.0.
 
@@ -177,13 +204,7 @@ class LivePlot:
         self.update = guarded(self.status)(self._update)
 
     def _update(self, *args, **kwargs):
-        import matplotlib.pyplot as plt
-        from IPython.display import clear_output
-
-        with self.out:
-            clear_output(wait=True)
-            self.draw(*args, **kwargs)
-            plt.show()
+        draw_into(self.out, self.draw, *args, **kwargs)
         self.status.value = ""
 
 
