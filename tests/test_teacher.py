@@ -146,7 +146,10 @@ def test_the_exchange_releases_collects_and_grades_one_notebook(course, tmp_path
         f"c = get_config()\nc.CourseDirectory.course_id = 'imitlab'\nc.Exchange.root = {str(course / 'exchange')!r}\n"
         "c.Exchange.path_includes_course = True\n")
     assert _nbgrader(home, "fetch_assignment", name, timeout=120).returncode == 0
-    assert (home / name / NOTEBOOKS[0].name).is_file()
+    fetched = home / "imitlab" / name / NOTEBOOKS[0].name  # the exchange's paths include the course
+    assert fetched.is_file()
+    assert json.loads(fetched.read_text(encoding="utf-8")) == json.loads(
+        (course / "release" / name / NOTEBOOKS[0].name).read_text(encoding="utf-8"))
     r = _nbgrader(home, "submit", name, timeout=120)
     assert r.returncode == 0, r.stdout[-500:]
     r = _nbgrader(course, "collect", name, "--update", timeout=120)

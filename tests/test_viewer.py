@@ -127,7 +127,10 @@ def test_player_poses_the_frame_its_slider_shows():
         q[:, 1] = 90 * t
         v.animate({"instructor": Motion("ramp", t, q)}, fps=10)
         p = v.player
-        assert p.time.max == 9 and p.play.repeat and not p.play.playing
+        # 0 … 0.9 s every 0.1 s, and the motion's last instant, 0.98 s (the player ends where the motion does)
+        assert p.time.max == 10 and p.play.repeat and not p.play.playing
+        p.time.value = 10
+        assert "t =  0.98 s of 0.98 s" in p.status.value
         sent = []
         v.vis = _Recorder(v.vis, sent)
         p.time.value = 5
