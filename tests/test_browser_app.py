@@ -2,12 +2,14 @@
 port of the test's own), on the app notebooks ``make app`` writes, in headless chromium.
 
 For each page (00, 08, 09): the notebook runs to the end; no code cell (nor its source) is on the
-page; every 3D view shows the robot; a slider moved changes the output.  Voilà listens on 127.0.0.1
+page; every 3D view shows the robot (00 and 08 have one; 09, the orders, none); a slider moved
+changes the output.  Voilà listens on 127.0.0.1
 only and stops with its kernels.
 """
 
 from __future__ import annotations
 
+import html
 import os
 import re
 import signal
@@ -94,6 +96,16 @@ def test_make_app_serves_on_loopback_without_code(app):
     assert listening <= {"127.0.0.1"} and listening
 
 
+def _code_lines(path) -> list[str]:
+    """Lines of the page's code cells that its prose does not quote (the prose shows calls)."""
+    from imitlab.course.notebooks import read_cells, source
+
+    cells = read_cells(path)
+    prose = "\n".join(source(c) for c in cells if c["cell_type"] == "markdown").replace("`", "")
+    lines = {ln.strip() for c in cells if c["cell_type"] == "code" for ln in source(c).splitlines()}
+    return sorted(ln for ln in lines if len(ln) > 20 and ln not in prose and not ln.startswith("#"))
+
+
 def _snapshot(page) -> str:
     return page.evaluate(
         "() => [...document.querySelectorAll('.jp-OutputArea, .widget-html-content')].map(o => o.innerText + "
@@ -106,22 +118,28 @@ def test_an_app_page_shows_the_robot_no_code_and_a_live_slider(app, page, code, 
 
     name = next(p.name for p in app["pages"] if p.name.startswith(code))
     page.goto(f"{app['url']}/voila/render/{name}", timeout=300_000, wait_until="load")
-    # the notebook has run when the last cell's outputs are there: every 3D view and a slider drawn
-    page.wait_for_selector("iframe[src*='/static/']", timeout=300_000)
+    # the notebook has run when its widgets are drawn: a slider, and the 3D views of a page that has some
+    path = next(p for p in app["pages"] if p.name == name)
+    from imitlab.course.notebooks import read_cells, source
+    has_view = any("RobotViewer(" in source(c) for c in read_cells(path) if c["cell_type"] == "code")
     page.wait_for_selector(".widget-slider .noUi-handle", timeout=300_000)
+    if has_view:
+        page.wait_for_selector("iframe[src*='/static/']", timeout=300_000)
     time.sleep(2.0)
     # no code: no input area, no editor, and none of the notebook's source on the page
-    visible_code = page.locator(".jp-InputArea:visible, .jp-CodeMirrorEditor:visible, .cm-editor:visible, "
-                                ".jp-InputPrompt:visible")
+    visible_code = page.locator(".jp-CodeCell .jp-InputArea:visible, .jp-CodeMirrorEditor:visible, "
+                                ".cm-editor:visible, .jp-CodeCell .jp-InputPrompt:visible")
+    assert page.locator(".jp-CodeCell").count() > 0 or page.locator(".jp-OutputArea").count() > 0
     assert visible_code.count() == 0, f"{name}: a code cell is visible"
-    text = page.inner_text("body")
-    for src in ("import imitlab", "display(", "def show_pair", "= table2(", "RobotViewer("):
-        assert src not in text, f"{name}: the page shows code ({src!r})"
+    text, markup = page.inner_text("body"), page.content()
+    for line in _code_lines(next(p for p in app["pages"] if p.name == name)):
+        assert line not in text and html.escape(line, quote=False) not in markup, \
+            f"{name}: the page holds code: {line!r}"
     assert "Traceback" not in text, f"{name}: an error on the page"
     assert page.locator("[data-mime-type='application/vnd.jupyter.stderr']").count() == 0, f"{name}: stderr output"
     # the robot in every 3D view
     views = page.locator("iframe[src*='/static/']")
-    assert views.count() >= 1
+    assert views.count() >= has_view
     for k in range(views.count()):
         v = views.nth(k)
         v.scroll_into_view_if_needed()
