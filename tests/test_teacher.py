@@ -108,10 +108,14 @@ def graded(course):
     return {**{s: r["notebooks"] for s, r in res.items()}, "seconds": seconds}
 
 
-def test_every_right_answer_gets_full_marks(graded):
+def test_every_right_answer_gets_full_marks(graded, course):
     for name, row in graded["right"].items():
         assert row["score"] is not None, f"{name}: not graded: {row.get('error')}"
         assert row["score"] == row["max_score"] > 0, f"{name}: {row['score']} of {row['max_score']}: {row['cells']}"
+        done = json.loads((course / "autograded" / "right" / name / f"{name}.ipynb").read_text(encoding="utf-8"))
+        errors = [(i, o.get("ename")) for i, c in enumerate(done["cells"]) for o in c.get("outputs", [])
+                  if o.get("output_type") == "error"]
+        assert not errors, f"{name}: the right answers raise when graded: {errors}"
     assert graded["seconds"] < 300, f"grading one learner took {graded['seconds']:.0f} s"
 
 
