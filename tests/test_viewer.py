@@ -161,6 +161,42 @@ class _Recorder:
         return getattr(self._vis, name)
 
 
+class _Camera(_Recorder):
+    """Records set_transform and set_property calls."""
+
+    def __getitem__(self, path):
+        rec = _Camera(self._vis, self._sent)
+        rec._path = path
+        return rec
+
+    def set_property(self, key, value):
+        self._sent.append((self._path, key, value))
+
+
+def _framing(v, top):
+    sent = []
+    v.vis = _Camera(v.vis, sent)
+    v.fit(top)
+    root = next(T for p, *rest in sent if p == "/imitlab" for T in rest)
+    pos = next(val for p, *rest in sent if p.endswith("<object>") and rest[0] == "position" for val in rest[1:])
+    return -root[2, 3], np.array(pos)
+
+
+def test_the_view_fits_what_stands_above_the_robot():
+    """A person's raised arms beside the robot: the view rises before the camera moves back (the robot
+    keeps its size); the floor stays in view; only far above does the camera move back."""
+    from imitlab.viz.viewer import HEAD_TOP
+    with RobotViewer(("robot", "person")) as v:
+        centre0, cam0 = _framing(v, HEAD_TOP)
+        centre, cam = _framing(v, 0.485)  # a jog of CMU trial 13_30, scaled to the robot
+        assert centre > centre0 and np.allclose(cam, cam0)
+        high, far = _framing(v, 1.0)
+        assert np.linalg.norm(far) > 1.5 * np.linalg.norm(cam0) and high >= centre
+        level, height = np.hypot(far[0], far[2]), far[1]  # meshcat's frame is y-up
+        bottom = height - level * np.tan(np.arctan2(height, level) + np.radians(20.0))
+        assert high + bottom < 0, "the floor left the view"
+
+
 def test_sole_on_the_floor_and_instructor_on_the_left():
     with RobotViewer(("instructor", "imitator")) as v:
         import mujoco

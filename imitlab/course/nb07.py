@@ -31,8 +31,8 @@ EXPECTED_ELEMENTS = Exercise(
     name="expected_elements", what="E_A", kind=FLOAT_ARRAY, returns="E",
     reference=lambda B, s, th: B[s] @ th, cases=_decodes,
     show=lambda a: f"N = {a[0].shape[0]} states, N_q = {a[0].shape[1]} elements and {len(a[1])} frames",
-    hint="Eq. 10: at each frame, the expected element angle of the state the Viterbi path is in: an average of "
-         "the element angles, weighted by what that state emits.",
+    hint="Read eq. 10 in the introduction again: at frame i the Viterbi path is in state q_i; what angle does "
+         "that state expect, given what it emits?",
     passed="E_A: at each frame, the mean angle that the Viterbi state emits.",
     mistakes=(Mistake(lambda B, s, th: th[np.argmax(B[s], axis=1)], "that is the most likely element; eq. 10 is "
                       "the expectation (a probability-weighted mean)."),

@@ -31,7 +31,8 @@ MOTION_ERROR = Exercise(
     name="motion_error", what="err", kind=FLOAT, returns="err",
     reference=lambda a, b: float(np.mean(np.abs(np.asarray(a) - np.asarray(b)))), cases=_pairs,
     show=lambda a: f"{len(a[0])} frames",
-    hint="Eq. 16: every frame's difference counts by its size, whatever its sign, and the result is per frame.",
+    hint="Read eq. 16 part by part: what is summed over the frames, how each frame's difference enters the sum, "
+         "and what the sum is divided by.",
     passed="eq. 16: the average size of the angle difference over the T frames, in degrees.",
     mistakes=(Mistake(lambda a, b: float(np.sum(np.abs(a - b))),
                       "that is the sum; eq. 16 is per frame (divided by T_X)."),

@@ -20,8 +20,8 @@ N_ORDERS = Exercise(
     reference=lambda names: factorial(len(names)),
     cases=lambda rng: [(s,) for s in ("A", "AB", "ABDG", "ABCDEFG", "BDG", "ABCDEFGHIJ", "XY", "JKLMNOPQ")],
     show=lambda a: f"the motions {a[0]!r}",
-    hint="An order lines every motion up once: how many choices are there for the first place, and how many are "
-         "left for each place after it?",
+    hint="An order lines every motion up once. Write out the orders of two motions, then of three, by hand: how "
+         "does the count grow with each motion added?",
     passed="every motion once, in any order: the choices for each place multiply.",
     mistakes=(Mistake(lambda s: len(s) ** len(s), "that lets a motion come twice: each motion is learned once, so "
                       "each place after the first has one choice fewer."),

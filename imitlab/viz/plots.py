@@ -350,9 +350,12 @@ def plot_table3(rows, axes=None):
         best = cost == cost.min()
         ax.scatter(cost[best], err[best], s=110, facecolors="none", edgecolors="black", lw=1.0,
                    label=f"least cost ({int(cost.min())})")
+        labels = {}  # orders at one point share one label
         for o, c, e in zip(pts, cost, err, strict=True):
             if c == cost.min() and o in pattern:
-                ax.annotate(str(pattern[o]), (c, e), textcoords="offset points", xytext=(5, 3), fontsize=7)
+                labels.setdefault((c, e), []).append(pattern[o])
+        for (c, e), ks in labels.items():
+            ax.annotate(", ".join(map(str, sorted(ks))), (c, e), textcoords="offset points", xytext=(8, 3), fontsize=7)
         ax.set_title(title, fontsize=10)
         ax.set_xlabel("learning cost (joints learned)")
         ax.set_ylabel("summed motion error (deg)")

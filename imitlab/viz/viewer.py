@@ -196,12 +196,23 @@ class RobotViewer:
         self.fit(HEAD_TOP)
 
     def fit(self, top: float) -> None:
-        """Move the camera back until the scene from the floor up to ``top`` metres (and the labels
-        above it) fits the view: a person's raised arms or a jump beside the robot, say."""
+        """Frame the scene from the floor up to ``top`` metres (a person's raised arms or a jump beside
+        the robot, say): the view is first raised (the scene lowered under the camera's target) as far
+        as the floor stays in view, and only then does the camera move back, so the robot keeps its
+        size wherever it can."""
         width = max(abs(o[1]) for o in self._offsets.values())
+        d = 0.75 + 0.2 * width
+        # the camera sits 0.93 d in front of the target, 0.33 d to the side and 0.16 d above, looking at it:
+        # on the vertical through the target it sees from down·d (down < 0) up to up·d
+        level, height, half = np.hypot(0.93, 0.33), 0.16, np.radians(CAMERA_FOV_DEG / 2)
+        tilt = np.arctan2(height, level)
+        up, down = height + level * np.tan(half - tilt), height - level * np.tan(half + tilt)
+        need = top + 0.03  # a little room above
+        centre = min(max(_CENTRE_Z, need - up * d), -down * d - 0.02)  # the floor (z = 0) stays in view
+        d = max(d, (need - centre) / up)
+        self.vis["/imitlab"].set_transform(tf.translation_matrix([0.0, 0.0, -centre]))
         cam = self.vis["/Cameras/default/rotated/<object>"]
         # meshcat's camera frame is y-up: (x, z, -y) of the world
-        d = max(0.75 + 0.2 * width, 1.1 * (top + 0.08 - _CENTRE_Z) / np.tan(np.radians(CAMERA_FOV_DEG / 2)))
         cam.set_property("position", [0.93 * d, 0.16 * d, 0.33 * d])
         cam.set_property("fov", CAMERA_FOV_DEG)
 
