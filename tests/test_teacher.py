@@ -159,3 +159,41 @@ def test_the_exchange_releases_collects_and_grades_one_notebook(course, tmp_path
     r = _nbgrader(course, "collect", name, "--update", timeout=120)
     assert r.returncode == 0, r.stdout[-500:]
     assert list((course / "submitted").glob(f"*/{name}/{NOTEBOOKS[0].name}"))
+
+
+def test_a_cell_waiting_for_input_fails_instead_of_waiting(course):
+    """A learner's cell that asks for input (nbgrader's tracker: such cells pass validation but hang or
+    fail autograding) is graded: it fails at once, the rest of the notebook is graded."""
+    path = NOTEBOOKS[0]
+    rel = json.loads((course / "release" / path.stem / path.name).read_text(encoding="utf-8"))
+    first, *rest = exercises(path)
+    for c in rel["cells"]:
+        gid = c.get("metadata", {}).get("nbgrader", {}).get("grade_id")
+        if gid == first.grade_id:
+            c["source"] = 'answer = input("your answer: ")\n' + first.call
+        elif rest and gid == rest[0].grade_id:
+            c["source"] = rest[0].solution
+    d = course / "submitted" / "waits" / path.stem
+    d.mkdir(parents=True)
+    (d / path.name).write_text(json.dumps(rel, ensure_ascii=False), encoding="utf-8")
+    row = grade(course, ["waits"])["waits"]["notebooks"][path.stem]
+    assert row["cells"][f"{first.grade_id}_check"] == 0
+    assert rest and row["cells"][f"{rest[0].grade_id}_check"] == points(rest[0].grade_id)
+
+
+def test_a_notebook_that_runs_too_long_is_stopped_at_its_time_limit(course):
+    """A cell that never ends: the notebook's time limit (lowered to 20 s here) stops it, the learner
+    gets no point for that exercise, and grading goes on."""
+    path = NOTEBOOKS[0]
+    rel = json.loads((course / "release" / path.stem / path.name).read_text(encoding="utf-8"))
+    first = exercises(path)[0]
+    for c in rel["cells"]:
+        if c.get("metadata", {}).get("nbgrader", {}).get("grade_id") == first.grade_id:
+            c["source"] = "import time\nwhile True:\n    time.sleep(1)\n" + first.call
+    d = course / "submitted" / "loops" / path.stem
+    d.mkdir(parents=True)
+    (d / path.name).write_text(json.dumps(rel, ensure_ascii=False), encoding="utf-8")
+    res = grade(course, ["loops"], env={"IMITLAB_GRADE_NOTEBOOK_S": "20"})["loops"]
+    row = res["notebooks"][path.stem]
+    assert row["score"] == 0 and row["cells"][f"{first.grade_id}_check"] == 0
+    assert res["seconds"] < 90, f"grading took {res['seconds']} s: the time limit did not stop the cell"

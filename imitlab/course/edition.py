@@ -37,7 +37,8 @@ __all__ = ["build_course", "grade", "build_app", "source_notebook", "app_noteboo
 COURSE_ID = "imitlab"
 #: The notebooks a class is shown through Voilà (code hidden): the tour, the experiment, the order.
 APP_NOTEBOOKS = ("00", "08", "09")
-#: Grading's limits: no cell may run longer, and no notebook (all its cells, the kernel's start).
+#: Grading's limits: no cell may run longer, and no notebook (all its cells); the environment variable
+#: IMITLAB_GRADE_NOTEBOOK_S lowers the notebook's (a slow class machine may raise it).
 CELL_TIMEOUT_S = 120
 NOTEBOOK_TIMEOUT_S = 240
 SHOW_ONLY = "# shown in class; not run while grading"
@@ -296,6 +297,6 @@ class TimedExecute(_Execute):
     interrupted when that runs out, so one notebook that hangs costs its learner that notebook only."""
 
     def preprocess(self, nb, resources=None, km=None):
-        deadline = time.monotonic() + NOTEBOOK_TIMEOUT_S
+        deadline = time.monotonic() + float(os.environ.get("IMITLAB_GRADE_NOTEBOOK_S", NOTEBOOK_TIMEOUT_S))
         self.timeout_func = lambda cell: max(1, int(min(CELL_TIMEOUT_S, deadline - time.monotonic())))
         return super().preprocess(nb, resources, km=km)
