@@ -86,7 +86,8 @@ def pieces():
     return precompute(imitlab.load_gymnastics(), min_threshold=-300)
 
 
-THRESHOLDS = st.one_of(st.floats(-300, 20, allow_nan=False), st.integers(-300, 0), st.sampled_from(["-250", True, None]))
+THRESHOLDS = st.one_of(st.floats(-300, 20, allow_nan=False), st.integers(-300, 0),
+                       st.sampled_from(["-250", True, None]))
 
 
 @SETTINGS
@@ -125,8 +126,8 @@ def test_period(jog, factor, kind):
 
     q, rate = jog
     true = find_period(q, rate)[0]
-    v = {"s": true * factor, "frames": true * factor * rate, "str": str(true * factor), "int": int(round(true * factor)),
-         "negative": -true * factor}[kind]
+    v = {"s": true * factor, "frames": true * factor * rate, "str": str(true * factor),
+         "int": int(round(true * factor)), "negative": -true * factor}[kind]
     passed = catalog.checks()["check_period"](v, q, rate).passed
     _count("period", passed)
     assert passed == (_number(v) and abs(v - true) <= 0.1 * true), v
