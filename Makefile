@@ -32,7 +32,7 @@ $(STAMP): environment.txt pyproject.toml
 	$(PY) -m pip install --quiet --no-deps -e .
 	# the teacher's tools stay out of the learners' JupyterLab (make lab is as it was): their extensions off
 	$(VENV)/bin/jupyter labextension disable --level=sys_prefix @jupyter/nbgrader \
-		@voila-dashboards/jupyterlab-preview >/dev/null 2>&1
+		@voila-dashboards/jupyterlab-preview @jupyter-notebook/lab-extension >/dev/null 2>&1
 	$(VENV)/bin/jupyter server extension disable --sys-prefix $(addprefix nbgrader.server_extensions.,\
 		formgrader validate_assignment assignment_list course_list) >/dev/null 2>&1
 	touch $(STAMP)

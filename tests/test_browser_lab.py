@@ -34,3 +34,23 @@ def test_lab_listens_on_loopback_only_and_stops_cleanly(tmp_path):
     finally:
         lab.stop()
     assert lab.proc.poll() is not None
+
+
+def test_the_teachers_tools_stay_out_of_the_learners_jupyterlab():
+    """nbgrader and Voila are installed (imitlab[teach]) but make setup turns their JupyterLab and server
+    extensions off, so make lab shows what it showed before."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    jupyter = str(Path(sys.executable).parent / "jupyter")
+    lab = subprocess.run([jupyter, "labextension", "list"], capture_output=True, text=True, timeout=120)
+    server = subprocess.run([jupyter, "server", "extension", "list"], capture_output=True, text=True, timeout=120)
+    out = lab.stdout + lab.stderr
+    for ext in ("@jupyter/nbgrader", "@voila-dashboards/jupyterlab-preview", "@jupyter-notebook/lab-extension"):
+        line = next(ln for ln in out.splitlines() if ext in ln and "v" in ln)
+        assert "disabled" in line, line
+    listed = server.stdout + server.stderr
+    for mod in ("formgrader", "validate_assignment", "assignment_list", "course_list"):
+        line = next(ln for ln in listed.splitlines() if f"nbgrader.server_extensions.{mod} " in ln)
+        assert "disabled" in line, line

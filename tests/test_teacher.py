@@ -42,7 +42,8 @@ def _wrong_answer(e) -> tuple[str, str]:
     if e.check in WRONG_VALUES:
         code, phrase = WRONG_VALUES[e.check]
         return f"{code}\n{e.call}", phrase
-    spec = catalog.checks()[e.check].exercise
+    spec = getattr(catalog.checks()[e.check], "exercise", None)
+    assert spec is not None, f"{e.check} takes a value: give it a typical wrong answer in WRONG_VALUES"
     mod = catalog.check_module(e.check)
     name = re.match(r"\w+\((\w+)", e.call).group(1)
     consts = {v: k for k, v in vars(__import__(mod, fromlist=["_"])).items() if v is spec}
