@@ -2,9 +2,11 @@
 
 One module per notebook (``nb00`` … ``nb10``) holds that notebook's exercise checks and the helpers
 its cells would otherwise have to spell out (fast mode, frame bookkeeping, table layout).  A check
-takes the learner's answer (a number, an array or a function), works out the right answer from
-the imitlab core, and returns a :class:`Feedback` that says what is right, or what looks wrong and
-where to look, never the solution.  Widgets stay under :mod:`imitlab.viz`; the course imports
+takes the learner's answer (mostly a function, a few values), holds it against the imitlab core's
+answer over a seeded domain of inputs with strict types (:mod:`imitlab.course.exercise`), and returns
+a :class:`Feedback` that says what is right, or names the mistake and where to look, never the
+solution.  :mod:`~imitlab.course.catalog` finds every exercise, :mod:`~imitlab.course.facts` holds the
+numbers the prose quotes, and :mod:`~imitlab.course.edition` builds the teacher's edition.  Widgets stay under :mod:`imitlab.viz`; the course imports
 them lazily, so checking an exercise needs neither ipywidgets nor matplotlib.
 
 Layer: above the core (it imports the core, experiments, human and viz; nothing imports it).
