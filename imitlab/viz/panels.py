@@ -12,13 +12,13 @@ import time
 import ipywidgets as W
 import matplotlib.pyplot as plt
 import numpy as np
-from IPython.display import HTML, clear_output, display
+from IPython.display import HTML, display
 
 from ..elements import element_angles, quantise, quantised_angles
 from ..errors import ConfigError
 from ..joints import JOINT_LIMITS_DEG, JOINT_NAMES
 from ..paper import MOTIONS
-from .widgets import guarded, show_error, show_ok
+from .widgets import draw_into, guarded, show_error, show_ok
 
 
 def _slider(cls, description, value, lo, hi, step, **kw):
@@ -44,10 +44,7 @@ class _Panel:
         res = self.update(**self.values())
         self.last = res
         self.show(res)
-        with self.out:
-            clear_output(wait=True)
-            self.draw(res)
-            plt.show()
+        draw_into(self.out, self.draw, res)
         return res
 
     def show(self, res):
@@ -96,10 +93,12 @@ class MotionBrowser(_Panel):
     def update(self, name):
         if name not in self.motions:
             raise KeyError(f"no motion {name!r}")
+        from ..experiments import DRIVING_MIN_DEG
+
         m = self.motions[name]
-        moving = [j for j in m.joint_names if np.ptp(m.column(j)) >= 5.0]
+        moving = [j for j in m.joint_names if np.ptp(m.column(j)) >= DRIVING_MIN_DEG]
         show_ok(self.status, f"{name}: {m.duration:.2f} s, {len(m)} frames at {m.rate_hz:g} Hz; "
-                             f"{len(moving)} joints move ≥ 5°")
+                             f"{len(moving)} joints move ≥ {DRIVING_MIN_DEG:g}° (driving joints)")
         return {"motion": m, "moving": moving}
 
     def draw(self, res):

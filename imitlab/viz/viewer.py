@@ -194,9 +194,26 @@ class RobotViewer:
         floor["grid"].set_object(g.LineSegments(g.PointsGeometry(np.array(pts, dtype=np.float32).T),
                                                 g.LineBasicMaterial(color=0xB9B3A5)))
         self.vis["/Cameras/default"].set_transform(np.eye(4))
+        self.fit(HEAD_TOP)
+
+    def fit(self, top: float) -> None:
+        """Frame the scene from the floor up to ``top`` metres (a person's raised arms or a jump beside
+        the robot, say): the view is first raised (the scene lowered under the camera's target) as far
+        as the floor stays in view, and only then does the camera move back, so the robot keeps its
+        size wherever it can."""
+        width = max(abs(o[1]) for o in self._offsets.values())
+        d = 0.75 + 0.2 * width
+        # the camera sits 0.93 d in front of the target, 0.33 d to the side and 0.16 d above, looking at it:
+        # on the vertical through the target it sees from down·d (down < 0) up to up·d
+        level, height, half = np.hypot(0.93, 0.33), 0.16, np.radians(CAMERA_FOV_DEG / 2)
+        tilt = np.arctan2(height, level)
+        up, down = height + level * np.tan(half - tilt), height - level * np.tan(half + tilt)
+        need = top + 0.03  # a little room above
+        centre = min(max(_CENTRE_Z, need - up * d), -down * d - 0.02)  # the floor (z = 0) stays in view
+        d = max(d, (need - centre) / up)
+        self.vis["/imitlab"].set_transform(tf.translation_matrix([0.0, 0.0, -centre]))
         cam = self.vis["/Cameras/default/rotated/<object>"]
         # meshcat's camera frame is y-up: (x, z, -y) of the world
-        d = 0.75 + 0.2 * width
         cam.set_property("position", [0.93 * d, 0.16 * d, 0.33 * d])
         cam.set_property("fov", CAMERA_FOV_DEG)
 
@@ -309,14 +326,14 @@ class RobotViewer:
         if fps <= 0:
             raise ConfigError(f"fps must be positive, got {fps}")
         base = base or {}
-        frames, n_frames, t0 = {}, None, None
+        frames, n_frames, t0, t_end = {}, None, None, None
         for r, m in motions.items():
             r = self._robot(r)
             t = np.asarray(m.t, dtype=float)
             q = np.asarray(m.q, dtype=float)
             cols = [list(m.joint_names).index(n) if n in m.joint_names else -1 for n in JOINT_NAMES]
-            n = int(np.floor((t[-1] - t[0]) * fps + 1e-9)) + 1
-            tk = t[0] + np.arange(n) / fps
+            n = int(np.ceil((t[-1] - t[0]) * fps - 1e-9)) + 1  # the last frame is the motion's last instant
+            tk = np.minimum(t[0] + np.arange(n) / fps, t[-1])
             rows = np.column_stack([np.interp(tk, t, q[:, c]) if c >= 0 else np.zeros(n) for c in cols])
             b = None
             if r in base:
@@ -329,6 +346,7 @@ class RobotViewer:
             frames[r] = [self._frames(rows[k], r, None if b is None else b[k]) for k in range(n)]
             n_frames = n if n_frames is None else max(n_frames, n)
             t0 = t[0] if t0 is None else min(t0, t[0])
+            t_end = t[-1] if t_end is None else max(t_end, t[-1])
         anim = Animation(default_framerate=fps)
         for r, fr in frames.items():
             for k, Ts in enumerate(fr):
@@ -336,7 +354,7 @@ class RobotViewer:
                     for path, T in zip(self._bodies_of(r), Ts, strict=False):
                         frame[path].set_transform(T)
         self.vis.set_animation(anim, play=play, repetitions=repetitions)
-        self.player.load(frames, n_frames, fps, t0)
+        self.player.load(frames, n_frames, fps, t0, t_end)
 
     @property
     def player(self) -> Player:
@@ -426,7 +444,7 @@ class Player:
         from .widgets import guarded
 
         self.viewer = viewer
-        self.frames, self.fps, self.t0 = {}, 25.0, 0.0
+        self.frames, self.fps, self.t0, self.t_end = {}, 25.0, 0.0, 0.0
         self.play = W.Play(value=0, min=0, max=0, step=1, interval=40, repeat=True, description="play",
                            disabled=True)
         self.time = W.IntSlider(value=0, min=0, max=0, description="time", readout=False,
@@ -439,9 +457,11 @@ class Player:
         self.time.observe(lambda ch: self._callback(ch["new"]), names="value")
         self.widget = W.HBox([self.play, self.time, self.status])
 
-    def load(self, frames: dict, n_frames: int, fps: float, t0: float = 0.0) -> None:
-        """New frames ({robot: [per-body transforms] per frame}); the player rewinds to 0."""
+    def load(self, frames: dict, n_frames: int, fps: float, t0: float = 0.0, t_end: float | None = None) -> None:
+        """New frames ({robot: [per-body transforms] per frame}, ``fps`` apart from ``t0``, the last at
+        ``t_end``); the player rewinds to 0."""
         self.frames, self.fps, self.t0 = frames, float(fps), float(t0)
+        self.t_end = self.t0 + (max(1, n_frames) - 1) / self.fps if t_end is None else float(t_end)
         self.play.playing = False
         self.play.interval = max(10, int(round(1000 / fps)))
         self.time.unobserve_all("value")
@@ -457,9 +477,8 @@ class Player:
         if not self.frames:
             raise RuntimeError("no motion loaded: call viewer.animate(motion) first")
         self.viewer._show_frame(self.frames, int(k))
-        t = self.t0 + int(k) / self.fps
-        n = self.time.max + 1
-        self.status.value = f"t = {t:5.2f} s of {self.t0 + (n - 1) / self.fps:.2f} s (▶ loops)"
+        t = min(self.t0 + int(k) / self.fps, self.t_end)
+        self.status.value = f"t = {t:5.2f} s of {self.t_end:.2f} s (▶ loops)"
         return t
 
     def disable(self, why: str) -> None:
