@@ -7,7 +7,8 @@ answer over a seeded domain of inputs with strict types (:mod:`imitlab.course.ex
 a :class:`Feedback` that says what is right, or names the mistake and where to look, never the
 solution.  :mod:`~imitlab.course.catalog` finds every exercise, :mod:`~imitlab.course.facts` holds the
 numbers the prose quotes, and :mod:`~imitlab.course.edition` builds the teacher's edition.  Widgets
-stay under :mod:`imitlab.viz`; the course imports them lazily, so checking an exercise needs neither ipywidgets nor matplotlib.
+stay under :mod:`imitlab.viz`; the course imports them lazily, so checking an exercise needs neither
+ipywidgets nor matplotlib.
 
 Layer: above the core (it imports the core, experiments, human and viz; nothing imports it).
 """
