@@ -355,7 +355,7 @@ class MotionKnowledge:
                 xi = PrimitiveData.from_arrays(_sub(arrays, f"{key}/xi/"), e.get("xi_meta"))
                 obs = arrays[f"{key}/observations"]
                 if obs.ndim != 1 or not np.issubdtype(obs.dtype, np.integer):
-                    raise KnowledgeError(f"{key}/observations must be a vector of integers")
+                    raise KnowledgeError(f"{d}: {key}/observations must be a vector of integers")
                 kb.learn(e["joint"], e["motion"], LearnedMotion(sym, xi, int(e["n_obs"]), obs))
             for e in manifest["db_m"]:
                 xi = PrimitiveData.from_arrays(_sub(arrays, f"{e['key']}/xi/"), e.get("xi_meta"))

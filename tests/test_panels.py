@@ -163,3 +163,22 @@ def test_live_parameters_panel_recomputes_and_caches(M):
         p.update(20, 10, float("nan"))
     with pytest.raises(ValueError, match="more than the 56 frames"):
         p.update(60, 10, -100.0)
+
+
+def test_threshold_curve_panel_reads_both_curves_at_the_slider():
+    """Notebook 05's curve panel: the shares at the slider's Th are the curves' values there (linear
+    between the measured thresholds); a Th that is not a number is refused in the status line."""
+    from imitlab.viz.panels import ThresholdCurvePanel
+    curves = {"paper": [{"threshold": -200.0, "variants": 0.9, "random": 0.4},
+                        {"threshold": -100.0, "variants": 0.8, "random": 0.1}],
+              "defaults": [{"threshold": -200.0, "variants": 0.99, "random": 0.02},
+                           {"threshold": -100.0, "variants": 0.97, "random": 0.02}]}
+    p = ThresholdCurvePanel(curves, threshold=-100.0)
+    r = p.refresh()
+    assert r["at"]["paper"] == {"variants": 0.8, "random": 0.1}
+    p.threshold.value = -150.0
+    assert p.last["at"]["paper"]["random"] == pytest.approx(0.25)
+    assert "25.0%" in p.html.value and "98.0%" in p.html.value
+    p.update(-120.0)
+    with pytest.raises(ValueError, match="finite"):
+        p.update(float("nan"))

@@ -34,6 +34,13 @@ WRONG_VALUES = {
     "check_t_pose": ('t_pose = {"l_shoulder_roll": -90.0, "r_shoulder_roll": 90.0}', "swapped in sign"),
     "check_threshold_cost": ("my_threshold = -50.0", "which way must Th move"),
     "check_period": ("my_period = find_period(x, jog.rate_hz)[0] / 2", "half a cycle"),
+    # notebook 11's checks take a function but are not yet Exercise specs: typical wrong ones as a learner writes them
+    "check_person_axes": ("from imitlab.course.nb11 import _reference_axes as _axes\n"
+                          "def person_axes(points):\n    f, l, u = _axes(points)\n    return -f, -l, u",
+                          "points to the person's right"),
+    "check_fill_gap": ("import numpy as np\ndef fill_gap(t, x, seen):\n    y = np.array(x, float)\n"
+                       "    for i in range(len(y)):\n        if not seen[i]:\n            y[i] = y[i - 1]\n    return y",
+                       "holds the last seen value"),
 }
 
 

@@ -241,7 +241,21 @@ FACTS = (
     Fact("10", lambda: f"thigh ({1000 * _length('l_thigh', 'l_shank'):.0f} mm) and shank "
                        f"({1000 * _length('l_shank', 'l_ankle'):.1f} mm)", "the model's legs"),
     Fact("10", lambda: f"period, ≥ {_min_duration()}", "retarget.MIN_DURATION_S"),
+    Fact("11", lambda: f"longer than {_video('MAX_GAP_S'):g} s", "io.video.MAX_GAP_S"),
+    Fact("11", lambda: f"low-passed at {_video('LANDMARK_CUTOFF_HZ'):g} Hz", "io.video.LANDMARK_CUTOFF_HZ"),
 )
+
+
+def _video(name):
+    """A constant of the video reader, read from its source (importing it needs the video extra)."""
+    import ast
+    from pathlib import Path
+
+    tree = ast.parse((Path(__file__).resolve().parents[1] / "io" / "video.py").read_text(encoding="utf-8"))
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == name for t in node.targets):
+            return float(ast.literal_eval(node.value))
+    raise KeyError(name)
 
 
 def _retarget(name):

@@ -8,7 +8,7 @@ from ..paper import THRESHOLD
 from .exercise import STR, Exercise, Mistake, checker
 from .feedback import Feedback, no, num, number, ok
 
-__all__ = ["check_decision", "check_threshold_cost", "threshold_target", "DECISION"]
+__all__ = ["check_decision", "check_threshold_cost", "threshold_target", "threshold_curves", "DECISION"]
 
 
 def _rule(lp, th) -> str:
@@ -78,3 +78,22 @@ def check_threshold_cost(answer, cost_at, target: int) -> Feedback:
         return ok(f"at Th = {num(v)} the robot learns {c} joints (≤ {target}).")
     return no(f"at Th = {num(v)} the total cost is {c} > {target}: which way must Th move for more joints to "
               "count as familiar?")
+
+
+def threshold_curves(thresholds=(-400, -300, -200, -150, -120, -100, -80, -60, -40, -20)) -> dict:
+    """The threshold curves of the paper's method and of imitlab's defaults
+    (:func:`imitlab.experiments.natural_variants`, :func:`~imitlab.experiments.threshold_curve`), after
+    learning A–G.  In fast mode, four of the natural variants and five random motions (the full set:
+    ``python -m benchmarks natural``)."""
+    from ..config import ImitatorConfig
+    from ..experiments import NATURAL_VARIANTS, natural_variants, threshold_curve
+    from .mode import fast_mode
+
+    fast = fast_mode()
+    pick = [v for v in NATURAL_VARIANTS if v[1] in ("rest_before", "cyclic_shift", "uneven_tempo", "tempo_amplitude")]
+    variants = pick[::3] if fast else NATURAL_VARIANTS
+    out = {}
+    for name, cfg in (("the paper's method", ImitatorConfig.paper()), ("imitlab's defaults", ImitatorConfig())):
+        rep = natural_variants(config=cfg, variants=variants, n_random=5 if fast else 20, leave_one_out=False)
+        out[name] = threshold_curve(rep, thresholds)
+    return out

@@ -289,6 +289,48 @@ class RecognitionPanel(_Panel):
 
 
 
+class ThresholdCurvePanel(_Panel):
+    """A Th slider over the threshold curves of :func:`imitlab.experiments.threshold_curve`: for each
+    preset, the share of natural variants' driving joints (should be familiar) and of random motions'
+    (should not) whose score reaches Th, and where the slider's Th falls on them.
+
+    ``curves`` maps a preset's name to its ``threshold_curve`` rows (one per Th, increasing)."""
+
+    def __init__(self, curves: dict, threshold: float = -100.0):
+        super().__init__()
+        self.curves = {k: sorted(v, key=lambda r: r["threshold"]) for k, v in curves.items()}
+        ths = [r["threshold"] for v in self.curves.values() for r in v]
+        self.threshold = W.FloatSlider(value=threshold, min=min(ths), max=max(ths), step=5.0, description="Th_familiar",
+                                       continuous_update=True, layout=W.Layout(width="500px"))
+        self.html = W.HTML()
+        self._wire([self.threshold])
+        self.widget = W.VBox([self.threshold, self.status, self.html, self.out])
+
+    def values(self):
+        return {"threshold": self.threshold.value}
+
+    def show(self, res):
+        self.html.value = res["html"]
+
+    def draw(self, res):
+        from .plots import plot_threshold_curves
+        plot_threshold_curves(self.curves, res["threshold"])
+
+    def update(self, threshold):
+        if not np.isfinite(threshold):
+            raise ConfigError("Th must be a finite number")
+        at = {}
+        for name, rows in self.curves.items():
+            x = [r["threshold"] for r in rows]
+            at[name] = {k: float(np.interp(threshold, x, [r[k] for r in rows])) for k in ("variants", "random")}
+        cells = "".join(f"<tr><td>{n}</td><td>{v['variants']:.1%}</td><td>{v['random']:.1%}</td></tr>"
+                        for n, v in at.items())
+        show_ok(self.status, f"Th = {threshold:g}")
+        return {"threshold": threshold, "at": at,
+                "html": "<table><tr><th></th><th>natural variants familiar</th><th>random motions familiar</th></tr>"
+                        f"{cells}</table>"}
+
+
 # -- 09: live N, N_q and Th ---------------------------------------------------------------------
 class LiveParametersPanel(_Panel):
     """N, N_q and Th sliders over Table II, Table III and all 5040 orders, recomputed live.
@@ -624,4 +666,5 @@ class VariantPanel(_Panel):
 
 
 __all__ = ["MotionBrowser", "ModifyPanel", "VariantPanel", "ElementsPanel", "SymbolPanel", "RecognitionPanel",
+           "ThresholdCurvePanel",
            "DMPPanel", "ExperimentPanel", "quantisation_summary", "grid_html", "show_error", "display", "HTML"]

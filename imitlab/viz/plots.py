@@ -79,6 +79,7 @@ def plot_joints(motion, joints=None, ax=None, **kw):
 
 
 __all__ = ["plot_kinematic_chain", "plot_joints", "plot_fig7", "plot_orders", "plot_fig1", "plot_fig2",
+           "plot_threshold_curves",
            "plot_hmm", "plot_symbol_panel", "plot_logp_strip", "plot_table3", "CHAIN", "JOINT_NAMES",
            "unlabelled_axes"]
 
@@ -363,3 +364,26 @@ def plot_table3(rows, axes=None):
         ax.legend(fontsize=8, loc="upper right")
     axes[0].figure.suptitle("the 24 orders of A, B, D, G (numbers: Table III's patterns)", fontsize=10)
     return axes
+
+
+def plot_threshold_curves(curves: dict, threshold: float | None = None, ax=None):
+    """The threshold curves of :func:`imitlab.experiments.threshold_curve`, one colour per preset: the
+    share of natural variants (solid: should be familiar) and of random motions (dashed: should not)
+    whose score reaches Th, over Th; a vertical line at ``threshold``."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.5, 3.6))
+    for k, (name, rows) in enumerate(curves.items()):
+        x = [r["threshold"] for r in rows]
+        colour = f"C{k}"
+        ax.plot(x, [100 * r["variants"] for r in rows], "-o", color=colour, ms=3, label=f"{name}: natural variants")
+        ax.plot(x, [100 * r["random"] for r in rows], "--s", color=colour, ms=3, label=f"{name}: random motions")
+    if threshold is not None:
+        ax.axvline(threshold, color="k", lw=1)
+    ax.set_xlabel("Th_familiar (score of the best learned motion)")
+    ax.set_ylabel("driving joints familiar (%)")
+    ax.set_ylim(-2, 102)
+    ax.legend(fontsize=8, loc="center left")
+    ax.grid(alpha=0.3)
+    return ax
