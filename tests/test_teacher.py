@@ -39,7 +39,8 @@ WRONG_VALUES = {
                           "def person_axes(points):\n    f, l, u = _axes(points)\n    return -f, -l, u",
                           "points to the person's right"),
     "check_fill_gap": ("import numpy as np\ndef fill_gap(t, x, seen):\n    y = np.array(x, float)\n"
-                       "    for i in range(len(y)):\n        if not seen[i]:\n            y[i] = y[i - 1]\n    return y",
+                       "    for i in range(len(y)):\n        if not seen[i]:\n            y[i] = y[i - 1]\n"
+                       "    return y",
                        "holds the last seen value"),
 }
 
