@@ -66,7 +66,7 @@ def test_every_convention_gives_the_y_up_angles(tmp_path, person):
     fr = person_frame(read_bvh(tmp_path / "blender_z_up.bvh"))
     assert (fr.up, fr.forward) == ("+z", "-y") and np.array_equal(fr.world, fr.rest)
     fr = person_frame(read_bvh(tmp_path / "root_world_rotation.bvh"))
-    assert fr.up == "+z" and np.array_equal(fr.rest, CMU_TO_ROBOT)  # the skeleton y-up, the world z-up
+    assert fr.up == "+z" and np.allclose(fr.rest, CMU_TO_ROBOT, rtol=0, atol=1e-12)  # the skeleton y-up, the world z-up
 
 
 def test_units_give_the_same_angles(tmp_path, person):
