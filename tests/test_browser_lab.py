@@ -26,8 +26,12 @@ def test_lab_listens_on_loopback_only_and_stops_cleanly(tmp_path):
     try:
         lab.wait_ready()
         assert "--ServerApp.ip=127.0.0.1" in lab.args
-        listening = {c.laddr.ip for p in [psutil.Process(lab.proc.pid), *psutil.Process(lab.proc.pid).children(True)]
-                     for c in p.net_connections(kind="inet") if c.status == "LISTEN"}
+        listening = set()
+        for p in [psutil.Process(lab.proc.pid), *psutil.Process(lab.proc.pid).children(True)]:
+            try:  # a short-lived child (an extension's probe) may be gone by the time it is asked
+                listening |= {c.laddr.ip for c in p.net_connections(kind="inet") if c.status == "LISTEN"}
+            except psutil.NoSuchProcess:
+                continue
         assert listening == {"127.0.0.1"}
         assert sorted(p.name for p in lab.root.glob("*.ipynb")) == sorted(
             p.name for p in (REPO_ROOT / "notebooks").glob("*.ipynb"))  # it serves a copy
