@@ -136,19 +136,19 @@ class HumanPlayer(FramePlayer):
     skeleton : SkeletonView or None
     """
 
-    def __init__(self, segments: dict, viewer=None, skeleton=None, *, fps: float = 25.0):
+    def __init__(self, segments: dict, viewer=None, skeleton=None, *, fps: float = 25.0, kind: str = "segment"):
         self.viewer, self.skeleton = viewer, skeleton
-        super().__init__(segments, kind="segment", fps=fps)
+        super().__init__(segments, kind=kind, fps=fps)
 
     def load(self, segment) -> int:
-        motion, starts, ends = segment
+        motion, starts, ends = segment[:3]
         if self.skeleton is not None:
             self.skeleton.set_data(starts, ends)
         return len(motion)
 
     def show(self, k: int) -> dict:
         """Pose the robot and the skeleton at frame ``k``; returns the robot's pose (deg)."""
-        motion, _, _ = self.segments[self.name]
+        motion = self.segments[self.name][0]
         k = int(np.clip(k, 0, len(motion) - 1))
         q = motion.full()[k]
         if self.viewer is not None:

@@ -1,7 +1,7 @@
 """A video beside the robot: the film's frame, the landmarks' skeleton and the KHR-2HV, scrubbed together,
 and an upload box for a clip of one's own.
 
-:class:`VideoPlayer` is a :class:`~imitlab.viz.widgets.FramePlayer` whose segments are (motion,
+:class:`VideoPlayer` is the human player (:class:`~imitlab.viz.skeleton.HumanPlayer`) whose segments are (motion,
 skeleton starts, ends, JPEG frames), one entry per robot frame; :class:`UploadPanel` saves an
 uploaded file to a private temporary folder and hands its path to a callback, whose message (or
 error, one line) it shows.
@@ -18,8 +18,8 @@ import ipywidgets as W
 import numpy as np
 
 from ..errors import ConfigError
-from ..joints import JOINT_NAMES
-from .widgets import FramePlayer, guarded, show_error, show_ok
+from .skeleton import HumanPlayer
+from .widgets import guarded, show_error, show_ok
 
 __all__ = ["VideoPlayer", "UploadPanel", "Message"]
 
@@ -31,8 +31,9 @@ class Message:
         self.widget = W.HTML(html.escape(text))
 
 
-class VideoPlayer(FramePlayer):
-    """The video's frame, the skeleton and the robot at the same instant: dropdown, play, frame slider.
+class VideoPlayer(HumanPlayer):
+    """The video's frame, the skeleton and the robot at the same instant: dropdown, play, frame slider
+    (:class:`~imitlab.viz.skeleton.HumanPlayer` with the film above it).
 
     Parameters
     ----------
@@ -45,9 +46,8 @@ class VideoPlayer(FramePlayer):
     """
 
     def __init__(self, segments: dict, viewer=None, skeleton=None, *, width: int = 320, fps: float = 25.0):
-        self.viewer, self.skeleton = viewer, skeleton
         self.image = W.Image(format="jpeg", layout=W.Layout(width=f"{width}px"))
-        super().__init__(segments, kind="clip", fps=fps)
+        super().__init__(segments, viewer, skeleton, fps=fps, kind="clip")
         self.widget = W.VBox([self.image, self.widget])
 
     def add(self, name: str, segment) -> None:
@@ -61,22 +61,13 @@ class VideoPlayer(FramePlayer):
         if not (len(motion) == len(starts) == len(ends) == len(frames)):
             raise ConfigError(f"{len(motion)} robot frames, {len(starts)} skeleton frames and {len(frames)} video "
                              "frames: one of each per robot frame")
-        if self.skeleton is not None:
-            self.skeleton.set_data(starts, ends)
-        return len(motion)
+        return super().load(segment)
 
     def show(self, k: int) -> dict:
         """Pose the robot and the skeleton and show the film at frame ``k``; returns the robot's pose (deg)."""
-        motion, _, _, frames = self.segments[self.name]
-        k = int(np.clip(k, 0, len(motion) - 1))
-        q = motion.full()[k]
-        if self.viewer is not None:
-            self.viewer.set_pose(q)
-        if self.skeleton is not None:
-            self.skeleton.set_frame(k)
-        self.image.value = frames[k]
-        show_ok(self.status, f"{self.name}: t = {motion.t[k]:.2f} s (frame {k} of {len(motion)})")
-        return dict(zip(JOINT_NAMES, q, strict=True))
+        motion, frames = self.segments[self.name][0], self.segments[self.name][3]
+        self.image.value = frames[int(np.clip(k, 0, len(motion) - 1))]
+        return super().show(k)
 
 
 class UploadPanel:
