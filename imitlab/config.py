@@ -17,7 +17,6 @@ Every reading that the paper leaves open is a field here; ``docs/readings.md`` l
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from dataclasses import dataclass, field, fields
 
@@ -28,7 +27,7 @@ from .paper import FIG7_MAX_MODIFIED_DEG, N_LEVELS, N_STATES, PAPER_DEFAULTS, TH
 __all__ = ["ImitatorConfig", "CLI_OPTIONS", "PAPER_DEFAULTS", "OBS_RATE_HZ", "REFERENCE_FRAMES",
            "EMISSION_FLOOR", "EMISSION_BLUR_DEG", "EMISSION_SWEEP", "TRANSITION_FLOOR", "N_KERNELS",
            "KNOWLEDGE_FIELDS", "LEGACY_READINGS", "PAPER_READINGS", "PAPER_PRESET", "SHAPE_TOLERANCE",
-           "HUMAN_EMISSION_FLOOR", "HUMAN_READINGS"]
+           "HUMAN_EMISSION_FLOOR", "HUMAN_READINGS", "check_values"]
 
 #: Default observation rate of the HMMs, frames per second (docs/results.md: why 10 Hz).
 OBS_RATE_HZ = 10.0
@@ -209,50 +208,8 @@ class ImitatorConfig:
     random_state: int = field(default=0, metadata=_doc("seed of every HMM fit"))
 
     def __post_init__(self):
-        docs = {f.name: f.metadata["doc"] for f in fields(self)}
-
-        def bad(name, want):
-            raise ConfigError(f"{name} ({docs[name]}) must be {want}, got {getattr(self, name)!r}")
-
-        def integer(name, least, most):
-            v = getattr(self, name)
-            if (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v != int(v)
-                    or not least <= v <= most):
-                bad(name, f"an integer from {least} to {most}")
-            object.__setattr__(self, name, int(v))
-
-        def number(name, ok, want):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not ok(v):
-                bad(name, want)
-            object.__setattr__(self, name, float(v))
-
-        integer("n_states", 1, MAX_STATES)
-        integer("n_levels", 2, MAX_LEVELS)
-        number("threshold", lambda v: True, "a finite number")
-        number("obs_rate_hz", lambda v: 0 < v <= MAX_OBS_RATE_HZ, f"a positive number up to {MAX_OBS_RATE_HZ:g}")
-        integer("n_kernels", 1, MAX_KERNELS)
-        number("emission_floor", lambda v: 0 < v < 1 / self.n_levels, f"in (0, 1/N_q = {1 / self.n_levels:g})")
-        number("transition_floor", lambda v: 0 <= v <= 0.5, "in [0, 0.5]")
-        number("emission_blur_deg", lambda v: 0 <= v <= 90, "a number of degrees in [0, 90]")
-        number("emission_blur_rel", lambda v: 0 <= v <= 1, "a fraction in [0, 1]")
-        number("emission_sweep", lambda v: 0 <= v <= 1, "a fraction of a frame in [0, 1]")
-        integer("reference_frames", 1, 10**6)
-        number("offset_window", lambda v: v >= 0, "a number >= 0 (states)")
-        number("tolerance_deg", lambda v: v > 0, "a positive number of degrees")
-        number("shape_tolerance", lambda v: 0 <= v <= 10, "a share in [0, 10] (0: off)")
-        for f in fields(self):
-            if f.metadata.get("choices") and getattr(self, f.name) not in f.metadata["choices"]:
-                bad(f.name, " or ".join(repr(c) for c in f.metadata["choices"]))
-        for name in ("complete_pass", "normalized_threshold", "verify", "offset_median", "phase_align", "cyclic_start",
-                     "free_amplitude"):
-            if not isinstance(getattr(self, name), (bool, int)) or getattr(self, name) not in (0, 1):
-                bad(name, "True or False")
-            object.__setattr__(self, name, bool(getattr(self, name)))
-        if (isinstance(self.random_state, bool) or not isinstance(self.random_state, int)
-                or not 0 <= self.random_state <= 2**32 - 1):
-            bad("random_state", "an integer from 0 to 2**32 - 1")
-        object.__setattr__(self, "limits", _limits(self.limits))
+        for name, value in check_values(**{f.name: getattr(self, f.name) for f in fields(self)}).items():
+            object.__setattr__(self, name, value)
         if self.offset_mode == "attractor" and (self.phase == "alignment" or self.cyclic_start):
             raise ConfigError("offset_mode='attractor' feeds Y_m through eq. 4 at the constant tempo: it needs "
                               "phase='tempo' and cyclic_start=False (a phase map or another start reads the "
@@ -346,22 +303,82 @@ CLI_OPTIONS = {f.metadata["cli"]: f.name for f in fields(ImitatorConfig) if f.me
 KNOWLEDGE_FIELDS = tuple(f.name for f in fields(ImitatorConfig) if f.metadata["knowledge"])
 
 
-@functools.lru_cache(maxsize=1024)
-def _validated(items: tuple) -> ImitatorConfig:
-    return ImitatorConfig(**{k: v for k, _, v in items})
+def _integer(least, most):
+    def rule(v, _):
+        if (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v != int(v)
+                or not least <= v <= most):
+            return None, f"an integer from {least} to {most}"
+        return int(v), None
+    return rule
 
 
-def validated(**fields) -> ImitatorConfig:
-    """``ImitatorConfig(**fields)``, remembered for values seen before: the check other modules (the
-    motion symbols, the motion elements) run on their arguments, cheap on their hot paths.  A value
-    that cannot be remembered (unhashable) is checked afresh; a refused one raises every time."""
-    try:
-        # the type is part of the key: True == 1 == 1.0 as keys, but only 1 is a valid N
-        return _validated(tuple((k, type(v), v) for k, v in sorted(fields.items())))
-    except TypeError as exc:
-        if "unhashable" not in str(exc):
-            raise
-        return ImitatorConfig(**fields)
+def _number(ok, want):
+    def rule(v, n_levels):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not ok(v, n_levels):
+            return None, want(n_levels) if callable(want) else want
+        return float(v), None
+    return rule
+
+
+def _flag(v, _):
+    if not isinstance(v, (bool, int)) or v not in (0, 1):
+        return None, "True or False"
+    return bool(v), None
+
+
+def _seed(v, _):
+    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 2**32 - 1:
+        return None, "an integer from 0 to 2**32 - 1"
+    return v, None
+
+
+#: Each field's rule: value, N_q → (the value as stored, or None and what it must be).  The one place a
+#: parameter's check is written: :class:`ImitatorConfig` runs every rule once, when it is made, and a
+#: function that takes one of these values from a user (``MotionSymbol(n_states=...)``,
+#: ``element_angles(n_levels=...)``) runs that field's rule through :func:`check_values`.
+_RULES = {
+    "n_states": _integer(1, MAX_STATES),
+    "n_levels": _integer(2, MAX_LEVELS),
+    "threshold": _number(lambda v, q: True, "a finite number"),
+    "obs_rate_hz": _number(lambda v, q: 0 < v <= MAX_OBS_RATE_HZ, f"a positive number up to {MAX_OBS_RATE_HZ:g}"),
+    "n_kernels": _integer(1, MAX_KERNELS),
+    "emission_floor": _number(lambda v, q: 0 < v < 1 / q, lambda q: f"in (0, 1/N_q = {1 / q:g})"),
+    "transition_floor": _number(lambda v, q: 0 <= v <= 0.5, "in [0, 0.5]"),
+    "emission_blur_deg": _number(lambda v, q: 0 <= v <= 90, "a number of degrees in [0, 90]"),
+    "emission_blur_rel": _number(lambda v, q: 0 <= v <= 1, "a fraction in [0, 1]"),
+    "emission_sweep": _number(lambda v, q: 0 <= v <= 1, "a fraction of a frame in [0, 1]"),
+    "reference_frames": _integer(1, 10**6),
+    "offset_window": _number(lambda v, q: v >= 0, "a number >= 0 (states)"),
+    "tolerance_deg": _number(lambda v, q: v > 0, "a positive number of degrees"),
+    "shape_tolerance": _number(lambda v, q: 0 <= v <= 10, "a share in [0, 10] (0: off)"),
+    **{name: _flag for name in ("complete_pass", "normalized_threshold", "verify", "offset_median", "phase_align",
+                                "cyclic_start", "free_amplitude")},
+    "random_state": _seed,
+}
+
+
+def check_values(**values) -> dict:
+    """The named fields' values checked by their rules (:data:`_RULES`, a field's ``choices``, the
+    limits) and normalised (``int``, ``float``, ``bool``); a refused one raises :class:`ConfigError`
+    naming the field, what it means and what it must be.  ``emission_floor`` is checked against the
+    ``n_levels`` given with it (default N_q)."""
+    spec = {f.name: f for f in fields(ImitatorConfig)}
+    _check_names(values)
+    out = {}
+    for name, v in sorted(values.items(), key=lambda kv: kv[0] != "n_levels"):  # N_q first: the floor's bound
+        f = spec[name]
+        if name in _RULES:
+            v, want = _RULES[name](v, out.get("n_levels", N_LEVELS))
+        elif f.metadata.get("choices"):
+            want = None if v in f.metadata["choices"] else " or ".join(repr(c) for c in f.metadata["choices"])
+        elif name == "limits":
+            v, want = _limits(v), None
+        else:
+            want = None
+        if want is not None:
+            raise ConfigError(f"{name} ({f.metadata['doc']}) must be {want}, got {values[name]!r}")
+        out[name] = v
+    return {name: out[name] for name in values}
 
 
 def _check_names(d):

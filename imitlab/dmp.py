@@ -33,15 +33,13 @@ joints.  y_m may be a per-frame sequence Y_m = {y_m_i} (eq. 13).
 from __future__ import annotations
 
 import dataclasses
-import functools
-import threading
-from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .config import N_KERNELS as DEFAULT_N_KERNELS
 from .errors import ConfigError
+from .memo import current, lookup
 
 __all__ = ["PrimitiveData", "RhythmicDMP", "canonical_system", "forcing_term", "transformation_system",
            "kernel_centres", "kernel_width", "fit_primitives", "rollout",
@@ -252,7 +250,7 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
     f_target = tau_dy - z  # (T, J)
     # Locally weighted regression for every kernel i and joint j (2×2 normal equations):
     #   w_ij = (Σ_t ψ_ti ṽ_t ṽ_tᵀ)^-1 Σ_t ψ_ti ṽ_t f_tj
-    Scc, Scs, Sss, PC, PS = _regression_tables(T, int(n_kernels))
+    Scc, Scs, Sss, PC, PS = lookup(("dmp.regression", T, int(n_kernels)), lambda: _regression_tables(T, int(n_kernels)))
     Scc, Sss = Scc + ridge, Sss + ridge
     bc, bs = _columns_product(PC, f_target), _columns_product(PS, f_target)  # (N, J)
     det = Scc * Sss - Scs * Scs
@@ -294,11 +292,11 @@ def _columns_product(A, B) -> np.ndarray:
     return _chunked_product(A, _column_chunks(B))[:, :B.shape[1]]
 
 
-@functools.lru_cache(maxsize=16)
 def _regression_tables(T: int, n_kernels: int):
     """The parts of :func:`fit_primitives`'s normal equations that depend only on T and N, with
     r = r0 = 1 and φ_t = 2π t / T: Σ_t ψ_ti (c², cs, s²)_t and ψ_ti c_t, ψ_ti s_t as (N, T)
-    tables (c = cos φ, s = sin φ).  Kept per (T, N): every motion of one length shares them."""
+    tables (c = cos φ, s = sin φ).  Kept per (T, N) in the running memo (:mod:`imitlab.memo`): every
+    motion of one length shares them."""
     phi = 2 * np.pi * np.arange(T) / T
     psi = _kernels(phi, n_kernels)  # (T, N)
     c, s_ = np.cos(phi), np.sin(phi)
@@ -437,9 +435,9 @@ def sample_periodic(values, period: float, x) -> np.ndarray:
 #: Samples per period of the dense tables a phase shift reads (:func:`period_table`).
 N_DENSE = 400
 
-_CYCLE_CACHE: OrderedDict = OrderedDict()
-_CYCLE_LOCK = threading.Lock()
-_CYCLE_CACHE_SIZE = 2048
+def _band(n_frames: int, dt: float, tau: float, n_kernels: int):
+    """:func:`_phase_band`, kept in the running memo."""
+    return lookup(("dmp.band", n_frames, dt, tau, n_kernels), lambda: _phase_band(n_frames, dt, tau, n_kernels))
 
 
 def _cycle_parts(xis, n_dense: int, substeps: int):
@@ -450,27 +448,23 @@ def _cycle_parts(xis, n_dense: int, substeps: int):
     fraction of the period is the same in phase whatever τ is (the discretisation depends on
     dt / τ only).  So one period of any ξ is ``y_m + r0 F + (y_start − y_m) H[:, 0] + z_start H[:, 1]``:
     F is the response to f with r0 = 1 from rest, H the free responses to a unit initial y and z.
-    F is kept per weights array (a learned ξ and every ξ modified from it share W), H per gains."""
-    key_h = ("H", xis[0].alpha_z, xis[0].beta_z, n_dense, substeps)
-    todo, out = [], [None] * len(xis)
-    with _CYCLE_LOCK:
-        H = _CYCLE_CACHE.get(key_h)
-        for k, x in enumerate(xis):
-            key = ("F", id(x.weights), x.alpha_z, x.beta_z, n_dense, substeps)
-            hit = _CYCLE_CACHE.get(key)
-            if hit is not None and hit[0] is x.weights:
-                _CYCLE_CACHE.move_to_end(key)
-                out[k] = hit[1]
-            else:
-                todo.append(k)
+    In the running memo (:mod:`imitlab.memo`) F is kept per weights (their bytes: a learned ξ and every
+    ξ modified from it share W), H per gains."""
+    memo = current()
+    a, b = xis[0].alpha_z, xis[0].beta_z
+    key_h = ("dmp.H", a, b, n_dense, substeps)
+    keys = [("dmp.F", x.weights.tobytes(), x.weights.shape, x.alpha_z, x.beta_z, n_dense, substeps) for x in xis]
+    H = memo.find(key_h) if memo is not None else None
+    out = [memo.find(k) if memo is not None else None for k in keys]
+    todo = list(dict.fromkeys(k for k, o in zip(keys, out, strict=True) if o is None))  # each weights once
+    first = {k: keys.index(k) for k in todo}
     tau = 1.0 / (2 * np.pi)  # a period of 1 s: every period is the same in phase
     extra = []
     if H is None:  # free responses: no forcing (zero weights), unit initial y, then unit initial z
-        a, b = xis[0].alpha_z, xis[0].beta_z
         extra = [PrimitiveData(np.zeros((1, 2)), 1.0, tau, 0.0, 1.0, 0.0, a, b),
                  PrimitiveData(np.zeros((1, 2)), 1.0, tau, 0.0, 0.0, 1.0, a, b)]
     if todo or extra:
-        forced = [xis[k].replace(r0=1.0, tau=tau, y_m=0.0, y0=0.0, z0=0.0, t0=0.0) for k in todo]
+        forced = [xis[first[k]].replace(r0=1.0, tau=tau, y_m=0.0, y0=0.0, z0=0.0, t0=0.0, warp=None) for k in todo]
         # kernels of one count share a rollout; the free responses have their own (one kernel)
         table = np.empty((n_dense, len(forced) + len(extra)))
         groups: dict = {}
@@ -479,21 +473,19 @@ def _cycle_parts(xis, n_dense: int, substeps: int):
         allx = forced + extra
         for idx in groups.values():
             table[:, idx] = rollout([allx[i] for i in idx], n_dense, 1.0 / n_dense, substeps=substeps)
-        with _CYCLE_LOCK:
-            for i, k in enumerate(todo):
-                col = table[:, i].copy()
-                col.flags.writeable = False
-                out[k] = col
-                _CYCLE_CACHE[("F", id(xis[k].weights), xis[k].alpha_z, xis[k].beta_z, n_dense, substeps)] = \
-                    (xis[k].weights, col)
-            if extra:
-                H = table[:, len(forced):].copy()
-                H.flags.writeable = False
-                _CYCLE_CACHE[key_h] = (None, H)
-            while len(_CYCLE_CACHE) > _CYCLE_CACHE_SIZE:
-                _CYCLE_CACHE.popitem(last=False)
-    if isinstance(H, tuple):
-        H = H[1]
+        made = {}
+        for i, k in enumerate(todo):
+            col = table[:, i].copy()
+            col.flags.writeable = False
+            made[k] = col
+            if memo is not None:
+                memo.put(k, col)
+        out = [made[k] if o is None else o for k, o in zip(keys, out, strict=True)]
+        if extra:
+            H = table[:, len(forced):].copy()
+            H.flags.writeable = False
+            if memo is not None:
+                memo.put(key_h, H)
     return np.column_stack(out), H
 
 
@@ -587,7 +579,6 @@ def _rollout_shifted(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode, s
 _BAND_BLOCK = 32
 
 
-@functools.lru_cache(maxsize=64)
 def _phase_band(n_frames: int, dt: float, tau: float, n_kernels: int):
     """The forcing term's kernels at the phases φ_k = k dt / τ, laid out for :func:`_forcing`.
 
@@ -595,8 +586,8 @@ def _phase_band(n_frames: int, dt: float, tau: float, n_kernels: int):
     :func:`_kernel_band` (columns 2i and 2i + 1), so that f / r0 = S W for W of shape (2N, J).  S is
     banded: the frames whose nearest kernel falls in one block of :data:`_BAND_BLOCK` kernels use only
     the block and the band around it, so it is kept as dense blocks ``(rows, first kernel, kernels,
-    M (rows, 2 kernels))``.  Kept per (T, dt, τ, N): a rollout's phases depend on nothing else, and
-    every motion of one length, learned or modified with τ unchanged, shares them."""
+    M (rows, 2 kernels))``.  Kept per (T, dt, τ, N) in the running memo: a rollout's phases depend on
+    nothing else, and every motion of one length, learned or modified with τ unchanged, shares them."""
     phi = np.arange(n_frames) * dt / tau
     idx, psi = _kernel_band(phi, n_kernels)  # the kernels that matter at each phase
     pv = psi[:, :, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)[:, None, :]  # (T, K, 2)
@@ -684,7 +675,7 @@ def _rollout(xis, n_frames, dt, tau_scale, r0, y_m_shift, offset_mode):
         W = np.stack([xis[j].weights for j in js], axis=-1)  # (N, 2, G)
         # The oscillator starts on its limit cycle, r(0) = r0, so r stays r0 (eq. 3); eq. 5 with
         # the normalised ψ of the band: f = r0 Σ_k ψ_k (w_k,1 cos φ + w_k,2 sin φ)
-        f[:, js] = amp[js] * _forcing(_phase_band(n_frames, float(dt), tau_g, n_k), W, n_frames)
+        f[:, js] = amp[js] * _forcing(_band(n_frames, float(dt), tau_g, n_k), W, n_frames)
         # Y_m spread over one period, linearly interpolated with wrap-around (eq. 13), for all the
         # group's per-frame offsets of one length at once
         seqs: dict = {}

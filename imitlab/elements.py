@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .config import validated
+from .config import check_values
 from .errors import ConfigError
 from .joints import JOINT_LIMITS_DEG
 from .ties import DEG_TIE
@@ -38,7 +38,7 @@ def element_angles(theta_min: float, theta_max: float, n_levels: int) -> np.ndar
     ndarray, shape (n_levels,)
         ``theta_min`` first and ``theta_max`` last, evenly spaced.
     """
-    n_levels = validated(n_levels=n_levels).n_levels  # the config's rule and message
+    n_levels = check_values(n_levels=n_levels)["n_levels"]  # the config's rule and message
     if not (np.isfinite(theta_min) and np.isfinite(theta_max)) or not theta_min < theta_max:
         raise ConfigError(f"need a finite range theta_min < theta_max, got [{theta_min}, {theta_max}]")
     i = np.arange(int(n_levels))
@@ -262,15 +262,15 @@ class MotionElements:
                 raise KeyError(f"unknown joint {name!r} in limits")
             element_angles(lo, hi, n_levels)
             self.limits[name] = (float(lo), float(hi))
+        self._angles: dict = {}  # joint → its element angles, made on first use
 
     def angles(self, joint: str) -> np.ndarray:
         """The element angles of one joint (eq. 1); made once per joint (read-only)."""
-        cache = self.__dict__.setdefault("_angles", {})
-        if joint not in cache:
+        if joint not in self._angles:
             lo, hi = self.limits[joint]
-            cache[joint] = element_angles(lo, hi, self.n_levels)
-            cache[joint].flags.writeable = False
-        return cache[joint]
+            self._angles[joint] = element_angles(lo, hi, self.n_levels)
+            self._angles[joint].flags.writeable = False
+        return self._angles[joint]
 
     def _bounds(self, joints):
         lo = np.array([self.limits[j][0] for j in joints])

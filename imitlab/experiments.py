@@ -16,7 +16,6 @@
 from __future__ import annotations
 
 import dataclasses
-import functools
 import itertools
 import time
 from dataclasses import dataclass
@@ -42,6 +41,7 @@ from .imitator import (
     prefill_references,
 )
 from .joints import JOINT_NAMES
+from .memo import Memo, lookup, using
 from .paper import MOTIONS, PAPER, table2_grid
 from .recognising import align_rate_angles, decode_best, other_reading, phase_maps
 from .symbols import decode_many
@@ -180,24 +180,27 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
 
     ``min_threshold``: also compute the modified motions of pairs scoring at least this (for a
     threshold slider that goes below the Imitator's Th); default the Imitator's Th."""
-    motions = _motions(motions)
     cfg = ImitatorConfig.make(config, **params)
-    names = list(names)
+    shared = Imitator(cfg)
+    with using(shared.cache):  # every λ_X, ξ_X and DMP table, kept once for the whole search
+        return _precompute(_motions(motions), list(names), min_threshold, cfg, shared)
+
+
+def _precompute(motions, names, min_threshold, cfg, shared) -> Pieces:
+    """:func:`precompute`'s work, in ``shared``'s memo."""
     n, J = len(names), len(JOINT_NAMES)
     scores = np.full((J, n, n), -np.inf)
     learned = np.zeros((J, n))
     modified = np.full((J, n, n), np.nan)
     solo = {}
-    shared = Imitator(cfg)
     shared.prefit([motions[name] for name in names])  # λ_X of every joint of every motion, one batch
     for a, name in enumerate(names):  # each motion learned alone: λ_X and ξ_X of every joint
-        im = Imitator(cfg, fit_cache=shared.fit_cache)
+        im = Imitator(cfg, cache=shared.cache)
         r = im.imitate(motions[name], name)
         solo[name] = im
         learned[:, a] = [r.errors_deg[j] for j in JOINT_NAMES]
     elements = solo[names[0]].elements
     lowest = cfg.threshold if min_threshold is None else min(min_threshold, cfg.threshold)
-    cache = {}
     entries = [[solo[names[x]].knowledge.db_k[JOINT_NAMES[j]][names[x]] for j in range(J)] for x in range(n)]
     pairs = [(x, j) for x in range(n) for j in range(J)]
     observed = [observe(motions[name], cfg, elements) for name in names]
@@ -224,11 +227,11 @@ def precompute(motions=None, names=MOTIONS, *, min_threshold: float | None = Non
         # every modified X→A that some threshold >= lowest can ask for, rolled out together
         sel = [pairs[i] for i in todo]
         prefill_references([entries[x][j] for x, j in sel], [JOINT_NAMES[j] for _, j in sel], n_obs, cfg,
-                           elements, cache)
+                           elements)
         ph = [phases.get(i) if cfg.phase == "alignment" else None for i in todo]
         xis = [xi for xi, _ in modify_many([entries[x][j] for x, j in sel], [_in_frame_order(paths[i], lags[i])
                                                                            for i in todo],
-                                           n_obs, [JOINT_NAMES[j] for _, j in sel], cfg, elements, cache,
+                                           n_obs, [JOINT_NAMES[j] for _, j in sel], cfg, elements,
                                            pos=[pos_obs[:, j] for _, j in sel], duration_s=len(m) / m.rate_hz,
                                            phases=ph, lags=[lags[i] for i in todo],
                                            rescales=[rescale[i] for i in todo])]
@@ -463,12 +466,14 @@ def order_rules(orders: list[str], universe: str) -> list[str]:
     return rules
 
 
-@functools.lru_cache(maxsize=32)
 def _permutations(universe: tuple, names: tuple) -> tuple:
-    """Every order of ``names`` as indices into ``universe`` (K, L) and as labels, made once."""
-    perms = np.array(list(itertools.permutations([universe.index(c) for c in names])))
-    perms.flags.writeable = False
-    return perms, tuple("".join(universe[i] for i in p) for p in perms.tolist())
+    """Every order of ``names`` as indices into ``universe`` (K, L) and as labels (kept in the running
+    memo, :mod:`imitlab.memo`)."""
+    def make():
+        perms = np.array(list(itertools.permutations([universe.index(c) for c in names])))
+        perms.flags.writeable = False
+        return perms, tuple("".join(universe[i] for i in p) for p in perms.tolist())
+    return lookup(("experiments.orders", universe, names), make)
 
 
 def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: int = 10, **params) -> dict:
@@ -545,10 +550,11 @@ def at_threshold(pieces: Pieces, threshold: float) -> Pieces:
 
 
 def recompute(motions=None, config=None, *, threshold: float | None = None, min_threshold: float | None = None,
-              cache: dict | None = None, **params) -> dict:
+              cache: Memo | None = None, **params) -> dict:
     """Everything the live N, N_q and Th sliders show, for one configuration.
 
-    The pieces (:func:`precompute`) are the only costly part; they are kept in ``cache`` per
+    The pieces (:func:`precompute`) are the only costly part; they are kept in ``cache`` (a
+    :class:`~imitlab.memo.Memo` the caller owns, e.g. a panel's) per
     (N, N_q, the rest of the configuration, ``min_threshold``), so moving back to a value already
     seen, or moving Th, recomputes nothing but the decisions.  Then Table II (the paper's order,
     :func:`decisions_at`), Table III (:func:`table3`) and all 5040 orders with their Pareto front
@@ -560,14 +566,14 @@ def recompute(motions=None, config=None, *, threshold: float | None = None, min_
     motions = _motions(motions)
     cfg = ImitatorConfig.make(config, **params)
     t0 = time.perf_counter()
-    key = (tuple(sorted(cfg.to_dict().items(), key=lambda kv: kv[0])), min_threshold)
-    key = repr(key)
-    pieces = None if cache is None else cache.get(key)
+    key = ("experiments.pieces", repr((tuple(sorted(cfg.to_dict().items(), key=lambda kv: kv[0])), min_threshold)),
+           tuple((name, motions[name].q.tobytes(), float(motions[name].rate_hz)) for name in MOTIONS))
+    pieces = None if cache is None else cache.find(key)
     cached = pieces is not None
     if pieces is None:
         pieces = precompute(motions, min_threshold=min_threshold, config=cfg)
         if cache is not None:
-            cache[key] = pieces
+            cache.put(key, pieces)
     t1 = time.perf_counter()
     if threshold is not None:
         pieces = at_threshold(pieces, threshold)

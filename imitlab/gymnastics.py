@@ -28,8 +28,8 @@ would write them:
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -127,7 +127,7 @@ def _repeat(cycle, n, length, start=1.0):
     return out
 
 
-REST = {}
+REST = MappingProxyType({})
 
 # A 背伸びの運動: arms swing forward and up overhead, stretch, lower sideways; 4 counts, twice.
 # The legs stand still (the paper's B reuses A's hip and ankle roll, and C all of A's legs).
@@ -298,13 +298,8 @@ def _pchip_at_rest(x, y, t) -> np.ndarray:
 
 def driving_joints(symbol: str, min_range_deg: float = 10.0) -> list[str]:
     """Joints whose choreographed angle moves by at least ``min_range_deg``."""
-    return list(_driving_joints(symbol, float(min_range_deg)))
-
-
-@functools.lru_cache(maxsize=64)
-def _driving_joints(symbol: str, min_range_deg: float) -> tuple:
-    m = targets(symbol, rate_hz=50.0)  # the choreography is a constant: worked out once per motion
-    return tuple(n for i, n in enumerate(m.joint_names) if np.ptp(m.q[:, i]) >= min_range_deg)
+    m = targets(symbol, rate_hz=50.0)  # the choreography (about a millisecond)
+    return [n for i, n in enumerate(m.joint_names) if np.ptp(m.q[:, i]) >= float(min_range_deg)]
 
 
 def make_motion(symbol: str, *, rate_hz: float = RATE_HZ, noise_deg: float = NOISE_DEG, seed_offset: int = 0,

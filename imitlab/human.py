@@ -28,6 +28,7 @@ from .errors import DataError
 from .imitator import Imitator
 from .io.mocap import label_segments, read_amc, read_asf, read_labels
 from .joints import JOINT_NAMES
+from .memo import lookup
 from .motion import Motion
 from .paths import shared_dir
 from .retarget import RetargetError, retarget
@@ -65,13 +66,11 @@ def mocap_dir(data=None) -> Path:
     return d
 
 
-_CACHE: dict = {}
-
-
 def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_template.asf", cache: bool = True):
     """Retarget every labelled rhythmic exercise of the trials and cut it to whole cycles.
 
-    The result is kept per folder, file sizes and times (``cache=False`` reads again).
+    Within an owner's memo (:func:`imitlab.memo.using`) the result is kept per folder, file sizes and
+    times; ``cache=False`` reads again.
 
     Returns
     -------
@@ -94,9 +93,12 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
         if not (d / f).is_file():
             raise HumanDataError(f"missing {f}", source=d)
     files = [d / asf] + [d / f"{t}{x}" for t in trials for x in (".amc", "_labels10fps.txt")]
-    key = _files_key("trials", d, trials, exercises, files)
-    if cache and key in _CACHE:
-        return _CACHE[key]
+    return _kept(_files_key("trials", d, trials, exercises, files), cache,
+                 lambda: _read_trials(d, asf, trials, exercises))
+
+
+def _read_trials(d, asf, trials, exercises):
+    """:func:`load_exercises`' work: read, retarget and cut the trials of folder ``d``."""
     sk = read_asf(d / asf)
     motions, infos, skipped, rets = {}, {}, {}, {}
     for tr in trials:
@@ -109,10 +111,12 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
             t1 = min(seg["t1"], clip.duration)
             _cut(clip, ret, f"{seg['name']}_{tr}", seg["t0"], t1, {"segment": (seg["t0"], t1), "trial": tr,
                                                                    "exercise": seg["name"]}, motions, infos, skipped)
-    out = (motions, infos, skipped, rets)
-    if cache:
-        _CACHE[key] = out
-    return out
+    return motions, infos, skipped, rets
+
+
+def _kept(key, cache: bool, make):
+    """``make()``, kept under ``key`` in the running memo when ``cache`` (:mod:`imitlab.memo`)."""
+    return lookup(("human." + key[0], *key[1:]), make) if cache else make()
 
 
 def _files_key(kind, folder, trials, exercises, files) -> tuple:
@@ -153,15 +157,20 @@ def _load_excerpt(trials, exercises, *, cache: bool = True):
     """:func:`load_exercises` from the shipped excerpt (:mod:`imitlab.io.cmu_excerpt`): each segment is
     its own clip (with a margin of the trial), so ``retargeted`` is keyed by segment name, and each
     info's ``t0``/``t1`` are times in that clip (``clip_file`` names it; ``segment`` stays in trial time)."""
-    from .io.cmu_excerpt import SKELETON, excerpt_dir, read_segment, segment_files
+    from .io.cmu_excerpt import excerpt_dir, segment_files
 
     d = excerpt_dir()
     files = segment_files(d)
     if not files:
         raise HumanDataError("no motion-capture data: ../shared is absent and the excerpt is missing", source=d)
-    key = _files_key("excerpt", d, trials, exercises, files)
-    if cache and key in _CACHE:
-        return _CACHE[key]
+    return _kept(_files_key("excerpt", d, trials, exercises, files), cache,
+                 lambda: _read_excerpt(d, files, trials, exercises))
+
+
+def _read_excerpt(d, files, trials, exercises):
+    """:func:`_load_excerpt`'s work: read, retarget and cut the excerpt's segments."""
+    from .io.cmu_excerpt import SKELETON, read_segment
+
     sk = read_asf(d / SKELETON)
     motions, infos, skipped, rets = {}, {}, {}, {}
     for f in files:
@@ -175,10 +184,7 @@ def _load_excerpt(trials, exercises, *, cache: bool = True):
         _cut(clip, ret, name, s0 - meta["t0"], min(s1 - meta["t0"], clip.duration),
              {"segment": meta["segment"], "trial": meta["trial"], "exercise": meta["exercise"], "clip_file": str(f)},
              motions, infos, skipped)
-    out = (motions, infos, skipped, rets)
-    if cache:
-        _CACHE[key] = out
-    return out
+    return motions, infos, skipped, rets
 
 
 def load_excerpt(trials=TRIALS, exercises=RHYTHMIC, *, cache: bool = True):
@@ -262,6 +268,11 @@ def _exercises(motions, infos, data, order, balance):
     if motions is None:
         motions, infos, skipped, _ = load_exercises(data)
         source = data_source(data)
+    elif balance and infos is None:
+        try:
+            infos = load_exercises(data)[1]
+        except DataError:
+            infos = {}
     missing = [n for n in order if n not in motions]
     if missing:
         if source is None:
@@ -270,11 +281,6 @@ def _exercises(motions, infos, data, order, balance):
                f"no {_exercise(n)} segment in {n.split('_', 1)[1]}_labels10fps.txt" for n in missing]
         raise HumanDataError(f"cannot run the experiment without {', '.join(missing)}: {'; '.join(why)}",
                              source=source)
-    if balance and infos is None:
-        try:
-            infos = load_exercises(data)[1]
-        except DataError:
-            infos = {}
     return motions, infos
 
 

@@ -54,6 +54,7 @@ Reading eq. 13 and 14
 from __future__ import annotations
 
 import copy
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -64,6 +65,7 @@ from .elements import MotionElements
 from .errors import ConfigError
 from .joints import limit_arrays, servo_max_speed_deg_s
 from .knowledge import LearnedMotion, ModifyingData, MotionKnowledge
+from .memo import Memo, using
 from .modifying import (
     PHASE_ALIGN_FRAMES,
     interp_periodic,
@@ -388,6 +390,15 @@ class ImitationResult:
                 f"summed error {self.summed_error:.1f} deg)")
 
 
+def _in_own_memo(method):
+    """Run an :class:`Imitator` method with the Imitator's memo as the one its work keeps values in."""
+    @functools.wraps(method)
+    def run(self, *args, **kwargs):
+        with using(self.cache):
+            return method(self, *args, **kwargs)
+    return run
+
+
 class Imitator:
     """Recognise, learn or modify, per joint (Fig. 2).
 
@@ -399,9 +410,11 @@ class Imitator:
     knowledge : MotionKnowledge, optional
         Start from existing knowledge (e.g. :meth:`MotionKnowledge.load`); it must have been made
         with the same knowledge parameters (N, N_q, rate, kernels, floors, limits).
-    fit_cache : dict, optional
-        Fitted motion symbols by motion element vector, shared with other Imitators (of any
-        configuration: the key holds the symbol's parameters); :meth:`prefit` fills it in one batch.
+    cache : Memo, optional
+        What the Imitator computes once and keeps (:mod:`imitlab.memo`): fitted λ by motion element
+        vector, ξ by motion, the DMP's tables; shared with other Imitators if given (of any
+        configuration: a key holds the parameters it depends on); :meth:`prefit` fills it in one batch.
+        ``imitator.cache.clear()`` forgets it all; the results are the same with or without it.
     **params
         Fields of the config to override, e.g. ``Imitator(threshold=-80)``.
 
@@ -415,7 +428,7 @@ class Imitator:
     """
 
     def __init__(self, config: ImitatorConfig | dict | None = None, *, knowledge: MotionKnowledge | None = None,
-                 fit_cache: dict | None = None, **params):
+                 cache: Memo | None = None, **params):
         self.config = c = ImitatorConfig.make(config, **params)
         self.elements = MotionElements(c.n_levels, c.limits_dict)
         params = {**c.to_dict(), "limits": c.knowledge_params(self.elements.limits)["limits"]}
@@ -429,8 +442,9 @@ class Imitator:
                 raise ConfigError(f"the knowledge was made with other parameters (stored, requested): {diff}")
             knowledge.params = params
         self.knowledge = knowledge
-        self._d_cache = {}
-        self.fit_cache = {} if fit_cache is None else fit_cache
+        if cache is not None and not isinstance(cache, Memo):
+            raise ConfigError(f"cache must be an imitlab.memo.Memo, got {type(cache).__name__}")
+        self.cache = Memo() if cache is None else cache
 
     # -- the learning part's Baum-Welch, batched ---------------------------------------------------
     def _new_symbol(self) -> MotionSymbol:
@@ -441,23 +455,27 @@ class Imitator:
             self._template_key = tuple(sorted(self._template.get_params().items()))
         return copy.copy(self._template)
 
+    @_in_own_memo
     def fit_symbols(self, sequences) -> list[MotionSymbol]:
         """λ of each motion element vector (eq. 9's Baum-Welch), the missing ones fitted in one batch
-        (:func:`imitlab.symbols.fit_symbols`) and kept in :attr:`fit_cache`."""
+        (:func:`imitlab.symbols.fit_symbols`) and kept in :attr:`cache`."""
         self._new_symbol()
         seqs = [np.ascontiguousarray(o, dtype=np.int64) for o in sequences]
-        keys = [(o.tobytes(), len(o), self._template_key) for o in seqs]
-        todo = {k: o for k, o in zip(keys, seqs, strict=True) if k not in self.fit_cache}
+        keys = [("λ", o.tobytes(), len(o), self._template_key) for o in seqs]
+        found = {k: self.cache.find(k) for k in dict.fromkeys(keys)}
+        todo = {k: o for k, o in zip(keys, seqs, strict=True) if found[k] is None}
         if todo:
             fitted = fit_symbols([self._new_symbol() for _ in todo], list(todo.values()))
             for k, sym in zip(todo, fitted, strict=True):
-                self.fit_cache[k] = sym
-        return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after fitting
+                self.cache.put(k, sym)
+                found[k] = sym
+        return [copy.copy(found[k]) for k in keys]  # λ is not changed after fitting
 
+    @_in_own_memo
     def learn_symbols(self, sequences, positions, joints) -> list[MotionSymbol]:
         """λ of each joint to learn (eq. 9): Baum-Welch (:meth:`fit_symbols`), then the emission
         model of the configuration (:func:`imitlab.symbols.soften_many` on the soft elements of
-        Pos_A), the missing ones in one batch, kept in :attr:`fit_cache`.
+        Pos_A), the missing ones in one batch, kept in :attr:`cache`.
 
         Parameters
         ----------
@@ -476,9 +494,10 @@ class Imitator:
         model = (c.emission_blur_deg, c.emission_sweep, c.emission_blur_rel, c.obs_rate_hz, self._template_key)
         keys = [("soft", o.tobytes(), p.tobytes(), j, self.elements.limits[j], model)
                 for o, p, j in zip(seqs, pos, joints, strict=True)]
+        found = {k: self.cache.find(k) for k in dict.fromkeys(keys)}
         todo: dict = {}
         for i, k in enumerate(keys):
-            if k not in self.fit_cache:
+            if found[k] is None:
                 todo.setdefault(k, i)
         hard = dict(zip(todo.values(), self.fit_symbols([seqs[i] for i in todo.values()]), strict=True))
         by_length: dict = {}
@@ -489,22 +508,24 @@ class Imitator:
                                        self.elements)
             soften_many([hard[i] for i in idx], [seqs[i] for i in idx], list(weights))
             for i in idx:
-                self.fit_cache[keys[i]] = hard[i]
-        fresh = [self.fit_cache[k] for k in dict.fromkeys(keys)]
-        _prepare_logs(fresh)  # the Viterbi's logarithms, once per learned λ (its copies share them)
-        return [copy.copy(self.fit_cache[k]) for k in keys]  # λ is not changed after learning
+                self.cache.put(keys[i], hard[i])
+                found[keys[i]] = hard[i]
+        _prepare_logs(list(found.values()))  # the Viterbi's logarithms, once per learned λ (its copies share them)
+        return [copy.copy(found[k]) for k in keys]  # λ is not changed after learning
 
+    @_in_own_memo
     def primitives(self, motions) -> list:
         """ξ of every joint of each motion (eq. 3–6, :func:`~imitlab.dmp.fit_primitives`) and the
         trajectories they generate, within the joint ranges: ``[(xis, trajectory (T, J)), ...]``.
         The motions of one length and rate are fitted and rolled out together; kept in
-        :attr:`fit_cache`."""
+        :attr:`cache`."""
         c = self.config
         keys = [("own", m.q.tobytes(), m.q.shape, float(m.rate_hz), c.n_kernels, tuple(m.joint_names))
                 for m in motions]
+        found = {k: self.cache.find(k) for k in dict.fromkeys(keys)}
         by_shape: dict = {}
         for m, k in zip(motions, keys, strict=True):
-            if k not in self.fit_cache:
+            if found[k] is None:
                 by_shape.setdefault((len(m), float(m.rate_hz)), {})[k] = m
         for (T, rate), todo in by_shape.items():
             dt = 1.0 / rate
@@ -514,14 +535,16 @@ class Imitator:
             start = 0
             for k, m in todo.items():
                 J = m.q.shape[1]
-                self.fit_cache[k] = (xis[start:start + J], within_range(traj[:, start:start + J], m.joint_names))
+                found[k] = (xis[start:start + J], within_range(traj[:, start:start + J], m.joint_names))
+                self.cache.put(k, found[k])
                 start += J
-        return [self.fit_cache[k] for k in keys]
+        return [found[k] for k in keys]
 
+    @_in_own_memo
     def prefit(self, motions) -> None:
         """Learn the motion symbols of every joint of every motion in one batch (:meth:`learn_symbols`),
         and their primitives (:meth:`primitives`), so that learning them later (:meth:`imitate`)
-        finds them in :attr:`fit_cache`.  Changes no knowledge."""
+        finds them in :attr:`cache`.  Changes no knowledge."""
         motions = [self._check_motion(m) for m in motions]
         self.primitives(motions)
         observed = [(np.ascontiguousarray(O.T), np.ascontiguousarray(pos.T), m.joint_names)
@@ -538,6 +561,7 @@ class Imitator:
         """Pos_A at the observation rate and O_A (eq. 7): :func:`observe` with this config."""
         return observe(self._check_motion(motion), self.config, self.elements)
 
+    @_in_own_memo
     def recognise(self, motion: Motion) -> dict:
         """Eq. 7–8 without learning: joint → {known motion: log P}.  Changes nothing."""
         _, O = self.observe(motion)
@@ -550,6 +574,7 @@ class Imitator:
             raise TypeError(f"imitate() takes an imitlab Motion, got {type(motion).__name__}")
         return motion
 
+    @_in_own_memo
     def modify(self, joint: str, source: str, motion: Motion):
         """Force the modifying part (eq. 10–14) of one joint of ``motion`` from the learned ``source``.
 
@@ -559,12 +584,13 @@ class Imitator:
         pos, O = self.observe(motion)
         j = motion.joint_names.index(joint)
         lp, states = entry.symbol.decode(O[:, j], complete_pass=self.config.complete_pass)
-        xi_mod, steps = modify(entry, states, len(O), joint, self.config, self.elements, self._d_cache,
+        xi_mod, steps = modify(entry, states, len(O), joint, self.config, self.elements,
                                pos=pos[:, j], duration_s=len(motion) / motion.rate_hz)
         traj = performed(rollout([xi_mod], len(motion), 1.0 / motion.rate_hz, offset_mode=self.config.offset_mode),
                          [joint], motion.rate_hz)[:, 0]
         return lp, xi_mod, steps, traj
 
+    @_in_own_memo
     def alignment(self, motion: Motion, joint: str, source: str) -> dict:
         """λ_source's alignment of one joint of ``motion`` on the angles, whatever Th says: ``log_p`` (eq.
         8, from the better start with ``cyclic_start``), ``lag``, ``phase`` (the phase map) and
@@ -586,6 +612,7 @@ class Imitator:
         return {"log_p": float(lp[0]), "lag": lag, "phase": phase[0], "shape_residual": float(residual[0])}
 
     # -- the system ------------------------------------------------------------------------------
+    @_in_own_memo
     def imitate(self, motion: Motion, name: str | None = None, *, learn: tuple | set = ()) -> ImitationResult:
         """Imitate one instructed motion and update the knowledge (Fig. 2).
 
@@ -604,6 +631,7 @@ class Imitator:
         """
         return self.imitate_many([motion], [name], learn=[learn])[0]
 
+    @_in_own_memo
     def imitate_many(self, motions, names=None, *, learn=None) -> list[ImitationResult]:
         """Imitate several instructed motions one after another, the knowledge growing between them:
         what :meth:`imitate` of each in turn gives, to the bit, with the work of all of them batched.
@@ -833,10 +861,10 @@ class Imitator:
                     for _, _, joint, recog, _ in items]
             joints = [joint for _, _, joint, _, _ in items]
             # D_recog of every λ_recog in one batched Viterbi (``reference="recorded"``), then eq. 10–14
-            prefill_references(ents, joints, n_obs, c, self.elements, self._d_cache)
+            prefill_references(ents, joints, n_obs, c, self.elements)
             aligned = aligned or {}
             out = modify_many(ents, [scored[(k, j, key)][1] for k, j, _, _, key in items], n_obs, joints, c,
-                              self.elements, self._d_cache, pos=[observed[k][0][:, j] for k, j, _, _, _ in items],
+                              self.elements, pos=[observed[k][0][:, j] for k, j, _, _, _ in items],
                               duration_s=duration, lags=[scored[(k, j, key)][2] for k, j, _, _, key in items],
                               rescales=[scored[(k, j, key)][4] for k, j, _, _, key in items],
                               phases=[aligned[(k, j)][0] if c.phase == "alignment" and (k, j) in aligned else None

@@ -128,29 +128,24 @@ def other_side(side: str) -> str:
     """``"r"`` for ``"l"`` and ``"l"`` for ``"r"``."""
     return "r" if side == "l" else "l"
 
-_MODEL: dict = {}
-
-
 def _model_joints() -> dict:
-    """The model file's joint limits and axes, parsed once, on first use."""
-    if not _MODEL:
-        path = model_dir() / "khr2hv.xml"
-        joints = parse_joints(path)
-        check_joint_names([j["name"] for j in joints], path)
-        _MODEL["JOINT_LIMITS_DEG"] = {j["name"]: j["range_deg"] for j in joints}
-        _MODEL["JOINT_AXES"] = {j["name"]: j["axis"] for j in joints}
-        # the servos' speed cap (KRS-788HV: 7.48 rad/s, FACTS §2), as the model states it, in deg/s
-        _MODEL["SERVO_MAX_SPEED_DEG_S"] = math.degrees(parse_numeric("servo_max_velocity", path))
-    return _MODEL
+    """The model file's joint limits and axes and the servos' speed cap (read when the module loads)."""
+    path = model_dir() / "khr2hv.xml"
+    joints = parse_joints(path)
+    check_joint_names([j["name"] for j in joints], path)
+    return {"JOINT_LIMITS_DEG": {j["name"]: j["range_deg"] for j in joints},
+            "JOINT_AXES": {j["name"]: j["axis"] for j in joints},
+            # the servos' speed cap (KRS-788HV: 7.48 rad/s, FACTS §2), as the model states it, in deg/s
+            "SERVO_MAX_SPEED_DEG_S": math.degrees(parse_numeric("servo_max_velocity", path))}
 
 
-def __getattr__(name):
-    # JOINT_LIMITS_DEG: {name: (lo, hi)} in degrees from the model's ``range``;
-    # JOINT_AXES: {name: axis} in the parent frame; SERVO_MAX_SPEED_DEG_S: the model's
-    # ``servo_max_velocity`` in deg/s.  All read from the model file on first use.
-    if name in ("JOINT_LIMITS_DEG", "JOINT_AXES", "SERVO_MAX_SPEED_DEG_S"):
-        return _model_joints()[name]
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+_FROM_MODEL = _model_joints()
+#: {name: (lo, hi)} in degrees, from the model's ``range``.
+JOINT_LIMITS_DEG: dict = _FROM_MODEL["JOINT_LIMITS_DEG"]
+#: {name: axis} in the parent frame, from the model.
+JOINT_AXES: dict = _FROM_MODEL["JOINT_AXES"]
+#: The model's ``servo_max_velocity`` in deg/s.
+SERVO_MAX_SPEED_DEG_S: float = _FROM_MODEL["SERVO_MAX_SPEED_DEG_S"]
 
 
 def limit_arrays(names=JOINT_NAMES) -> tuple[np.ndarray, np.ndarray]:
@@ -159,14 +154,14 @@ def limit_arrays(names=JOINT_NAMES) -> tuple[np.ndarray, np.ndarray]:
     The one place that turns :data:`JOINT_LIMITS_DEG` into the (J,) arrays every clip and range
     check uses.  An unknown name is a ``KeyError`` naming it.
     """
-    limits = _model_joints()["JOINT_LIMITS_DEG"]
+    limits = JOINT_LIMITS_DEG
     lo, hi = zip(*(limits[n] for n in names), strict=True) if len(names) else ((), ())
     return np.array(lo, dtype=float), np.array(hi, dtype=float)
 
 
 def servo_max_speed_deg_s() -> float:
     """The servos' speed cap in deg/s, read from the model (``<numeric name="servo_max_velocity">``)."""
-    return _model_joints()["SERVO_MAX_SPEED_DEG_S"]
+    return SERVO_MAX_SPEED_DEG_S
 
 
 def mirror_partner(name: str) -> str:

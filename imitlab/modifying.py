@@ -28,6 +28,7 @@ from .dmp import PrimitiveData, period_table, rollout, sample_periodic
 from .elements import MotionElements
 from .errors import ConfigError
 from .joints import limit_arrays
+from .memo import current, lookup
 from .symbols import decode_many
 from .ties import DEG_TIE, first_min
 
@@ -180,13 +181,13 @@ def warp_from_phase(phase_frames, period: float) -> np.ndarray:
 
 
 def reference_elements(entries, joints, pos_recog, n_obs: int, config: ImitatorConfig,
-                       elements: MotionElements, levels, cache: dict | None = None, lags=None) -> list:
+                       elements: MotionElements, levels, lags=None) -> list:
     """Eq. 11: D_recog of each joint, under the reading ``config.reference``.
 
     ``"nearest"``: eq. 11 as printed, the nearest element angles of Pos_recog^imit.  ``"expected"``:
     Pos_recog^imit observed and decoded as A is (eq. 7, 8), its expected elements (eq. 10), one batched
     Viterbi.  ``"recorded"``: the element vector λ_recog was trained on, stretched to T_A frames and
-    decoded (kept in ``cache`` per (entry, T_A))."""
+    decoded (kept in the running memo, :mod:`imitlab.memo`, per (λ_recog, O_recog, T_A))."""
     K = len(entries)
     if config.reference == "nearest":
         return [elements.quantised_angles(pos_recog[k][:, None], [joints[k]])[:, 0] for k in range(K)]
@@ -197,18 +198,25 @@ def reference_elements(entries, joints, pos_recog, n_obs: int, config: ImitatorC
         _, paths = decode_many([e.symbol for e in entries], O_r, complete_pass=config.complete_pass)
         paths = [np.roll(p, -lag) for p, lag in zip(paths, lags, strict=True)]  # back in A's frame order
         return [e.symbol.expected_elements(path, lv) for e, path, lv in zip(entries, paths, levels, strict=True)]
-    out = []
-    for entry, lv in zip(entries, levels, strict=True):
-        key = (id(entry), n_obs, config.complete_pass)
-        hit = cache.get(key) if cache is not None else None
-        if hit is None or hit[0] is not entry:
-            idx = np.minimum((np.arange(n_obs) / (n_obs / entry.n_obs)).astype(int), len(entry.observations) - 1)
-            _, path_recog = entry.symbol.decode(entry.observations[idx], complete_pass=config.complete_pass)
-            hit = (entry, entry.symbol.expected_elements(path_recog, lv))
-            if cache is not None:
-                cache[key] = hit
-        out.append(hit[1])
-    return out
+    def recorded(entry, lv):
+        _, path_recog = entry.symbol.decode(_stretched(entry, n_obs), complete_pass=config.complete_pass)
+        return entry.symbol.expected_elements(path_recog, lv)
+
+    return [lookup(_reference_key(e, n_obs, config, lv), lambda e=e, lv=lv: recorded(e, lv))
+            for e, lv in zip(entries, levels, strict=True)]
+
+
+def _stretched(entry, n_obs: int) -> np.ndarray:
+    """O_recog, the element vector λ_recog was trained on, stretched to T_A frames."""
+    return entry.observations[np.minimum((np.arange(n_obs) / (n_obs / entry.n_obs)).astype(int),
+                                         len(entry.observations) - 1)]
+
+
+def _reference_key(entry, n_obs: int, config: ImitatorConfig, levels) -> tuple:
+    """What the recorded D_recog depends on, by content: λ_recog, O_recog, T_A, the pass and the levels."""
+    s = entry.symbol
+    return ("modifying.D", s.startprob_.tobytes(), s.transmat_.tobytes(), s.emissionprob_.tobytes(),
+            np.asarray(entry.observations).tobytes(), n_obs, config.complete_pass, np.asarray(levels).tobytes())
 
 
 def offsets(E, D, n_obs: int, config: ImitatorConfig, centred) -> tuple[np.ndarray, np.ndarray]:
@@ -235,7 +243,7 @@ def modified_primitive(xi: PrimitiveData, scale: float, delta, shift: float, r0:
 
 # -- composed ------------------------------------------------------------------------------------
 def modify(entry, states, n_obs: int, joint: str, config: ImitatorConfig, elements: MotionElements,
-           cache: dict | None = None, *, pos=None, duration_s: float | None = None, phase=None):
+           *, pos=None, duration_s: float | None = None, phase=None):
     """ξ_recog → ξ_recog→A for one joint (eq. 10–14): :func:`modify_many` of one.
 
     Parameters
@@ -264,13 +272,13 @@ def modify(entry, states, n_obs: int, joint: str, config: ImitatorConfig, elemen
         ``amplitude_gain``, ``mean_shift``, ``phase_shift_s`` and, for the readings that generate recog,
         ``pos_recog`` (Pos_recog^imit as modified, at the observation rate).
     """
-    out = modify_many([entry], [states], n_obs, [joint], config, elements, cache, pos=[pos], duration_s=duration_s,
+    out = modify_many([entry], [states], n_obs, [joint], config, elements, pos=[pos], duration_s=duration_s,
                       phases=None if phase is None else [phase])
     return out[0]
 
 
 def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, elements: MotionElements,
-                cache: dict | None = None, *, pos=None, duration_s: float | None = None, phases=None,
+                *, pos=None, duration_s: float | None = None, phases=None,
                 lags=None, rescales=None) -> list:
     """:func:`modify` of many joints observed with the same T_A, batched; the same results as
     :func:`modify` one by one.  ``pos`` and ``phases`` are per joint (each may be None); ``lags`` per
@@ -307,7 +315,7 @@ def modify_many(entries, states, n_obs: int, joints, config: ImitatorConfig, ele
         for k in range(K):
             steps[k]["pos_recog"] = pos_recog[k]
     read = [p if r is None or p is None else r[2] + r[0] * (p - r[1]) for p, r in zip(pos_recog, rescales, strict=True)]
-    D = reference_elements(entries, joints, read, n_obs, config, elements, levels, cache, lags)  # eq. 11
+    D = reference_elements(entries, joints, read, n_obs, config, elements, levels, lags)  # eq. 11
     for k, xi in enumerate(xis):
         if config.amplitude == "spread":  # the amplitude follows E_A's spread against D_recog's
             sd, se = float(np.std(D[k])), float(np.std(E[k]))
@@ -392,18 +400,18 @@ def _to_primitive_phase(delta_all, xis, scale, t0, warps, n_obs, obs_rate_hz) ->
         delta_all[ks] = interp_periodic(x, np.arange(n_obs) / obs_rate_hz, delta_all[ks], period)
 
 
-def prefill_references(entries, joints, n_obs: int, config: ImitatorConfig, elements: MotionElements,
-                       cache: dict) -> None:
+def prefill_references(entries, joints, n_obs: int, config: ImitatorConfig, elements: MotionElements) -> None:
     """D_recog of :func:`modify` (``reference="recorded"``) for many learned motions at once: one
-    batched Viterbi instead of one per entry.  Fills ``cache`` as :func:`modify` would."""
-    if config.reference != "recorded":  # the other readings decode Pos_recog^imit as A is observed
+    batched Viterbi instead of one per entry, kept in the running memo as :func:`modify` would."""
+    memo = current()
+    if config.reference != "recorded" or memo is None:  # the other readings decode Pos_recog^imit as A is observed
         return
-    todo = [(e, jn) for e, jn in zip(entries, joints, strict=True)
-            if (id(e), n_obs, config.complete_pass) not in cache]
+    keyed = [(e, elements.angles(jn)) for e, jn in zip(entries, joints, strict=True)]
+    keyed = [(e, lv, _reference_key(e, n_obs, config, lv)) for e, lv in keyed]
+    todo = list({k: (e, lv, k) for e, lv, k in keyed if memo.find(k) is None}.values())
     if not todo:
         return
-    obs = np.stack([e.observations[np.minimum((np.arange(n_obs) / (n_obs / e.n_obs)).astype(int),
-                                              len(e.observations) - 1)] for e, _ in todo])
-    _, paths = decode_many([e.symbol for e, _ in todo], obs, complete_pass=config.complete_pass)
-    for (e, jn), path in zip(todo, paths, strict=True):
-        cache[(id(e), n_obs, config.complete_pass)] = (e, e.symbol.expected_elements(path, elements.angles(jn)))
+    _, paths = decode_many([e.symbol for e, _, _ in todo], np.stack([_stretched(e, n_obs) for e, _, _ in todo]),
+                           complete_pass=config.complete_pass)
+    for (e, lv, k), path in zip(todo, paths, strict=True):
+        memo.put(k, e.symbol.expected_elements(path, lv))

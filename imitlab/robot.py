@@ -162,7 +162,7 @@ def forward_kinematics(q_deg, model: mujoco.MjModel | None = None, *,
         raise DataError(f"q_deg must have {len(JOINT_NAMES)} columns (JOINT_NAMES order), got {q.shape[1]}")
     if not np.all(np.isfinite(q)):
         raise DataError("q_deg contains NaN or infinity")
-    model = model or _default_robot_model()
+    model = model or load_model(scene=False)  # (about 2 ms)
     data = mujoco.MjData(model)
     adr = hinge_qpos_adr(model)
     names = _robot_bodies(model)
@@ -186,19 +186,9 @@ def forward_kinematics(q_deg, model: mujoco.MjModel | None = None, *,
     return KinematicsResult(names, pos, rot)
 
 
-_ROBOT_MODEL = None
-
-
-def _default_robot_model():
-    global _ROBOT_MODEL
-    if _ROBOT_MODEL is None:
-        _ROBOT_MODEL = load_model(scene=False)
-    return _ROBOT_MODEL
-
-
 def joint_table(model: mujoco.MjModel | None = None) -> list[dict]:
     """One row per joint: number, name, parent and child body, anchor, axis, range in degrees."""
-    model = model or _default_robot_model()
+    model = model or load_model(scene=False)  # (about 2 ms)
     rows = []
     for k, name in enumerate(JOINT_NAMES, start=1):
         j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)

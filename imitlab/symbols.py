@@ -39,7 +39,7 @@ import math
 import numpy as np
 
 from .baum_welch import fit_left_to_right
-from .config import EMISSION_FLOOR, TRANSITION_FLOOR, ImitatorConfig, validated
+from .config import EMISSION_FLOOR, TRANSITION_FLOOR, ImitatorConfig, check_values
 from .errors import ConfigError
 from .ties import LOG_P_TIE, first_max
 
@@ -49,6 +49,9 @@ __all__ = ["MotionSymbol", "left_to_right_transmat", "viterbi", "viterbi_batch",
 #: The Baum-Welch that :meth:`MotionSymbol.fit` and :func:`fit_symbols` use unless told otherwise:
 #: ``"batched"`` (numpy, many symbols at once; equal to hmmlearn to 1e-9, faster, no scikit-learn
 #: import) or ``"hmmlearn"`` (the reference).  See the module docstring.
+#: Baum-Welch's most iterations and its tolerance on log P (hmmlearn's meaning), the defaults of every λ.
+N_ITER = 50
+TOL = 1e-3
 FIT_BACKEND = "batched"
 FIT_BACKENDS = ("batched", "hmmlearn")
 
@@ -229,6 +232,25 @@ def expected_elements(emissionprob, states, element_angles) -> np.ndarray:
     return means[np.asarray(states)]
 
 
+class _Parameter:
+    """A fitted parameter of λ (π, A or B): setting it drops the Viterbi logarithms made from the old one."""
+
+    def __set_name__(self, owner, name):
+        self.name = "_" + name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        try:
+            return obj.__dict__[self.name]
+        except KeyError:
+            raise AttributeError(self.name[1:]) from None
+
+    def __set__(self, obj, value):
+        obj.__dict__[self.name] = value
+        obj.__dict__["_logs"] = None
+
+
 class MotionSymbol:
     """A motion symbol λ = {A, B} (eq. 2): a left-to-right HMM over N_q motion elements.
 
@@ -264,21 +286,30 @@ class MotionSymbol:
     """
 
     def __init__(self, n_states: int = 20, n_levels: int = 10, *, emission_floor: float = EMISSION_FLOOR,
-                 transition_floor: float = TRANSITION_FLOOR, n_iter: int = 50, tol: float = 1e-3,
+                 transition_floor: float = TRANSITION_FLOOR, n_iter: int = N_ITER, tol: float = TOL,
                  random_state: int = 0):
-        # the configuration is the one validator of these values (same rule, same message everywhere)
-        c = validated(n_states=n_states, n_levels=n_levels, emission_floor=emission_floor,
-                      transition_floor=transition_floor, random_state=random_state)
+        # the configuration's rules are the one check of these values (same rule, same message everywhere)
+        c = check_values(n_states=n_states, n_levels=n_levels, emission_floor=emission_floor,
+                         transition_floor=transition_floor, random_state=random_state)
         if isinstance(n_iter, bool) or not isinstance(n_iter, int) or n_iter < 1:
             raise ConfigError(f"n_iter (Baum-Welch iterations) must be an integer >= 1, got {n_iter!r}")
         if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol >= 0):
             raise ConfigError(f"tol (Baum-Welch tolerance) must be a finite number >= 0, got {tol!r}")
-        self.n_states = c.n_states
-        self.n_levels = c.n_levels
-        self.emission_floor = c.emission_floor
-        self.transition_floor = c.transition_floor
-        self.n_iter = int(n_iter)
-        self.tol = float(tol)
+        self._set(c["n_states"], c["n_levels"], c["emission_floor"], c["transition_floor"], int(n_iter), float(tol),
+                  c["random_state"])
+
+    startprob_ = _Parameter()
+    transmat_ = _Parameter()
+    emissionprob_ = _Parameter()
+
+    def _set(self, n_states, n_levels, emission_floor, transition_floor, n_iter, tol, random_state):
+        self._logs = None  # the Viterbi's logarithms of π, A and B (:meth:`_log_params`), made once
+        self.n_states = n_states
+        self.n_levels = n_levels
+        self.emission_floor = emission_floor
+        self.transition_floor = transition_floor
+        self.n_iter = n_iter
+        self.tol = tol
         self.random_state = random_state
 
     @classmethod
@@ -286,10 +317,15 @@ class MotionSymbol:
         """The (unfitted) motion symbol of a configuration: N, N_q, the floors and the seed.
 
         The one place where the library turns an :class:`~imitlab.config.ImitatorConfig` into a
-        motion symbol (the Imitator, the order search and the panels call it).
+        motion symbol (the Imitator, the order search and the panels call it).  The configuration
+        checked its values when it was made, so they are not checked again.
         """
-        return cls(config.n_states, config.n_levels, emission_floor=config.emission_floor,
-                   transition_floor=config.transition_floor, random_state=config.random_state)
+        if not isinstance(config, ImitatorConfig):
+            raise ConfigError(f"from_config takes an ImitatorConfig, got {type(config).__name__}")
+        sym = cls.__new__(cls)
+        sym._set(config.n_states, config.n_levels, config.emission_floor, config.transition_floor, N_ITER, TOL,
+                 config.random_state)
+        return sym
 
     # -- training --------------------------------------------------------------------------------
     def _initial_emissions(self, o):
@@ -408,25 +444,22 @@ class MotionSymbol:
             logs = (_safe_log(np.stack([np.asarray(a[0], dtype=float) for a in arrays])),
                     _safe_log(np.diagonal(A, axis1=1, axis2=2)), _safe_log(np.diagonal(A, 1, axis1=1, axis2=2)),
                     _safe_log(np.stack([np.asarray(a[2], dtype=float) for a in arrays])))
-            for i, (s, arr) in enumerate(zip(members, arrays, strict=True)):
-                s.__dict__["_logs"] = (arr, tuple(np.ascontiguousarray(x[i]) for x in logs))
+            for i, s in enumerate(members):
+                s._logs = tuple(np.ascontiguousarray(x[i]) for x in logs)
 
     def _logs_current(self) -> bool:
-        memo = self.__dict__.get("_logs")
-        return memo is not None and memo[0][0] is self.startprob_ and memo[0][1] is self.transmat_ and \
-            memo[0][2] is self.emissionprob_
+        return self._logs is not None
 
     def _log_params(self):
         """(log π, log a_ii, log a_i,i+1, log B) for the Viterbi recursion, made once per fitted λ
-        (remade when an array is replaced; the arrays of a fitted λ are not changed in place)."""
-        if self._logs_current():
-            return self.__dict__["_logs"][1]
+        (made again when π, A or B is set; the arrays of a fitted λ are not changed in place)."""
+        if self._logs is not None:
+            return self._logs
         self._fitted()
-        arrays = (self.startprob_, self.transmat_, self.emissionprob_)
-        pi, A, E = (np.asarray(a, dtype=float) for a in arrays)
-        logs = (_safe_log(pi), _safe_log(np.diagonal(A).copy()), _safe_log(np.diagonal(A, 1).copy()), _safe_log(E))
-        self.__dict__["_logs"] = (arrays, logs)
-        return logs
+        pi, A, E = (np.asarray(a, dtype=float) for a in (self.startprob_, self.transmat_, self.emissionprob_))
+        self._logs = (_safe_log(pi), _safe_log(np.diagonal(A).copy()), _safe_log(np.diagonal(A, 1).copy()),
+                      _safe_log(E))
+        return self._logs
 
     # -- recognition -----------------------------------------------------------------------------
     def decode(self, obs, *, complete_pass: bool = False):

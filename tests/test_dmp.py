@@ -209,27 +209,35 @@ def test_vectorised_rollout_equals_the_frame_by_frame_system():
 
 
 def test_period_table_is_one_period_of_the_rollout():
-    """dmp.period_table (cached forced and free responses) equals a rollout over one period, whatever
-    τ, r0, offset and start are, and a cached part is not shared by ξ of other weights."""
-    from imitlab.dmp import _CYCLE_CACHE, period_table
+    """dmp.period_table (forced and free responses, kept in the owner's memo) equals a rollout over one
+    period, whatever τ, r0, offset and start are, with a memo and without, and a kept part is not shared
+    by ξ of other weights."""
+    from imitlab.dmp import period_table
+    from imitlab.memo import Memo, using
 
     y, dt = demo()
     xis = fit_primitives(y, dt) + fit_primitives(y[:, :2], dt, 12)
     mods = [xis[0], xis[1].replace(tau=xis[1].tau * 1.31, r0=0.7, y0=xis[1].y0 + 4.0),
             xis[2].replace(tau=xis[2].tau * 0.77, y_m=xis[2].y_m - 9.0, z0=xis[2].z0 * 0.3), xis[3], xis[4]]
+    memo = Memo()
     for n in (400, 57):
         want = np.column_stack([rollout([x], n, x.period / n)[:, 0] for x in mods])
         np.testing.assert_allclose(period_table(mods, n_dense=n), want, rtol=0, atol=1e-9)
+        with using(memo):
+            first = period_table(mods, n_dense=n)
+            np.testing.assert_array_equal(period_table(mods, n_dense=n), first)  # from the memo: the same bits
+        np.testing.assert_array_equal(first, period_table(mods, n_dense=n))  # a memo changes only the time
     # overrides: the oscillation about 0 from another start, and another amplitude
     x = mods[1]
     got = period_table([x], r0=[1.9], y_m=[0.0], y_start=[2.5], z_start=[-1.0])[:, 0]
     want = rollout([x.replace(r0=1.9, y_m=0.0, y0=2.5, z0=-1.0)], 400, x.period / 400)[:, 0]
     np.testing.assert_allclose(got, want, atol=1e-9)
-    # a fresh weights array gets its own forced response, even where an old one's id was cached
+    # other weights get their own forced response, in the memo that holds the first one's
     other = xis[0].replace(weights=xis[0].weights * -1.0)
-    np.testing.assert_allclose(period_table([other])[:, 0], rollout([other], 400, other.period / 400)[:, 0],
-                               atol=1e-9)
-    assert any(k[0] == "F" for k in _CYCLE_CACHE)
+    with using(memo):
+        got = period_table([other])[:, 0]
+    np.testing.assert_allclose(got, rollout([other], 400, other.period / 400)[:, 0], atol=1e-9)
+    assert memo.info()["hits"] > 0
 
 
 def test_sample_periodic_is_np_interp_with_a_period():

@@ -120,12 +120,12 @@ def test_modify_many_is_modify_joint_by_joint(M):
     entries = [learned["AB"[k % 2]].knowledge.db_k[j]["AB"[k % 2]] for k, j in enumerate(JOINT_NAMES)]
     paths = [e.symbol.decode(O[:, k])[1] for k, e in enumerate(entries)]
     duration = len(m) / m.rate_hz
-    batch = modify_many(entries, paths, len(O), JOINT_NAMES, im.config, im.elements, {},
+    batch = modify_many(entries, paths, len(O), JOINT_NAMES, im.config, im.elements,
                         pos=[pos[:, k] for k in range(len(JOINT_NAMES))], duration_s=duration)
     assert len(batch) == len(JOINT_NAMES)
     shifted = 0
     for k, (e, j) in enumerate(zip(entries, JOINT_NAMES, strict=True)):
-        xi, steps = modify(e, paths[k], len(O), j, im.config, im.elements, {}, pos=pos[:, k], duration_s=duration)
+        xi, steps = modify(e, paths[k], len(O), j, im.config, im.elements, pos=pos[:, k], duration_s=duration)
         xb, sb = batch[k]
         # a rollout of many ξ may sum in another order: equal to the last float digits, same choices
         assert (xb.tau, xb.t0) == (xi.tau, xi.t0), j

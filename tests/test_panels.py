@@ -158,7 +158,6 @@ def test_live_parameters_panel_recomputes_and_caches(M):
     assert p.last["cached"] and p.grid.value == grid and "cached" in p.timing.value
     p.threshold.value = -250.0  # Th re-decides from the same pieces
     assert p.last["cached"] and p.last["table2"]["total_cost"] < first["table2"]["total_cost"]
-    assert len(p.cache) == 2  # one pieces per (N, N_q) seen
     with pytest.raises(ValueError, match="finite"):
         p.update(20, 10, float("nan"))
     with pytest.raises(ValueError, match="more than the 56 frames"):

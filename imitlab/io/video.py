@@ -129,26 +129,21 @@ def require_video() -> None:
     _modules()
 
 
-_MODULES: dict = {}
-
-
 def _modules():
-    """cv2 and mediapipe's pose solution, imported once, quietly."""
-    if not _MODULES:
-        py = f"{sys.version_info.major}.{sys.version_info.minor}"
-        try:
-            with _quiet(), warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                import cv2
-                from mediapipe.python.solutions import pose
-        except ImportError as exc:
-            where = ("mediapipe 0.10.14 has no wheel for this Python " + py + ": use Python 3.10-3.12"
-                     if sys.version_info >= (3, 13) else "run `make setup` (it installs the extra imitlab[video])")
-            missing = (exc.name or "mediapipe").split(".")[0]
-            raise VideoUnavailableError(f"reading a video needs mediapipe 0.10.14 and OpenCV ({missing} is missing): "
-                                        f"{where}") from None
-        _MODULES.update(cv2=cv2, pose=pose)
-    return _MODULES["cv2"], _MODULES["pose"]
+    """cv2 and mediapipe's pose solution, imported quietly (Python keeps a module once imported)."""
+    py = f"{sys.version_info.major}.{sys.version_info.minor}"
+    try:
+        with _quiet(), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            import cv2
+            from mediapipe.python.solutions import pose
+    except ImportError as exc:
+        where = ("mediapipe 0.10.14 has no wheel for this Python " + py + ": use Python 3.10-3.12"
+                 if sys.version_info >= (3, 13) else "run `make setup` (it installs the extra imitlab[video])")
+        missing = (exc.name or "mediapipe").split(".")[0]
+        raise VideoUnavailableError(f"reading a video needs mediapipe 0.10.14 and OpenCV ({missing} is missing): "
+                                    f"{where}") from None
+    return cv2, pose
 
 
 @contextlib.contextmanager

@@ -17,6 +17,7 @@ from IPython.display import HTML, display
 from ..elements import element_angles, quantise, quantised_angles
 from ..errors import ConfigError
 from ..joints import JOINT_LIMITS_DEG, JOINT_NAMES
+from ..memo import Memo, using
 from ..paper import MOTIONS
 from .widgets import draw_into, guarded, show_error, show_ok
 
@@ -350,7 +351,7 @@ class LiveParametersPanel(_Panel):
         from ..config import ImitatorConfig
         super().__init__()
         self.motions, self.config = motions, ImitatorConfig.make(config)
-        self.cache: dict = {}
+        self.cache = Memo(maxsize=64)  # the pieces of each (N, N_q) seen, and the order tables
         self.states = _slider(W.IntSlider, "N (states)", self.config.n_states, *self.N_RANGE)
         self.levels = _slider(W.IntSlider, "N_q (elements)", self.config.n_levels, *self.NQ_RANGE)
         self.threshold = _slider(W.FloatSlider, "Th_familiar", self.config.threshold, *self.TH_RANGE)
@@ -379,7 +380,8 @@ class LiveParametersPanel(_Panel):
         if n_states > shortest:
             raise ConfigError(f"N = {n_states} states is more than the {shortest} frames of the shortest motion "
                              f"at {cfg.obs_rate_hz:g} Hz")
-        r = recompute(self.motions, cfg, threshold=threshold, min_threshold=self.TH_RANGE[0], cache=self.cache)
+        with using(self.cache):
+            r = recompute(self.motions, cfg, threshold=threshold, min_threshold=self.TH_RANGE[0], cache=self.cache)
         t2, t3, orders, sec = r["table2"], r["table3"], r["orders"], r["seconds"]
         r["html"] = grid_html(t2["decisions"], errors=t2["errors_deg"])
         rows = "".join(f"<tr><td>{row['pattern']}</td><td>{row['order']}</td><td>{row['cost']}</td>"
