@@ -20,7 +20,7 @@ from imitlab import symbols
 from imitlab.experiments import all_orders, physics_column, precompute, recompute, table2
 from imitlab.symbols import MotionSymbol, fit_symbols
 
-from .timing import load, median_time, report, report_ratio
+from .timing import CONFIG, load, median_time, report, report_ratio
 
 
 def _fit_alone(sequences, implementation="scaling"):
@@ -67,7 +67,7 @@ def _with_backend(backend, fn):
 
 def learned_sequences(motions):
     """The motion element vectors Table II learns (one per learned joint)."""
-    t2 = table2(motions)
+    t2 = table2(motions, **CONFIG)
     return t2, [r.joints[j].steps["O"] for r in t2["results"] for j in r.joints if r.joints[j].learned]
 
 
@@ -75,8 +75,8 @@ def bench_experiment(motions):
     t2, learned = learned_sequences(motions)
     times = _paired({"hmmlearn": lambda: _fit_alone(learned),
                      "batched": lambda: fit_symbols([MotionSymbol() for _ in learned], learned),
-                     "table2": lambda: table2(motions),
-                     "table2_hmmlearn": _with_backend("hmmlearn", lambda: table2(motions)),
+                     "table2": lambda: table2(motions, **CONFIG),
+                     "table2_hmmlearn": _with_backend("hmmlearn", lambda: table2(motions, **CONFIG)),
                      "physics": lambda: physics_column(t2["results"])}, repeats=7)
     med = {k: float(np.median(v)) for k, v in times.items()}
     print(f"experiment A-G: {len(learned)} joints learned, so hmmlearn alone fits {len(learned)} sequences "
@@ -104,8 +104,8 @@ def bench_live(motions, learned, rounds: int = 5):
     print(f"  {'N':>3} {'N_q':>4} {'recompute ms':>13} {'hmmlearn ms':>12} {'ratio':>6}  [{load()}]")
     worst = (0.0, None)
     for n, q in itertools.product(ns, qs):
-        times = _paired({"recompute": lambda n=n, q=q: recompute(motions, n_states=n, n_levels=q,
-                                                                 min_threshold=P.TH_RANGE[0]),
+        times = _paired({"recompute": lambda n=n, q=q: recompute(motions, min_threshold=P.TH_RANGE[0],
+                                                                 **{**CONFIG, "n_states": n, "n_levels": q}),
                          "hmmlearn": lambda: _fit_alone(learned)}, repeats=rounds, warmup=False)
         r = _ratio(times, "recompute", "hmmlearn")
         worst = max(worst, (r, (n, q)))
@@ -115,9 +115,9 @@ def bench_live(motions, learned, rounds: int = 5):
 
 
 def bench_orders(motions):
-    t = median_time(lambda: all_orders(motions, "ABCDEFG"), repeats=5)
+    t = median_time(lambda: all_orders(motions, "ABCDEFG", **CONFIG), repeats=5)
     report("all 5040 orders of A-G: pieces + search, end to end", t, 1.0)
-    pieces = precompute(motions)
+    pieces = precompute(motions, **CONFIG)
     r = all_orders(motions, "ABCDEFG", pieces=pieces)
     report("all 5040 orders from cached pieces (search, front, rules)",
            median_time(lambda: all_orders(motions, "ABCDEFG", pieces=pieces), repeats=11), 0.2)
@@ -127,7 +127,7 @@ def bench_orders(motions):
 def bench_threshold(motions):
     from imitlab.viz.panels import RecognitionPanel
 
-    panel = RecognitionPanel(precompute(motions, min_threshold=-300))
+    panel = RecognitionPanel(precompute(motions, min_threshold=-300, **CONFIG))
     ths = iter(np.linspace(-300, 0, 1000))
     report("Th slider callback on A-G (decisions + grid, no browser)", median_time(lambda: panel.update(next(ths)),
                                                                                 repeats=51), 0.1)
@@ -141,6 +141,8 @@ def bench_startup(learned):
     trace = subprocess.run([sys.executable, "-X", "importtime", *cli[1:]], capture_output=True, text=True,
                            check=True)
     sklearn = "sklearn" in trace.stderr
+    if CONFIG:
+        print("  (the command line runs its own defaults, not IMITLAB_BENCH_CONFIG)")
     out = {}
 
     def ours():

@@ -6,19 +6,20 @@ import imitlab
 from imitlab.dmp import DEFAULT_N_KERNELS, fit_primitives, rollout
 from imitlab.imitator import Imitator, motion_error
 
-from .timing import median_time, report
+from .timing import CONFIG, median_time, report
 
 
 def bench_imitate(motions):
     A, G = motions["A"], motions["G"]
-    report("imitate A (17 joints learned) with a fresh Imitator", median_time(lambda: Imitator().imitate(A, "A")), 0.3)
-    im = Imitator()
+    report("imitate A (17 joints learned) with a fresh Imitator",
+           median_time(lambda: Imitator(**CONFIG).imitate(A, "A")), 0.3)
+    im = Imitator(**CONFIG)
     for m in "ABCDEF":
         im.imitate(motions[m], m)
     snapshot = im.knowledge
 
     def modify_g():
-        im2 = Imitator(knowledge=snapshot.copy())
+        im2 = Imitator(knowledge=snapshot.copy(), **CONFIG)
         im2.imitate(G, "G")
 
     report("imitate G after A-F (recognise against 6, modify most)", median_time(modify_g), 0.3)

@@ -1,8 +1,14 @@
 """Median-of-repeats timing, shared by the benchmarks."""
 
+import json
 import os
 import statistics
 import time
+
+#: The configuration the benchmarks run (fields of ImitatorConfig over the defaults), from the environment's
+#: ``IMITLAB_BENCH_CONFIG`` (JSON): ``python -m benchmarks.compare`` sets it to time another commit's
+#: configuration on this code.  Empty: the defaults.
+CONFIG = json.loads(os.environ.get("IMITLAB_BENCH_CONFIG") or "{}")
 
 
 def load() -> str:

@@ -1,0 +1,103 @@
+"""``python -m benchmarks.compare BASE [HEAD] [--suites imitation experiments] [--rounds 2]``: two commits'
+benchmarks in one run, interleaved, and their ratios.
+
+Each commit is exported from this repository (``git archive``: nothing is fetched) into a temporary
+folder and its own ``python -m benchmarks SUITES`` runs there, in this environment, round after round:
+BASE, HEAD, and HEAD again with BASE's configuration (``IMITLAB_BENCH_CONFIG``: BASE's defaults, and
+the readings BASE did not have set as the paper's preset sets them, i.e. off).  The first two say
+what a user of each commit's defaults waits; the last says whether the code got slower for the same
+work.  Every figure is the median over the rounds; the ratio is HEAD ÷ BASE.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+LINE = re.compile(r"^(?P<label>\S.*?)\s+(?P<value>-?\d+(?:\.\d+)?) (?P<unit>ms|×)\b")
+CONFIG_PROBE = "import json; from imitlab.config import ImitatorConfig as C; print(json.dumps(C().to_dict()))"
+PRESET_PROBE = "import json; from imitlab.config import PAPER_PRESET as P; print(json.dumps(P))"
+
+
+def export(rev: str, into: Path) -> Path:
+    """The tree of ``rev`` in ``into/rev`` (git archive of this repository)."""
+    out = into / re.sub(r"[^A-Za-z0-9_.-]", "_", rev)
+    out.mkdir()
+    tar = into / f"{out.name}.tar"
+    with open(tar, "wb") as f:
+        subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", rev], stdout=f, check=True)
+    with tarfile.open(tar) as t:
+        t.extractall(out, filter="data")
+    tar.unlink()
+    return out
+
+
+def run_python(tree: Path, args, env_extra=None) -> str:
+    env = {**os.environ, "PYTHONPATH": str(tree), **(env_extra or {})}
+    return subprocess.run([sys.executable, *args], cwd=tree, env=env, capture_output=True, text=True,
+                          check=True).stdout
+
+
+def start_config(base: Path, head: Path) -> dict:
+    """BASE's defaults for HEAD's fields; a field BASE did not have takes the paper preset's value."""
+    base_cfg = json.loads(run_python(base, ["-c", CONFIG_PROBE]))
+    head_cfg = json.loads(run_python(head, ["-c", CONFIG_PROBE]))
+    preset = json.loads(run_python(head, ["-c", PRESET_PROBE]))
+    return {k: base_cfg[k] if k in base_cfg else preset.get(k, v) for k, v in head_cfg.items()
+            if base_cfg.get(k, preset.get(k, v)) != v}
+
+
+def figures(text: str) -> dict:
+    """label → (value, unit) of every figure line of a benchmark's output."""
+    out = {}
+    for line in text.splitlines():
+        m = LINE.match(line.strip())
+        if m:
+            out[m["label"].strip()] = (float(m["value"]), m["unit"])
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.compare", description=__doc__.split("\n\n")[0])
+    ap.add_argument("base")
+    ap.add_argument("head", nargs="?", default="HEAD")
+    ap.add_argument("--suites", nargs="+", default=["imitation", "experiments"])
+    ap.add_argument("--rounds", type=int, default=2)
+    a = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="imitlab-compare-") as d:
+        base, head = export(a.base, Path(d)), export(a.head, Path(d))
+        cfg = start_config(base, head)
+        print(f"BASE {a.base}, HEAD {a.head}; HEAD at BASE's configuration changes {json.dumps(cfg)}")
+        runs = {"base": (base, {}), "head": (head, {}), "head_at_base_config": (head, {"IMITLAB_BENCH_CONFIG":
+                                                                                        json.dumps(cfg)})}
+        got: dict = {k: [] for k in runs}
+        for r in range(a.rounds):
+            for name, (tree, env) in runs.items():
+                print(f"round {r + 1}: {name} ...", flush=True)
+                got[name].append(figures(run_python(tree, ["-m", "benchmarks", *a.suites], env)))
+    med = {name: {} for name in runs}
+    for name, rounds in got.items():
+        for label in rounds[0]:
+            vals = [x[label][0] for x in rounds if label in x]
+            med[name][label] = (statistics.median(vals), rounds[0][label][1])
+    print(f"\n{'figure':<62} {'BASE':>9} {'HEAD':>9} {'HEAD@BASE cfg':>14} {'ratio':>6}")
+    for label, (b, unit) in med["base"].items():
+        h = med["head"].get(label, (float("nan"), unit))[0]
+        hb = med["head_at_base_config"].get(label, (float("nan"), unit))[0]
+        ratio = hb / b if b else float("nan")
+        flag = "" if unit == "×" or ratio <= 1.10 else "  over 10%"
+        print(f"{label[:62]:<62} {b:>8.1f}{unit[0]:1} {h:>8.1f}{unit[0]:1} {hb:>13.1f}{unit[0]:1} {ratio:>6.2f}{flag}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
