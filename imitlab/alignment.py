@@ -214,8 +214,8 @@ def refine(a, r_period, coarse, rate_hz: float, *, band_s: float = BAND_S, smoot
     ndarray (K, T)
         For every frame of A, the (fractional, unwrapped) frame of ``r_period`` it shows.
     """
-    a = np.atleast_2d(np.asarray(a, dtype=float))
-    r = np.atleast_2d(np.asarray(r_period, dtype=float))
+    a = np.ascontiguousarray(np.atleast_2d(np.asarray(a, dtype=float)))  # (row sums as a lone row's)
+    r = np.ascontiguousarray(np.atleast_2d(np.asarray(r_period, dtype=float)))
     centre = moving_average(np.atleast_2d(coarse), int(round(smooth_s * rate_hz)))
     phase = centre
     half = max(1, int(round(band_s * rate_hz)))
@@ -254,7 +254,7 @@ def aligned_residual(a, r_period, phase, smooth: int = 0) -> tuple[np.ndarray, n
         The copy's eq. 16 error, degrees.
     gain : ndarray (K,)
     """
-    a = np.atleast_2d(np.asarray(a, dtype=float))
+    a = np.ascontiguousarray(np.atleast_2d(np.asarray(a, dtype=float)))  # (row sums as a lone row's)
     if smooth:  # the shape, not the sensor noise: A over a tenth of a second
         a = _smooth_cyclic(a, smooth)
     along = _sample_cyclic(np.atleast_2d(r_period), np.atleast_2d(phase))

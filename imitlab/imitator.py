@@ -56,6 +56,7 @@ from __future__ import annotations
 import copy
 import functools
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -76,7 +77,7 @@ from .modifying import (
     smooth_periodic,
 )
 from .motion import Motion
-from .recognising import align_rate_angles, decode_best, other_reading, phase_maps
+from .recognising import align_rate_angles, decode_best, other_reading, phase_maps, shape_check
 from .symbols import MotionSymbol, decode_many, fit_symbols, soften_many
 from .ties import LOG_P_TIE, first_max
 
@@ -100,11 +101,12 @@ def performed(q, joint_names, rate_hz: float) -> np.ndarray:
     q = within_range(q, joint_names)
     step = servo_max_speed_deg_s() / float(rate_hz) * (1 - 1e-9)  # (strictly within, whatever the rounding)
     d = np.diff(q, axis=0)
-    if not len(d) or np.abs(d).max() <= step:
+    fast = np.flatnonzero((np.abs(d) > step).any(axis=0)) if len(d) else []
+    if not len(fast):
         return q
-    out = q.copy()
-    for t in range(1, len(q)):
-        out[t] = out[t - 1] + np.clip(q[t] - out[t - 1], -step, step)
+    out = q.copy()  # only the joints that would move too fast are followed frame by frame (the others are
+    for t in range(1, len(q)):  # as they are, whatever else is performed with them)
+        out[t, fast] = out[t - 1, fast] + np.clip(q[t, fast] - out[t - 1, fast], -step, step)
     return out
 
 
@@ -613,8 +615,19 @@ class Imitator:
 
     # -- the system ------------------------------------------------------------------------------
     @_in_own_memo
-    def imitate(self, motion: Motion, name: str | None = None, *, learn: tuple | set = ()) -> ImitationResult:
-        """Imitate one instructed motion and update the knowledge (Fig. 2).
+    def imitate(self, motion: Motion, name: str | None = None, *, learn: tuple | set = (),
+                batched: bool = True) -> ImitationResult:
+        """Imitate one instructed motion and update the knowledge: the paper's Fig. 2, joint by joint.
+
+        Observe A (eq. 7); then for each joint: recognise it under every learned λ (eq. 8), decide
+        against Th_familiar (eq. 8; beyond the paper, the shape check and the check of the modified
+        error), and either learn it (λ_A by Baum-Welch, ξ_A by the rhythmic DMP: eq. 3–6, stored in DB_K
+        by eq. 9) or modify the learned motion it resembles (eq. 10–14, stored in DB_M by eq. 15).
+
+        The loop below is the method.  ``batched=True`` (the default) runs the same work through the
+        batch engine, :meth:`imitate_many`: every joint's Viterbi runs, alignments, modifications and
+        Baum-Welch fits in one batch each, several times faster and the same to the bit (the tests
+        compare the two on every reading).
 
         Parameters
         ----------
@@ -624,12 +637,116 @@ class Imitator:
             Its label in the knowledge and the notation (default ``motion.name``).
         learn : collection of str, optional
             Joints to learn whatever recognition says (used by verified reuse's physics step).
+        batched : bool, optional
+            Run the batch engine (default) instead of the loop, with the same results.
 
         Returns
         -------
         ImitationResult
         """
-        return self.imitate_many([motion], [name], learn=[learn])[0]
+        if batched:
+            return self.imitate_many([motion], [name], learn=[learn])[0]
+        (motion,), (name,), (forced,) = self._arguments([motion], [name], [learn])
+        pos, O = self.observe(motion)  # eq. 7: Pos_A and O_A at the observation rate
+        ((xis, own),) = self.primitives([motion])  # ξ_A of every joint (eq. 3–6), kept if a joint is learned
+        own_errors = motion_errors(motion.q, own)  # eq. 16 of learning: Fig. 7's "learned" bar
+        out = {}
+        for j, joint in enumerate(motion.joint_names):
+            seen = _Joint(motion, name, j, joint, pos[:, j], O[:, j])
+            known = self.knowledge.db_k.get(joint, {})
+            scored = self._recognise_joint(seen, known)  # eq. 8: log P(O_A | λ_X), every λ_X of DB_K
+            verdict = self._judge_joint(seen, known, scored)  # eq. 8: λ_recog, Th (and the shape check)
+            mod = self._modify_joint(seen, known, scored, verdict) if verdict.familiar else None  # eq. 10–14
+            if decide(verdict.familiar, self.config, mod[4] if mod else np.nan, joint in forced):
+                lam = self.learn_symbols([seen.O], [seen.pos], [joint])[0]  # λ_A by Baum-Welch
+                entry = LearnedMotion(lam, xis[j], len(O), seen.O.copy())  # with ξ_A (eq. 3–6)
+                label = _fresh_label(name, known)
+            else:
+                entry = label = None
+            out[joint] = self._stored(seen, verdict, label, entry, mod, xis[j], own[:, j], own_errors[j])  # eq. 9, 15
+        return self._result(motion, name, out)
+
+    def _recognise_joint(self, seen: _Joint, known: dict) -> dict:
+        """Eq. 8 of one joint under every learned λ of that joint (``known``: label → LearnedMotion), from
+        the better start with ``cyclic_start``: label → (log P, Q_A^recog in A's frame order, the start
+        lag, the path as scored, λ's amplitude or None)."""
+        c = self.config
+        labels = list(known)
+        if not labels:
+            return {}
+        syms = [known[x].symbol for x in labels]
+        obs = np.repeat(seen.O[None], len(labels), axis=0)
+        if c.cyclic_start or c.free_amplitude:  # O_A read from where λ's cycle starts, or at λ's amplitude
+            alt, lags, rescale = other_reading(np.repeat(seen.pos[None], len(labels), axis=0),
+                                               [known[x] for x in labels], [seen.joint] * len(labels),
+                                               self.elements, c)
+            lp, paths, used = decode_best(syms, obs, alt, complete_pass=c.complete_pass)
+        else:
+            lp, paths = decode_many(syms, obs, complete_pass=c.complete_pass)
+            used, lags, rescale = np.zeros(len(labels), dtype=bool), np.zeros(len(labels), int), [None] * len(labels)
+        return {x: _scored(lp[i], paths[i], int(lags[i]) if used[i] else 0, rescale[i] if used[i] else None)
+                for i, x in enumerate(labels)}
+
+    def _judge_joint(self, seen: _Joint, known: dict, scored: dict) -> _Verdict:
+        """Eq. 8's decision of one joint: the familiarity of every λ, the shape check of those Th accepts
+        (beyond the paper), λ_recog and whether it is familiar."""
+        c = self.config
+        lls = {x: scored[x][0] for x in known}
+        scores = familiarity(np.array([list(lls.values()) or [-np.inf]]), len(seen.O), c)
+        checked = []
+        if aligns(c):  # the alignment on the angles of every λ that Th accepts: the shape check
+            cands = [i for i in range(len(lls)) if scores[0, i] >= c.threshold]
+            labels = [list(lls)[i] for i in cands]
+            phase, residual, refused = shape_check([known[x] for x in labels], [scored[x][3] for x in labels],
+                                                   [scored[x][2] for x in labels],
+                                                   align_rate_angles(seen.motion, [seen.j] * len(labels)),
+                                                   len(seen.O), c)
+            checked = sorted([(phase[t], float(residual[t]), scored[x][2], x, float(scores[0, i]))
+                              for t, (i, x) in enumerate(zip(cands, labels, strict=True))], key=lambda r: -r[4])
+            scores[0, [i for i, r in zip(cands, refused, strict=True) if r]] = -np.inf
+        best, best_score, familiar = judge(scores, c)
+        recog = list(lls)[int(best[0])] if familiar[0] else None
+        shown = [x[:4] for x in checked if not familiar[0] or x[3] == recog]
+        return _Verdict(lls, float(best_score[0]) if lls else None, bool(familiar[0]), recog,
+                        shown[0] if shown else None)
+
+    def _modify_joint(self, seen: _Joint, known: dict, scored: dict, verdict: _Verdict) -> tuple:
+        """The modifying part of one familiar joint (eq. 10–14) and what the robot performs of it:
+        ``(recog, ξ_recog→A, steps, trajectory, eq. 16 error)``."""
+        c, m = self.config, seen.motion
+        _, states, lag, _, rescale = scored[verdict.recog]
+        phase = verdict.aligned[0] if c.phase == "alignment" and verdict.aligned is not None else None
+        xi, steps = modify(known[verdict.recog], states, len(seen.O), seen.joint, c, self.elements, pos=seen.pos,
+                           duration_s=len(m) / m.rate_hz, phase=phase, lag=lag, rescale=rescale)
+        traj = performed(rollout([xi], len(m), 1.0 / m.rate_hz, offset_mode=c.offset_mode), [seen.joint],
+                         m.rate_hz)
+        return verdict.recog, xi, steps, traj[:, 0], float(motion_errors(m.q[:, [seen.j]], traj)[0])
+
+    def _stored(self, seen: _Joint, verdict: _Verdict, label, entry, mod, xi_own, traj_own, err_own) -> JointResult:
+        """One joint's knowledge and result: DB_K ∪= {(λ_A, ξ_A)} under ``label`` (eq. 9), or DB_M ∪=
+        {ξ_recog→A} (eq. 15)."""
+        steps = {"O": seen.O, "pos_obs": seen.pos}
+        if verdict.aligned is not None:
+            a = verdict.aligned
+            steps.update({"shape_residual": a[1], "start_lag": a[2], "shape_source": a[3]})
+        err_own = float(err_own)
+        if label is not None:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP (eq. 9)
+            self.knowledge.learn(seen.joint, label, entry)
+            if mod:
+                steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}
+            return JointResult(seen.joint, Decision(True, label, label), verdict.lls, verdict.score, xi_own,
+                               traj_own.copy(), err_own, err_own, steps)
+        recog, xi_mod, steps_mod, traj, err = mod  # the modifying part (eq. 15)
+        steps.update(steps_mod)
+        self.knowledge.add_modifying(ModifyingData(seen.joint, recog, seen.name, xi_mod))
+        return JointResult(seen.joint, Decision(False, recog, seen.name), verdict.lls, verdict.score, xi_mod, traj,
+                           err, err_own, steps)
+
+    @staticmethod
+    def _result(motion: Motion, name: str, joints: dict) -> ImitationResult:
+        imit = Motion(f"{name}_imitative", motion.t,
+                      np.column_stack([joints[j].trajectory for j in motion.joint_names]), motion.joint_names)
+        return ImitationResult(name, joints, motion, imit)
 
     @_in_own_memo
     def imitate_many(self, motions, names=None, *, learn=None) -> list[ImitationResult]:
@@ -718,10 +835,8 @@ class Imitator:
                 lp_all, paths_all = decode_many([r[3] for r in rows], obs, complete_pass=c.complete_pass)
                 used, lags, rescale = np.zeros(len(rows), dtype=bool), np.zeros(len(rows), int), [None] * len(rows)
             for i, ((k, j, key, _), lp, path) in enumerate(zip(rows, lp_all, paths_all, strict=True)):
-                lag = int(lags[i]) if used[i] else 0
-                # (log P, Q_A^recog in A's frame order, the start lag, the path as scored, λ's amplitude)
-                run.scored[(k, j, key)] = (float(lp), np.roll(path, -lag) if lag else path, lag, path,
-                                           rescale[i] if used[i] else None)
+                run.scored[(k, j, key)] = _scored(lp, path, int(lags[i]) if used[i] else 0,
+                                                  rescale[i] if used[i] else None)
 
     def _candidates(self, run: _Run, k: int, joint: str) -> list:
         """The (key, λ) a joint of motion ``k`` may be recognised under: the knowledge's, then the earlier
@@ -784,30 +899,12 @@ class Imitator:
         learned_errs = motion_errors(m.q, own_traj)
         out = {}
         for j, joint in enumerate(m.joint_names):
-            lls, score, _ = judged[joint]
-            own_j = own_traj[:, j].copy()  # (the cached trajectory stays as it is)
-            learned_err = float(learned_errs[j])
-            steps = {"O": O[:, j], "pos_obs": pos_obs[:, j]}
-            if (k, j) in run.aligned:
-                a = run.aligned[(k, j)]
-                steps.update({"shape_residual": a[1], "start_lag": a[2], "shape_source": a[3]})
-            mod = run.modified.get((k, j))
-            if (k, j) in run.learned_label:  # λ_A by Baum-Welch, ξ_A by the rhythmic DMP (eq. 9)
-                label = run.learned_label[(k, j)]
-                self.knowledge.learn(joint, label, run.entries[(k, j)])
-                if mod:
-                    steps["rejected_modification"] = {"source": mod[0], "error_deg": mod[4]}
-                out[joint] = JointResult(joint, Decision(True, label, label), lls, score, xis[j], own_j,
-                                         learned_err, learned_err, steps)
-            else:  # the modifying part (eq. 15)
-                recog, xi_mod, steps2, traj, err = mod
-                steps.update(steps2)
-                self.knowledge.add_modifying(ModifyingData(joint, recog, name, xi_mod))
-                out[joint] = JointResult(joint, Decision(False, recog, name), lls, score, xi_mod, traj,
-                                         err, learned_err, steps)
-        imit = Motion(f"{name}_imitative", m.t, np.column_stack([out[j].trajectory for j in m.joint_names]),
-                      m.joint_names)
-        return ImitationResult(name, out, m, imit)
+            lls, score, familiar = judged[joint]
+            verdict = _Verdict(lls, score, familiar, None, run.aligned.get((k, j)))
+            out[joint] = self._stored(_Joint(m, name, j, joint, pos_obs[:, j], O[:, j]), verdict,
+                                      run.learned_label.get((k, j)), run.entries.get((k, j)), run.modified.get((k, j)),
+                                      xis[j], own_traj[:, j], learned_errs[j])
+        return self._result(m, name, out)
 
     def _learn(self, pairs, by_joint, motions) -> list:
         """:meth:`learn_symbols` of joints ``(k, j)`` of the motions (``by_joint[k]``: O and Pos_A, a row per joint)."""
@@ -822,10 +919,9 @@ class Imitator:
         return other_reading(pos, ents, joints, self.elements, self.config)
 
     def _shape_check(self, k, m, known, lls, scores, observed, scored) -> dict:
-        """The shape check (:func:`imitlab.recognising.phase_maps`) of every (joint, λ) of motion ``k``
-        whose score reaches Th; with a shape tolerance, a λ whose aligned copy leaves more of the motion
-        unexplained is refused (its entry of ``scores`` set to −inf, in place).  Returns joint index →
-        ``[(phase map, residual, start lag, label), ...]``, best score first."""
+        """The shape check (:func:`imitlab.recognising.shape_check`) of every (joint, λ) of motion ``k``
+        whose score reaches Th, in one batch; a refused λ's entry of ``scores`` is set to −inf (in place).
+        Returns joint index → ``[(phase map, residual, start lag, label), ...]``, best score first."""
         c = self.config
         cands = [(j, i, lab) for j, ll in enumerate(lls) for i, lab in enumerate(ll) if scores[j, i] >= c.threshold]
         if not cands:
@@ -833,14 +929,13 @@ class Imitator:
         joints = [m.joint_names[j] for j, _, _ in cands]
         ents = [self.knowledge.db_k[jn][known[j][lab]] for jn, (j, _, lab) in zip(joints, cands, strict=True)]
         rows = [scored[(k, j, known[j][lab])] for j, _, lab in cands]
-        phase, residual = phase_maps(ents, [r[3] for r in rows], [r[2] for r in rows],
-                                     align_rate_angles(m, [j for j, _, _ in cands]), len(observed[k][1]),
-                                     c.n_states, complete_pass=c.complete_pass)
+        phase, residual, refused = shape_check(ents, [r[3] for r in rows], [r[2] for r in rows],
+                                               align_rate_angles(m, [j for j, _, _ in cands]), len(observed[k][1]), c)
         out: dict = {}
         for x, (j, i, lab) in enumerate(cands):
             out.setdefault(j, []).append((phase[x], float(residual[x]), rows[x][2], lab, float(scores[j, i])))
-            if c.shape_tolerance > 0 and not residual[x] <= c.shape_tolerance:
-                scores[j, i] = -np.inf  # refused by the shape check
+            if refused[x]:
+                scores[j, i] = -np.inf
         return {j: [x[:4] for x in sorted(v, key=lambda x: -x[4])] for j, v in out.items()}
 
     def _modify_and_roll_out(self, todo, motions, observed, scored, entries, learned_label, aligned=None) -> dict:
@@ -882,6 +977,33 @@ class Imitator:
             for i, (k, j) in enumerate(kj):
                 modified[(k, j)] = (*mods[(k, j)], trajs[:, i], float(errs[i]))
         return modified
+
+
+class _Joint(NamedTuple):
+    """One joint of an instructed motion, as :meth:`Imitator.imitate` watches it."""
+
+    motion: Motion
+    name: str
+    j: int
+    joint: str
+    pos: np.ndarray  # Pos_A of the joint at the observation rate
+    O: np.ndarray  # O_A of the joint (eq. 7)
+
+
+class _Verdict(NamedTuple):
+    """The recognising part's verdict on one joint (eq. 8)."""
+
+    lls: dict  # label → log P(O_A | λ_label)
+    score: float | None  # the best familiarity (None: nothing learned for this joint)
+    familiar: bool
+    recog: str | None  # λ_recog's label, when familiar
+    aligned: tuple | None  # (phase map, residual, start lag, label) of the shape check's λ
+
+
+def _scored(lp, path, lag: int, rescale) -> tuple:
+    """One joint's score under one λ: (log P, Q_A^recog in A's frame order, the start lag, the path as
+    scored, λ's amplitude reading or None)."""
+    return float(lp), np.roll(path, -lag) if lag else path, lag, path, rescale
 
 
 @dataclass

@@ -243,7 +243,7 @@ def modified_primitive(xi: PrimitiveData, scale: float, delta, shift: float, r0:
 
 # -- composed ------------------------------------------------------------------------------------
 def modify(entry, states, n_obs: int, joint: str, config: ImitatorConfig, elements: MotionElements,
-           *, pos=None, duration_s: float | None = None, phase=None):
+           *, pos=None, duration_s: float | None = None, phase=None, lag: int = 0, rescale=None):
     """ξ_recog → ξ_recog→A for one joint (eq. 10–14): :func:`modify_many` of one.
 
     Parameters
@@ -262,6 +262,11 @@ def modify(entry, states, n_obs: int, joint: str, config: ImitatorConfig, elemen
         The phase map (:func:`imitlab.alignment.refine`): recog's frame, of L over its period, that each
         of L frames over A's period shows.  Given, the modified phase follows it (``warp``) instead of
         the constant τ and the quarter-frame alignment.
+    lag : int, optional
+        Where in recog's cycle A starts (:func:`imitlab.recognising.decode_best`): A's frame t shows
+        recog's frame t + lag.
+    rescale : tuple, optional
+        ``(gain, A's mean, recog's mean)`` where recognition read A at recog's amplitude.
 
     Returns
     -------
@@ -273,7 +278,7 @@ def modify(entry, states, n_obs: int, joint: str, config: ImitatorConfig, elemen
         ``pos_recog`` (Pos_recog^imit as modified, at the observation rate).
     """
     out = modify_many([entry], [states], n_obs, [joint], config, elements, pos=[pos], duration_s=duration_s,
-                      phases=None if phase is None else [phase])
+                      phases=[phase], lags=[lag], rescales=[rescale])
     return out[0]
 
 

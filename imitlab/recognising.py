@@ -27,7 +27,7 @@ from .dmp import period_table, sample_periodic
 from .symbols import decode_many
 from .ties import LOG_P_TIE
 
-__all__ = ["start_lags", "decode_best", "other_reading", "own_paths", "align_rate_angles", "phase_maps",
+__all__ = ["start_lags", "decode_best", "other_reading", "own_paths", "align_rate_angles", "phase_maps", "shape_check",
            "learned_spread", "at_learned_amplitude", "STILL_SD_DEG", "MAX_RESCALE"]
 
 
@@ -35,7 +35,8 @@ def _resampled(x, n: int) -> np.ndarray:
     """Rows of ``x`` (K, T), one period each, at n evenly spaced frames (periodic, linear)."""
     x = np.atleast_2d(np.asarray(x, dtype=float))
     T = x.shape[1]
-    return sample_periodic(x.T, float(T), np.arange(n) * (T / n)).T
+    # rows laid out one after another: a row's sums then run as a lone row's do (batch independence)
+    return np.ascontiguousarray(sample_periodic(x.T, float(T), np.arange(n) * (T / n)).T)
 
 
 def start_lags(pos_obs, entries, levels) -> np.ndarray:
@@ -187,3 +188,18 @@ def phase_maps(entries, paths, lags, pos_align, n_obs: int, n_states: int, *, co
     phase = refine(pos_align, r, coarse, ALIGN_RATE_HZ)
     residual, _, _ = aligned_residual(pos_align, r, phase, smooth=int(round(NOISE_SMOOTH_S * ALIGN_RATE_HZ)))
     return phase, residual
+
+
+def shape_check(entries, paths, lags, pos_align, n_obs: int, config) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The shape check of recognition (``config.shape_tolerance``, beyond the paper) of candidate rows:
+    each λ_recog's alignment refined on A's angles (:func:`phase_maps`) and whether the best affine copy
+    of recog along it leaves more of A unexplained than the tolerance allows.
+
+    Returns ``(phase (K, L), residual (K,), refused (K,) of bool)``; with a tolerance of 0 nothing is
+    refused."""
+    pos_align = np.atleast_2d(pos_align)
+    phase, residual = phase_maps(entries, paths, lags, pos_align, n_obs, config.n_states,
+                                 complete_pass=config.complete_pass)
+    refused = np.zeros(len(residual), dtype=bool) if config.shape_tolerance <= 0 else \
+        ~(residual <= config.shape_tolerance)
+    return phase, residual, refused
