@@ -28,16 +28,6 @@ from imitlab.paper import TABLE3
 
 
 @pytest.fixture(scope="module")
-def M():
-    return load_gymnastics()
-
-
-@pytest.fixture(scope="module")
-def T2(M):
-    return table2(M)
-
-
-@pytest.fixture(scope="module")
 def pieces(M):
     return precompute(M)
 

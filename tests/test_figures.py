@@ -7,21 +7,9 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import pytest  # noqa: E402
 
-from imitlab.experiments import decisions_at, precompute, table2  # noqa: E402
-from imitlab.gymnastics import load_gymnastics  # noqa: E402
+from imitlab.experiments import decisions_at, precompute  # noqa: E402
 from imitlab.viz import panels, plots  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def M():
-    return load_gymnastics()
-
-
-@pytest.fixture(scope="module")
-def t2(M):
-    return table2(M)
 
 
 def _figures(make):
@@ -48,7 +36,7 @@ def test_unlabelled_axes_finds_a_missing_label():
     plt.close(fig)
 
 
-def test_panel_figures_are_labelled(M, t2):
+def test_panel_figures_are_labelled(M, T2):
     A = M["A"]
     p = panels.ElementsPanel(A)
     _assert_labelled(lambda: p.draw(p.update("l_shoulder_pitch", 10)), "ElementsPanel")
@@ -60,17 +48,17 @@ def test_panel_figures_are_labelled(M, t2):
     b = panels.MotionBrowser(M)
     _assert_labelled(lambda: b.draw(b.update("A")), "MotionBrowser")
     e = panels.ExperimentPanel(M)
-    _assert_labelled(lambda: e.draw(t2), "ExperimentPanel")
+    _assert_labelled(lambda: e.draw(T2), "ExperimentPanel")
 
 
-def test_plot_figures_are_labelled(M, t2):
+def test_plot_figures_are_labelled(M, T2):
     from imitlab.experiments import all_orders
     _assert_labelled(lambda: plots.plot_kinematic_chain({"l_shoulder_pitch": 90}), "kinematic chain")
     _assert_labelled(lambda: plots.plot_joints(M["A"], ["l_knee", "l_shoulder_pitch"]), "joints")
     from imitlab.viz.panels import ModifyPanel
     mp = ModifyPanel(M, "B", "D", "l_shoulder_pitch")
     _assert_labelled(lambda: mp.draw(mp.update("B", "D", "l_shoulder_pitch")), "ModifyPanel")
-    _assert_labelled(lambda: plots.plot_fig7(t2["fig7"]), "Fig. 7")
+    _assert_labelled(lambda: plots.plot_fig7(T2["fig7"]), "Fig. 7")
     _assert_labelled(lambda: plots.plot_fig1(), "Fig. 1")
     _assert_labelled(lambda: plots.plot_fig2(), "Fig. 2")
     pieces = precompute(M, "ABDG")
@@ -96,12 +84,12 @@ def test_heatmaps_have_colour_bars_and_integer_ticks(M):
     plt.close("all")
 
 
-def test_fig7_names_joints_and_shows_small_learned_bars(t2):
-    ax = plots.plot_fig7(t2["fig7"])
+def test_fig7_names_joints_and_shows_small_learned_bars(T2):
+    ax = plots.plot_fig7(T2["fig7"])
     labels = [t.get_text() for t in ax.get_xticklabels()]
     # one bar pair per driving joint, in Fig. 7's order, each named as the paper names it ("D2") and by joint
-    assert labels == [f"{f['motion']}{f['joint_number']} · {f['joint']}" for f in t2["fig7"]]
-    assert len(ax.patches) == 2 * len(t2["fig7"])
+    assert labels == [f"{f['motion']}{f['joint_number']} · {f['joint']}" for f in T2["fig7"]]
+    assert len(ax.patches) == 2 * len(T2["fig7"])
     assert ax.get_yscale() == "log"
     heights = np.array([b.get_height() for b in ax.patches])
     lo, hi = np.log10(ax.get_ylim())

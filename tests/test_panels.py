@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from imitlab.experiments import precompute
-from imitlab.gymnastics import load_gymnastics
 from imitlab.viz.panels import (
     DMPPanel,
     ElementsPanel,
@@ -16,11 +15,6 @@ from imitlab.viz.panels import (
     quantisation_summary,
 )
 from imitlab.viz.widgets import JointSliders
-
-
-@pytest.fixture(scope="module")
-def M():
-    return load_gymnastics()
 
 
 @pytest.fixture(scope="module")
