@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import subprocess
 import tempfile
+import time
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -12,6 +14,20 @@ CHROMIUM_FLAGS = [
     "--disable-background-networking", "--disable-component-update", "--no-first-run",
     "--disable-sync", "--disable-quic", "--disable-gpu-compositing",
 ]
+
+
+@contextmanager
+def chromium_context(chromium: str, size=(1200, 900)):
+    """A playwright browser context of ``size`` (width, height) in headless ``chromium``; the
+    browser closes when the block ends."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_FLAGS[1:])
+        try:
+            yield b.new_context(viewport={"width": size[0], "height": size[1]})
+        finally:
+            b.close()
 
 
 def screenshot(chromium: str, url: str, out_png, size=(800, 600), budget_ms: int = 8000) -> np.ndarray:
@@ -35,6 +51,27 @@ def robot_pixels(img: np.ndarray) -> np.ndarray:
     blue_shell = (b > 100) & (b - r > 60)
     dark = (r < 60) & (g < 60) & (b < 70)
     return blue_shell | dark
+
+
+def has_robot(img: np.ndarray) -> bool:
+    """Whether a view shows the robot: over 1% of its pixels in the robot's colours."""
+    return bool(robot_pixels(img).mean() > 0.01)
+
+
+def shoot_view(view, shot, timeout_s: float) -> np.ndarray:
+    """Screenshots of a page's 3D view (a playwright locator) into ``shot``, every 0.7 s, until the
+    robot is in it or ``timeout_s`` has passed (the scene streams in over the websocket, then WebGL
+    draws it); the last one as an (H, W, 3) uint8 array."""
+    from matplotlib.image import imread
+
+    view.scroll_into_view_if_needed()
+    deadline = time.monotonic() + timeout_s
+    while True:
+        time.sleep(0.7)
+        view.screenshot(path=str(shot))
+        img = (imread(str(shot))[..., :3] * 255).astype(np.uint8)
+        if has_robot(img) or time.monotonic() > deadline:
+            return img
 
 
 def robot_height_fraction(img: np.ndarray) -> float:

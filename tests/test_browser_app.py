@@ -19,14 +19,13 @@ import time
 import urllib.request
 from pathlib import Path
 
-import numpy as np
 import psutil
 import pytest
 
 from imitlab.course.edition import APP_NOTEBOOKS, build_app
 from imitlab.paths import REPO_ROOT
 
-from .browser import CHROMIUM_FLAGS, robot_pixels
+from .browser import chromium_context, has_robot, shoot_view
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -76,15 +75,8 @@ def app(tmp_path_factory, chromium):
 
 @pytest.fixture(scope="module")
 def page(app, chromium):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_FLAGS[1:])
-        try:
-            p = b.new_context(viewport={"width": 1200, "height": 900}).new_page()
-            yield p
-        finally:
-            b.close()
+    with chromium_context(chromium, (1200, 900)) as context:
+        yield context.new_page()
 
 
 def test_make_app_serves_on_loopback_without_code(app):
@@ -114,7 +106,6 @@ def _snapshot(page) -> str:
 
 @pytest.mark.parametrize("code", APP_NOTEBOOKS)
 def test_an_app_page_shows_the_robot_no_code_and_a_live_slider(app, page, code, tmp_path):
-    from matplotlib.image import imread
 
     name = next(p.name for p in app["pages"] if p.name.startswith(code))
     page.goto(f"{app['url']}/voila/render/{name}", timeout=300_000, wait_until="load")
@@ -141,17 +132,7 @@ def test_an_app_page_shows_the_robot_no_code_and_a_live_slider(app, page, code, 
     views = page.locator("iframe[src*='/static/']")
     assert views.count() >= has_view
     for k in range(views.count()):
-        v = views.nth(k)
-        v.scroll_into_view_if_needed()
-        shot = tmp_path / f"view{k}.png"
-        deadline = time.monotonic() + 20
-        while True:
-            time.sleep(0.7)
-            v.screenshot(path=str(shot))
-            img = (imread(str(shot))[..., :3] * 255).astype(np.uint8)
-            if robot_pixels(img).mean() > 0.01 or time.monotonic() > deadline:
-                break
-        assert robot_pixels(img).mean() > 0.01, f"{name}: no robot in 3D view {k}"
+        assert has_robot(shoot_view(views.nth(k), tmp_path / f"view{k}.png", 20)), f"{name}: no robot in 3D view {k}"
     # a slider moved changes the output
     before = _snapshot(page)
     h = page.locator(".widget-slider:not(.imitlab-player) .noUi-handle").first

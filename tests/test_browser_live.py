@@ -1,21 +1,14 @@
 """Notebook 09's live N slider in the browser: moving it recomputes Table II's grid.
 
 JupyterLab as ``make lab`` starts it, in headless chromium (see test_browser_notebooks.py, whose
-fixtures and helpers this reuses).  Skips where chromium is absent.
+helpers this reuses; the fixtures are conftest.py's).  Skips where chromium is absent.
 """
 
 import time
 
 import pytest
 
-from .test_browser_notebooks import (  # noqa: F401
-    _run_all,
-    _warnings,
-    artifacts,
-    browser,
-    lab,
-    page,
-)
+from .test_browser_notebooks import _run_all, _warnings
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -26,7 +19,7 @@ def _grid(pg) -> str:
     return pg.locator(".imitlab-live-grid").first.inner_text()
 
 
-def test_moving_n_recomputes_the_grid(lab, page, artifacts):  # noqa: F811
+def test_moving_n_recomputes_the_grid(lab, page, artifacts):
     try:
         _run_all(page, lab, NAME)
         page.wait_for_selector(".imitlab-live-grid table", timeout=120_000)

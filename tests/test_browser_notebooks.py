@@ -12,23 +12,21 @@ finish, then
 * one widget is moved (a dropdown, else a slider) and the outputs change, with no new error
   message in a panel.
 
-One JupyterLab serves every notebook (a copy of notebooks/, so autosave never touches the repo);
+One JupyterLab serves every notebook of a file (a copy of notebooks/, so autosave never touches the
+repo; the fixtures ``lab``, ``browser``, ``page`` and ``artifacts`` are conftest.py's);
 kernels run in fast mode (IMITLAB_FAST=1).  Screenshots go to ``test-artifacts/notebooks/`` (or
 ``$IMITLAB_SCREENSHOT_DIR``), which CI keeps.  Skips only where chromium is absent.
 """
 
 import json
-import os
 import re
 import time
-from pathlib import Path
 
-import numpy as np
 import pytest
 
 from imitlab.paths import REPO_ROOT
 
-from .browser import CHROMIUM_FLAGS, JupyterLab, robot_height_fraction, robot_pixels
+from .browser import has_robot, robot_height_fraction, shoot_view
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -38,43 +36,6 @@ NOTEBOOKS = sorted(p.name for p in (REPO_ROOT / "notebooks").glob("[0-9][0-9]_*.
 FIRST = [n for n in NOTEBOOKS if n[:2] in {"00", "03", "04", "06", "07"}]
 RUN_TIMEOUT_MS = 300_000
 STRAY = re.compile(r"^(Text\(|\[?<matplotlib|<Axes|<Figure|\[<matplotlib)")
-
-
-@pytest.fixture(scope="module")
-def lab(tmp_path_factory, chromium):
-    lab = JupyterLab(tmp_path_factory.mktemp("lab"), REPO_ROOT / "notebooks")
-    try:
-        lab.wait_ready()
-        yield lab
-    finally:
-        lab.stop()
-
-
-@pytest.fixture(scope="module")
-def browser(lab, chromium):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_FLAGS[1:])
-        try:
-            # one context for every notebook: JupyterLab's scripts load from its cache after the first
-            yield b.new_context(viewport={"width": 1200, "height": 850})
-        finally:
-            b.close()
-
-
-@pytest.fixture(scope="module")
-def page(browser):
-    p = browser.new_page()
-    yield p
-    p.close()
-
-
-@pytest.fixture(scope="module")
-def artifacts():
-    out = Path(os.environ.get("IMITLAB_SCREENSHOT_DIR", REPO_ROOT / "test-artifacts")) / "notebooks"
-    out.mkdir(parents=True, exist_ok=True)
-    return out
 
 
 def _outputs_snapshot(page) -> str:
@@ -208,18 +169,8 @@ def _check_views(page, name, artifacts):
     views = page.locator("iframe[src*='/static/']")
     fractions = []
     for k in range(views.count()):
-        v = views.nth(k)
-        v.scroll_into_view_if_needed()
-        shot = artifacts / f"{name[:-6]}_view{k}.png"
-        from matplotlib.image import imread
-        deadline = time.monotonic() + 15  # the scene streams in over the websocket, then WebGL draws it
-        while True:
-            time.sleep(0.7)
-            v.screenshot(path=str(shot))
-            img = (imread(str(shot))[..., :3] * 255).astype(np.uint8)
-            if robot_pixels(img).mean() > 0.01 or time.monotonic() > deadline:
-                break
-        assert robot_pixels(img).mean() > 0.01, f"{name}: no robot in 3D view {k} (meshcat's empty scene?)"
+        img = shoot_view(views.nth(k), artifacts / f"{name[:-6]}_view{k}.png", 15)
+        assert has_robot(img), f"{name}: no robot in 3D view {k} (meshcat's empty scene?)"
         fractions.append(robot_height_fraction(img))
         assert fractions[-1] >= 0.5, f"{name}: the robot fills only {fractions[-1]:.0%} of view {k}'s height"
     return fractions

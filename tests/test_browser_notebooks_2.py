@@ -5,16 +5,8 @@ A file of its own so that pytest-xdist (``--dist loadfile``) runs it beside the 
 
 import pytest
 
-# the fixtures are module-scoped: imported here, this file gets a JupyterLab and a browser of its own
-from .test_browser_notebooks import (  # noqa: F401
-    FIRST,
-    NOTEBOOKS,
-    artifacts,
-    browser,
-    check_notebook,
-    lab,
-    page,
-)
+# conftest.py's fixtures are module-scoped: this file gets a JupyterLab and a browser of its own
+from .test_browser_notebooks import FIRST, NOTEBOOKS, check_notebook
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 #: Notebook 11 (a video as the instructor) has checks of its own below.
@@ -22,11 +14,11 @@ VIDEO = "11_you_as_instructor.ipynb"
 
 
 @pytest.mark.parametrize("name", [n for n in NOTEBOOKS if n not in FIRST and n != VIDEO])
-def test_notebook_in_jupyterlab(name, lab, page, artifacts):  # noqa: F811
+def test_notebook_in_jupyterlab(name, lab, page, artifacts):
     check_notebook(name, lab, page, artifacts)
 
 
-def test_video_notebook_in_jupyterlab(lab, page, artifacts):  # noqa: F811
+def test_video_notebook_in_jupyterlab(lab, page, artifacts):
     """Notebook 11 as the others (Run All clean, the robot in the 3D view, a widget moved), and: the
     film's frame shown in the player (a decoded JPEG), the upload box present, and both exercises'
     checks saying "Not yet" to the committed stubs."""
