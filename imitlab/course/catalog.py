@@ -1,6 +1,8 @@
 """Every exercise of the course, found where it is written: the ``nbNN`` modules of this package.
 
 A notebook added later with a module of its own (``nb11`` …) is picked up without a list to edit.
+Nothing is kept between calls: Python imports each module once, and the tables are rebuilt from
+the modules on each call.
 """
 
 from __future__ import annotations
@@ -8,14 +10,12 @@ from __future__ import annotations
 import importlib
 import pkgutil
 import re
-from functools import cache
 
 from .exercise import Exercise
 
 __all__ = ["course_modules", "function_exercises", "checks", "check_module"]
 
 
-@cache
 def course_modules() -> tuple:
     """The notebook modules ``imitlab.course.nbNN``, in the course's order."""
     from .. import course
@@ -24,7 +24,6 @@ def course_modules() -> tuple:
     return tuple(importlib.import_module(f"{course.__name__}.{n}") for n in names)
 
 
-@cache
 def checks() -> dict:
     """``check_…`` name → the check function, for every exercise a notebook can call."""
     out = {}
@@ -44,7 +43,6 @@ def check_module(check_name: str) -> str:
     raise KeyError(f"no course module offers {check_name}")
 
 
-@cache
 def function_exercises() -> dict:
     """Exercise name → :class:`Exercise`, for the exercises whose answer is a function."""
     out = {}
