@@ -70,6 +70,11 @@ class Sources:
         from ..human import load_exercises
         return self._get("exercises", load_exercises)
 
+    def model(self):
+        """The robot's MuJoCo model, without the scene (:func:`imitlab.robot.load_model`)."""
+        from ..robot import load_model
+        return self._get("model", lambda: load_model(scene=False))
+
     def readers(self) -> tuple:
         """What the two readers of trial 13_29 say (needs ../shared): see :func:`_readers`."""
         return self._get("readers", _readers)
@@ -84,26 +89,26 @@ def _limits(joint):
     return JOINT_LIMITS_DEG[joint]
 
 
-def _fk(pose):
+def _fk(src, pose):
     from ..robot import forward_kinematics, pose_vector
-    fk = forward_kinematics(pose_vector(pose))
+    fk = forward_kinematics(pose_vector(pose), src.model())
     return lambda body: fk[body][0]
 
 
-def _length(a, b, pose=None) -> float:
+def _length(src, a, b, pose=None) -> float:
     import numpy as np
-    at = _fk(pose or {})
+    at = _fk(src, pose or {})
     return float(np.linalg.norm(at(b) - at(a)))
 
 
-def _arm_up() -> str:
-    at = _fk({"l_shoulder_pitch": 180})
-    return (f"{_g(at('l_shoulder')[2] - at('torso')[2])} + {_g(_length('l_upper_arm', 'l_forearm'))} + "
-            f"{_g(_length('l_forearm', 'l_hand_tip'))} m")
+def _arm_up(src) -> str:
+    at = _fk(src, {"l_shoulder_pitch": 180})
+    return (f"{_g(at('l_shoulder')[2] - at('torso')[2])} + {_g(_length(src, 'l_upper_arm', 'l_forearm'))} + "
+            f"{_g(_length(src, 'l_forearm', 'l_hand_tip'))} m")
 
 
-def _height_cm() -> str:
-    at = _fk({})
+def _height_cm(src) -> str:
+    at = _fk(src, {})
     return f"about {round(100 * (at('head_top')[2] - at('l_sole')[2])):d} cm tall"
 
 
@@ -222,10 +227,10 @@ def _obs_rate() -> str:
 
 FACTS = (
     Fact("00", lambda src: f"within {_paper('FIG7_MAX_MODIFIED_DEG'):g}°", "paper.FIG7_MAX_MODIFIED_DEG"),
-    Fact("01", lambda src: _height_cm(), "the model: head top above the soles at the zero pose"),
+    Fact("01", _height_cm, "the model: head top above the soles at the zero pose"),
     Fact("01", lambda src: f"stops at +{_limits('r_shoulder_roll')[1]:g}°", "joints.JOINT_LIMITS_DEG"),
     Fact("01", lambda src: f"stops at {_limits('l_shoulder_roll')[0]:g}°".replace("-", "−"), "joints.JOINT_LIMITS_DEG"),
-    Fact("01", lambda src: _arm_up(), "the model: shoulder offset, upper arm and forearm lengths (forward kinematics)"),
+    Fact("01", _arm_up, "the model: shoulder offset, upper arm and forearm lengths (forward kinematics)"),
     Fact("02", lambda src: f"at {_rate(src):g} Hz", "the recorded motions' rate"),
     Fact("02", lambda src: f"at least {_driving():g}° (", "experiments.DRIVING_MIN_DEG"),
     Fact("02", lambda src: f"move ≥ {_driving():g}°", "experiments.DRIVING_MIN_DEG"),
@@ -269,9 +274,9 @@ FACTS = (
          "the trials' rate and the excerpt's", shared=True),
     Fact("10", lambda src: f"phase of the {_obs_rate()}", "config.OBS_RATE_HZ"),
     Fact("10", lambda src: f"blurred by {_config('emission_blur_deg'):g}°", "ImitatorConfig.emission_blur_deg"),
-    Fact("10", lambda src: f"{_mass():.1f} kg", "the model's mass"),
-    Fact("10", lambda src: f"thigh ({1000 * _length('l_thigh', 'l_shank'):.0f} mm) and shank "
-                           f"({1000 * _length('l_shank', 'l_ankle'):.1f} mm)", "the model's legs"),
+    Fact("10", lambda src: f"{_mass(src):.1f} kg", "the model's mass"),
+    Fact("10", lambda src: f"thigh ({1000 * _length(src, 'l_thigh', 'l_shank'):.0f} mm) and shank "
+                           f"({1000 * _length(src, 'l_shank', 'l_ankle'):.1f} mm)", "the model's legs"),
     Fact("10", lambda src: f"period, ≥ {_min_duration()}", "retarget.MIN_DURATION_S"),
     Fact("11", lambda src: f"longer than {_video('MAX_GAP_S'):g} s", "io.video.MAX_GAP_S"),
     Fact("11", lambda src: f"low-passed at {_video('LANDMARK_CUTOFF_HZ'):g} Hz", "io.video.LANDMARK_CUTOFF_HZ"),
@@ -300,9 +305,8 @@ def _driving() -> float:
     return DRIVING_MIN_DEG
 
 
-def _mass() -> float:
-    from ..robot import load_model
-    return float(load_model().body_mass.sum())
+def _mass(src) -> float:
+    return float(src.model().body_mass.sum())
 
 
 DEFINITIONS = (
