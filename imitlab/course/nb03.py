@@ -21,10 +21,15 @@ def _ranges(rng, k=40):
     return out
 
 
+def _range_words(lo, hi, n) -> str:
+    """A joint's range and alphabet size, as the feedback says them."""
+    return f"θ_min = {num(lo)}, θ_max = {num(hi)}, N_q = {n}"
+
+
 ELEMENT_ANGLES = Exercise(
     name="element_angles", what="the element angles", kind=FLOAT_ARRAY, returns="the angles",
     reference=element_angles, cases=_ranges,
-    show=lambda a: f"θ_min = {num(a[0])}, θ_max = {num(a[1])}, N_q = {a[2]}",
+    show=lambda a: _range_words(*a),
     hint="Eq. 1: N_q angles, evenly spaced, from θ_min up to θ_max, both ends included.",
     passed="eq. 1: N_q evenly spaced element angles, θ_min first and θ_max last.",
     mistakes=(Mistake(lambda lo, hi, n: lo + (hi - lo) * np.arange(n) / n,
@@ -53,7 +58,7 @@ def _trajectories(rng):
 QUANTISE = Exercise(
     name="quantise", what="the symbols", kind=INT_ARRAY, returns="the symbols",
     reference=quantise, cases=_trajectories,
-    show=lambda a: f"θ_min = {num(a[1])}, θ_max = {num(a[2])}, N_q = {a[3]} and {len(a[0])} angles",
+    show=lambda a: f"{_range_words(*a[1:])} and {len(a[0])} angles",
     hint="Eq. 7: each angle becomes the index of the element angle nearest to it, whatever its side.",
     passed="eq. 7: every frame becomes the index of its nearest motion element.",
     mistakes=(Mistake(lambda q, lo, hi, n: element_angles(lo, hi, n)[quantise(q, lo, hi, n)],
