@@ -670,90 +670,108 @@ def cmd_export_rcb(a):
     print(f"{a.motion} -> {out}: {plan.summary(m.name)}")
 
 
+MODEL = "the model's options"
+JSON = ("--json", {"action": "store_true"})
+
+#: Every command of ``python -m imitlab``: its name, help, the function that runs it and its arguments, each
+#: ``(flags..., add_argument keywords)``; :data:`MODEL` stands for the model's options (:func:`_model_args`),
+#: :data:`JSON` for ``--json``.
+COMMANDS = (
+    ("experiment", "Table II / Fig. 7 for one order, with the physics check", cmd_experiment, (
+        ("--order", dict(default=MOTIONS)),
+        MODEL,
+        ("--no-physics", dict(action="store_true", help="skip the MuJoCo check")),
+        ("--stand", dict(action="store_true", help="with the check: perform each imitative motion in physics and "
+                         "relearn its modified joints, largest error first, until it stands")),
+        JSON,
+    )),
+    ("orders", "every learning order: cost, error, Pareto front", cmd_orders, (
+        ("--motions", dict(default="ABDG", help="letters, or 'all' (default ABDG, Table III)")),
+        MODEL,
+        ("--top", dict(type=int, default=10)),
+        JSON,
+    )),
+    ("sweep", "cost and error as functions of N, N_q or Th", cmd_sweep, (
+        ("--param", dict(required=True, help="states, levels or threshold")),
+        ("--values", dict(required=True, help="comma-separated values")),
+        MODEL,
+        ("--jobs", dict(type=int, default=2)),
+        JSON,
+    )),
+    ("imitate", "imitate one motion CSV, learning into or reusing --knowledge DIR", cmd_imitate, (
+        ("motion",),
+        ("--knowledge", dict(help="knowledge directory (created if missing)")),
+        ("--out", dict(help="write the imitative motion CSV here")),
+        ("--name", dict(help="the motion's label (default: file stem)")),
+        MODEL,
+        JSON,
+    )),
+    ("make-motions", "regenerate data/motions/radio_gymnastics (seeded)", cmd_make_motions, (
+        ("--out", dict(help="folder (default data/motions/radio_gymnastics)")),
+    )),
+    ("import-rcb", "convert a Kondo RCB-3 file to CSV", cmd_import_rcb, (
+        ("file",),
+        ("--out",),
+        ("--rate", dict(default="100", help="sample rate, Hz (100)")),
+        ("--button-hold", dict(default="10", help="seconds the RC button is held (10)")),
+    )),
+    ("import-mocap", "retarget human motion capture (AMC + ASF, or BVH) to a motion CSV", cmd_import_mocap, (
+        ("file", dict(help="FILE.amc or FILE.bvh")),
+        ("--asf", dict(help="the skeleton of an AMC file")),
+        ("--labels", dict(help="exercise labels at 10 fps (CMU mocap6dataset format)")),
+        ("--segment", dict(help="exercise to cut: JumpJack, Jog, Squat, KneeRaise, ArmCircle, Twist, ...")),
+        ("--out", dict(help="motion CSV (default ./<name>.csv)")),
+        ("--no-balance", dict(action="store_true", help="write the retargeted angles as they are (no balance step, no "
+                              "physics)")),
+        ("--skeleton-map", dict(help="JSON bone name -> role map (default: the built-in CMU, Mixamo and "
+                                "Hips/Chest/LeftShoulder/... maps, chosen automatically; docs/mocap.md)")),
+        ("--cutoff", dict(default="8", help="low-pass cut-off, Hz (8); below half the capture rate")),
+        ("--up", dict(help="the file's vertical axis, x, y or z (default: found from the person)")),
+        ("--forward", dict(help="where the person faces in the rest pose, +x, -y, ... (default: from the feet)")),
+        ("--accept-poor-following", dict(action="store_true", help="write the motion even where the robot does not "
+                                         "follow the person (docs/mocap.md)")),
+        JSON,
+    )),
+    ("import-video", "a video of one person exercising -> the robot imitates it (CPU, offline)", cmd_import_video, (
+        ("file", dict(help="FILE.mp4, .mov, .webm or .avi")),
+        ("--segment-seconds", dict(nargs=2, metavar=("A", "B"), help="read only seconds A to B of the video")),
+        ("--out", dict(help="the balanced motion CSV (default ./<name>.csv)")),
+        JSON,
+    )),
+    ("human", "reuse across people: learn subject 13's exercises, imitate subject 14's", cmd_human, (
+        ("--data", dict(help="CMU folder (default ../shared/mocap/cmu, else the excerpt in data/mocap/cmu)")),
+        ("--no-physics", dict(action="store_true", help="skip the MuJoCo check")),
+        JSON,
+    )),
+    ("variants", "faster, slower, larger, smaller A-G: still familiar, and how close?", cmd_variants, (
+        ("--tempo", dict(help="comma-separated tempo factors (>1 faster), e.g. 0.8,1.25")),
+        ("--amplitude", dict(help="comma-separated amplitude factors about each joint's mean, e.g. 0.9,1.1")),
+        ("--natural", dict(action="store_true", help="natural variation: late starts, cyclic shifts, uneven tempo, "
+                           "performances again, noise; random motions; each motion against knowledge that lacks it")),
+        MODEL,
+        JSON,
+    )),
+    ("export-rcb", "write a motion CSV as a keyframed RCB-3 file", cmd_export_rcb, (
+        ("motion",),
+        ("--out",),
+        ("--tolerance", dict(default="1", help="keyframe angle tolerance, deg (1)")),
+    )),
+)
+
+
 def build_parser():
+    """The command line, built from :data:`COMMANDS`."""
     p = _Parser(prog="python -m imitlab", description="imitlab: imitation by motion knowledge learning and reuse")
     sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
-    e = sub.add_parser("experiment", help="Table II / Fig. 7 for one order, with the physics check")
-    e.add_argument("--order", default=MOTIONS)
-    _model_args(e)
-    e.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")
-    e.add_argument("--stand", action="store_true",
-                   help="with the check: perform each imitative motion in physics and relearn its modified joints, "
-                        "largest error first, until it stands")
-    e.add_argument("--json", action="store_true")
-    e.set_defaults(fn=cmd_experiment)
-    o = sub.add_parser("orders", help="every learning order: cost, error, Pareto front")
-    o.add_argument("--motions", default="ABDG", help="letters, or 'all' (default ABDG, Table III)")
-    _model_args(o)
-    o.add_argument("--top", type=int, default=10)
-    o.add_argument("--json", action="store_true")
-    o.set_defaults(fn=cmd_orders)
-    s = sub.add_parser("sweep", help="cost and error as functions of N, N_q or Th")
-    s.add_argument("--param", required=True, help="states, levels or threshold")
-    s.add_argument("--values", required=True, help="comma-separated values")
-    _model_args(s)
-    s.add_argument("--jobs", type=int, default=2)
-    s.add_argument("--json", action="store_true")
-    s.set_defaults(fn=cmd_sweep)
-    i = sub.add_parser("imitate", help="imitate one motion CSV, learning into or reusing --knowledge DIR")
-    i.add_argument("motion")
-    i.add_argument("--knowledge", help="knowledge directory (created if missing)")
-    i.add_argument("--out", help="write the imitative motion CSV here")
-    i.add_argument("--name", help="the motion's label (default: file stem)")
-    _model_args(i)
-    i.add_argument("--json", action="store_true")
-    i.set_defaults(fn=cmd_imitate)
-    mm = sub.add_parser("make-motions", help="regenerate data/motions/radio_gymnastics (seeded)")
-    mm.add_argument("--out", help="folder (default data/motions/radio_gymnastics)")
-    mm.set_defaults(fn=cmd_make_motions)
-    r = sub.add_parser("import-rcb", help="convert a Kondo RCB-3 file to CSV")
-    r.add_argument("file")
-    r.add_argument("--out")
-    r.add_argument("--rate", default="100", help="sample rate, Hz (100)")
-    r.add_argument("--button-hold", default="10", help="seconds the RC button is held (10)")
-    r.set_defaults(fn=cmd_import_rcb)
-    mc = sub.add_parser("import-mocap", help="retarget human motion capture (AMC + ASF, or BVH) to a motion CSV")
-    mc.add_argument("file", help="FILE.amc or FILE.bvh")
-    mc.add_argument("--asf", help="the skeleton of an AMC file")
-    mc.add_argument("--labels", help="exercise labels at 10 fps (CMU mocap6dataset format)")
-    mc.add_argument("--segment", help="exercise to cut: JumpJack, Jog, Squat, KneeRaise, ArmCircle, Twist, ...")
-    mc.add_argument("--out", help="motion CSV (default ./<name>.csv)")
-    mc.add_argument("--no-balance", action="store_true",
-                    help="write the retargeted angles as they are (no balance step, no physics)")
-    mc.add_argument("--skeleton-map", help="JSON bone name -> role map (default: the built-in CMU, Mixamo and "
-                    "Hips/Chest/LeftShoulder/... maps, chosen automatically; docs/mocap.md)")
-    mc.add_argument("--cutoff", default="8", help="low-pass cut-off, Hz (8); below half the capture rate")
-    mc.add_argument("--up", help="the file's vertical axis, x, y or z (default: found from the person)")
-    mc.add_argument("--forward", help="where the person faces in the rest pose, +x, -y, ... (default: from the feet)")
-    mc.add_argument("--accept-poor-following", action="store_true",
-                    help="write the motion even where the robot does not follow the person (docs/mocap.md)")
-    mc.add_argument("--json", action="store_true")
-    mc.set_defaults(fn=cmd_import_mocap)
-    iv = sub.add_parser("import-video", help="a video of one person exercising -> the robot imitates it (CPU, offline)")
-    iv.add_argument("file", help="FILE.mp4, .mov, .webm or .avi")
-    iv.add_argument("--segment-seconds", nargs=2, metavar=("A", "B"), help="read only seconds A to B of the video")
-    iv.add_argument("--out", help="the balanced motion CSV (default ./<name>.csv)")
-    iv.add_argument("--json", action="store_true")
-    iv.set_defaults(fn=cmd_import_video)
-    hu = sub.add_parser("human", help="reuse across people: learn subject 13's exercises, imitate subject 14's")
-    hu.add_argument("--data", help="CMU folder (default ../shared/mocap/cmu, else the excerpt in data/mocap/cmu)")
-    hu.add_argument("--no-physics", action="store_true", help="skip the MuJoCo check")
-    hu.add_argument("--json", action="store_true")
-    hu.set_defaults(fn=cmd_human)
-    va = sub.add_parser("variants", help="faster, slower, larger, smaller A-G: still familiar, and how close?")
-    va.add_argument("--tempo", help="comma-separated tempo factors (>1 faster), e.g. 0.8,1.25")
-    va.add_argument("--amplitude", help="comma-separated amplitude factors about each joint's mean, e.g. 0.9,1.1")
-    va.add_argument("--natural", action="store_true",
-                    help="natural variation: late starts, cyclic shifts, uneven tempo, performances again, noise; "
-                         "random motions; each motion against knowledge that lacks it")
-    _model_args(va)
-    va.add_argument("--json", action="store_true")
-    va.set_defaults(fn=cmd_variants)
-    x = sub.add_parser("export-rcb", help="write a motion CSV as a keyframed RCB-3 file")
-    x.add_argument("motion")
-    x.add_argument("--out")
-    x.add_argument("--tolerance", default="1", help="keyframe angle tolerance, deg (1)")
-    x.set_defaults(fn=cmd_export_rcb)
+    for name, help_text, fn, arguments in COMMANDS:
+        c = sub.add_parser(name, help=help_text)
+        for arg in arguments:
+            if arg is MODEL:
+                _model_args(c)
+            else:
+                flags, kw = (arg[:-1], arg[-1]) if isinstance(arg[-1], dict) else (arg, {})
+                c.add_argument(*flags, **kw)
+        c.set_defaults(fn=fn)
     return p
 
 

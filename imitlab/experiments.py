@@ -703,6 +703,15 @@ def variant_motion(motion, tempo: float = 1.0, amplitude: float = 1.0, name: str
     return tempo_amplitude(motion, tempo, amplitude, name)
 
 
+def _learned_in_order(motions, order, config, params):
+    """The motions, an Imitator that learned them in ``order``, and a copy of its knowledge."""
+    motions = _motions(motions)
+    im = Imitator(config, **params)
+    for m in order:
+        im.imitate(motions[m], m)
+    return motions, im, im.knowledge.copy()
+
+
 def reuse_variants(motions=None, variants=DEFAULT_VARIANTS, order=MOTIONS, config=None, **params) -> dict:
     """Learn ``order`` (Table II), then imitate a tempo or amplitude variant of every motion on a copy
     of that knowledge: is each driving joint still familiar, from which motion, and how close?
@@ -723,11 +732,7 @@ def reuse_variants(motions=None, variants=DEFAULT_VARIANTS, order=MOTIONS, confi
         ``duration_s`` (motion → seconds); ``seconds``.
     """
     t0 = time.perf_counter()
-    motions = _motions(motions)
-    im = Imitator(config, **params)
-    for m in order:
-        im.imitate(motions[m], m)
-    base = im.knowledge.copy()
+    motions, im, base = _learned_in_order(motions, order, config, params)
     bound = PAPER["fig7_max_modified_deg"]
     rows = []
     for tempo, amp in variants:
@@ -860,11 +865,7 @@ def natural_variants(motions=None, order=MOTIONS, config=None, *, variants=NATUR
     ``leave_one_out`` (motion → the same, imitated after the others), ``totals`` and ``seconds``.
     """
     t0 = time.perf_counter()
-    motions = _motions(motions)
-    im = Imitator(config, **params)
-    for s in order:
-        im.imitate(motions[s], s)
-    base = im.knowledge.copy()
+    motions, im, base = _learned_in_order(motions, order, config, params)
     rows = []
     for label, kind, p in variants:
         shown = [(s, _natural_motion(kind, p, motions[s], s), motions[s]) for s in order]

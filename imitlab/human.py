@@ -89,41 +89,48 @@ def load_exercises(data=None, trials=TRIALS, exercises=RHYTHMIC, *, asf="02_temp
     if data is None and shared_dir() is None:  # a clone without ../shared: the excerpt imitlab ships
         return _load_excerpt(trials, exercises, cache=cache)
     d = mocap_dir(data)
-    for f in [asf] + [f"{t}.amc" for t in trials] + [f"{t}_labels10fps.txt" for t in trials]:
-        if not (d / f).is_file():
-            raise HumanDataError(f"missing {f}", source=d)
-    files = [d / asf] + [d / f"{t}{x}" for t in trials for x in (".amc", "_labels10fps.txt")]
-    return _kept(_files_key("trials", d, trials, exercises, files), cache,
+    names = [asf] + [f"{t}{x}" for t in trials for x in (".amc", "_labels10fps.txt")]
+    missing = [f for f in names if not (d / f).is_file()]
+    if missing:
+        raise HumanDataError(f"missing {missing[0]}", source=d)
+    return _kept("trials", d, [d / f for f in names], trials, exercises, cache,
                  lambda: _read_trials(d, asf, trials, exercises))
 
 
 def _read_trials(d, asf, trials, exercises):
     """:func:`load_exercises`' work: read, retarget and cut the trials of folder ``d``."""
     sk = read_asf(d / asf)
+
+    def clips():
+        for tr in trials:
+            clip = read_amc(d / f"{tr}.amc", sk)
+            segs = [(f"{seg['name']}_{tr}", seg["t0"], min(seg["t1"], clip.duration),
+                     {"segment": (seg["t0"], min(seg["t1"], clip.duration)), "trial": tr, "exercise": seg["name"]})
+                    for seg in label_segments(read_labels(d / f"{tr}_labels10fps.txt")) if seg["name"] in exercises]
+            yield tr, clip, segs
+    return _retarget_and_cut(clips())
+
+
+def _retarget_and_cut(clips):
+    """Each ``(key, clip, segments)`` retargeted (``retargeted[key]``) and each segment ``(name, t0, t1,
+    meta)`` of it cut to whole cycles: ``(motions, infos, skipped, retargeted)``."""
     motions, infos, skipped, rets = {}, {}, {}, {}
-    for tr in trials:
-        clip = read_amc(d / f"{tr}.amc", sk)
-        ret = retarget(clip)
-        rets[tr] = ret
-        for seg in label_segments(read_labels(d / f"{tr}_labels10fps.txt")):
-            if seg["name"] not in exercises:
-                continue
-            t1 = min(seg["t1"], clip.duration)
-            _cut(clip, ret, f"{seg['name']}_{tr}", seg["t0"], t1, {"segment": (seg["t0"], t1), "trial": tr,
-                                                                   "exercise": seg["name"]}, motions, infos, skipped)
+    for key, clip, segs in clips:
+        ret = rets[key] = retarget(clip)
+        for name, t0, t1, meta in segs:
+            _cut(clip, ret, name, t0, t1, meta, motions, infos, skipped)
     return motions, infos, skipped, rets
 
 
-def _kept(key, cache: bool, make):
-    """``make()``, kept under ``key`` in the running memo when ``cache`` (:mod:`imitlab.memo`)."""
-    return lookup(("human." + key[0], *key[1:]), make) if cache else make()
-
-
-def _files_key(kind, folder, trials, exercises, files) -> tuple:
-    """What a cached load depends on: where, which trials and exercises, and each file's size and
-    modification time (a file changed on disk is read again)."""
-    return (kind, str(Path(folder).resolve()), tuple(trials), tuple(exercises),
-            tuple((f.stat().st_size, f.stat().st_mtime_ns) for f in files))
+def _kept(kind, folder, files, trials, exercises, cache: bool, make):
+    """``make()``, kept in the running memo (:mod:`imitlab.memo`) when ``cache``, under what the load
+    depends on: where, which trials and exercises, and each file's size and modification time (a file
+    changed on disk is read again)."""
+    if not cache:
+        return make()
+    key = ("human." + kind, str(Path(folder).resolve()), tuple(trials), tuple(exercises),
+           tuple((f.stat().st_size, f.stat().st_mtime_ns) for f in files))
+    return lookup(key, make)
 
 
 def _cut(clip, ret, name, t0, t1, meta, motions, infos, skipped):
@@ -163,8 +170,7 @@ def _load_excerpt(trials, exercises, *, cache: bool = True):
     files = segment_files(d)
     if not files:
         raise HumanDataError("no motion-capture data: ../shared is absent and the excerpt is missing", source=d)
-    return _kept(_files_key("excerpt", d, trials, exercises, files), cache,
-                 lambda: _read_excerpt(d, files, trials, exercises))
+    return _kept("excerpt", d, files, trials, exercises, cache, lambda: _read_excerpt(d, files, trials, exercises))
 
 
 def _read_excerpt(d, files, trials, exercises):
@@ -172,19 +178,16 @@ def _read_excerpt(d, files, trials, exercises):
     from .io.cmu_excerpt import SKELETON, read_segment
 
     sk = read_asf(d / SKELETON)
-    motions, infos, skipped, rets = {}, {}, {}, {}
-    for f in files:
-        clip, meta = read_segment(f, sk)
-        if meta["trial"] not in trials or meta["exercise"] not in exercises:
-            continue
-        name = f"{meta['exercise']}_{meta['trial']}"
-        ret = retarget(clip)
-        rets[name] = ret
-        s0, s1 = meta["segment"]
-        _cut(clip, ret, name, s0 - meta["t0"], min(s1 - meta["t0"], clip.duration),
-             {"segment": meta["segment"], "trial": meta["trial"], "exercise": meta["exercise"], "clip_file": str(f)},
-             motions, infos, skipped)
-    return motions, infos, skipped, rets
+
+    def clips():
+        for f in files:
+            clip, meta = read_segment(f, sk)
+            if meta["trial"] in trials and meta["exercise"] in exercises:
+                name, (s0, s1) = f"{meta['exercise']}_{meta['trial']}", meta["segment"]
+                yield name, clip, [(name, s0 - meta["t0"], min(s1 - meta["t0"], clip.duration),
+                                    {"segment": meta["segment"], "trial": meta["trial"], "exercise": meta["exercise"],
+                                     "clip_file": str(f)})]
+    return _retarget_and_cut(clips())
 
 
 def load_excerpt(trials=TRIALS, exercises=RHYTHMIC, *, cache: bool = True):

@@ -67,12 +67,7 @@ class Memo:
                 self._hits += 1
                 return self._values[key]
         value = make()  # outside the lock: a value may be made from other kept values
-        with self._lock:
-            self._misses += 1
-            self._values[key] = value
-            self._values.move_to_end(key)
-            while len(self._values) > self.maxsize:
-                self._values.popitem(last=False)
+        self.put(key, value)
         return value
 
     def find(self, key: Hashable, default=None):

@@ -167,20 +167,14 @@ class Exercise:
     rtol: float = 1e-9
     accept: Callable | None = None
     returns: str = "the result"
-    _memo: dict = field(default_factory=dict, compare=False, repr=False)
 
     def inputs(self, seed: int = SEED) -> list:
-        """The check's inputs (memoised for the check's own seed)."""
-        if seed != SEED:
-            return list(self.cases(np.random.default_rng(seed)))
-        if "cases" not in self._memo:
-            self._memo["cases"] = list(self.cases(np.random.default_rng(SEED)))
-            self._memo["want"] = [self.reference(*_copy(a)) for a in self._memo["cases"]]
-        return self._memo["cases"]
+        """The check's inputs (the same for the same seed)."""
+        return list(self.cases(np.random.default_rng(seed)))
 
-    def wants(self) -> list:
-        self.inputs()
-        return self._memo["want"]
+    def wants(self, inputs=None) -> list:
+        """The reference's answer on each input (default :meth:`inputs`)."""
+        return [self.reference(*_copy(a)) for a in (self.inputs() if inputs is None else inputs)]
 
     def right(self, args, got, want) -> bool:
         if self.accept is not None:
@@ -204,9 +198,9 @@ def run(fn, args, ex: Exercise):
     return ex.kind.read(got, ex.what)
 
 
-def _outputs(fn, ex: Exercise):
+def _outputs(fn, ex: Exercise, inputs):
     out = []
-    for args in ex.inputs():
+    for args in inputs:
         v, bad = run(fn, args, ex)
         if bad is not None:
             return None
@@ -214,19 +208,19 @@ def _outputs(fn, ex: Exercise):
     return out
 
 
-def _diagnose(got: list, ex: Exercise) -> str | None:
+def _diagnose(got: list, ex: Exercise, inputs) -> str | None:
     """The message of the known mistake whose outputs are the learner's on every input."""
     for m in ex.mistakes:
-        theirs = _outputs(m.fn, ex)
+        theirs = _outputs(m.fn, ex, inputs)
         if theirs is not None and all(same(g, t, ex.atol, ex.rtol) for g, t in zip(got, theirs, strict=True)):
             return m.message
     return None
 
 
-def _raw(fn, ex: Exercise):
+def _raw(fn, inputs):
     """``fn``'s outputs on every input as plain values (no type read), or None if it raises."""
     out = []
-    for args in ex.inputs():
+    for args in inputs:
         try:
             with np.errstate(all="ignore"):
                 out.append(fn(*_copy(args)))
@@ -242,13 +236,13 @@ def _loosely_same(a, b) -> bool:
         return False
 
 
-def _diagnose_type(fn, ex: Exercise) -> str | None:
+def _diagnose_type(fn, ex: Exercise, inputs) -> str | None:
     """A known mistake in the wrong type (element angles where indices are asked, say)."""
-    got = _raw(fn, ex)
+    got = _raw(fn, inputs)
     if got is None:
         return None
     for m in ex.mistakes:
-        theirs = _raw(m.fn, ex)
+        theirs = _raw(m.fn, inputs)
         if theirs is not None and all(_loosely_same(g, t) for g, t in zip(got, theirs, strict=True)):
             return m.message
     return None
@@ -279,16 +273,17 @@ def check(fn, ex: Exercise) -> Feedback:
     if not callable(fn):
         return no(f"pass your function itself (its name, without brackets), got {_type(fn)}")
     got, first_wrong = [], None
-    for args, want in zip(ex.inputs(), ex.wants(), strict=True):
+    inputs = ex.inputs()  # made once per check (an exercise object keeps no state)
+    for args, want in zip(inputs, ex.wants(inputs), strict=True):
         v, bad = run(fn, args, ex)
         if bad is not None:
-            return no(_diagnose_type(fn, ex) or bad)
+            return no(_diagnose_type(fn, ex, inputs) or bad)
         got.append(v)
         if first_wrong is None and not ex.right(args, v, want):
             first_wrong = (args, v)
     if first_wrong is None:
         return ok(ex.passed)
-    known = _diagnose(got, ex)
+    known = _diagnose(got, ex, inputs)
     if known is not None:
         return no(known)
     args, v = first_wrong

@@ -39,7 +39,6 @@ DECISION = Exercise(
     show=lambda a: f"log P = {num(a[0])} and Th = {num(a[1])}",
     hint="Read the rule after eq. 8 again: which side of Th is familiar, and which word does each side get?",
     passed="below Th the joint is unfamiliar and learned; at or above it, a learned motion is modified.",
-    accept=lambda args, got, want: got == want,
     mistakes=(Mistake(lambda lp, th: "learn" if lp <= th else "modify",
                       "at log P = Th exactly: is the joint familiar (log P ≥ Th) or not?"),
               Mistake(lambda lp, th: "modify" if lp < th else "learn",
