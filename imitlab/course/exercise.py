@@ -15,7 +15,7 @@ and the tests and the teacher's edition read the same spec.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
