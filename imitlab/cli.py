@@ -120,7 +120,7 @@ def _print_table2(t):
     print(f"{'learning cost':<{w}}" + "".join(f"{t['learning_cost'][m]:>8}" for m in order)
           + f"   total {t['total_cost']}")
     print("\nFig. 7: motion error of the driving joints (deg)")
-    for f in t["fig7"]:
+    for f in t["table2"]["fig7"]:
         kind = "modified" if f["modified"] else "learned "
         print(f"  {f['motion']}{f['joint_number']:<3} {f['joint']:<18} {f['decision']:<6} {kind} "
               f"{f['error_deg']:6.2f}   (learned: {f['learned_error_deg']:.2f})")
@@ -140,32 +140,15 @@ def cmd_experiment(a):
 
     order = _order(a.order)
     params = _params(a)
-    t0 = time.perf_counter()
-    stand = bool(a.stand)
-    if stand and not params.get("verify"):
+    if a.stand and not params.get("verify"):
         raise CLIError("--stand relearns modified joints until the motion stands: it needs the check (--verify)")
-    t = experiments.table2(order=order, stand=stand, **params)
-    out = {k: t[k] for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg",
-                             "driving", "paper_table", "paper_agreement")}
-    if params.get("verify"):
-        plain = experiments.table2(order=order, **{**params, "verify": False})
-        if stand:
-            out["verification"] = t["verification"]
-        out["unverified_cost"] = plain["total_cost"]
-        out["extra_cost"] = t["total_cost"] - plain["total_cost"]
-        out["max_modified_error_deg"] = max((r.errors_deg[j] for r in t["results"] for j in r.joints
-                                             if not r.joints[j].learned), default=0.0)
-    if a.no_physics:
-        out["upright"] = {m: None for m in order}
-    else:
-        phys = experiments.physics_column(t["results"])
-        out["upright"] = {m: v["upright"] for m, v in phys.items()}
-        out["tracking_error_deg"] = {m: round(v["tracking_error_deg"], 6) for m, v in phys.items()}
-    out["seconds"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    report = experiments.experiment(order, stand=bool(a.stand), physics=not a.no_physics, **params)
+    out = report.replace(seconds=time.perf_counter() - t0)  # the whole command, as before
     if a.json:
-        print(json.dumps(out, sort_keys=True))
+        print(json.dumps(out.to_json(), sort_keys=True))
     else:
-        _print_table2({**t, **out})
+        _print_table2(out)
         print(f"\n{out['paper_agreement']} of {17 * len(order)} cells equal the paper's Table II")
         if "extra_cost" in out:
             print(f"verified reuse (tolerance {params['tolerance_deg']:g} deg): cost {out['total_cost']}, "
@@ -185,10 +168,8 @@ def cmd_orders(a):
     if a.top < 1:
         raise CLIError(f"--top must be at least 1, got {a.top}")
     res = experiments.all_orders(names=motions, **_params(a))
-    out = {k: res[k] for k in ("motions", "orders", "pareto", "seconds")}
-    out["best_cost"], out["rules"], out["seconds_pieces"] = res["best_cost"], res["rules"], res["seconds_pieces"]
-    if a.json:
-        print(json.dumps(out, sort_keys=True))
+    if a.json:  # (the JSON leaves out the ranking ``top``, which the table below prints)
+        print(json.dumps({k: v for k, v in res.to_json().items() if k != "top"}, sort_keys=True))
         return
     print(f"{len(res['orders'])} orders of {motions}: cost and summed error")
     for o in sorted(res["orders"], key=lambda o: (o["cost"], o["error"]))[: a.top]:
@@ -534,9 +515,8 @@ def cmd_human(a):
         res = human.cross_person(data=a.data, physics=not a.no_physics)
     except ImitlabError as exc:  # a missing folder or segment (DataError), a malformed file (FormatError)
         raise CLIError(str(exc)) from None
-    res.pop("results")
     if a.json:
-        print(json.dumps(res, sort_keys=True))
+        print(json.dumps(res.to_json(), sort_keys=True))
         return
     order = res["order"]
 

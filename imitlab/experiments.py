@@ -42,12 +42,20 @@ from .imitator import (
 )
 from .joints import JOINT_NAMES
 from .memo import Memo, lookup, using
-from .paper import MOTIONS, PAPER, table2_grid
+from .paper import MOTIONS, PAPER, paper_agreement, table2_grid
 from .recognising import align_rate_angles, decode_best, other_reading, phase_maps
+from .reports import (
+    ExperimentReport,
+    OrderEvaluation,
+    OrdersReport,
+    RecomputeReport,
+    Table2Report,
+    Table3Report,
+)
 from .symbols import decode_many
 from .ties import DEG_TIE, LOG_P_TIE, rank_stable, tied_with
 
-__all__ = ["table2", "table3", "precompute", "Pieces", "recompute", "at_threshold", "evaluate_orders",
+__all__ = ["experiment", "table2", "table3", "precompute", "Pieces", "recompute", "at_threshold", "evaluate_orders",
            "decisions_at", "fig6", "all_orders", "pareto_front",
            "order_rules", "variants", "sweep", "physics_column", "run_order", "PAPER", "variant_motion",
            "reuse_variants", "DEFAULT_VARIANTS", "DRIVING_MIN_DEG"]
@@ -100,16 +108,8 @@ def imitate_verified(im: Imitator, motion, name: str):
         forced.append(modified[0])
 
 
-def table2(motions=None, order=MOTIONS, config=None, *, stand: bool = False, **params) -> dict:
-    """Table II and Fig. 7 for one learning order.
-
-    Returns a dict with ``order``, ``params`` (the configuration), ``joints``, ``table`` (motion → 17
-    notations), ``decisions`` (motion → 17 :class:`~imitlab.imitator.Decision`, not JSON),
-    ``learning_cost`` (motion → int), ``total_cost``, ``errors_deg`` (motion → joint → float),
-    ``learned_errors_deg`` (same, had every joint been learned), ``driving`` (motion → joints),
-    ``fig7`` (list of {motion, joint, modified, error_deg, learned_error_deg}) and ``results``
-    (the ImitationResults, not JSON).
-    """
+def table2(motions=None, order=MOTIONS, config=None, *, stand: bool = False, **params) -> Table2Report:
+    """Table II and Fig. 7 for one learning order: a :class:`~imitlab.reports.Table2Report`."""
     motions = _motions(motions)
     t0 = time.perf_counter()
     cfg = ImitatorConfig.make(config, **params)
@@ -132,13 +132,42 @@ def table2(motions=None, order=MOTIONS, config=None, *, stand: bool = False, **p
     out["fig7"] = fig7
     out["summed_error"] = float(sum(sum(e.values()) for e in out["errors_deg"].values()))
     out["paper_table"] = table2_grid(order)
-    out["paper_agreement"] = sum(a == b for m in order for a, b in zip(out["table"][m], out["paper_table"][m],
-                                                                         strict=True))
+    out["paper_agreement"] = paper_agreement(out["table"], order)
     if stand and cfg.verify:
         out["verification"] = {r.name: r.verification for r in results}
     out["seconds"] = time.perf_counter() - t0
     out["results"] = results
-    return out
+    return Table2Report(out)
+
+
+def experiment(order=MOTIONS, motions=None, config=None, *, stand: bool = False, physics: bool = True,
+               **params) -> ExperimentReport:
+    """The paper's experiment (§IV-A) in one run, as ``python -m imitlab experiment`` prints it: Table II
+    and Fig. 7 (:func:`table2`); with the check (``verify``) what it costs against the same run without
+    it and the largest modified error; the physics column (:func:`physics_column`) unless ``physics`` is
+    False.  ``stand`` adds the physics step of verified reuse (it needs the check)."""
+    t0 = time.perf_counter()
+    cfg = ImitatorConfig.make(config, **params)
+    if stand and not cfg.verify:
+        raise ConfigError("stand relearns modified joints until the motion stands: it needs the check (verify)")
+    t = table2(motions, order, cfg, stand=stand)
+    out = {k: t[k] for k in ("order", "params", "joints", "table", "learning_cost", "total_cost", "errors_deg",
+                             "driving", "paper_table", "paper_agreement")}
+    if cfg.verify:
+        plain = table2(motions, order, cfg.replace(verify=False))
+        if stand:
+            out["verification"] = t["verification"]
+        out["unverified_cost"] = plain["total_cost"]
+        out["extra_cost"] = t["total_cost"] - plain["total_cost"]
+        out["max_modified_error_deg"] = max((r.errors_deg[j] for r in t["results"] for j in r.joints
+                                             if not r.joints[j].learned), default=0.0)
+    if physics:
+        phys = physics_column(t["results"])
+        out["upright"] = {m: v["upright"] for m, v in phys.items()}
+        out["tracking_error_deg"] = {m: round(v["tracking_error_deg"], 6) for m, v in phys.items()}
+    else:
+        out["upright"] = {m: None for m in order}
+    return ExperimentReport(out, seconds=time.perf_counter() - t0, table2=t)
 
 
 # -- every order -------------------------------------------------------------------------------
@@ -277,14 +306,10 @@ def _in_frame_order(path, lag):
     return np.roll(path, -int(lag)) if lag else path
 
 
-def decisions_at(pieces: Pieces, order: str, threshold: float | None = None) -> dict:
-    """Decisions, learning cost and errors of one order at any threshold, from the pieces.
-
-    Returns ``{"decisions": motion → 17 Decision, "table": motion → 17 notations, "learning_cost":
-    motion → int, "total_cost": int, "errors_deg": motion → 17 floats (NaN where a modification was not
-    precomputed), "scores": motion → 17 floats (the best score over the motions each joint knew
-    before, the value compared with Th; NaN where it knew none)}``.
-    """
+def decisions_at(pieces: Pieces, order: str, threshold: float | None = None) -> OrderEvaluation:
+    """Decisions, learning cost and errors of one order at any threshold, from the pieces: an
+    :class:`~imitlab.reports.OrderEvaluation` (``scores``: the best score over the motions each joint
+    knew before, the value compared with Th)."""
     cfg = pieces.config if threshold is None else pieces.config.replace(threshold=threshold)
     idx = [pieces.names.index(c) for c in order]
     J = pieces.scores.shape[0]
@@ -306,8 +331,8 @@ def decisions_at(pieces: Pieces, order: str, threshold: float | None = None) -> 
                 row.append(Decision(False, pieces.names[src], name))
                 e.append(float(pieces.modified_err[j, src, a]))
         decisions[name], cost[name], errs[name], best_scores[name] = row, c, e, sc
-    return {"decisions": decisions, "table": {m: [d.notation for d in r] for m, r in decisions.items()},
-            "learning_cost": cost, "total_cost": sum(cost.values()), "errors_deg": errs, "scores": best_scores}
+    return OrderEvaluation(decisions=decisions, table={m: [d.notation for d in r] for m, r in decisions.items()},
+                           learning_cost=cost, total_cost=sum(cost.values()), errors_deg=errs, scores=best_scores)
 
 
 def fig6(src: str = "B", dst: str = "G", joint: str = "l_shoulder_roll", motions=None, **params) -> dict:
@@ -476,13 +501,13 @@ def _permutations(universe: tuple, names: tuple) -> tuple:
     return lookup(("experiments.orders", universe, names), make)
 
 
-def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: int = 10, **params) -> dict:
+def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: int = 10, **params) -> OrdersReport:
     """Every order of ``names``: cost and summed error, the Pareto front and the best orders.
 
-    Returns ``motions``, ``orders`` (list of {order, cost, error}), ``pareto`` (orders on the
-    front), ``best_cost`` (the orders of least cost), ``rules`` (precedences shared by the
-    least-cost orders) and ``seconds`` (search time; the pieces are timed separately as
-    ``seconds_pieces``).
+    Returns an :class:`~imitlab.reports.OrdersReport`: ``motions``, ``orders`` (list of {order, cost,
+    error}), ``pareto`` (orders on the front), ``best_cost`` (the orders of least cost), ``top``,
+    ``rules`` (precedences shared by the least-cost orders) and ``seconds`` (search time; the pieces are
+    timed separately as ``seconds_pieces``).
     """
     t0 = time.perf_counter()
     pieces = pieces or precompute(motions, names, **params)
@@ -494,20 +519,20 @@ def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: i
     best = [labels[i] for i in np.flatnonzero(cost == least)]
     front = pareto_front(cost, error)
     rank = rank_stable(cost, error, DEG_TIE)[:top]
-    return {
-        "motions": "".join(names),
-        "orders": [{"order": lab, "cost": c, "error": round(e, 6)}
-                   for lab, c, e in zip(labels, cost.tolist(), error.tolist(), strict=True)],
-        "pareto": [{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in front],
-        "best_cost": best,
-        "top": [{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in rank],
-        "rules": order_rules(best, "".join(names)),
-        "seconds": t2 - t1,
-        "seconds_pieces": t1 - t0,
-    }
+    return OrdersReport(
+        motions="".join(names),
+        orders=[{"order": lab, "cost": c, "error": round(e, 6)}
+                for lab, c, e in zip(labels, cost.tolist(), error.tolist(), strict=True)],
+        pareto=[{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in front],
+        best_cost=best,
+        top=[{"order": labels[i], "cost": int(cost[i]), "error": round(float(error[i]), 6)} for i in rank],
+        rules=order_rules(best, "".join(names)),
+        seconds=t2 - t1,
+        seconds_pieces=t1 - t0,
+    )
 
 
-def table3(motions=None, pieces: Pieces | None = None, **params) -> dict:
+def table3(motions=None, pieces: Pieces | None = None, **params) -> Table3Report:
     """Table III: the 24 orders of A, B, D and G, beside the paper's.
 
     Adds to :func:`all_orders` ``rows`` (the paper's patterns 1–24 in its order, each with ``paper_cost``),
@@ -518,12 +543,11 @@ def table3(motions=None, pieces: Pieces | None = None, **params) -> dict:
 
     res = all_orders(motions, "ABDG", pieces=pieces, top=24, **params)
     by = {o["order"]: o for o in res["orders"]}
-    res["rows"] = [{"pattern": k, **by[o], "paper_cost": c} for k, (o, c, _) in sorted(TABLE3.items())]
-    ours = np.array([r["cost"] for r in res["rows"]], dtype=float)
-    theirs = np.array([r["paper_cost"] for r in res["rows"]], dtype=float)
-    res["rank_correlation"] = _spearman(ours, theirs)
-    res["paper_rules"] = {rule: rule in res["rules"] for rule in TABLE3_RULES}
-    return res
+    rows = [{"pattern": k, **by[o], "paper_cost": c} for k, (o, c, _) in sorted(TABLE3.items())]
+    ours = np.array([r["cost"] for r in rows], dtype=float)
+    theirs = np.array([r["paper_cost"] for r in rows], dtype=float)
+    return Table3Report(res, rows=rows, rank_correlation=_spearman(ours, theirs),
+                        paper_rules={rule: rule in res["rules"] for rule in TABLE3_RULES})
 
 
 def _spearman(x, y) -> float | None:
@@ -550,7 +574,7 @@ def at_threshold(pieces: Pieces, threshold: float) -> Pieces:
 
 
 def recompute(motions=None, config=None, *, threshold: float | None = None, min_threshold: float | None = None,
-              cache: Memo | None = None, **params) -> dict:
+              cache: Memo | None = None, **params) -> RecomputeReport:
     """Everything the live N, N_q and Th sliders show, for one configuration.
 
     The pieces (:func:`precompute`) are the only costly part; they are kept in ``cache`` (a
@@ -560,8 +584,8 @@ def recompute(motions=None, config=None, *, threshold: float | None = None, min_
     :func:`decisions_at`), Table III (:func:`table3`) and all 5040 orders with their Pareto front
     (:func:`all_orders`), at ``threshold`` (default the configuration's).
 
-    Returns ``{"pieces", "table2", "table3", "orders", "cached" (bool), "seconds": {"pieces",
-    "table2", "table3", "orders", "total"}}``.
+    Returns a :class:`~imitlab.reports.RecomputeReport`: ``pieces``, ``table2``, ``table3``, ``orders``,
+    ``cached`` (bool), ``seconds`` ({"pieces", "table2", "table3", "orders", "total"}).
     """
     motions = _motions(motions)
     cfg = ImitatorConfig.make(config, **params)
@@ -578,17 +602,15 @@ def recompute(motions=None, config=None, *, threshold: float | None = None, min_
     if threshold is not None:
         pieces = at_threshold(pieces, threshold)
     t2 = decisions_at(pieces, MOTIONS)
-    t2["paper_table"] = table2_grid(MOTIONS)
-    t2["paper_agreement"] = sum(a == b for m in MOTIONS for a, b in zip(t2["table"][m], t2["paper_table"][m],
-                                                                       strict=True))
+    t2 = t2.replace(paper_table=table2_grid(MOTIONS), paper_agreement=paper_agreement(t2["table"], MOTIONS))
     t_t2 = time.perf_counter()
     t3 = table3(motions, pieces=pieces)
     t_t3 = time.perf_counter()
     orders = all_orders(motions, MOTIONS, pieces=pieces)
     t_end = time.perf_counter()
-    return {"pieces": pieces, "table2": t2, "table3": t3, "orders": orders, "cached": cached,
-            "seconds": {"pieces": t1 - t0, "table2": t_t2 - t1, "table3": t_t3 - t_t2, "orders": t_end - t_t3,
-                        "total": t_end - t0}}
+    return RecomputeReport(pieces=pieces, table2=t2, table3=t3, orders=orders, cached=cached,
+                           seconds={"pieces": t1 - t0, "table2": t_t2 - t1, "table3": t_t3 - t_t2,
+                                    "orders": t_end - t_t3, "total": t_end - t0})
 
 
 # -- options and sweeps ------------------------------------------------------------------------

@@ -31,6 +31,7 @@ from .joints import JOINT_NAMES
 from .memo import lookup
 from .motion import Motion
 from .paths import shared_dir
+from .reports import CrossPersonReport
 from .retarget import RetargetError, retarget
 
 __all__ = ["RHYTHMIC", "TRIALS", "TEACHER", "STUDENT", "mocap_dir", "load_exercises", "load_excerpt",
@@ -209,7 +210,7 @@ def _exercise(name: str) -> str:
 
 
 def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, physics: bool = True,
-                 balance: bool = True, infos=None, **params) -> dict:
+                 balance: bool = True, infos=None, **params) -> CrossPersonReport:
     """Learn one person's exercises, then imitate another's: Table II across people.
 
     Parameters
@@ -261,7 +262,7 @@ def cross_person(motions=None, *, data=None, teacher=TEACHER, student=STUDENT, p
         out.update(_physics(motions, shown, results, order, person, bal_in))
     out["seconds"] = time.perf_counter() - t0
     out["results"] = results
-    return out
+    return CrossPersonReport(out)
 
 
 def _exercises(motions, infos, data, order, balance):

@@ -9,7 +9,8 @@ from __future__ import annotations
 import itertools
 
 __all__ = ["PAPER", "PAPER_DEFAULTS", "MOTIONS", "N_STATES", "N_LEVELS", "THRESHOLD", "TABLE2", "TABLE2_COST",
-           "TABLE3", "FIG7_MAX_MODIFIED_DEG", "FIG7_MAX_LEARNED_DEG", "TABLE3_BEST_PATTERNS", "table2_grid"]
+           "TABLE3", "FIG7_MAX_MODIFIED_DEG", "FIG7_MAX_LEARNED_DEG", "TABLE3_BEST_PATTERNS", "table2_grid",
+           "paper_agreement"]
 
 #: The seven instructed motions of Table I, in the order they were taught (§IV-A).
 MOTIONS = "ABCDEFG"
@@ -76,3 +77,8 @@ PAPER = {
 def table2_grid(order: str = MOTIONS) -> dict:
     """The paper's Table II for the motions in ``order`` (motion → 17 decisions)."""
     return {m: list(TABLE2[m]) for m in order}
+
+
+def paper_agreement(table: dict, order: str = MOTIONS) -> int:
+    """How many cells of ``table`` (motion → 17 notations) equal the paper's Table II, over ``order``."""
+    return sum(a == b for m in order for a, b in zip(table[m], TABLE2[m], strict=True))

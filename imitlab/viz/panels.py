@@ -381,7 +381,8 @@ class LiveParametersPanel(_Panel):
             raise ConfigError(f"N = {n_states} states is more than the {shortest} frames of the shortest motion "
                              f"at {cfg.obs_rate_hz:g} Hz")
         with using(self.cache):
-            r = recompute(self.motions, cfg, threshold=threshold, min_threshold=self.TH_RANGE[0], cache=self.cache)
+            r = dict(recompute(self.motions, cfg, threshold=threshold, min_threshold=self.TH_RANGE[0],
+                               cache=self.cache))  # the report, with what the panel shows of it
         t2, t3, orders, sec = r["table2"], r["table3"], r["orders"], r["seconds"]
         r["html"] = grid_html(t2["decisions"], errors=t2["errors_deg"])
         rows = "".join(f"<tr><td>{row['pattern']}</td><td>{row['order']}</td><td>{row['cost']}</td>"
