@@ -128,8 +128,8 @@ def other_side(side: str) -> str:
     """``"r"`` for ``"l"`` and ``"l"`` for ``"r"``."""
     return "r" if side == "l" else "l"
 
-def _model_joints() -> dict:
-    """The model file's joint limits and axes and the servos' speed cap (read when the module loads)."""
+def _read_model() -> dict:
+    """The model file's joint limits and axes and the servos' speed cap."""
     path = model_dir() / "khr2hv.xml"
     joints = parse_joints(path)
     check_joint_names([j["name"] for j in joints], path)
@@ -139,13 +139,24 @@ def _model_joints() -> dict:
             "SERVO_MAX_SPEED_DEG_S": math.degrees(parse_numeric("servo_max_velocity", path))}
 
 
-_FROM_MODEL = _model_joints()
-#: {name: (lo, hi)} in degrees, from the model's ``range``.
-JOINT_LIMITS_DEG: dict = _FROM_MODEL["JOINT_LIMITS_DEG"]
-#: {name: axis} in the parent frame, from the model.
-JOINT_AXES: dict = _FROM_MODEL["JOINT_AXES"]
-#: The model's ``servo_max_velocity`` in deg/s.
-SERVO_MAX_SPEED_DEG_S: float = _FROM_MODEL["SERVO_MAX_SPEED_DEG_S"]
+_FROM_MODEL = ("JOINT_LIMITS_DEG", "JOINT_AXES", "SERVO_MAX_SPEED_DEG_S")
+
+
+def _from_model(name: str):
+    """A constant of the model file, read on first use (``import imitlab`` opens no file) and from then
+    on a module constant like any other."""
+    if name not in globals():
+        globals().update(_read_model())
+    return globals()[name]
+
+
+def __getattr__(name):
+    # JOINT_LIMITS_DEG: {name: (lo, hi)} in degrees from the model's ``range``;
+    # JOINT_AXES: {name: axis} in the parent frame; SERVO_MAX_SPEED_DEG_S: the model's
+    # ``servo_max_velocity`` in deg/s.
+    if name in _FROM_MODEL:
+        return _from_model(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def limit_arrays(names=JOINT_NAMES) -> tuple[np.ndarray, np.ndarray]:
@@ -154,14 +165,14 @@ def limit_arrays(names=JOINT_NAMES) -> tuple[np.ndarray, np.ndarray]:
     The one place that turns :data:`JOINT_LIMITS_DEG` into the (J,) arrays every clip and range
     check uses.  An unknown name is a ``KeyError`` naming it.
     """
-    limits = JOINT_LIMITS_DEG
+    limits = _from_model("JOINT_LIMITS_DEG")
     lo, hi = zip(*(limits[n] for n in names), strict=True) if len(names) else ((), ())
     return np.array(lo, dtype=float), np.array(hi, dtype=float)
 
 
 def servo_max_speed_deg_s() -> float:
     """The servos' speed cap in deg/s, read from the model (``<numeric name="servo_max_velocity">``)."""
-    return SERVO_MAX_SPEED_DEG_S
+    return _from_model("SERVO_MAX_SPEED_DEG_S")
 
 
 def mirror_partner(name: str) -> str:
@@ -181,7 +192,7 @@ def mirror_sign(name: str) -> float:
     the pitch and arm joints have mirrored axes, and the hip and ankle rolls share the -x axis, so
     a roll toward the body's midline is + on the left and - on the right.
     """
-    axes = _model_joints()["JOINT_AXES"]
+    axes = _from_model("JOINT_AXES")
     a = axes[name]
     b = axes[mirror_partner(name)]
     # Reflection through the x-z plane: a rotation about axis a by q becomes a rotation about

@@ -10,7 +10,8 @@ import pytest
 from imitlab.paths import REPO_ROOT
 
 PKG = REPO_ROOT / "imitlab"
-CORE = ["errors", "config", "paper", "ties", "elements", "baum_welch", "symbols", "dmp", "knowledge", "alignment",
+CORE = ["errors", "config", "paper", "ties", "memo", "reports", "elements", "baum_welch", "symbols", "dmp", "knowledge",
+        "alignment",
         "modifying", "recognising", "imitator", "retarget", "rotations", "cycles", "bodyframe", "contacts"]
 THIRD_PARTY_CORE = {"numpy", "scipy", "hmmlearn"}
 VIZ_ONLY = {"meshcat", "ipywidgets", "matplotlib", "IPython"}

@@ -504,7 +504,7 @@ class ExperimentPanel(_Panel):
             raise ConfigError(f"N = {n_states} states is more than the {shortest} frames of the shortest motion "
                              f"at {cfg.obs_rate_hz:g} Hz")
         t0 = time.perf_counter()
-        t = table2(self.motions, self.order, cfg)
+        t = dict(table2(self.motions, self.order, cfg))  # the report, with the grid the panel shows
         errs = {m: [t["errors_deg"][m][j] for j in JOINT_NAMES] for m in t["table"]}
         t["html"] = grid_html(t["decisions"], errors=errs)
         show_ok(self.status, f"N = {n_states}, N_q = {n_levels}, Th = {threshold:g}: total cost {t['total_cost']} "
