@@ -72,30 +72,39 @@ def main(argv=None) -> int:
     ap.add_argument("head", nargs="?", default="HEAD")
     ap.add_argument("--suites", nargs="+", default=["imitation", "experiments"])
     ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--no-head-defaults", action="store_true",
+                    help="time HEAD only at BASE's configuration (the like-for-like comparison)")
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="imitlab-compare-") as d:
         base, head = export(a.base, Path(d)), export(a.head, Path(d))
         cfg = start_config(base, head)
         print(f"BASE {a.base}, HEAD {a.head}; HEAD at BASE's configuration changes {json.dumps(cfg)}")
-        runs = {"base": (base, {}), "head": (head, {}), "head_at_base_config": (head, {"IMITLAB_BENCH_CONFIG":
-                                                                                        json.dumps(cfg)})}
+        runs = {"base": (base, {}), "head_at_base_config": (head, {"IMITLAB_BENCH_CONFIG": json.dumps(cfg)})}
+        if not a.no_head_defaults:
+            runs["head"] = (head, {})
         got: dict = {k: [] for k in runs}
         for r in range(a.rounds):
-            for name, (tree, env) in runs.items():
+            names = list(runs) if r % 2 == 0 else list(runs)[::-1]  # who goes first alternates
+            for name in names:
+                tree, env = runs[name]
                 print(f"round {r + 1}: {name} ...", flush=True)
                 got[name].append(figures(run_python(tree, ["-m", "benchmarks", *a.suites], env)))
-    med = {name: {} for name in runs}
-    for name, rounds in got.items():
-        for label in rounds[0]:
-            vals = [x[label][0] for x in rounds if label in x]
-            med[name][label] = (statistics.median(vals), rounds[0][label][1])
     print(f"\n{'figure':<62} {'BASE':>9} {'HEAD':>9} {'HEAD@BASE cfg':>14} {'ratio':>6}")
-    for label, (b, unit) in med["base"].items():
-        h = med["head"].get(label, (float("nan"), unit))[0]
-        hb = med["head_at_base_config"].get(label, (float("nan"), unit))[0]
-        ratio = hb / b if b else float("nan")
-        flag = "" if unit == "×" or ratio <= 1.10 else "  over 10%"
-        print(f"{label[:62]:<62} {b:>8.1f}{unit[0]:1} {h:>8.1f}{unit[0]:1} {hb:>13.1f}{unit[0]:1} {ratio:>6.2f}{flag}")
+    print("(medians over the rounds; the ratio is the median over the rounds of HEAD@BASE cfg ÷ BASE in the same "
+          "round)")
+    for label, (_, unit) in got["base"][0].items():
+        def med(name):
+            vals = [x[label][0] for x in got.get(name, []) if label in x]
+            return statistics.median(vals) if vals else float("nan")
+        paired = [h[label][0] / b[label][0] for b, h in zip(got["base"], got["head_at_base_config"], strict=True)
+                  if label in b and label in h and b[label][0]]
+        ratio = statistics.median(paired) if paired else float("nan")
+        flag = "" if unit == "×" or not paired or ratio <= 1.10 else "  over 10%"
+        cells = "".join(f" {v:>8.1f}{unit[0]}" if v == v else f" {'—':>9}"
+                        for v in (med("base"), med("head")))
+        hb = med("head_at_base_config")
+        cells += f" {hb:>13.1f}{unit[0]}" if hb == hb else f" {'—':>14}"
+        print(f"{label[:62]:<62}{cells} {ratio:>6.2f}{flag}" if paired else f"{label[:62]:<62}{cells}")
     return 0
 
 
