@@ -92,17 +92,18 @@ def main(argv=None) -> int:
     print(f"\n{'figure':<62} {'BASE':>9} {'HEAD':>9} {'HEAD@BASE cfg':>14} {'ratio':>6}")
     print("(medians over the rounds; the ratio is the median over the rounds of HEAD@BASE cfg ÷ BASE in the same "
           "round)")
+    def med(name, label):
+        vals = [x[label][0] for x in got.get(name, []) if label in x]
+        return statistics.median(vals) if vals else float("nan")
+
     for label, (_, unit) in got["base"][0].items():
-        def med(name):
-            vals = [x[label][0] for x in got.get(name, []) if label in x]
-            return statistics.median(vals) if vals else float("nan")
         paired = [h[label][0] / b[label][0] for b, h in zip(got["base"], got["head_at_base_config"], strict=True)
                   if label in b and label in h and b[label][0]]
         ratio = statistics.median(paired) if paired else float("nan")
         flag = "" if unit == "×" or not paired or ratio <= 1.10 else "  over 10%"
         cells = "".join(f" {v:>8.1f}{unit[0]}" if v == v else f" {'—':>9}"
-                        for v in (med("base"), med("head")))
-        hb = med("head_at_base_config")
+                        for v in (med("base", label), med("head", label)))
+        hb = med("head_at_base_config", label)
         cells += f" {hb:>13.1f}{unit[0]}" if hb == hb else f" {'—':>14}"
         print(f"{label[:62]:<62}{cells} {ratio:>6.2f}{flag}" if paired else f"{label[:62]:<62}{cells}")
     return 0
