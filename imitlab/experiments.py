@@ -318,18 +318,22 @@ def decisions_at(pieces: Pieces, order: str, threshold: float | None = None) -> 
     for a in idx:
         name = pieces.names[a]
         row, e, sc, c = [], [], [], 0
+        table = np.full((J, max([len(k) for k in known] + [1])), -np.inf)  # every joint at once (−inf: unknown)
         for j in range(J):
-            best, best_score, familiar = judge(pieces.scores[j, known[j], a], cfg)
-            sc.append(float(best_score) if known[j] else float("nan"))
-            src = known[j][int(best)] if known[j] else a
-            if decide(familiar, cfg, pieces.modified_err[j, src, a]):
+            table[j, :len(known[j])] = pieces.scores[j, known[j], a]
+        best, best_score, familiar = judge(table, cfg)  # eq. 8 and Th
+        src = [known[j][int(best[j])] if known[j] else a for j in range(J)]
+        learn = decide(familiar, cfg, pieces.modified_err[np.arange(J), src, a])
+        for j in range(J):
+            sc.append(float(best_score[j]) if known[j] else float("nan"))
+            if learn[j]:
                 known[j].append(a)
                 row.append(Decision(True, name, name))
                 e.append(float(pieces.learned_err[j, a]))
                 c += 1
             else:
-                row.append(Decision(False, pieces.names[src], name))
-                e.append(float(pieces.modified_err[j, src, a]))
+                row.append(Decision(False, pieces.names[src[j]], name))
+                e.append(float(pieces.modified_err[j, src[j], a]))
         decisions[name], cost[name], errs[name], best_scores[name] = row, c, e, sc
     return OrderEvaluation(decisions=decisions, table={m: [d.notation for d in r] for m, r in decisions.items()},
                            learning_cost=cost, total_cost=sum(cost.values()), errors_deg=errs, scores=best_scores)
