@@ -102,6 +102,21 @@ class Memo:
     def __len__(self) -> int:
         return len(self._values)
 
+    # a copy (``copy.deepcopy`` of an Imitator, a pickle to a worker process) keeps the values, which are
+    # never changed once kept, and gets a lock of its own
+    def __getstate__(self) -> dict:
+        with self._lock:
+            return {"maxsize": self.maxsize, "values": OrderedDict(self._values)}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(state["maxsize"])
+        self._values.update(state["values"])
+
+    def __deepcopy__(self, memodict) -> Memo:
+        new = Memo.__new__(Memo)
+        new.__setstate__(self.__getstate__())
+        return new
+
     def __repr__(self) -> str:
         i = self.info()
         return f"Memo(size={i['size']}, maxsize={i['maxsize']}, hits={i['hits']}, misses={i['misses']})"
