@@ -3,8 +3,9 @@
 * functions of 80 lines or more in imitlab/;
 * module-level caches in imitlab/: ``functools.cache``/``lru_cache`` on a function, or a module-level
   container (``{}``, ``[]``, ``set()``, ``dict()``, ``OrderedDict()``…) that a function of the module
-  fills or empties (a table built once at import is a constant).  The process's lock registries are listed apart (:data:`REGISTRIES`): they are not
-  values kept to save time but the locks this process holds, which must be one per process;
+  fills or empties (a table built once at import is a constant).  The process's lock registries are
+  listed apart (:data:`REGISTRIES`): they are not values kept to save time but the locks this process
+  holds, which must be one per process;
 * bare ``raise ValueError`` in imitlab/ (every error a user can meet is an ``ImitlabError`` kind);
 * "issue" followed by a number in imitlab/ and docs/ (a reader of the repository cannot look it up).
 
