@@ -3,8 +3,9 @@ benchmarks in one run, interleaved, and their ratios.
 
 Each commit is exported from this repository (``git archive``: nothing is fetched) into a temporary
 folder and its own ``python -m benchmarks SUITES`` runs there, in this environment, round after round:
-BASE, HEAD, and HEAD again with BASE's configuration (``IMITLAB_BENCH_CONFIG``: BASE's defaults, and
-the readings BASE did not have set as the paper's preset sets them, i.e. off).  The first two say
+BASE, HEAD, and HEAD again doing BASE's work: BASE's configuration (``IMITLAB_BENCH_CONFIG``: BASE's
+defaults, and the readings BASE did not have set as the paper's preset sets them, i.e. off) on BASE's
+motion data (``IMITLAB_DATA_DIR``).  The first two say
 what a user of each commit's defaults waits; the last says whether the code got slower for the same
 work.  Every figure is the median over the rounds; the ratio is HEAD ÷ BASE.
 """
@@ -79,7 +80,9 @@ def main(argv=None) -> int:
         base, head = export(a.base, Path(d)), export(a.head, Path(d))
         cfg = start_config(base, head)
         print(f"BASE {a.base}, HEAD {a.head}; HEAD at BASE's configuration changes {json.dumps(cfg)}")
-        runs = {"base": (base, {}), "head_at_base_config": (head, {"IMITLAB_BENCH_CONFIG": json.dumps(cfg)})}
+        # the same work: BASE's configuration and BASE's motion data (a later commit may have regenerated it)
+        runs = {"base": (base, {}), "head_at_base_config": (head, {"IMITLAB_BENCH_CONFIG": json.dumps(cfg),
+                                                                   "IMITLAB_DATA_DIR": str(base / "data")})}
         if not a.no_head_defaults:
             runs["head"] = (head, {})
         got: dict = {k: [] for k in runs}
