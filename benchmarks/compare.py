@@ -82,7 +82,7 @@ def main(argv=None) -> int:
         print(f"BASE {a.base}, HEAD {a.head}; HEAD at BASE's configuration changes {json.dumps(cfg)}")
         # the same work: BASE's configuration and BASE's motion data (a later commit may have regenerated it)
         runs = {"base": (base, {}), "head_at_base_config": (head, {"IMITLAB_BENCH_CONFIG": json.dumps(cfg),
-                                                                   "IMITLAB_DATA_DIR": str(base / "data")})}
+                                                                   "IMITLAB_DATA_DIR": str(base / "data" / "motions")})}
         if not a.no_head_defaults:
             runs["head"] = (head, {})
         got: dict = {k: [] for k in runs}
