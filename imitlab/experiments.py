@@ -401,7 +401,7 @@ def _evaluate_orders_by_subsets(pieces: Pieces, orders):
     member = ((np.arange(1 << X)[:, None] >> np.arange(X)) & 1).astype(bool)  # (sets, X)
     safe = np.where(np.isnan(S), -np.inf, S).transpose(0, 2, 1)  # (J, A, X)
     table = np.where(member[None, None], safe[:, :, None, :], -np.inf)  # (J, A, sets, X)
-    _, best_score, familiar = judge(table, cfg)  # (J, A, sets)
+    _, best_score, familiar = judge(table, cfg, recog=False)  # (J, A, sets); λ_recog is read per order below
     tied = member[None, None] & tied_with(table, best_score[..., None], LOG_P_TIE)  # as judge ties them
     tie_bits = (tied * (1 << np.arange(X))).sum(axis=-1)  # the motions sharing the best score, as bits
     lone = np.full(1 << X, -1)

@@ -187,7 +187,7 @@ def familiarity(log_p, n_obs: int, config: ImitatorConfig):
     return log_p * (config.reference_frames / n_obs) if config.normalized_threshold else log_p
 
 
-def judge(scores, config: ImitatorConfig):
+def judge(scores, config: ImitatorConfig, *, recog: bool = True):
     """Eq. 8 and the threshold: the most familiar known motion and whether it is familiar.
 
     Parameters
@@ -195,6 +195,8 @@ def judge(scores, config: ImitatorConfig):
     scores : array_like (..., X)
         :func:`familiarity` of O_A under each known λ_X, in learning order; −inf where X is not known.
     config : ImitatorConfig
+    recog : bool, optional
+        False: leave λ_recog out (``best`` is None), for a caller that reads only the verdict.
 
     Returns
     -------
@@ -211,7 +213,8 @@ def judge(scores, config: ImitatorConfig):
         shape = scores.shape[:-1]
         return np.zeros(shape, dtype=int), np.full(shape, -np.inf), np.zeros(shape, dtype=bool)
     safe = np.where(np.isnan(scores), -np.inf, scores)
-    best = first_max(safe, LOG_P_TIE)  # the earliest learned of the motions tied for the best (imitlab.ties)
+    # the earliest learned of the motions tied for the best (imitlab.ties)
+    best = first_max(safe, LOG_P_TIE) if recog else None
     best_score = np.max(safe, axis=-1)  # the best score itself, whichever of the tied it belongs to
     return best, best_score, best_score >= config.threshold
 
