@@ -43,7 +43,7 @@ from .imitator import (
 from .joints import JOINT_NAMES
 from .memo import Memo, lookup, using
 from .paper import MOTIONS, PAPER, paper_agreement, table2_grid
-from .recognising import align_rate_angles, decode_best, other_reading, phase_maps
+from .recognising import align_rate_angles, phase_maps, read_best
 from .reports import (
     ExperimentReport,
     OrderEvaluation,
@@ -52,7 +52,6 @@ from .reports import (
     Table2Report,
     Table3Report,
 )
-from .symbols import decode_many
 from .ties import DEG_TIE, LOG_P_TIE, rank_stable, tied_with
 
 __all__ = ["experiment", "table2", "table3", "precompute", "Pieces", "recompute", "at_threshold", "evaluate_orders",
@@ -284,16 +283,9 @@ def _decode_every_pair(observed, entries, pairs, elements, cfg) -> dict:
     for group in by_length.values():
         syms = [entries[x][j].symbol for _ in group for x, j in pairs]
         obs = np.concatenate([observed[a][1].T[[j for _, j in pairs]] for a in group])
-        if cfg.cyclic_start or cfg.free_amplitude:  # A read from where λ_X's cycle starts as well
-            alt, lags, rescale = other_reading(np.concatenate([observed[a][0].T[[j for _, j in pairs]] for a in group]),
-                                               [entries[x][j] for _ in group for x, j in pairs], joint_of * len(group),
-                                               elements, cfg)
-            lp, paths, used = decode_best(syms, obs, alt, complete_pass=cfg.complete_pass)
-            lags = np.where(used, lags, 0)
-            rescale = [r if u else None for r, u in zip(rescale, used, strict=True)]
-        else:
-            lp, paths = decode_many(syms, obs, complete_pass=cfg.complete_pass)
-            lags, rescale = np.zeros(len(syms), dtype=np.int64), [None] * len(syms)
+        lp, paths, lags, rescale = read_best(  # (A read from where λ_X's cycle starts as well)
+            syms, obs, cfg, entries=[entries[x][j] for _ in group for x, j in pairs], joints=joint_of * len(group),
+            pos=np.concatenate([observed[a][0].T[[j for _, j in pairs]] for a in group]), elements=elements)
         P = len(pairs)
         for i, a in enumerate(group):
             sl = slice(i * P, (i + 1) * P)

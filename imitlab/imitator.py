@@ -77,8 +77,8 @@ from .modifying import (
     smooth_periodic,
 )
 from .motion import Motion
-from .recognising import align_rate_angles, decode_best, other_reading, phase_maps, shape_check
-from .symbols import MotionSymbol, decode_many, fit_symbols, soften_many
+from .recognising import align_rate_angles, phase_maps, read_best, shape_check
+from .symbols import MotionSymbol, fit_symbols, soften_many
 from .ties import LOG_P_TIE, first_max
 
 __all__ = ["Imitator", "ImitatorConfig", "ImitationResult", "JointResult", "Decision", "motion_error",
@@ -604,14 +604,9 @@ class Imitator:
         entry = self.knowledge.db_k[joint][source]
         pos, O = self.observe(motion)
         j = motion.joint_names.index(joint)
-        row = [(0, j, source, entry.symbol)]
-        if c.cyclic_start or c.free_amplitude:
-            alt, lags, _ = self._other_reading(row, [motion], [(pos, O)])
-            lp, paths, used = decode_best([entry.symbol], O[:, j][None], alt, complete_pass=c.complete_pass)
-            lag = int(lags[0]) if used[0] else 0
-        else:
-            lp, paths = decode_many([entry.symbol], O[:, j][None], complete_pass=c.complete_pass)
-            lag = 0
+        lp, paths, lags, _ = read_best([entry.symbol], O[:, j][None], c, entries=[entry], pos=pos[:, j][None],
+                                       joints=[joint], elements=self.elements)
+        lag = int(lags[0])
         phase, residual = phase_maps([entry], paths, [lag], align_rate_angles(motion, [j]), len(O), c.n_states,
                                      complete_pass=c.complete_pass)
         return {"log_p": float(lp[0]), "lag": lag, "phase": phase[0], "shape_residual": float(residual[0])}
@@ -677,18 +672,12 @@ class Imitator:
         labels = list(known)
         if not labels:
             return {}
-        syms = [known[x].symbol for x in labels]
-        obs = np.repeat(seen.O[None], len(labels), axis=0)
-        if c.cyclic_start or c.free_amplitude:  # O_A read from where λ's cycle starts, or at λ's amplitude
-            alt, lags, rescale = other_reading(np.repeat(seen.pos[None], len(labels), axis=0),
-                                               [known[x] for x in labels], [seen.joint] * len(labels),
-                                               self.elements, c)
-            lp, paths, used = decode_best(syms, obs, alt, complete_pass=c.complete_pass)
-        else:
-            lp, paths = decode_many(syms, obs, complete_pass=c.complete_pass)
-            used, lags, rescale = np.zeros(len(labels), dtype=bool), np.zeros(len(labels), int), [None] * len(labels)
-        return {x: _scored(lp[i], paths[i], int(lags[i]) if used[i] else 0, rescale[i] if used[i] else None)
-                for i, x in enumerate(labels)}
+        K = len(labels)
+        lp, paths, lags, rescale = read_best([known[x].symbol for x in labels], np.repeat(seen.O[None], K, axis=0), c,
+                                             entries=[known[x] for x in labels],
+                                             pos=np.repeat(seen.pos[None], K, axis=0), joints=[seen.joint] * K,
+                                             elements=self.elements)
+        return {x: _scored(lp[i], paths[i], int(lags[i]), rescale[i]) for i, x in enumerate(labels)}
 
     def _judge_joint(self, seen: _Joint, known: dict, scored: dict) -> _Verdict:
         """Eq. 8's decision of one joint: the familiarity of every λ, the shape check of those Th accepts
@@ -831,15 +820,11 @@ class Imitator:
             if not rows:
                 continue
             obs = np.stack([observed[k][1][:, j] for k, j, _, _ in rows])
-            if c.cyclic_start or c.free_amplitude:  # (one motion at a time: every candidate is known)
-                alt, lags, rescale = self._other_reading(rows, motions, observed)
-                lp_all, paths_all, used = decode_best([r[3] for r in rows], obs, alt, complete_pass=c.complete_pass)
-            else:
-                lp_all, paths_all = decode_many([r[3] for r in rows], obs, complete_pass=c.complete_pass)
-                used, lags, rescale = np.zeros(len(rows), dtype=bool), np.zeros(len(rows), int), [None] * len(rows)
+            other = self._other_rows(rows, motions, observed) if c.cyclic_start or c.free_amplitude else {}
+            # (with the other reading, one motion at a time: every candidate is known)
+            lp_all, paths_all, lags, rescale = read_best([r[3] for r in rows], obs, c, **other)
             for i, ((k, j, key, _), lp, path) in enumerate(zip(rows, lp_all, paths_all, strict=True)):
-                run.scored[(k, j, key)] = _scored(lp, path, int(lags[i]) if used[i] else 0,
-                                                  rescale[i] if used[i] else None)
+                run.scored[(k, j, key)] = _scored(lp, path, int(lags[i]), rescale[i])
 
     def _candidates(self, run: _Run, k: int, joint: str) -> list:
         """The (key, λ) a joint of motion ``k`` may be recognised under: the knowledge's, then the earlier
@@ -914,12 +899,14 @@ class Imitator:
         return self.learn_symbols([by_joint[k][0][j] for k, j in pairs], [by_joint[k][1][j] for k, j in pairs],
                                   [motions[k].joint_names[j] for k, j in pairs])
 
-    def _other_reading(self, rows, motions, observed):
-        """:func:`imitlab.recognising.other_reading` of candidate rows ``(k, j, label, λ)``."""
+    def _other_rows(self, rows, motions, observed) -> dict:
+        """What :func:`imitlab.recognising.read_best` needs for the other reading of candidate rows
+        ``(k, j, label, λ)``: each row's learned motion, A's angles, the joints and the elements."""
         joints = [motions[k].joint_names[j] for k, j, _, _ in rows]
-        ents = [self.knowledge.db_k[joint][key] for joint, (_, _, key, _) in zip(joints, rows, strict=True)]
-        pos = np.stack([observed[k][0][:, j] for k, j, _, _ in rows])
-        return other_reading(pos, ents, joints, self.elements, self.config)
+        entries = [self.knowledge.db_k[joint][key] for joint, (_, _, key, _) in zip(joints, rows, strict=True)]
+        return {"entries": entries,
+                "pos": np.stack([observed[k][0][:, j] for k, j, _, _ in rows]), "joints": joints,
+                "elements": self.elements}
 
     def _shape_check(self, k, m, known, lls, scores, observed, scored) -> dict:
         """The shape check (:func:`imitlab.recognising.shape_check`) of every (joint, λ) of motion ``k``

@@ -27,8 +27,8 @@ from .dmp import period_table, sample_periodic
 from .symbols import decode_many
 from .ties import LOG_P_TIE
 
-__all__ = ["start_lags", "decode_best", "other_reading", "own_paths", "align_rate_angles", "phase_maps", "shape_check",
-           "learned_spread", "at_learned_amplitude", "STILL_SD_DEG", "MAX_RESCALE"]
+__all__ = ["start_lags", "decode_best", "other_reading", "read_best", "own_paths", "align_rate_angles", "phase_maps",
+           "shape_check", "learned_spread", "at_learned_amplitude", "STILL_SD_DEG", "MAX_RESCALE"]
 
 
 def _resampled(x, n: int) -> np.ndarray:
@@ -123,6 +123,22 @@ def other_reading(pos_obs, entries, joints, elements, config):
         pos = at
     alt = elements.quantise(pos.T, joints).T
     return np.stack([np.roll(o, lag) for o, lag in zip(alt, lags, strict=True)]), lags, rescale
+
+
+def read_best(symbols, obs, config, *, entries=None, pos=None, joints=None, elements=None):
+    """Eq. 8 of each row of ``obs`` (K, T_A) under its λ: as observed, or with ``config.cyclic_start`` /
+    ``free_amplitude`` from the better of that and :func:`other_reading` (which needs each row's learned
+    motion ``entries``, A's angles ``pos`` (K, T_A), ``joints`` and ``elements``).
+
+    Returns ``(log P (K,), paths (K, T_A) as scored, lags (K,), rescales)``: a row's lag is 0 and its
+    rescale None where the observation as it is was kept."""
+    obs = np.atleast_2d(obs)
+    if config.cyclic_start or config.free_amplitude:
+        alt, lags, rescale = other_reading(pos, entries, joints, elements, config)
+        lp, paths, used = decode_best(symbols, obs, alt, complete_pass=config.complete_pass)
+        return lp, paths, np.where(used, lags, 0), [r if u else None for r, u in zip(rescale, used, strict=True)]
+    lp, paths = decode_many(symbols, obs, complete_pass=config.complete_pass)
+    return lp, paths, np.zeros(len(obs), dtype=np.int64), [None] * len(obs)
 
 
 def own_paths(entries, *, complete_pass: bool) -> np.ndarray:
