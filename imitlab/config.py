@@ -301,6 +301,8 @@ HUMAN_READINGS = {"emission_floor": HUMAN_EMISSION_FLOOR}
 CLI_OPTIONS = {f.metadata["cli"]: f.name for f in fields(ImitatorConfig) if f.metadata["cli"]}
 #: The fields learned knowledge depends on.
 KNOWLEDGE_FIELDS = tuple(f.name for f in fields(ImitatorConfig) if f.metadata["knowledge"])
+#: The configuration's fields by name (what :func:`check_values` checks against).
+_FIELDS = {f.name: f for f in fields(ImitatorConfig)}
 
 
 def _integer(least, most):
@@ -362,7 +364,7 @@ def check_values(**values) -> dict:
     limits) and normalised (``int``, ``float``, ``bool``); a refused one raises :class:`ConfigError`
     naming the field, what it means and what it must be.  ``emission_floor`` is checked against the
     ``n_levels`` given with it (default N_q)."""
-    spec = {f.name: f for f in fields(ImitatorConfig)}
+    spec = _FIELDS
     _check_names(values)
     out = {}
     for name, v in sorted(values.items(), key=lambda kv: kv[0] != "n_levels"):  # N_q first: the floor's bound
@@ -382,7 +384,7 @@ def check_values(**values) -> dict:
 
 
 def _check_names(d):
-    names = {f.name for f in fields(ImitatorConfig)}
+    names = _FIELDS.keys()
     unknown = sorted(set(d) - names)
     if unknown:
         raise ConfigError(f"unknown imitation parameter {unknown[0]!r}; the parameters are {sorted(names)}")

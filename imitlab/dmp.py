@@ -98,9 +98,34 @@ def _kernels(phi, n_kernels):
     # cos(φ − c) = cos φ cos c + sin φ sin c: two outer products instead of T·N cosines
     arg = np.cos(phi) * (h * np.cos(c)) + np.sin(phi) * (h * np.sin(c))
     arg -= h
-    # e^-700 instead of underflowing to 0: the same to double precision, and exp is far faster
-    np.maximum(arg, -700.0, out=arg)
+    np.maximum(arg, _LOG_PSI_FLOOR, out=arg)  # e^-700, not an underflow to 0 (_LOG_PSI_FLOOR)
     return np.exp(arg, out=arg)
+
+
+#: The floor of a kernel's log activation in :func:`_kernels` (e^-700: the same as 0 to double
+#: precision in every sum, and exp of a normal number is far faster than of one that underflows).
+_LOG_PSI_FLOOR = -700.0
+
+
+def _kernel_rows(T: int, n_kernels: int) -> np.ndarray:
+    """``_kernels(2π t / T, n_kernels).T`` for t = 0 … T − 1, the kernels as rows: (N, T).
+
+    The same numbers, but exp runs only where a kernel is above :data:`_LOG_PSI_FLOOR`: within
+    arccos(1 + floor / h) of its centre (a frame more on each side); every other entry is e^floor."""
+    c = kernel_centres(n_kernels)
+    h = kernel_width(n_kernels)
+    phi = 2 * np.pi * np.arange(T) / T
+    reach = np.arccos(max(-1.0, 1.0 + _LOG_PSI_FLOOR / h))  # radians
+    half = int(np.ceil(reach * T / (2 * np.pi))) + 1  # frames each side of the frame nearest c_i
+    if 2 * half + 1 >= T:
+        return np.ascontiguousarray(_kernels(phi, n_kernels).T)
+    cols = (np.rint(c * T / (2 * np.pi)).astype(np.int64)[:, None] + np.arange(-half, half + 1)) % T
+    arg = np.cos(phi)[cols] * (h * np.cos(c))[:, None] + np.sin(phi)[cols] * (h * np.sin(c))[:, None]
+    arg -= h  # the steps of _kernels, element by element
+    np.maximum(arg, _LOG_PSI_FLOOR, out=arg)
+    out = np.full((n_kernels, T), np.exp(_LOG_PSI_FLOOR))
+    np.put_along_axis(out, cols, np.exp(arg), axis=1)
+    return out
 
 
 def _kernel_band(phi, n_kernels, reach: float = 7.0):
@@ -250,9 +275,10 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
     f_target = tau_dy - z  # (T, J)
     # Locally weighted regression for every kernel i and joint j (2×2 normal equations):
     #   w_ij = (Σ_t ψ_ti ṽ_t ṽ_tᵀ)^-1 Σ_t ψ_ti ṽ_t f_tj
-    Scc, Scs, Sss, PC, PS = lookup(("dmp.regression", T, int(n_kernels)), lambda: _regression_tables(T, int(n_kernels)))
+    Scc, Scs, Sss, psi, c, s = lookup(("dmp.regression", T, int(n_kernels)), lambda: _regression_tables(T, int(n_kernels)))
     Scc, Sss = Scc + ridge, Sss + ridge
-    bc, bs = _columns_product(PC, f_target), _columns_product(PS, f_target)  # (N, J)
+    b = _columns_product(psi, np.concatenate([c[:, None] * f_target, s[:, None] * f_target], axis=1))
+    bc, bs = b[:, :J], b[:, J:]  # Σ_t ψ_ti (c_t, s_t) f_tj: (N, J) each
     det = Scc * Sss - Scs * Scs
     W = np.stack([(Sss[:, None] * bc - Scs[:, None] * bs) / det[:, None],
                   (Scc[:, None] * bs - Scs[:, None] * bc) / det[:, None]], axis=-1)  # (N, J, 2)
@@ -294,18 +320,16 @@ def _columns_product(A, B) -> np.ndarray:
 
 def _regression_tables(T: int, n_kernels: int):
     """The parts of :func:`fit_primitives`'s normal equations that depend only on T and N, with
-    r = r0 = 1 and φ_t = 2π t / T: Σ_t ψ_ti (c², cs, s²)_t and ψ_ti c_t, ψ_ti s_t as (N, T)
-    tables (c = cos φ, s = sin φ).  Kept per (T, N) in the running memo (:mod:`imitlab.memo`): every
+    r = r0 = 1 and φ_t = 2π t / T: Σ_t ψ_ti (c², cs, s²)_t (N,), the kernels ψ (N, T) and c, s (T,)
+    (c = cos φ, s = sin φ).  Kept per (T, N) in the running memo (:mod:`imitlab.memo`): every
     motion of one length shares them."""
     phi = 2 * np.pi * np.arange(T) / T
-    psi = _kernels(phi, n_kernels)  # (T, N)
+    psi = _kernel_rows(T, n_kernels)  # (N, T)
     c, s_ = np.cos(phi), np.sin(phi)
-    Scc, Scs, Sss = (psi.T @ np.stack([c * c, c * s_, s_ * s_], axis=1)).T
-    PC = np.ascontiguousarray((psi * c[:, None]).T)
-    PS = np.ascontiguousarray((psi * s_[:, None]).T)
-    for a in (Scc, Scs, Sss, PC, PS):
+    Scc, Scs, Sss = (psi @ np.stack([c * c, c * s_, s_ * s_], axis=1)).T
+    for a in (Scc, Scs, Sss, psi, c, s_):
         a.flags.writeable = False
-    return Scc, Scs, Sss, PC, PS
+    return Scc, Scs, Sss, psi, c, s_
 
 
 # -- rolling out -----------------------------------------------------------------------------------

@@ -490,10 +490,10 @@ def order_rules(orders: list[str], universe: str) -> list[str]:
 def _permutations(universe: tuple, names: tuple) -> tuple:
     """Every order of ``names`` as indices into ``universe`` (K, L) and as labels (kept in the running
     memo, :mod:`imitlab.memo`)."""
-    def make():
+    def make():  # itertools gives the orders of the indices and of the names in one sequence
         perms = np.array(list(itertools.permutations([universe.index(c) for c in names])))
         perms.flags.writeable = False
-        return perms, tuple("".join(universe[i] for i in p) for p in perms.tolist())
+        return perms, tuple(map("".join, itertools.permutations(names)))
     return lookup(("experiments.orders", universe, names), make)
 
 

@@ -54,10 +54,12 @@ def smooth_periodic(x, width: float) -> np.ndarray:
     n = x.shape[-1]
     if n <= len(k):
         return np.repeat(np.ascontiguousarray(x).mean(axis=-1, keepdims=True), n, axis=-1)
+    m = int(k[-1])
+    wrapped = np.concatenate([x[..., n - m:], x, x[..., :m]], axis=-1)  # x[t + shift] at column m + t + shift
     out = np.zeros(x.shape)
     for shift, wk in zip(k, w, strict=True):  # tap by tap: one order of the sum for every row
         if wk:
-            out += wk * np.roll(x, -shift, axis=-1)
+            out += wk * wrapped[..., m + shift:m + shift + n]
     return out
 
 
@@ -194,9 +196,9 @@ def reference_elements(entries, joints, pos_recog, n_obs: int, config: ImitatorC
     if config.reference == "expected":
         lags = [0] * K if lags is None else lags
         O_r = elements.quantise(np.column_stack(pos_recog), joints).T
-        O_r = np.stack([np.roll(o, lag) for o, lag in zip(O_r, lags, strict=True)])  # decoded from recog's start
+        O_r = _rolled_rows(O_r, lags)  # decoded from recog's start
         _, paths = decode_many([e.symbol for e in entries], O_r, complete_pass=config.complete_pass)
-        paths = [np.roll(p, -lag) for p, lag in zip(paths, lags, strict=True)]  # back in A's frame order
+        paths = _rolled_rows(np.asarray(paths), -np.asarray(lags))  # back in A's frame order
         return [e.symbol.expected_elements(path, lv) for e, path, lv in zip(entries, paths, levels, strict=True)]
     def recorded(entry, lv):
         _, path_recog = entry.symbol.decode(_stretched(entry, n_obs), complete_pass=config.complete_pass)
@@ -204,6 +206,13 @@ def reference_elements(entries, joints, pos_recog, n_obs: int, config: ImitatorC
 
     return [lookup(_reference_key(e, n_obs, config, lv), lambda e=e, lv=lv: recorded(e, lv))
             for e, lv in zip(entries, levels, strict=True)]
+
+
+def _rolled_rows(X, shifts) -> np.ndarray:
+    """Row k of X rolled by ``shifts[k]`` (``np.roll(X[k], shifts[k])`` for every row at once)."""
+    X = np.asarray(X)
+    n = X.shape[1]
+    return np.take_along_axis(X, (np.arange(n)[None, :] - np.asarray(shifts, dtype=np.int64)[:, None]) % n, axis=1)
 
 
 def _stretched(entry, n_obs: int) -> np.ndarray:

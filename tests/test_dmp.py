@@ -129,6 +129,16 @@ def test_kernel_band_equals_every_kernel():
         np.testing.assert_allclose(dense, full, atol=1e-10)
 
 
+def test_kernel_rows_are_every_kernel_to_the_bit():
+    """The regression tables' kernels, exp run only near each centre, are _kernels' numbers."""
+    from imitlab.dmp import _kernel_rows, _kernels
+
+    for T in (4, 7, 50, 282, 283, 1000):
+        for n in (1, 5, 17, 300, 1200):
+            full = _kernels(2 * np.pi * np.arange(T) / T, n).T
+            np.testing.assert_array_equal(_kernel_rows(T, n), full, err_msg=f"T={T}, N={n}")
+
+
 def test_substeps_converge():
     y, dt = demo()
     xis = fit_primitives(y, dt)
