@@ -628,7 +628,7 @@ def _phase_band(n_frames: int, dt: float, tau: float, n_kernels: int):
         rows = np.flatnonzero(start == s)
         lo, width = int(s) * _BAND_BLOCK - half, _BAND_BLOCK + 2 * half
         M = np.zeros((len(rows), width, 2))
-        np.put_along_axis(M, ((idx[rows] - lo) % n_kernels)[:, :, None].repeat(2, axis=2), pv[rows], axis=1)
+        M[np.arange(len(rows))[:, None], (idx[rows] - lo) % n_kernels] = pv[rows]
         M.flags.writeable = False
         contiguous = rows[-1] - rows[0] + 1 == len(rows)
         blocks.append((slice(int(rows[0]), int(rows[-1]) + 1) if contiguous else rows, lo, width,

@@ -105,8 +105,11 @@ def performed(q, joint_names, rate_hz: float) -> np.ndarray:
     if not len(fast):
         return q
     out = q.copy()  # only the joints that would move too fast are followed frame by frame (the others are
-    for t in range(1, len(q)):  # as they are, whatever else is performed with them)
-        out[t, fast] = out[t - 1, fast] + np.clip(q[t, fast] - out[t - 1, fast], -step, step)
+    for j in fast:  # as they are, whatever else is performed with them)
+        target, y = q[:, j].tolist(), [float(q[0, j])]
+        for x in target[1:]:
+            y.append(y[-1] + min(max(x - y[-1], -step), step))
+        out[:, j] = y
     return out
 
 

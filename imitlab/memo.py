@@ -32,6 +32,9 @@ __all__ = ["Memo", "using", "lookup", "current"]
 DEFAULT_SIZE = 4096
 
 
+_MISSING = object()  # what find gives for a key it does not hold (None may be a kept value)
+
+
 class Memo:
     """A bounded store of computed values, keyed by content; thread-safe.
 
@@ -61,11 +64,9 @@ class Memo:
 
     def get(self, key: Hashable, make: Callable[[], object]):
         """The value kept under ``key``, or ``make()`` kept under it."""
-        with self._lock:
-            if key in self._values:
-                self._values.move_to_end(key)
-                self._hits += 1
-                return self._values[key]
+        found = self.find(key, _MISSING)
+        if found is not _MISSING:
+            return found
         value = make()  # outside the lock: a value may be made from other kept values
         self.put(key, value)
         return value
@@ -73,11 +74,12 @@ class Memo:
     def find(self, key: Hashable, default=None):
         """The value kept under ``key`` (counted as a hit), or ``default`` (not counted)."""
         with self._lock:
-            if key in self._values:
-                self._values.move_to_end(key)
-                self._hits += 1
-                return self._values[key]
-        return default
+            value = self._values.get(key, _MISSING)
+            if value is _MISSING:
+                return default
+            self._values.move_to_end(key)
+            self._hits += 1
+            return value
 
     def put(self, key: Hashable, value) -> None:
         """Keep ``value`` under ``key`` (a value made in a batch with others)."""
