@@ -275,7 +275,8 @@ def fit_primitives(y, dt: float, n_kernels: int = DEFAULT_N_KERNELS, *, alpha_z:
     f_target = tau_dy - z  # (T, J)
     # Locally weighted regression for every kernel i and joint j (2×2 normal equations):
     #   w_ij = (Σ_t ψ_ti ṽ_t ṽ_tᵀ)^-1 Σ_t ψ_ti ṽ_t f_tj
-    Scc, Scs, Sss, psi, c, s = lookup(("dmp.regression", T, int(n_kernels)), lambda: _regression_tables(T, int(n_kernels)))
+    N = int(n_kernels)
+    Scc, Scs, Sss, psi, c, s = lookup(("dmp.regression", T, N), lambda: _regression_tables(T, N))
     Scc, Sss = Scc + ridge, Sss + ridge
     b = _columns_product(psi, np.concatenate([c[:, None] * f_target, s[:, None] * f_target], axis=1))
     bc, bs = b[:, :J], b[:, J:]  # Σ_t ψ_ti (c_t, s_t) f_tj: (N, J) each

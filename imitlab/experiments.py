@@ -469,12 +469,16 @@ def pareto_front(cost, error) -> np.ndarray:
     cost, error = np.asarray(cost), np.asarray(error, dtype=float)
     # by cost, then by error, errors within the tie tolerance in input order (imitlab.ties): a last-digit
     # difference of a float sum does not reorder tied orders
-    idx = rank_stable(cost, error, DEG_TIE)
+    return _front(rank_stable(cost, error, DEG_TIE), error)
+
+
+def _front(ranked, error) -> np.ndarray:
+    """:func:`pareto_front` from the orders' ranking (:func:`imitlab.ties.rank_stable`)."""
     front, best = [], np.inf
-    for i in idx:
-        if error[i] < best - DEG_TIE:
-            front.append(int(i))
-            best = error[i]
+    for i, e in zip(ranked.tolist(), np.asarray(error, dtype=float)[ranked].tolist(), strict=True):
+        if e < best - DEG_TIE:
+            front.append(i)
+            best = e
     return np.array(front, dtype=int)
 
 
@@ -513,8 +517,8 @@ def all_orders(motions=None, names=MOTIONS, pieces: Pieces | None = None, top: i
     t2 = time.perf_counter()
     least = cost.min()
     best = [labels[i] for i in np.flatnonzero(cost == least)]
-    front = pareto_front(cost, error)
-    rank = rank_stable(cost, error, DEG_TIE)[:top]
+    ranked = rank_stable(cost, error, DEG_TIE)
+    front, rank = _front(ranked, error), ranked[:top]  # (pareto_front, from the one ranking)
     return OrdersReport(
         motions="".join(names),
         orders=[{"order": lab, "cost": c, "error": round(e, 6)}

@@ -391,13 +391,15 @@ def _generated(xis, scale, n_obs, config, phases, warps, t0) -> list:
     (filling ``warps``) for a joint that has one."""
     raw_all = rollout(xis, n_obs, 1.0 / config.obs_rate_hz, tau_scale=np.array(scale))  # (T_A, K)
     raw = [raw_all[:, k] for k in range(len(xis))]
-    for k, ph in enumerate(phases):
-        if ph is None and not t0[k]:
-            continue
-        if ph is not None:
-            warps[k] = warp_from_phase(ph, xis[k].period * scale[k])[0]
-        shifted = xis[k].replace(tau=xis[k].tau * scale[k], warp=warps[k], t0=t0[k])
-        raw[k] = rollout([shifted], n_obs, 1.0 / config.obs_rate_hz)[:, 0]
+    moved = [k for k, ph in enumerate(phases) if ph is not None or t0[k]]
+    for k in moved:
+        if phases[k] is not None:
+            warps[k] = warp_from_phase(phases[k], xis[k].period * scale[k])[0]
+    if moved:  # the phase-shifted and warped ones in one rollout (each column as it would be alone)
+        shifted = [xis[k].replace(tau=xis[k].tau * scale[k], warp=warps[k], t0=t0[k]) for k in moved]
+        table = rollout(shifted, n_obs, 1.0 / config.obs_rate_hz)
+        for i, k in enumerate(moved):
+            raw[k] = table[:, i]
     return raw
 
 

@@ -141,4 +141,16 @@ print(M.read_bvh({str(bvh)!r}).skeleton_map)
     assert cli.returncode == 0, cli.stderr[-2000:]
     rep = json.loads(cli.stdout)
     assert rep["skeleton_map"] == "common" and rep["balance"]["instructed"]["upright"] and out_csv.is_file()
+    # the course from the wheel: its exercises read their words (words.json shipped) and check an answer
+    code = """
+import numpy as np
+import imitlab.course.words as W
+from imitlab.course.catalog import checks
+assert 'site-packages' in str(W.WORDS_FILE), W.WORDS_FILE
+fb = checks()["check_quantise"](lambda q, lo, hi, n: np.zeros(len(q), dtype=int))
+print(fb.passed, fb.message)
+"""
+    run = subprocess.run([str(py), "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith("False ") and "Eq. 7" in run.stdout, run.stdout
 

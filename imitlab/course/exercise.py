@@ -14,12 +14,14 @@ and the tests and the teacher's edition read the same spec.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import DataError
 from .feedback import Feedback, no, num, ok, vec
+from .words import FIELDS
 
 __all__ = ["Exercise", "Mistake", "Kind", "FLOAT", "INT", "STR", "FLOAT_ARRAY", "INT_ARRAY", "INDICES",
            "FLOAT_PAIR", "ARRAY_PAIR", "checker", "run", "SEED"]
@@ -124,10 +126,12 @@ def _number(x, what):
 @dataclass(frozen=True)
 class Mistake:
     """A typical wrong answer (``fn``, written as a learner would) and what the feedback says about
-    it: the mistake and where to look, never the answer."""
+    it: the mistake and where to look, never the answer.  ``name`` is the mistake's name in the
+    course's words (:mod:`imitlab.course.words`), where its message is kept."""
 
     fn: Callable
     message: str
+    name: str = ""
 
 
 def same(got, want, atol: float = 1e-9, rtol: float = 1e-9) -> bool:
@@ -150,23 +154,46 @@ class Exercise:
 
     ``cases(rng)`` lists the inputs (tuples of arguments) the check tries; ``accept(args, got, want)``
     says whether an answer is right on one input (by default :func:`same` with ``atol``).  ``show``
-    says an input in words for the feedback; ``hint`` points to the idea when no :class:`Mistake`
-    matches (a sentence, or ``hint(args, got)`` giving one); ``passed`` is what a right answer hears.
+    says an input in words for the feedback.  ``mistakes`` names the known wrong answers,
+    ``{name: fn}``.
+
+    What the feedback says is the exercise's entry in the course's words (:mod:`imitlab.course.words`,
+    read when the exercise is made): ``what`` the answer is called, ``returns``, the ``hint`` when
+    no :class:`Mistake` matches, ``passed`` (what a right answer hears) and each mistake's message.
+    A value given here is used instead (a ``hint(args, got)`` that measures the answer is given here).
     """
 
     name: str
-    what: str
     kind: Kind
     reference: Callable
     cases: Callable[[np.random.Generator], list]
     show: Callable[[tuple], str]
-    hint: str | Callable
-    passed: str
-    mistakes: tuple = ()
+    mistakes: Mapping | tuple = ()
+    hint: str | Callable | None = None
+    what: str | None = None
+    passed: str | None = None
+    returns: str | None = None
     atol: float = 1e-9
     rtol: float = 1e-9
     accept: Callable | None = None
-    returns: str = "the result"
+
+    def __post_init__(self):
+        from .words import WORDS_FILE, words_of
+
+        words = words_of(self.name)
+        for field in FIELDS:
+            if getattr(self, field) is None:
+                if field not in words and field != "returns":
+                    raise DataError(f"exercise {self.name!r} has no {field!r}", source=WORDS_FILE)
+                object.__setattr__(self, field, words.get(field, "the result"))
+        if isinstance(self.mistakes, Mapping):
+            said = words.get("mistakes", {})
+            unsaid, unknown = sorted(set(self.mistakes) - set(said)), sorted(set(said) - set(self.mistakes))
+            if unsaid or unknown:
+                raise DataError(f"exercise {self.name!r}: the mistakes {unsaid or unknown} are "
+                                f"{'not in the words' if unsaid else 'not in the code'}", source=WORDS_FILE)
+            known = tuple(Mistake(fn, said[key], key) for key, fn in self.mistakes.items())
+            object.__setattr__(self, "mistakes", known)
 
     def inputs(self, seed: int = SEED) -> list:
         """The check's inputs (the same for the same seed)."""

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..imitator import Decision
-from .exercise import INT, Exercise, Mistake, checker
+from .exercise import INT, Exercise, checker
 
 __all__ = ["check_learning_cost", "check_total_cost", "LEARNING_COST", "TOTAL_COST"]
 
@@ -28,28 +28,19 @@ def _learned(column):
 
 
 LEARNING_COST = Exercise(
-    name="learning_cost", what="the learning cost", kind=INT, returns="the count",
-    reference=_learned, cases=_columns,
+    name="learning_cost", kind=INT, reference=_learned, cases=_columns,
     show=lambda a: f"the column {a[0][:4]}{' …' if len(a[0]) > 4 else ''} ({len(a[0])} cells)",
-    hint="A cell is one joint's decision: which cells stand for a joint the robot learned anew?",
-    passed="the learning cost counts the joints learned anew; the others reused a motion already known.",
-    mistakes=(Mistake(lambda c: sum("->" in d for d in c), "that counts the modified joints (the cells with an "
-                      "arrow). The cost counts the joints learned anew."),
-              Mistake(lambda c: len(c), "that counts every cell. Only some of the joints were learned.")))
+    mistakes=dict(modified=lambda c: sum("->" in d for d in c),
+                  every_cell=lambda c: len(c)))
 
 TOTAL_COST = Exercise(
-    name="total_cost", what="the total", kind=INT, returns="the total",
-    reference=lambda costs: sum(costs.values()),
+    name="total_cost", kind=INT, reference=lambda costs: sum(costs.values()),
     cases=lambda rng: [({"A": 17},), ({"A": 0, "B": 0},)] + [
         ({m: int(rng.integers(0, 18)) for m in _NAMES[:int(rng.integers(1, 8))]},) for _ in range(40)],
     show=lambda a: f"the costs {a[0]}",
-    hint="Table II's last row: every motion's cost contributes.",
-    passed="the total learning cost of the order: Table II's last row.",
-    mistakes=(Mistake(lambda c: 17 * len(c), "that is what learning every joint of every motion would cost; "
-                      "the total adds what each motion cost."),
-              Mistake(lambda c: 17 * len(c) - sum(c.values()), "that counts the modified joints; the cost counts "
-                      "the learned ones."),
-              Mistake(lambda c: len(c), "that is the number of motions; each motion's cost is a value of the dict.")))
+    mistakes=dict(every_joint=lambda c: 17 * len(c),
+                  modified=lambda c: 17 * len(c) - sum(c.values()),
+                  motions=lambda c: len(c)))
 
 check_learning_cost = checker(LEARNING_COST)
 check_total_cost = checker(TOTAL_COST)

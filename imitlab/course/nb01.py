@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..joints import JOINT_NAMES
-from .exercise import INT, Exercise, Mistake, checker
+from .exercise import INT, Exercise, checker
 from .feedback import Feedback, no, num, ok
 
 __all__ = ["check_joint_column", "check_t_pose", "JOINT_COLUMN"]
@@ -17,17 +17,11 @@ def _mirror(joint: str) -> str:
 
 
 JOINT_COLUMN = Exercise(
-    name="joint_column", what="the column", kind=INT, returns="the column number",
-    reference=JOINT_NAMES.index, cases=lambda rng: [(j,) for j in JOINT_NAMES],
+    name="joint_column", kind=INT, reference=JOINT_NAMES.index, cases=lambda rng: [(j,) for j in JOINT_NAMES],
     show=lambda a: f"the joint {a[0]!r}",
-    hint="The columns of a (T, 17) array follow one list of the 17 joint names.",
-    passed="the columns follow imitlab.JOINT_NAMES, counted from 0 as numpy counts.",
-    mistakes=(Mistake(lambda j: JOINT_NAMES.index(j) + 1, "that is the paper's joint number (1-based); numpy "
-                      "columns count from 0."),
-              Mistake(lambda j: JOINT_NAMES.index(_mirror(j)), "for a left or right joint that is the other side: "
-                      "l_ is the robot's left, r_ its right."),
-              Mistake(lambda j: JOINT_NAMES.index(j) - len(JOINT_NAMES), "a negative index counts from the end; it "
-                      "works in numpy, but give the column number 0…16.")))
+    mistakes=dict(one_based=lambda j: JOINT_NAMES.index(j) + 1,
+                  other_side=lambda j: JOINT_NAMES.index(_mirror(j)),
+                  negative=lambda j: JOINT_NAMES.index(j) - len(JOINT_NAMES)))
 
 check_joint_column = checker(JOINT_COLUMN)
 

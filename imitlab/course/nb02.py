@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .exercise import FLOAT, Exercise, Mistake, checker
+from .exercise import FLOAT, Exercise, checker
 from .feedback import vec
 
 __all__ = ["check_duration", "check_range_of_motion", "DURATION", "RANGE_OF_MOTION"]
@@ -27,16 +27,11 @@ def _show_t(a) -> str:
 
 
 DURATION = Exercise(
-    name="duration", what="the duration", kind=FLOAT, returns="the duration",
-    reference=lambda t: float(t[-1] - t[0]), cases=_times, show=_show_t,
-    hint="The duration is a span of time, in seconds, from the first time stamp to the last.",
-    passed="the span from the first time stamp to the last, in seconds, as Motion.duration gives it.",
-    mistakes=(Mistake(lambda t: float(len(t)), "that is the number of frames; the duration is in seconds."),
-              Mistake(lambda t: len(t) / ((len(t) - 1) / (t[-1] - t[0])), "off by one frame: T frames span T − 1 "
-                      "intervals."),
-              Mistake(lambda t: float(t[-1]), "that is the last time stamp; a motion cut from a longer recording "
-                      "does not start at 0."),
-              Mistake(lambda t: 1000.0 * (t[-1] - t[0]), "that looks like milliseconds; motion.t is in seconds.")))
+    name="duration", kind=FLOAT, reference=lambda t: float(t[-1] - t[0]), cases=_times, show=_show_t,
+    mistakes=dict(frames=lambda t: float(len(t)),
+                  off_by_one=lambda t: len(t) / ((len(t) - 1) / (t[-1] - t[0])),
+                  last_stamp=lambda t: float(t[-1]),
+                  milliseconds=lambda t: 1000.0 * (t[-1] - t[0])))
 
 
 def _columns(rng):
@@ -53,21 +48,13 @@ def _columns(rng):
 
 
 RANGE_OF_MOTION = Exercise(
-    name="range_of_motion", what="the range", kind=FLOAT, returns="the range",
-    reference=lambda q: float(np.max(q) - np.min(q)), cases=_columns,
+    name="range_of_motion", kind=FLOAT, reference=lambda q: float(np.max(q) - np.min(q)), cases=_columns,
     show=lambda a: f"angles {vec(a[0][:4], 4)[:-1]}{', …' if len(a[0]) > 4 else ''}) ({len(a[0])} frames)",
-    hint="How far apart are the smallest and the largest angle the joint reaches?",
-    passed="the range of motion: how far the joint sweeps between its extremes, in degrees.",
-    mistakes=(Mistake(lambda q: float(np.radians(np.max(q) - np.min(q))),
-                      "that is in radians; motions are in degrees."),
-              Mistake(lambda q: float(np.max(q)),
-                      "that is the largest angle; the range is measured between the extremes."),
-              Mistake(lambda q: float(q[-1] - q[0]), "that is the change from the first frame to the last; the joint "
-                      "moves in between."),
-              Mistake(lambda q: float(abs(q[-1] - q[0])), "that is the change from the first frame to the last; the "
-                      "joint moves in between."),
-              Mistake(lambda q: float(np.max(np.abs(q)) - np.min(np.abs(q))), "the absolute angles lose the sign: "
-                      "a joint swinging from −30° to +30° moves 60°.")))
+    mistakes=dict(radians=lambda q: float(np.radians(np.max(q) - np.min(q))),
+                  largest=lambda q: float(np.max(q)),
+                  first_to_last=lambda q: float(q[-1] - q[0]),
+                  first_to_last_size=lambda q: float(abs(q[-1] - q[0])),
+                  absolute=lambda q: float(np.max(np.abs(q)) - np.min(np.abs(q)))))
 
 check_duration = checker(DURATION)
 check_range_of_motion = checker(RANGE_OF_MOTION)

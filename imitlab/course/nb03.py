@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..elements import element_angles, quantise
-from .exercise import FLOAT_ARRAY, INT_ARRAY, Exercise, Mistake, checker
+from .exercise import FLOAT_ARRAY, INT_ARRAY, Exercise, checker
 from .feedback import num
 
 __all__ = ["check_element_angles", "check_quantise", "ELEMENT_ANGLES", "QUANTISE"]
@@ -27,19 +27,12 @@ def _range_words(lo, hi, n) -> str:
 
 
 ELEMENT_ANGLES = Exercise(
-    name="element_angles", what="the element angles", kind=FLOAT_ARRAY, returns="the angles",
-    reference=element_angles, cases=_ranges,
+    name="element_angles", kind=FLOAT_ARRAY, reference=element_angles, cases=_ranges,
     show=lambda a: _range_words(*a),
-    hint="Eq. 1: N_q angles, evenly spaced, from θ_min up to θ_max, both ends included.",
-    passed="eq. 1: N_q evenly spaced element angles, θ_min first and θ_max last.",
-    mistakes=(Mistake(lambda lo, hi, n: lo + (hi - lo) * np.arange(n) / n,
-                      "the last angle falls short of θ_max: how many steps lie between N_q angles?"),
-              Mistake(lambda lo, hi, n: lo + (hi - lo) * np.arange(1, n + 1) / (n - 1),
-                      "the first angle should be exactly θ_min: where does i start?"),
-              Mistake(lambda lo, hi, n: np.radians(element_angles(lo, hi, n)),
-                      "those are radians; eq. 1 works in the joint's own unit, degrees."),
-              Mistake(lambda lo, hi, n: np.linspace(lo, hi, n + 1),
-                      "that is one angle too many: N_q elements, N_q angles.")))
+    mistakes=dict(short_of_max=lambda lo, hi, n: lo + (hi - lo) * np.arange(n) / n,
+                  first_not_min=lambda lo, hi, n: lo + (hi - lo) * np.arange(1, n + 1) / (n - 1),
+                  radians=lambda lo, hi, n: np.radians(element_angles(lo, hi, n)),
+                  one_too_many=lambda lo, hi, n: np.linspace(lo, hi, n + 1)))
 
 
 def _trajectories(rng):
@@ -56,17 +49,11 @@ def _trajectories(rng):
 
 
 QUANTISE = Exercise(
-    name="quantise", what="the symbols", kind=INT_ARRAY, returns="the symbols",
-    reference=quantise, cases=_trajectories,
+    name="quantise", kind=INT_ARRAY, reference=quantise, cases=_trajectories,
     show=lambda a: f"{_range_words(*a[1:])} and {len(a[0])} angles",
-    hint="Eq. 7: each angle becomes the index of the element angle nearest to it, whatever its side.",
-    passed="eq. 7: every frame becomes the index of its nearest motion element.",
-    mistakes=(Mistake(lambda q, lo, hi, n: element_angles(lo, hi, n)[quantise(q, lo, hi, n)],
-                      "those are the element angles θ_u; eq. 7 gives the index of the element (the symbol o_i)."),
-              Mistake(lambda q, lo, hi, n: quantise(q, lo, hi, n) + 1,
-                      "the symbols count from 0 here (hmmlearn's categories 0…N_q−1)."),
-              Mistake(lambda q, lo, hi, n: np.clip(np.floor((q - lo) / ((hi - lo) / (n - 1))), 0, n - 1).astype(int),
-                      "that is the element below the angle; eq. 7 takes the nearest one.")))
+    mistakes=dict(angles=lambda q, lo, hi, n: element_angles(lo, hi, n)[quantise(q, lo, hi, n)],
+                  from_one=lambda q, lo, hi, n: quantise(q, lo, hi, n) + 1,
+                  below=lambda q, lo, hi, n: np.clip(np.floor((q - lo) / ((hi - lo) / (n - 1))), 0, n - 1).astype(int)))
 
 check_element_angles = checker(ELEMENT_ANGLES)
 check_quantise = checker(QUANTISE)

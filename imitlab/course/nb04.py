@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .exercise import FLOAT, FLOAT_ARRAY, Exercise, Mistake, checker
+from .exercise import FLOAT, FLOAT_ARRAY, Exercise, checker
 from .feedback import vec
 
 __all__ = ["check_left_to_right", "check_log_likelihood", "LEFT_TO_RIGHT", "LOG_LIKELIHOOD"]
@@ -29,20 +29,12 @@ def _stays(rng):
 
 
 LEFT_TO_RIGHT = Exercise(
-    name="left_to_right", what="A", kind=FLOAT_ARRAY, returns="A",
-    reference=_left_to_right, cases=_stays,
+    name="left_to_right", kind=FLOAT_ARRAY, reference=_left_to_right, cases=_stays,
     show=lambda a: f"stay = {vec(a[0][:5], 3)[:-1]}{', …' if len(a[0]) > 5 else ''}) (N = {len(a[0]) + 1} states)",
-    hint="Fig. 1: from each state the model either stays or moves one state on, nowhere else; each row is a "
-         "probability distribution over the next state; and the last state has nowhere further to go.",
-    passed="N states, each staying or moving one state on, as in the paper's Fig. 1; the last one absorbing.",
-    mistakes=(Mistake(lambda s: _left_to_right(s).T, "your band is below the diagonal: a_ij is the move from S_i "
-                      "(row) to S_j (column), and a left-to-right model moves to a higher state."),
-              Mistake(lambda s: np.eye(len(s) + 1), "that model never leaves its first state: with probability "
-                      "1 − a_ii it moves on."),
-              Mistake(lambda s: np.diag(np.r_[s, s[-1:]]) + np.diag(1 - np.asarray(s), 1),
-                      "the last state S_N has nowhere to go: what must a_NN be for its row to sum to 1?"),
-              Mistake(lambda s: np.diag(np.r_[1 - np.asarray(s), 1.0]) + np.diag(np.asarray(s), 1),
-                      "stay and move on are swapped: a_ii is the probability of staying in S_i.")))
+    mistakes=dict(transposed=lambda s: _left_to_right(s).T,
+                  never_leaves=lambda s: np.eye(len(s) + 1),
+                  last_state=lambda s: np.diag(np.r_[s, s[-1:]]) + np.diag(1 - np.asarray(s), 1),
+                  swapped=lambda s: np.diag(np.r_[1 - np.asarray(s), 1.0]) + np.diag(np.asarray(s), 1)))
 
 
 def _forward_log_p(startprob, A, B, O) -> float:
@@ -92,24 +84,13 @@ def _models(rng):
 
 
 LOG_LIKELIHOOD = Exercise(
-    name="log_likelihood", what="log P", kind=FLOAT, returns="log_p",
-    reference=_forward_log_p, cases=_models, atol=1e-6, rtol=1e-9,
+    name="log_likelihood", kind=FLOAT, reference=_forward_log_p, cases=_models, atol=1e-6, rtol=1e-9,
     show=lambda a: f"N = {a[1].shape[0]} states, N_q = {a[2].shape[1]} elements, T = {len(a[3])} symbols",
-    hint="Go through the forward algorithm of notebook 04's introduction step by step: the start (π and the "
-         "first symbol), the step from one frame to the next (A, then the next symbol's emissions) and the end; "
-         "every rescaling must enter log P once.",
-    passed="log P(O | λ): a sum over every state path, rescaled at every frame so that it never underflows.",
-    mistakes=(Mistake(_unscaled, "right for short O, but for long ones you return −inf or a wrong number: α "
-                      "underflowed to 0, because P(O | λ) is smaller than any double. Rescale α at every frame "
-                      "and keep track of the scales in log P."),
-              Mistake(lambda *a: float(np.exp(_forward_log_p(*a))), "return the logarithm of P (a negative number "
-                      "for a long O), not P itself."),
-              Mistake(_viterbi_log_p, "that is the log-probability of the best single state path (Viterbi, a max); "
-                      "the forward algorithm sums over every path."),
-              Mistake(lambda s, A, B, O: _forward_log_p(s, A.T, B, O), "α moves through A the wrong way round: a_ij "
-                      "is the move from S_i to S_j, so a left-to-right model only moves to higher states."),
-              Mistake(lambda s, A, B, O: _forward_log_p(np.eye(len(s))[0], A, B, O), "the start: where the model "
-                      "begins is π (startprob), which need not be S_1.")))
+    mistakes=dict(unscaled=_unscaled,
+                  probability=lambda *a: float(np.exp(_forward_log_p(*a))),
+                  viterbi=_viterbi_log_p,
+                  transposed=lambda s, A, B, O: _forward_log_p(s, A.T, B, O),
+                  start=lambda s, A, B, O: _forward_log_p(np.eye(len(s))[0], A, B, O)))
 
 check_left_to_right = checker(LEFT_TO_RIGHT)
 check_log_likelihood = checker(LOG_LIKELIHOOD)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..paper import THRESHOLD
-from .exercise import STR, Exercise, Mistake, checker
+from .exercise import STR, Exercise, checker
 from .feedback import Feedback, no, num, number, ok
 
 __all__ = ["check_decision", "check_threshold_cost", "threshold_target", "threshold_curves", "DECISION"]
@@ -34,19 +34,12 @@ def _scores(rng):
 
 
 DECISION = Exercise(
-    name="decision", what="the decision", kind=STR, returns='"learn" or "modify"',
-    reference=_rule, cases=_scores,
+    name="decision", kind=STR, reference=_rule, cases=_scores,
     show=lambda a: f"log P = {num(a[0])} and Th = {num(a[1])}",
-    hint="Read the rule after eq. 8 again: which side of Th is familiar, and which word does each side get?",
-    passed="below Th the joint is unfamiliar and learned; at or above it, a learned motion is modified.",
-    mistakes=(Mistake(lambda lp, th: "learn" if lp <= th else "modify",
-                      "at log P = Th exactly: is the joint familiar (log P ≥ Th) or not?"),
-              Mistake(lambda lp, th: "modify" if lp < th else "learn",
-                      "every answer is the other way round: a log P below Th means unfamiliar."),
-              Mistake(lambda lp, th: "learn" if lp < -100 else "modify",
-                      "your rule ignores the threshold it is given: it decides the same way whatever Th is."),
-              Mistake(lambda lp, th: "Learn" if lp < th else "Modify",
-                      "the two words are 'learn' and 'modify', in lower case.")))
+    mistakes=dict(at_threshold=lambda lp, th: "learn" if lp <= th else "modify",
+                  reversed=lambda lp, th: "modify" if lp < th else "learn",
+                  ignores_threshold=lambda lp, th: "learn" if lp < -100 else "modify",
+                  words=lambda lp, th: "Learn" if lp < th else "Modify"))
 
 check_decision = checker(DECISION)
 

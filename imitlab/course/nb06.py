@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .exercise import FLOAT_ARRAY, Exercise, Mistake, checker, same
+from .exercise import FLOAT_ARRAY, Exercise, checker, same
 from .feedback import num
 
 __all__ = ["check_phase", "check_amplitude", "PHASE", "AMPLITUDE"]
@@ -35,15 +35,11 @@ def _same_phase(args, got, want) -> bool:
 
 
 PHASE = Exercise(
-    name="phase", what="φ", kind=FLOAT_ARRAY, returns="phi",
-    reference=lambda t, tau: t / tau, cases=_phase_cases, accept=_same_phase,
+    name="phase", kind=FLOAT_ARRAY, reference=lambda t, tau: t / tau, cases=_phase_cases, accept=_same_phase,
     show=lambda a: f"τ = {num(a[1])} and {len(a[0])} times from 0 to {num(a[0][-1])} s",
-    hint="τ φ' = 1 says how fast φ grows; with φ(0) = 0 that fixes φ at every time.",
-    passed="the phase grows at a constant rate set by τ: a larger τ runs the clock slower.",
-    mistakes=(Mistake(lambda t, tau: t * tau, "your phase runs faster for a larger τ; τ φ' = 1 says the opposite."),
-              Mistake(lambda t, tau: 2 * np.pi * t / tau, "eq. 3 fixes φ' itself, with no 2π: one period of the "
-                      "motion is 2πτ seconds here."),
-              Mistake(lambda t, tau: t / tau + 1, "φ(0) should be 0.")))
+    mistakes=dict(faster_for_larger_tau=lambda t, tau: t * tau,
+                  two_pi=lambda t, tau: 2 * np.pi * t / tau,
+                  start=lambda t, tau: t / tau + 1))
 
 
 def _amplitude_cases(rng):
@@ -71,21 +67,12 @@ def _amplitude(t, r_init, r0, mu, tau):
 
 
 AMPLITUDE = Exercise(
-    name="amplitude", what="r", kind=FLOAT_ARRAY, returns="r",
-    reference=_amplitude, cases=_amplitude_cases, accept=_close_to_r,
+    name="amplitude", kind=FLOAT_ARRAY, reference=_amplitude, cases=_amplitude_cases, accept=_close_to_r,
     show=lambda a: f"r_init = {num(a[1])}, r0 = {num(a[2])}, μ = {num(a[3])}, τ = {num(a[4])}",
-    hint="τ r' = −μ (r − r0): the gap r − r0 changes at a rate proportional to itself. Check where your r starts, "
-         "which way it goes and how fast it settles.",
-    passed="r relaxes to r0, settling at a rate set by μ and τ: r0 sets the amplitude the oscillator settles to.",
-    mistakes=(Mistake(lambda t, ri, r0, mu, tau: r0 + (ri - r0) * np.exp(-mu * t * tau),
-                      "right shape, wrong speed: your r settles faster for a larger τ, and eq. 3's τ slows the clock "
-                      "down."),
-              Mistake(lambda t, ri, r0, mu, tau: r0 + (ri - r0) * np.exp(-mu * t),
-                      "right shape, wrong speed: the rate at which r − r0 shrinks has both μ and τ in it."),
-              Mistake(lambda t, ri, r0, mu, tau: r0 + (ri - r0) * np.exp(mu * t / tau),
-                      "your r moves away from r0; eq. 3 pulls r towards it (the minus sign)."),
-              Mistake(lambda t, ri, r0, mu, tau: np.full_like(t, r0),
-                      "your r is r0 from the start: r(0) should be r_init.")))
+    mistakes=dict(faster_for_larger_tau=lambda t, ri, r0, mu, tau: r0 + (ri - r0) * np.exp(-mu * t * tau),
+                  rate=lambda t, ri, r0, mu, tau: r0 + (ri - r0) * np.exp(-mu * t),
+                  away=lambda t, ri, r0, mu, tau: r0 + (ri - r0) * np.exp(mu * t / tau),
+                  no_start=lambda t, ri, r0, mu, tau: np.full_like(t, r0)))
 
 check_phase = checker(PHASE)
 check_amplitude = checker(AMPLITUDE)

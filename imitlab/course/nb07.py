@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..elements import element_angles
-from .exercise import ARRAY_PAIR, FLOAT, FLOAT_ARRAY, Exercise, Mistake, checker
+from .exercise import ARRAY_PAIR, FLOAT, FLOAT_ARRAY, Exercise, checker
 from .feedback import num
 
 __all__ = ["check_expected_elements", "check_offset", "check_tau_scale", "check_variant", "EXPECTED_ELEMENTS",
@@ -28,20 +28,12 @@ def _decodes(rng):
 
 
 EXPECTED_ELEMENTS = Exercise(
-    name="expected_elements", what="E_A", kind=FLOAT_ARRAY, returns="E",
-    reference=lambda B, s, th: B[s] @ th, cases=_decodes,
+    name="expected_elements", kind=FLOAT_ARRAY, reference=lambda B, s, th: B[s] @ th, cases=_decodes,
     show=lambda a: f"N = {a[0].shape[0]} states, N_q = {a[0].shape[1]} elements and {len(a[1])} frames",
-    hint="Read eq. 10 in the introduction again: at frame i the Viterbi path is in state q_i; what angle does "
-         "that state expect, given what it emits?",
-    passed="E_A: at each frame, the mean angle that the Viterbi state emits.",
-    mistakes=(Mistake(lambda B, s, th: th[np.argmax(B[s], axis=1)], "that is the most likely element; eq. 10 is "
-                      "the expectation (a probability-weighted mean)."),
-              Mistake(lambda B, s, th: np.full(len(s), (B @ th).mean()), "your E_A does not change with the state: "
-                      "each frame i uses its own state q_i."),
-              Mistake(lambda B, s, th: th[np.minimum(s, len(th) - 1)], "a state is not an element: the state's "
-                      "emission probabilities say which elements it stands for."),
-              Mistake(lambda B, s, th: B[s] @ th / B.shape[1], "the emission probabilities of a state already sum "
-                      "to 1: an expectation needs no further division.")))
+    mistakes=dict(most_likely=lambda B, s, th: th[np.argmax(B[s], axis=1)],
+                  one_state=lambda B, s, th: np.full(len(s), (B @ th).mean()),
+                  state_as_element=lambda B, s, th: th[np.minimum(s, len(th) - 1)],
+                  divided=lambda B, s, th: B[s] @ th / B.shape[1]))
 
 
 def _pairs(rng):
@@ -53,17 +45,11 @@ def _pairs(rng):
 
 
 OFFSET = Exercise(
-    name="offset", what="Y_m", kind=FLOAT_ARRAY, returns="the offsets",
-    reference=lambda E, D: E - D, cases=_pairs,
+    name="offset", kind=FLOAT_ARRAY, reference=lambda E, D: E - D, cases=_pairs,
     show=lambda a: f"{len(a[0])} frames of E and D",
-    hint="Eq. 13: one offset per frame, which moves what ξ_recog does (D) onto what λ_recog expects (E).",
-    passed="eq. 13: the offset moves the learned trajectory towards the expected elements.",
-    mistakes=(Mistake(lambda E, D: D - E, "the sign is reversed: the offset moves D (what ξ_recog does) towards E "
-                      "(what A looks like)."),
-              Mistake(lambda E, D: np.abs(E - D),
-                      "keep the sign: the offset can move the trajectory down as well as up."),
-              Mistake(lambda E, D: np.full(len(E), np.mean(E - D)), "one offset per frame: eq. 13 lets it change "
-                      "along the motion.")))
+    mistakes=dict(reversed=lambda E, D: D - E,
+                  size=lambda E, D: np.abs(E - D),
+                  one_offset=lambda E, D: np.full(len(E), np.mean(E - D))))
 
 
 def _durations(rng):
@@ -73,16 +59,11 @@ def _durations(rng):
 
 
 TAU_SCALE = Exercise(
-    name="tau_scale", what="τ", kind=FLOAT, returns="tau",
-    reference=lambda a, r: a / r, cases=_durations,
+    name="tau_scale", kind=FLOAT, reference=lambda a, r: a / r, cases=_durations,
     show=lambda a: f"T_A = {num(a[0])} s and T_recog = {num(a[1])} s",
-    hint="The modified motion must last T_A when it is generated with the learned motion's clock, and a larger τ "
-         "runs that clock slower.",
-    passed="τ stretches the learned motion (τ > 1) or speeds it up (τ < 1) to the instructed motion's length.",
-    mistakes=(Mistake(lambda a, r: r / a, "upside down: when A lasts longer than recog, the learned motion must be "
-                      "stretched, and a larger τ runs the DMP's clock slower."),
-              Mistake(lambda a, r: a - r, "τ scales time: it compares the two lengths by a ratio, not a difference."),
-              Mistake(lambda a, r: 1.0, "your τ is 1 whatever the durations: it should follow them.")))
+    mistakes=dict(upside_down=lambda a, r: r / a,
+                  difference=lambda a, r: a - r,
+                  constant=lambda a, r: 1.0))
 
 
 def _variant_reference(t, q, rate_hz, tempo, amplitude):
@@ -113,25 +94,14 @@ def _scaled_about_zero(t, q, rate, tempo, amp):
 
 
 VARIANT = Exercise(
-    name="variant", what="the variant", kind=ARRAY_PAIR, returns="t2, q2",
-    reference=_variant_reference, cases=_signals, atol=1e-6, rtol=1e-9,
+    name="variant", kind=ARRAY_PAIR, reference=_variant_reference, cases=_signals, atol=1e-6, rtol=1e-9,
     show=lambda a: f"{len(a[0])} frames at {num(a[2])} Hz, tempo ×{num(a[3], 3)}, amplitude ×{num(a[4], 3)}",
-    hint="Three things to check: how many frames the variant has at the same rate, at which time of the motion "
-         "each of its frames looks, and about which angle the swing is scaled.",
-    passed="the variant: shorter for a faster tempo, the swing scaled about the mean. Now ask the robot whether it "
-           "still "
-           "knows it, and how close it gets.",
-    mistakes=(Mistake(lambda t, q, r, s, a: _variant_reference(t, q, r, 1 / s, a), "tempo > 1 is faster: the "
-                      "variant of a faster tempo is shorter than the motion, yours is longer."),
-              Mistake(_scaled_about_zero, "scaled about 0: that moves the whole motion as well as its swing. Scale "
-                      "about the joint's mean."),
-              Mistake(lambda t, q, r, s, a: _variant_reference(t, q, r, s, 1.0), "the amplitude is missing: scale "
-                      "the swing about the joint's mean."),
-              Mistake(lambda t, q, r, s, a: (np.arange(int(round(len(t) / s))) / r,
+    mistakes=dict(longer=lambda t, q, r, s, a: _variant_reference(t, q, r, 1 / s, a),
+                  about_zero=_scaled_about_zero,
+                  no_amplitude=lambda t, q, r, s, a: _variant_reference(t, q, r, s, 1.0),
+                  clock=lambda t, q, r, s, a: (np.arange(int(round(len(t) / s))) / r,
                               np.interp(np.arange(int(round(len(t) / s))) / r, t - t[0], q)),
-                      "the angles are not read at the faster clock: the variant's frame k shows the motion at a "
-                      "later time than k / rate."),
-              Mistake(lambda t, q, r, s, a: (t, q), "that is the motion itself: the variant has its own frames.")))
+                  itself=lambda t, q, r, s, a: (t, q)))
 
 check_expected_elements = checker(EXPECTED_ELEMENTS)
 check_offset = checker(OFFSET)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..paper import FIG7_MAX_MODIFIED_DEG
-from .exercise import FLOAT, Exercise, Mistake, checker
+from .exercise import FLOAT, Exercise, checker
 from .mode import fast_mode
 from .nb00 import check_learning_cost
 
@@ -28,24 +28,14 @@ def _pairs(rng):
 
 
 MOTION_ERROR = Exercise(
-    name="motion_error", what="err", kind=FLOAT, returns="err",
-    reference=lambda a, b: float(np.mean(np.abs(np.asarray(a) - np.asarray(b)))), cases=_pairs,
-    show=lambda a: f"{len(a[0])} frames",
-    hint="Read eq. 16 part by part: what is summed over the frames, how each frame's difference enters the sum, "
-         "and what the sum is divided by.",
-    passed="eq. 16: the average size of the angle difference over the T frames, in degrees.",
-    mistakes=(Mistake(lambda a, b: float(np.sum(np.abs(a - b))),
-                      "that is the sum; eq. 16 is per frame (divided by T_X)."),
-              Mistake(lambda a, b: float(np.mean(a - b)), "errors of opposite sign cancel out in your mean: eq. 16 "
-                      "counts each difference by its size."),
-              Mistake(lambda a, b: float(abs(np.mean(a - b))), "errors of opposite sign cancel out in your mean: "
-                      "eq. 16 counts each difference by its size."),
-              Mistake(lambda a, b: float(np.sqrt(np.mean((a - b) ** 2))), "that squares the differences (an RMS); "
-                      "eq. 16 is the mean absolute error."),
-              Mistake(lambda a, b: float(np.mean((a - b) ** 2)), "that squares the differences (a mean square); "
-                      "eq. 16 is the mean absolute error."),
-              Mistake(lambda a, b: float(np.max(np.abs(a - b))), "that is the largest difference; eq. 16 averages "
-                      "over the frames.")))
+    name="motion_error", kind=FLOAT, reference=lambda a, b: float(np.mean(np.abs(np.asarray(a) - np.asarray(b)))),
+    cases=_pairs, show=lambda a: f"{len(a[0])} frames",
+    mistakes=dict(sum=lambda a, b: float(np.sum(np.abs(a - b))),
+                  signed=lambda a, b: float(np.mean(a - b)),
+                  signed_total=lambda a, b: float(abs(np.mean(a - b))),
+                  rms=lambda a, b: float(np.sqrt(np.mean((a - b) ** 2))),
+                  mean_square=lambda a, b: float(np.mean((a - b) ** 2)),
+                  largest=lambda a, b: float(np.max(np.abs(a - b)))))
 
 check_motion_error = checker(MOTION_ERROR)
 

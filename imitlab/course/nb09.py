@@ -10,24 +10,19 @@ from math import factorial
 
 import numpy as np
 
-from .exercise import INDICES, INT, Exercise, Mistake, checker
+from .exercise import INDICES, INT, Exercise, checker
 from .feedback import num
 
 __all__ = ["check_n_orders", "check_pareto", "N_ORDERS", "PARETO"]
 
 N_ORDERS = Exercise(
-    name="n_orders", what="the count", kind=INT, returns="the count",
-    reference=lambda names: factorial(len(names)),
+    name="n_orders", kind=INT, reference=lambda names: factorial(len(names)),
     cases=lambda rng: [(s,) for s in ("A", "AB", "ABDG", "ABCDEFG", "BDG", "ABCDEFGHIJ", "XY", "JKLMNOPQ")],
     show=lambda a: f"the motions {a[0]!r}",
-    hint="An order lines every motion up once. Write out the orders of two motions, then of three, by hand: how "
-         "does the count grow with each motion added?",
-    passed="every motion once, in any order: the choices for each place multiply.",
-    mistakes=(Mistake(lambda s: len(s) ** len(s), "that lets a motion come twice: each motion is learned once, so "
-                      "each place after the first has one choice fewer."),
-              Mistake(lambda s: len(s), "that is the number of motions; count the ways to line them up."),
-              Mistake(lambda s: 2 ** len(s), "that counts subsets; an order lines up all the motions."),
-              Mistake(lambda s: factorial(len(s) - 1), "one place short: every motion has a place in the order.")))
+    mistakes=dict(repeats=lambda s: len(s) ** len(s),
+                  motions=lambda s: len(s),
+                  subsets=lambda s: 2 ** len(s),
+                  one_short=lambda s: factorial(len(s) - 1)))
 
 
 def _fronts(rng):
@@ -68,19 +63,12 @@ def _cost_sorted(cost, error):
 
 
 PARETO = Exercise(
-    name="pareto", what="the front", kind=INDICES, returns="the list of indices",
-    reference=_front, cases=_fronts, accept=lambda args, got, want: got == want,
+    name="pareto", kind=INDICES, reference=_front, cases=_fronts, accept=lambda args, got, want: got == want,
     show=lambda a: f"{len(a[0])} orders with costs {list(map(int, a[0][:6]))}{' …' if len(a[0]) > 6 else ''}"
                    f" and errors {[num(x) for x in a[1][:6]]}{' …' if len(a[1]) > 6 else ''}",
-    hint="An order is on the front when no other order is at least as good in both cost and error and better in "
-         "one; of orders tied in both, the front keeps the first. Compare each order with every other.",
-    passed="the front: a lower cost only at the price of more error.",
-    mistakes=(Mistake(_all_ties, "orders tied in both cost and error are one point of the front: keep only the "
-                      "first of them in the list."),
-              Mistake(_cost_sorted, "some of your orders are beaten by an order of the same cost and a lower error: "
-                      "compare each order with every other, not only with those before it in cost."),
-              Mistake(lambda c, e: list(range(len(c))), "that keeps every order: some are beaten by another that "
-                      "is at least as good in both.")))
+    mistakes=dict(ties=_all_ties,
+                  same_cost=_cost_sorted,
+                  everything=lambda c, e: list(range(len(c)))))
 
 check_n_orders = checker(N_ORDERS)
 check_pareto = checker(PARETO)

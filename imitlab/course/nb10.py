@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exercise import FLOAT, FLOAT_PAIR, Exercise, Mistake, checker
+from .exercise import FLOAT, FLOAT_PAIR, Exercise, checker
 from .feedback import Feedback, no, num, number, ok, vec
 from .mode import fast_mode
 
@@ -45,22 +45,12 @@ def _angle(thigh, shank) -> float:
 
 
 KNEE_ANGLE = Exercise(
-    name="knee_angle", what="the angle", kind=FLOAT, returns="angle",
-    reference=_angle, cases=_bones, atol=1e-6, rtol=0.0,
+    name="knee_angle", kind=FLOAT, reference=_angle, cases=_bones, atol=1e-6, rtol=0.0,
     show=lambda a: f"thigh {vec(a[0])} and shank {vec(a[1])}",
-    hint="How does the dot product of two unit vectors relate to the angle between them, over the whole range "
-         "from 0° to 180°?",
-    passed="the knee angle is the angle between the bone directions: 0° straight, up to 180° folded.",
-    mistakes=(Mistake(lambda a, b: float(np.radians(_angle(a, b))),
-                      "that is in radians; imitlab's angles are degrees."),
-              Mistake(lambda a, b: 180.0 - _angle(a, b), "that is the inner angle at the knee (180° for a straight "
-                      "leg); the joint angle is the angle between the two bone directions, 0° when straight."),
-              Mistake(lambda a, b: float(np.degrees(np.arccos(np.dot(a, b)))), "nan for two equal directions whose dot "
-                      "product is a hair above 1 after rounding, just outside arccos's domain [−1, 1]: keep it "
-                      "inside."),
-              Mistake(lambda a, b: float(np.degrees(np.arccos(np.clip(abs(np.dot(a, b)), -1.0, 1.0)))),
-                      "right up to 90°, wrong beyond: a knee bent past a right angle has a negative dot product, "
-                      "and its sign matters.")))
+    mistakes=dict(radians=lambda a, b: float(np.radians(_angle(a, b))),
+                  inner=lambda a, b: 180.0 - _angle(a, b),
+                  nan=lambda a, b: float(np.degrees(np.arccos(np.dot(a, b)))),
+                  sign=lambda a, b: float(np.degrees(np.arccos(np.clip(abs(np.dot(a, b)), -1.0, 1.0))))))
 
 check_knee_angle = checker(KNEE_ANGLE)
 
@@ -286,17 +276,12 @@ def _squat_hint(args, got) -> str:
 
 
 SQUAT_POSE = Exercise(
-    name="squat_pose", what="the hip and ankle folds", kind=FLOAT_PAIR, returns="hip, ankle",
-    reference=lambda k: (k / 2, k / 2),
+    name="squat_pose", kind=FLOAT_PAIR, reference=lambda k: (k / 2, k / 2),
     cases=lambda rng: [(k,) for k in (40.0, 70.0, 100.0, 10.0, 120.0)] + [(float(rng.uniform(5, 120)),)
                                                                          for _ in range(5)],
     accept=lambda args, got, want: all(np.isfinite(got)) and _squat_verdict(args[0], *got) is None,
     show=lambda a: f"a knee of {num(a[0])}°", hint=_squat_hint,
-    passed="the hip and the ankle share the knee's bend so that thigh and shin lean alike: the hips stay above "
-           "the ankles and the torso upright. A person squats by leaning the trunk forward at the waist over hips "
-           "pushed back; without a waist the robot must do it with its hips and ankles.",
-    mistakes=(Mistake(lambda k: (np.radians(k / 2), np.radians(k / 2)), "those look like radians; imitlab's angles "
-                      "are degrees."),))
+    mistakes=dict(radians=lambda k: (np.radians(k / 2), np.radians(k / 2))))
 
 check_squat_pose = checker(SQUAT_POSE)
 
