@@ -1,5 +1,5 @@
-"""``python -m benchmarks.compare BASE [HEAD] [--suites imitation experiments] [--rounds 2]``: two commits'
-benchmarks in one run, interleaved, and their ratios.
+"""``python -m benchmarks.compare BASE [HEAD] [--suites imitation experiments] [--rounds 2] [--calls]``: two
+commits' benchmarks in one run, interleaved, and their ratios.
 
 Each commit is exported from this repository (``git archive``: nothing is fetched) into a temporary
 folder and its own ``python -m benchmarks SUITES`` runs there, in this environment, round after round:
@@ -8,11 +8,17 @@ defaults, and the readings BASE did not have set as the paper's preset sets them
 motion data (``IMITLAB_DATA_DIR``).  The first two say
 what a user of each commit's defaults waits; the last says whether the code got slower for the same
 work.  Every figure is the median over the rounds; the ratio is HEAD ÷ BASE.
+
+``--calls`` times the same figures one call at a time instead (:mod:`benchmarks.calls`): a worker
+process per commit, BASE and HEAD at BASE's configuration alternating call by call, so that the ratio
+compares calls made seconds apart; a whole suite takes minutes, over which the shared machine's speed
+can change by a third.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import re
@@ -67,6 +73,67 @@ def figures(text: str) -> dict:
     return out
 
 
+class Worker:
+    """A process of one commit's tree that times a figure per request (:mod:`benchmarks.calls`)."""
+
+    def __init__(self, script: Path, tree: Path, env_extra: dict):
+        env = {**os.environ, "PYTHONPATH": str(tree), **env_extra}
+        self.proc = subprocess.Popen([sys.executable, str(script)], cwd=tree, env=env, stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, text=True)
+        line = self.proc.stdout.readline()
+        if not line.startswith("ready "):
+            self.close()
+            raise RuntimeError(f"the worker of {tree} did not start (it said {line!r})")
+        self.labels = json.loads(line[len("ready "):])
+
+    def time(self, label: str) -> float:
+        self.proc.stdin.write(label + "\n")
+        self.proc.stdin.flush()
+        return float(self.proc.stdout.readline())
+
+    def close(self) -> None:
+        with contextlib.suppress(OSError):
+            self.proc.stdin.close()
+        try:
+            self.proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+
+
+def compare_calls(base: Path, head: Path, cfg: dict, rounds: int, warmup: int) -> None:
+    """Every figure timed call by call, BASE and HEAD@BASE cfg alternating within each round (seconds
+    apart, not minutes: the shared machine's slow spells hit both alike); the ratio is the median of
+    the per-call ratios, with their quartiles."""
+    script = head / "benchmarks" / "calls.py"
+    workers = {"base": Worker(script, base, {}),
+               "head": Worker(script, head, {"IMITLAB_BENCH_CONFIG": json.dumps(cfg),
+                                             "IMITLAB_DATA_DIR": str(base / "data" / "motions")})}
+    try:
+        labels = workers["base"].labels
+        times = {(w, label): [] for w in workers for label in labels}
+        for r in range(warmup + rounds):
+            for i, label in enumerate(labels):
+                order = ["base", "head"] if (r + i) % 2 == 0 else ["head", "base"]
+                got = {w: workers[w].time(label) for w in order}
+                if r >= warmup:
+                    for w, t in got.items():
+                        times[(w, label)].append(t)
+            print(f"round {r + 1} of {warmup + rounds}{' (warm-up)' if r < warmup else ''}", flush=True)
+    finally:
+        for w in workers.values():
+            w.close()
+    print(f"\n{'figure':<62} {'BASE':>9} {'HEAD@BASE cfg':>14} {'ratio':>6} {'quartiles':>11}")
+    print(f"(medians over {rounds} rounds of one call each, the two commits alternating call by call)")
+    for label in labels:
+        b, h = times[("base", label)], times[("head", label)]
+        ratios = sorted(y / x for x, y in zip(b, h, strict=True))
+        q1, med, q3 = (statistics.quantiles(ratios, n=4) if len(ratios) > 1 else (ratios[0],) * 3)
+        flag = "  over 10%" if med > 1.10 else ""
+        print(f"{label[:62]:<62} {1000 * statistics.median(b):>8.1f}m {1000 * statistics.median(h):>13.1f}m "
+              f"{med:>6.2f} {q1:>5.2f}-{q3:<5.2f}{flag}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.compare", description=__doc__.split("\n\n")[0])
     ap.add_argument("base")
@@ -75,11 +142,18 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--no-head-defaults", action="store_true",
                     help="time HEAD only at BASE's configuration (the like-for-like comparison)")
+    ap.add_argument("--calls", action="store_true",
+                    help="time the figures call by call in two worker processes, alternating (benchmarks/calls.py), "
+                         "instead of whole suites")
+    ap.add_argument("--warmup", type=int, default=2, help="with --calls: rounds run before the timed ones")
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="imitlab-compare-") as d:
         base, head = export(a.base, Path(d)), export(a.head, Path(d))
         cfg = start_config(base, head)
         print(f"BASE {a.base}, HEAD {a.head}; HEAD at BASE's configuration changes {json.dumps(cfg)}")
+        if a.calls:
+            compare_calls(base, head, cfg, a.rounds, a.warmup)
+            return 0
         # the same work: BASE's configuration and BASE's motion data (a later commit may have regenerated it)
         runs = {"base": (base, {}), "head_at_base_config": (head, {"IMITLAB_BENCH_CONFIG": json.dumps(cfg),
                                                                    "IMITLAB_DATA_DIR": str(base / "data" / "motions")})}
