@@ -39,8 +39,17 @@ def element_angles(theta_min: float, theta_max: float, n_levels: int) -> np.ndar
         ``theta_min`` first and ``theta_max`` last, evenly spaced.
     """
     n_levels = check_values(n_levels=n_levels)["n_levels"]  # the config's rule and message
+    _check_range(theta_min, theta_max)
+    return _angles(theta_min, theta_max, n_levels)
+
+
+def _check_range(theta_min, theta_max) -> None:
     if not (np.isfinite(theta_min) and np.isfinite(theta_max)) or not theta_min < theta_max:
         raise ConfigError(f"need a finite range theta_min < theta_max, got [{theta_min}, {theta_max}]")
+
+
+def _angles(theta_min: float, theta_max: float, n_levels: int) -> np.ndarray:
+    """Eq. 1 for a range and N_q already checked."""
     i = np.arange(int(n_levels))
     out = theta_min + (theta_max - theta_min) * i / (n_levels - 1)
     out[-1] = theta_max
@@ -205,8 +214,9 @@ def element_weights_many(pos, theta_min, theta_max, n_levels: int, *, dt: float,
     K = P.shape[1]
     if lo.shape != (K,) or hi.shape != (K,):
         raise ConfigError(f"need one range per trajectory: {K} trajectories, ranges of shape {lo.shape}, {hi.shape}")
+    n_levels = check_values(n_levels=n_levels)["n_levels"]  # N_q once, then each range, with their messages
     for a, b in {(a, b) for a, b in zip(lo, hi, strict=True)}:
-        element_angles(a, b, n_levels)  # validates each range (and N_q) with its message
+        _check_range(a, b)
     ang = lo[:, None] + (hi - lo)[:, None] * np.arange(int(n_levels)) / (n_levels - 1)  # (K, N_q): eq. 1
     ang[:, -1] = hi  # (element_angles' arithmetic, to the last bit)
     edges = (ang[:, :-1] + ang[:, 1:]) / 2  # cell boundaries of eq. 7, (K, N_q − 1)
@@ -254,21 +264,22 @@ class MotionElements:
     """
 
     def __init__(self, n_levels: int = 10, limits: dict | None = None):
-        element_angles(0.0, 1.0, n_levels)  # validates n_levels
-        self.n_levels = int(n_levels)
+        self.n_levels = check_values(n_levels=n_levels)["n_levels"]
         self.limits = dict(JOINT_LIMITS_DEG)
         for name, (lo, hi) in (limits or {}).items():
             if name not in JOINT_LIMITS_DEG:
                 raise KeyError(f"unknown joint {name!r} in limits")
-            element_angles(lo, hi, n_levels)
+            _check_range(lo, hi)
             self.limits[name] = (float(lo), float(hi))
+        for lo, hi in self.limits.values():  # (the model's own too: every range is checked once, here)
+            _check_range(lo, hi)
         self._angles: dict = {}  # joint → its element angles, made on first use
 
     def angles(self, joint: str) -> np.ndarray:
         """The element angles of one joint (eq. 1); made once per joint (read-only)."""
         if joint not in self._angles:
             lo, hi = self.limits[joint]
-            self._angles[joint] = element_angles(lo, hi, self.n_levels)
+            self._angles[joint] = _angles(lo, hi, self.n_levels)
             self._angles[joint].flags.writeable = False
         return self._angles[joint]
 
