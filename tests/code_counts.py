@@ -3,9 +3,10 @@
 * functions of 80 lines or more in imitlab/;
 * module-level caches in imitlab/: ``functools.cache``/``lru_cache`` on a function, or a module-level
   container (``{}``, ``[]``, ``set()``, ``dict()``, ``OrderedDict()``…) that a function of the module
-  fills or empties (a table built once at import is a constant).  The process's lock registries are
-  listed apart (:data:`REGISTRIES`): they are not values kept to save time but the locks this process
-  holds, which must be one per process;
+  fills or empties (a table built once at import is a constant), or a module-level ``threading.local``
+  or ``ContextVar`` that a function sets.  Process state that is not a cache is listed apart
+  (:data:`REGISTRIES`, with what it holds): the locks this process holds, which must be one per process,
+  a thread's scratch arrays and the running owner's memo scope;
 * bare ``raise ValueError`` in imitlab/ (every error a user can meet is an ``ImitlabError`` kind);
 * "issue" followed by a number in imitlab/ and docs/ (a reader of the repository cannot look it up).
 
@@ -29,11 +30,18 @@ REGISTRIES = {
                                                "take turns as processes do",
     ("imitlab/paths.py", "_IN_FLIGHT"): "the temporary files this process is writing right now (an atomic "
                                         "save's, which a clean-up must not take for orphans)",
+    ("imitlab/baum_welch.py", "_POOLS"): "each thread's scratch arrays of the batched Baum-Welch, reused by its "
+                                         "next fit (no values: a fit writes them before it reads them, so no "
+                                         "result depends on them; fresh memory costs a page fault per 4 kB)",
+    ("imitlab/memo.py", "_CURRENT"): "which owner's memo the running call is in (a context variable: each "
+                                     "thread and task has its own, set by memo.using)",
 }
 _MUTATORS = {"append", "add", "update", "setdefault", "pop", "popitem", "clear", "extend", "insert", "discard",
              "remove", "move_to_end"}
 _CONTAINERS = {"dict", "list", "set", "OrderedDict", "defaultdict", "deque", "WeakValueDictionary",
                "WeakKeyDictionary"}
+#: Module-level holders whose attributes or value a function sets (``_LOCAL.x = …``, ``_VAR.set(…)``).
+_HOLDERS = {"local", "ContextVar"}
 _ISSUE = re.compile(r"\bissues?\s*#?\d+", re.IGNORECASE)
 
 
@@ -62,19 +70,28 @@ def _is_container(v) -> bool:
     return False
 
 
+def _is_holder(v) -> bool:
+    if isinstance(v, ast.Call):
+        f = v.func
+        return (f.id if isinstance(f, ast.Name) else f.attr if isinstance(f, ast.Attribute) else "") in _HOLDERS
+    return False
+
+
 def module_state() -> tuple[list, list]:
     """(caches, registries): ``(file, name, line)`` of each."""
     caches, registries = [], []
     for p in _py_files():
         rel = str(p.relative_to(ROOT))
         tree = ast.parse(p.read_text())
-        containers = {}
+        containers, holders = {}, {}
         for node in tree.body:
             targets = node.targets if isinstance(node, ast.Assign) else [node.target] \
                 if isinstance(node, ast.AnnAssign) and node.value is not None else []
             for t in targets:
                 if isinstance(t, ast.Name) and _is_container(node.value):
                     containers[t.id] = node.lineno
+                if isinstance(t, ast.Name) and _is_holder(node.value):
+                    holders[t.id] = node.lineno
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 for d in node.decorator_list:
                     text = ast.unparse(d)
@@ -93,7 +110,14 @@ def module_state() -> tuple[list, list]:
                         filled.add(t.value.id)
             if isinstance(node, ast.Global):
                 filled.update(node.names)
-        for name, line in containers.items():
+            if isinstance(node, (ast.Assign, ast.AugAssign)):  # _LOCAL.x = … on a module-level holder
+                for t in (node.targets if isinstance(node, ast.Assign) else [node.target]):
+                    if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name):
+                        filled.add(t.value.id)
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "set" \
+                    and isinstance(node.func.value, ast.Name):
+                filled.add(node.func.value.id)
+        for name, line in {**containers, **holders}.items():
             if name in filled:
                 (registries if (rel, name) in REGISTRIES else caches).append((rel, name, line))
     return caches, registries

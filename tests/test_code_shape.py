@@ -22,8 +22,14 @@ def test_the_counter_sees_a_cache_a_long_function_and_a_bare_value_error(tmp_pat
     (tmp_path / "docs" / "x.md").write_text("fixed in issue 12\n")
     (pkg / "m.py").write_text(textwrap.dedent('''
         import functools
+        import threading
         _SEEN = {}
         CONSTANT = {"a": 1}
+        _LOCAL = threading.local()
+        _UNUSED = threading.local()
+
+        def keep(v):
+            _LOCAL.value = v
 
         @functools.lru_cache(maxsize=8)
         def f(x):
@@ -36,7 +42,7 @@ def test_the_counter_sees_a_cache_a_long_function_and_a_bare_value_error(tmp_pat
     ''') + "def h():\n" + "    x = 1\n" * 85)
     monkeypatch.setattr(code_counts, "ROOT", tmp_path)
     caches, _ = code_counts.module_state()
-    assert sorted(name for _, name, _ in caches) == ["_SEEN", "f"]  # CONSTANT is never filled: not a cache
+    assert sorted(name for _, name, _ in caches) == ["_LOCAL", "_SEEN", "f"]  # CONSTANT, _UNUSED: never filled
     assert [name for _, name, _ in code_counts.long_functions()] == ["h"]
     assert len(code_counts.bare_value_errors()) == 1
     assert len(code_counts.issue_numbers()) == 1
