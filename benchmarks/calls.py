@@ -2,10 +2,11 @@
 ``python -m benchmarks.compare BASE HEAD --calls``.
 
 Run as a script with ``PYTHONPATH`` set to one commit's tree (it imports nothing from ``benchmarks``, so
-the same file serves an older commit): it prints ``ready``, then reads a figure's label per line on
-stdin and answers the seconds of one call.  The figures are what ``python -m benchmarks imitation
-experiments`` times, through the API both commits have (where an older commit lacks a newer feature,
-its process-wide caches stand in for the owned memo, as they did in its own suite).
+the same file serves an older commit): it prints ``ready`` and the figures' labels, then reads a label
+per line on stdin and answers ``time SECONDS`` of one call (``error …`` if the figure is unknown or
+raises; the figures' own output goes to stderr).  The figures are what ``python -m benchmarks
+imitation experiments`` times, through the API both commits have (where an older commit lacks a newer
+feature, its process-wide caches stand in for the owned memo, as they did in its own suite).
 """
 
 from __future__ import annotations
@@ -93,15 +94,26 @@ def _setup() -> dict:
 
 
 def main() -> int:
-    figures = _setup()
-    print("ready " + json.dumps(list(figures)), flush=True)
+    answer, sys.stdout = sys.stdout, sys.stderr  # the figures' own prints go to stderr, not into the answers
+    try:
+        figures = _setup()
+    except Exception as exc:  # noqa: BLE001 - said to the parent, which names the tree
+        print(f"setup failed: {type(exc).__name__}: {exc}", file=answer, flush=True)
+        return 1
+    print("ready " + json.dumps(list(figures)), file=answer, flush=True)
     for line in sys.stdin:
         label = line.strip()
         if not label:
             break
-        t0 = time.perf_counter()
-        figures[label]()
-        print(time.perf_counter() - t0, flush=True)
+        if label not in figures:
+            print(f"error no figure {label!r}", file=answer, flush=True)
+            continue
+        try:
+            t0 = time.perf_counter()
+            figures[label]()
+            print(f"time {time.perf_counter() - t0!r}", file=answer, flush=True)
+        except Exception as exc:  # noqa: BLE001
+            print(f"error {type(exc).__name__}: {exc}".replace("\n", " "), file=answer, flush=True)
     return 0
 
 

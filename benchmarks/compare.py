@@ -80,16 +80,28 @@ class Worker:
         env = {**os.environ, "PYTHONPATH": str(tree), **env_extra}
         self.proc = subprocess.Popen([sys.executable, str(script)], cwd=tree, env=env, stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, text=True)
+        self.tree = tree
         line = self.proc.stdout.readline()
         if not line.startswith("ready "):
             self.close()
-            raise RuntimeError(f"the worker of {tree} did not start (it said {line!r})")
+            raise RuntimeError(f"the worker of {tree} did not start (it said {line.strip()!r}, "
+                               f"exit status {self.proc.returncode})")
         self.labels = json.loads(line[len("ready "):])
 
     def time(self, label: str) -> float:
-        self.proc.stdin.write(label + "\n")
-        self.proc.stdin.flush()
-        return float(self.proc.stdout.readline())
+        """The seconds of one call of the figure ``label`` (a RuntimeError naming the tree and the figure
+        if the worker refuses it, fails in it or has ended)."""
+        try:
+            self.proc.stdin.write(label + "\n")
+            self.proc.stdin.flush()
+        except OSError:
+            pass  # the worker has ended: said below
+        line = self.proc.stdout.readline()
+        if line.startswith("time "):
+            return float(line[len("time "):])
+        ended = f"it ended (exit status {self.proc.poll()})"
+        said = line[len("error "):].strip() if line.startswith("error ") else ended
+        raise RuntimeError(f"the worker of {self.tree} could not time {label!r}: {said}")
 
     def close(self) -> None:
         with contextlib.suppress(OSError):
@@ -106,10 +118,11 @@ def compare_calls(base: Path, head: Path, cfg: dict, rounds: int, warmup: int) -
     apart, not minutes: the shared machine's slow spells hit both alike); the ratio is the median of
     the per-call ratios, with their quartiles."""
     script = head / "benchmarks" / "calls.py"
-    workers = {"base": Worker(script, base, {}),
-               "head": Worker(script, head, {"IMITLAB_BENCH_CONFIG": json.dumps(cfg),
-                                             "IMITLAB_DATA_DIR": str(base / "data" / "motions")})}
-    try:
+    workers: dict = {}
+    try:  # (a worker that fails to start, or an interruption, closes the ones started)
+        workers["base"] = Worker(script, base, {})
+        workers["head"] = Worker(script, head, {"IMITLAB_BENCH_CONFIG": json.dumps(cfg),
+                                                "IMITLAB_DATA_DIR": str(base / "data" / "motions")})
         labels = workers["base"].labels
         times = {(w, label): [] for w in workers for label in labels}
         for r in range(warmup + rounds):
@@ -128,7 +141,8 @@ def compare_calls(base: Path, head: Path, cfg: dict, rounds: int, warmup: int) -
     for label in labels:
         b, h = times[("base", label)], times[("head", label)]
         ratios = sorted(y / x for x, y in zip(b, h, strict=True))
-        q1, med, q3 = (statistics.quantiles(ratios, n=4) if len(ratios) > 1 else (ratios[0],) * 3)
+        q1, med, q3 = (statistics.quantiles(ratios, n=4, method="inclusive") if len(ratios) > 1
+                       else (ratios[0],) * 3)  # (inclusive: quartiles within the ratios seen)
         flag = "  over 10%" if med > 1.10 else ""
         print(f"{label[:62]:<62} {1000 * statistics.median(b):>8.1f}m {1000 * statistics.median(h):>13.1f}m "
               f"{med:>6.2f} {q1:>5.2f}-{q3:<5.2f}{flag}")

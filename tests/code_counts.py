@@ -70,6 +70,13 @@ def _is_container(v) -> bool:
     return False
 
 
+def _root(node) -> str:
+    """The name an expression such as ``x.a[k].b()`` starts from ("" if none)."""
+    while isinstance(node, (ast.Attribute, ast.Subscript, ast.Call)):
+        node = node.func if isinstance(node, ast.Call) else node.value
+    return node.id if isinstance(node, ast.Name) else ""
+
+
 def _is_holder(v) -> bool:
     if isinstance(v, ast.Call):
         f = v.func
@@ -101,22 +108,19 @@ def module_state() -> tuple[list, list]:
         inside = [n for f in ast.walk(tree) if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))
                   for n in ast.walk(f)]
         for node in inside:
-            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr in _MUTATORS \
-                    and isinstance(node.func.value, ast.Name):
-                filled.add(node.func.value.id)
-            if isinstance(node, (ast.Assign, ast.AugAssign, ast.Delete)):
+            # x.append(…), x.a.setdefault(…)[k] = …, _VAR.set(…): a mutation of what x holds
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) \
+                    and node.func.attr in _MUTATORS | {"set"}:
+                filled.add(_root(node.func.value))
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) \
+                    and node.func.id in ("setattr", "delattr") and node.args:
+                filled.add(_root(node.args[0]))
+            if isinstance(node, (ast.Assign, ast.AugAssign, ast.Delete)):  # x[k] = …, x.a = …, x.get()[k] = …
                 for t in (node.targets if isinstance(node, (ast.Assign, ast.Delete)) else [node.target]):
-                    if isinstance(t, ast.Subscript) and isinstance(t.value, ast.Name):
-                        filled.add(t.value.id)
+                    if isinstance(t, (ast.Subscript, ast.Attribute)):
+                        filled.add(_root(t.value))
             if isinstance(node, ast.Global):
                 filled.update(node.names)
-            if isinstance(node, (ast.Assign, ast.AugAssign)):  # _LOCAL.x = … on a module-level holder
-                for t in (node.targets if isinstance(node, ast.Assign) else [node.target]):
-                    if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name):
-                        filled.add(t.value.id)
-            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "set" \
-                    and isinstance(node.func.value, ast.Name):
-                filled.add(node.func.value.id)
         for name, line in {**containers, **holders}.items():
             if name in filled:
                 (registries if (rel, name) in REGISTRIES else caches).append((rel, name, line))

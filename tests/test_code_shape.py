@@ -27,9 +27,17 @@ def test_the_counter_sees_a_cache_a_long_function_and_a_bare_value_error(tmp_pat
         CONSTANT = {"a": 1}
         _LOCAL = threading.local()
         _UNUSED = threading.local()
+        _DEEP = threading.local()
+        _SET = threading.local()
+        _VIA = threading.local()
+        _TABLE = {}
 
         def keep(v):
             _LOCAL.value = v
+            _DEEP.cache[v] = v
+            setattr(_SET, "x", v)
+            _VIA.__dict__.setdefault("t", {})[v] = v
+            _TABLE.get("a")[0] = v
 
         @functools.lru_cache(maxsize=8)
         def f(x):
@@ -42,7 +50,8 @@ def test_the_counter_sees_a_cache_a_long_function_and_a_bare_value_error(tmp_pat
     ''') + "def h():\n" + "    x = 1\n" * 85)
     monkeypatch.setattr(code_counts, "ROOT", tmp_path)
     caches, _ = code_counts.module_state()
-    assert sorted(name for _, name, _ in caches) == ["_LOCAL", "_SEEN", "f"]  # CONSTANT, _UNUSED: never filled
+    assert sorted(name for _, name, _ in caches) == ["_DEEP", "_LOCAL", "_SEEN", "_SET", "_TABLE", "_VIA", "f"]
+    # (CONSTANT and _UNUSED are never filled: not caches)
     assert [name for _, name, _ in code_counts.long_functions()] == ["h"]
     assert len(code_counts.bare_value_errors()) == 1
     assert len(code_counts.issue_numbers()) == 1

@@ -57,7 +57,9 @@ def test_a_teachers_edit_reaches_the_feedback(tmp_path, monkeypatch):
     ('["quantise"]', FormatError, "one object"),
     ('{"quantise": {"wat": "x"}}', FormatError, "unknown field 'wat'"),
     ('{"quantise": {"hint": 3}}', FormatError, "hint must be a sentence"),
-    ('{"quantise": {"mistakes": {"from_one": ""}}}', FormatError, "mistakes must map"),
+    ('{"quantise": {"mistakes": {"from_one": ""}}}', FormatError, "the mistake 'from_one' must have a message"),
+    ('{"quantise": {"mistakes": ["x"]}}', FormatError, "mistakes must map"),
+    ('{"quantise": {"passed": "a",\n "passed": "b"}}', FormatError, "the key 'passed' is given twice"),
 ])
 def test_a_broken_words_file_is_named_in_one_line(tmp_path, text, error, says):
     bad = tmp_path / "words.json"
@@ -66,6 +68,18 @@ def test_a_broken_words_file_is_named_in_one_line(tmp_path, text, error, says):
         words.load(bad)
     msg = str(info.value)
     assert str(bad) in msg and says in msg and "\n" not in msg, msg
+
+
+def test_an_editors_byte_order_mark_is_read_and_bad_bytes_are_named_by_line(tmp_path):
+    said = words.load()
+    bom = tmp_path / "bom.json"
+    bom.write_bytes(b"\xef\xbb\xbf" + json.dumps(said, ensure_ascii=False).encode())
+    assert words.load(bom) == said
+    latin = tmp_path / "latin.json"
+    latin.write_bytes(b'{"quantise":\n {"what": "\xe9l\xe9ments"}}')
+    with pytest.raises(FormatError, match=r"line 2: not UTF-8") as info:
+        words.load(latin)
+    assert str(latin) in str(info.value)
 
 
 def test_an_exercise_without_its_words_is_named(tmp_path, monkeypatch):
@@ -85,6 +99,17 @@ def test_an_exercise_without_its_words_is_named(tmp_path, monkeypatch):
     edited.write_text(json.dumps(said), encoding="utf-8")
     with pytest.raises(DataError, match=r"the mistakes \['extra'\] are not in the code"):
         _again(spec)
+    del said["quantise"]["mistakes"]["extra"]
+    said["quantise"]["mistakes"]["from_on"] = said["quantise"]["mistakes"].pop("from_one")  # a teacher's typo
+    edited.write_text(json.dumps(said), encoding="utf-8")
+    with pytest.raises(DataError, match=r"\['from_one'\] are not in the words and \['from_on'\] are not in the code"):
+        _again(spec)
+    squat = catalog.function_exercises()["squat_pose"]  # its hint measures the answer: it is in its code
+    said = words.load()
+    said["squat_pose"]["hint"] = "a hint the check would never say"
+    edited.write_text(json.dumps(said), encoding="utf-8")
+    with pytest.raises(DataError, match=r"'squat_pose': its hint is written in its code"):
+        _again(squat)
     missing = tmp_path / "gone.json"
     with pytest.raises(DataError, match="cannot read the course's words") as info:
         words.load(missing)

@@ -186,12 +186,20 @@ class Exercise:
                 if field not in words and field != "returns":
                     raise DataError(f"exercise {self.name!r} has no {field!r}", source=WORDS_FILE)
                 object.__setattr__(self, field, words.get(field, "the result"))
-        if isinstance(self.mistakes, Mapping):
-            said = words.get("mistakes", {})
+            elif field in words:  # the code's own (a hint that measures the answer): the words would be unread
+                raise DataError(f"exercise {self.name!r}: its {field} is written in its code "
+                                f"({type(self).__name__}({field}=...)), not in the words", source=WORDS_FILE)
+        said = words.get("mistakes", {})
+        if not isinstance(self.mistakes, Mapping):
+            if said:
+                raise DataError(f"exercise {self.name!r}: its mistakes have no names in its code, so the "
+                                f"words' mistakes {sorted(said)} would be unread", source=WORDS_FILE)
+        else:
             unsaid, unknown = sorted(set(self.mistakes) - set(said)), sorted(set(said) - set(self.mistakes))
             if unsaid or unknown:
-                raise DataError(f"exercise {self.name!r}: the mistakes {unsaid or unknown} are "
-                                f"{'not in the words' if unsaid else 'not in the code'}", source=WORDS_FILE)
+                sides = ([f"{unsaid} are not in the words"] if unsaid else []) + (
+                    [f"{unknown} are not in the code"] if unknown else [])
+                raise DataError(f"exercise {self.name!r}: the mistakes {' and '.join(sides)}", source=WORDS_FILE)
             known = tuple(Mistake(fn, said[key], key) for key, fn in self.mistakes.items())
             object.__setattr__(self, "mistakes", known)
 

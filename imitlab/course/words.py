@@ -38,14 +38,21 @@ def load(path=None) -> dict:
     for a file that cannot be read."""
     path = Path(WORDS_FILE if path is None else path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataError(f"cannot read the course's words: {getattr(exc, 'strerror', None) or exc}",
-                        source=path) from None
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise DataError(f"cannot read the course's words: {exc.strerror or exc}", source=path) from None
     try:
-        data = json.loads(text)
+        text = raw.decode("utf-8-sig")  # (an editor's byte-order mark is allowed)
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise FormatError("not UTF-8 text", source=path, line=line) from None
+    try:
+        data = json.loads(text, object_pairs_hook=_no_repeats)
     except json.JSONDecodeError as exc:
         raise FormatError(f"not JSON: {exc.msg}", source=path, line=exc.lineno, column=exc.colno) from None
+    except _Repeated as exc:
+        raise FormatError(f"the key {exc.args[0]!r} is given twice in one object (the second would win)",
+                          source=path) from None
     if not isinstance(data, dict):
         raise FormatError("the course's words must be one object, {exercise: {...}}", source=path)
     for name, entry in data.items():
@@ -53,14 +60,31 @@ def load(path=None) -> dict:
     return data
 
 
+class _Repeated(Exception):
+    pass
+
+
+def _no_repeats(pairs) -> dict:
+    out = {}
+    for key, value in pairs:
+        if key in out:
+            raise _Repeated(key)
+        out[key] = value
+    return out
+
+
 def _check_entry(path, name, entry) -> None:
     if not isinstance(entry, dict):
         raise FormatError(f"exercise {name!r}: its words must be an object", source=path)
     for key, value in entry.items():
         if key == "mistakes":
-            if not isinstance(value, dict) or not all(isinstance(v, str) and v.strip() for v in value.values()):
+            if not isinstance(value, dict):
                 raise FormatError(f"exercise {name!r}: mistakes must map each mistake's name to its message",
                                   source=path)
+            for mistake, message in value.items():
+                if not isinstance(message, str) or not message.strip():
+                    raise FormatError(f"exercise {name!r}: the mistake {mistake!r} must have a message (a "
+                                      f"sentence), got {message!r}", source=path)
         elif key not in FIELDS:
             raise FormatError(f"exercise {name!r}: unknown field {key!r}; the fields are {[*FIELDS, 'mistakes']}",
                               source=path)
