@@ -111,7 +111,8 @@ def _kernel_rows(T: int, n_kernels: int) -> np.ndarray:
     """``_kernels(2π t / T, n_kernels).T`` for t = 0 … T − 1, the kernels as rows: (N, T).
 
     The same numbers, but exp runs only where a kernel is above :data:`_LOG_PSI_FLOOR`: within
-    arccos(1 + floor / h) of its centre (a frame more on each side); every other entry is e^floor."""
+    arccos(1 + floor / h) of its centre (a frame more on each side); every other entry is e^floor
+    (one exp of the floor, which may differ from a vector unit's in its last bit: 1e-304 adds nothing)."""
     c = kernel_centres(n_kernels)
     h = kernel_width(n_kernels)
     phi = 2 * np.pi * np.arange(T) / T

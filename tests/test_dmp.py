@@ -130,13 +130,19 @@ def test_kernel_band_equals_every_kernel():
 
 
 def test_kernel_rows_are_every_kernel_to_the_bit():
-    """The regression tables' kernels, exp run only near each centre, are _kernels' numbers."""
-    from imitlab.dmp import _kernel_rows, _kernels
+    """The regression tables' kernels, exp run only near each centre, are _kernels' numbers: to the bit
+    above the floor e^-700, and the floor itself within its last bits (a scalar exp and a vector unit's
+    may round e^-700 apart on another CPU; 1e-304 adds nothing to any sum)."""
+    from imitlab.dmp import _LOG_PSI_FLOOR, _kernel_rows, _kernels
 
+    floor = np.exp(_LOG_PSI_FLOOR)
     for T in (4, 7, 50, 282, 283, 1000):
         for n in (1, 5, 17, 300, 1200):
             full = _kernels(2 * np.pi * np.arange(T) / T, n).T
-            np.testing.assert_array_equal(_kernel_rows(T, n), full, err_msg=f"T={T}, N={n}")
+            rows = _kernel_rows(T, n)
+            above = full > 2 * floor
+            np.testing.assert_array_equal(rows[above], full[above], err_msg=f"T={T}, N={n}")
+            np.testing.assert_allclose(rows[~above], full[~above], rtol=1e-14, atol=0, err_msg=f"T={T}, N={n}")
 
 
 def test_substeps_converge():
