@@ -27,7 +27,7 @@ import numpy as np
 
 from .ties import first_min
 
-__all__ = ["state_bounds", "state_map", "cyclic_lag", "banded_dtw", "refine", "aligned_residual",
+__all__ = ["state_bounds", "state_map", "cyclic_lag", "rolled_rows", "banded_dtw", "refine", "aligned_residual",
            "moving_average", "ALIGN_RATE_HZ", "BAND_S", "SMOOTH_S", "MAX_STEP"]
 
 #: The rate the phase map is refined at, frames per second (the recordings' and the DMP's rate).
@@ -121,6 +121,14 @@ def cyclic_lag(a, r) -> np.ndarray:
     xc = np.fft.irfft(np.conj(fa) * fr, n=a.shape[1], axis=1)
     # the first of the lags within a relative 1e-9 of the best (a lag that wins by a last bit is no lag)
     return np.argmax(xc >= xc.max(axis=1, keepdims=True) - 1e-9 * np.abs(xc).max(axis=1, keepdims=True), axis=1)
+
+
+def rolled_rows(X, shifts) -> np.ndarray:
+    """Row k of X (K, T) rolled by ``shifts[k]`` frames: ``np.roll(X[k], shifts[k])`` for every row at
+    once (a row read from another start in its cycle, :func:`cyclic_lag`'s lag)."""
+    X = np.asarray(X)
+    n = X.shape[1]
+    return np.take_along_axis(X, (np.arange(n)[None, :] - np.asarray(shifts, dtype=np.int64)[:, None]) % n, axis=1)
 
 
 def banded_dtw(a, r, centre, half: int, max_step: int = MAX_STEP, step_cost: float = STEP_COST_DEG) -> np.ndarray:

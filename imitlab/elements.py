@@ -48,11 +48,11 @@ def _check_range(theta_min, theta_max) -> None:
         raise ConfigError(f"need a finite range theta_min < theta_max, got [{theta_min}, {theta_max}]")
 
 
-def _angles(theta_min: float, theta_max: float, n_levels: int) -> np.ndarray:
-    """Eq. 1 for a range and N_q already checked."""
-    i = np.arange(int(n_levels))
-    out = theta_min + (theta_max - theta_min) * i / (n_levels - 1)
-    out[-1] = theta_max
+def _angles(theta_min, theta_max, n_levels: int) -> np.ndarray:
+    """Eq. 1 for ranges and N_q already checked: (N_q,) for one range, (K, N_q) for K ranges."""
+    lo, hi = np.asarray(theta_min, dtype=float)[..., None], np.asarray(theta_max, dtype=float)[..., None]
+    out = lo + (hi - lo) * np.arange(int(n_levels)) / (n_levels - 1)
+    out[..., -1:] = hi  # θ_max itself, not its last bits from the sum
     return out
 
 
@@ -217,8 +217,7 @@ def element_weights_many(pos, theta_min, theta_max, n_levels: int, *, dt: float,
     n_levels = check_values(n_levels=n_levels)["n_levels"]  # N_q once, then each range, with their messages
     for a, b in {(a, b) for a, b in zip(lo, hi, strict=True)}:
         _check_range(a, b)
-    ang = lo[:, None] + (hi - lo)[:, None] * np.arange(int(n_levels)) / (n_levels - 1)  # (K, N_q): eq. 1
-    ang[:, -1] = hi  # (element_angles' arithmetic, to the last bit)
+    ang = _angles(lo, hi, n_levels)  # (K, N_q): eq. 1
     edges = (ang[:, :-1] + ang[:, 1:]) / 2  # cell boundaries of eq. 7, (K, N_q − 1)
     p = np.ascontiguousarray(P.T)  # (K, T): each row reduced as a 1-D trajectory is
     if sweep > 0 and p.shape[1] > 2:

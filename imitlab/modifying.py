@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .alignment import rolled_rows
 from .config import ImitatorConfig
 from .dmp import PrimitiveData, period_table, rollout, sample_periodic
 from .elements import MotionElements
@@ -196,9 +197,9 @@ def reference_elements(entries, joints, pos_recog, n_obs: int, config: ImitatorC
     if config.reference == "expected":
         lags = [0] * K if lags is None else lags
         O_r = elements.quantise(np.column_stack(pos_recog), joints).T
-        O_r = _rolled_rows(O_r, lags)  # decoded from recog's start
+        O_r = rolled_rows(O_r, lags)  # decoded from recog's start
         _, paths = decode_many([e.symbol for e in entries], O_r, complete_pass=config.complete_pass)
-        paths = _rolled_rows(np.asarray(paths), -np.asarray(lags))  # back in A's frame order
+        paths = rolled_rows(np.asarray(paths), -np.asarray(lags))  # back in A's frame order
         return [e.symbol.expected_elements(path, lv) for e, path, lv in zip(entries, paths, levels, strict=True)]
     def recorded(entry, lv):
         _, path_recog = entry.symbol.decode(_stretched(entry, n_obs), complete_pass=config.complete_pass)
@@ -206,13 +207,6 @@ def reference_elements(entries, joints, pos_recog, n_obs: int, config: ImitatorC
 
     return [lookup(_reference_key(e, n_obs, config, lv), lambda e=e, lv=lv: recorded(e, lv))
             for e, lv in zip(entries, levels, strict=True)]
-
-
-def _rolled_rows(X, shifts) -> np.ndarray:
-    """Row k of X rolled by ``shifts[k]`` (``np.roll(X[k], shifts[k])`` for every row at once)."""
-    X = np.asarray(X)
-    n = X.shape[1]
-    return np.take_along_axis(X, (np.arange(n)[None, :] - np.asarray(shifts, dtype=np.int64)[:, None]) % n, axis=1)
 
 
 def _stretched(entry, n_obs: int) -> np.ndarray:

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .alignment import ALIGN_RATE_HZ, NOISE_SMOOTH_S, aligned_residual, cyclic_lag, refine, state_map
+from .alignment import ALIGN_RATE_HZ, NOISE_SMOOTH_S, aligned_residual, cyclic_lag, refine, rolled_rows, state_map
 from .dmp import period_table, sample_periodic
 from .symbols import decode_many
 from .ties import LOG_P_TIE
@@ -122,7 +122,7 @@ def other_reading(pos_obs, entries, joints, elements, config):
         rescale = [(float(g), float(a), float(x)) for g, a, x in zip(gain, pos.mean(axis=1), mean_x, strict=True)]
         pos = at
     alt = elements.quantise(pos.T, joints).T
-    return np.stack([np.roll(o, lag) for o, lag in zip(alt, lags, strict=True)]), lags, rescale
+    return rolled_rows(alt, lags), lags, rescale
 
 
 def read_best(symbols, obs, config, *, entries=None, pos=None, joints=None, elements=None):

@@ -239,3 +239,15 @@ def test_natural_variants_counts_and_the_threshold_curve():
     shares = [c["variants"] for c in curve]
     assert shares == sorted(shares, reverse=True)  # a higher Th accepts less
     assert curve[1]["variants"] == pytest.approx(row["familiar"] / row["driving"])
+
+
+def test_rolled_rows_is_np_roll_row_by_row():
+    from imitlab.alignment import rolled_rows
+
+    rng = np.random.default_rng(3)
+    for _ in range(100):
+        K, n = int(rng.integers(1, 5)), int(rng.integers(1, 40))
+        X = rng.integers(0, 10, (K, n))
+        shifts = rng.integers(-3 * n, 3 * n + 1, K)
+        want = np.stack([np.roll(x, k) for x, k in zip(X, shifts, strict=True)])
+        np.testing.assert_array_equal(rolled_rows(X, shifts), want)
